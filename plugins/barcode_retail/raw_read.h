@@ -1,0 +1,42 @@
+#ifndef CHECKOUT_BARCODE_RETAIL_RAW_READ_H_
+#define CHECKOUT_BARCODE_RETAIL_RAW_READ_H_
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace checkout::barcode_retail {
+
+/// Which library produced a read.
+enum class Decoder : uint8_t { kZxing = 0, kZbar = 1 };
+
+/// Name of a decoder for reports ("zxing", "zbar").
+const char* decoder_name(Decoder d);
+
+/// A 2-D point in pixels (u = column, v = row).
+struct Point {
+  float u = 0, v = 0;
+};
+
+/// One symbol exactly as a decoder library reported it, before normalisation.
+/// Crosses the worker pipe, so it holds plain data only.
+struct RawRead {
+  Decoder decoder = Decoder::kZxing;
+  /// Library's own symbology name: ZXing's ToString(BarcodeFormat) or zbar's
+  /// zbar_get_symbol_name(), e.g. "EAN-13", "DataBarExpanded", "I2/5".
+  std::string format;
+  /// Decoded text, UTF-8, as the library returned it.
+  std::string text;
+  /// True when the library marked the content as GS1 element strings.
+  bool gs1 = false;
+  /// Symbol outline in the pixels of the image the library saw; clockwise
+  /// from top-left as far as the library knows it.
+  std::array<Point, 4> corners{};
+};
+
+using RawReads = std::vector<RawRead>;
+
+}  // namespace checkout::barcode_retail
+
+#endif  // CHECKOUT_BARCODE_RETAIL_RAW_READ_H_

@@ -1,0 +1,156 @@
+// Loads plugin libraries with dlopen and hands out checked descriptors.
+#ifndef CHECKOUT_SERVER_PLUGIN_HOST_PLUGIN_HOST_H_
+#define CHECKOUT_SERVER_PLUGIN_HOST_PLUGIN_HOST_H_
+
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "checkout/plugin.h"
+
+namespace checkout::host {
+
+/// A plugin could not be loaded, created or called. what() names the file or
+/// plugin and what was wrong.
+class PluginError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// "grasp_planner", "barcode_reader", "robot_driver" (the manifest's spelling).
+std::string_view kind_name(int32_t kind);
+/// Inverse of kind_name. @throws std::invalid_argument for an unknown name.
+checkout_plugin_kind kind_from_name(std::string_view name);
+
+/// What a plugin's JSON manifest says, read without loading the library.
+struct PluginManifest {
+  std::string name;
+  std::string kind;
+  std::string version;
+  std::string description;
+  std::filesystem::path library;   ///< absolute path of the .so
+  std::filesystem::path manifest;  ///< absolute path of the .json
+};
+
+/// One dlopen'ed library and its validated descriptor. Never unloaded while any
+/// instance made from it lives: instances hold a shared_ptr to it.
+class PluginLibrary {
+ public:
+  PluginLibrary(const PluginLibrary&) = delete;
+  PluginLibrary& operator=(const PluginLibrary&) = delete;
+  ~PluginLibrary();
+
+  /// Opens `path`, resolves checkout_plugin_entry, checks ABI, struct size and
+  /// (when expected_kind != 0) kind.
+  /// @throws PluginError naming the file: cannot open, missing symbol, entry
+  ///   returned NULL, wrong ABI (both versions named), wrong kind, bad descriptor.
+  static std::shared_ptr<PluginLibrary> open(const std::filesystem::path& path,
+                                             int32_t expected_kind);
+
+  const checkout_plugin& descriptor() const { return *descriptor_; }
+  const std::filesystem::path& path() const { return path_; }
+  std::string name() const { return descriptor_->name; }
+
+ private:
+  PluginLibrary(std::filesystem::path path, void* handle, const checkout_plugin* d);
+  std::filesystem::path path_;
+  void* handle_;
+  const checkout_plugin* descriptor_;
+};
+
+/// Finds plugins by name in an ordered list of folders (first match wins).
+class PluginHost {
+ public:
+  explicit PluginHost(std::vector<std::filesystem::path> folders);
+
+  /// Manifests of every plugin in the folders; unreadable manifests are skipped
+  /// and reported in `problems` when given.
+  std::vector<PluginManifest> list(std::vector<std::string>* problems = nullptr) const;
+
+  /// Loads plugin `name` (manifest `<name>.json`, else `lib<name>.so`) of `kind`.
+  /// A name containing '/' is taken as a path to the library itself.
+  /// @throws PluginError when not found in any folder (folders listed) or when
+  ///   PluginLibrary::open refuses it.
+  std::shared_ptr<PluginLibrary> load(std::string_view name, checkout_plugin_kind kind) const;
+
+  const std::vector<std::filesystem::path>& folders() const { return folders_; }
+
+ private:
+  std::vector<std::filesystem::path> folders_;
+};
+
+/// One plugin instance (create/destroy) of any kind; base of the typed wrappers.
+/// Not thread-safe: use one instance from one thread at a time.
+class PluginInstance {
+ public:
+  /// @throws PluginError when create() returns NULL (with the plugin's reason).
+  PluginInstance(std::shared_ptr<PluginLibrary> library, const std::string& config_json);
+  PluginInstance(const PluginInstance&) = delete;
+  PluginInstance& operator=(const PluginInstance&) = delete;
+  virtual ~PluginInstance();
+
+  const PluginLibrary& library() const { return *library_; }
+  /// JSON of the plugin's last_report ("{}" when it has none).
+  std::string last_report() const;
+
+ protected:
+  /// Turns a non-OK status into PluginError("<plugin>.<op>: <last_error>").
+  void check(checkout_status status, const char* op) const;
+  const checkout_plugin& d() const { return library_->descriptor(); }
+  void* self() const { return self_; }
+
+ private:
+  std::shared_ptr<PluginLibrary> library_;
+  void* self_ = nullptr;
+};
+
+/// A grasp-planner plugin instance.
+class GraspPlanner : public PluginInstance {
+ public:
+  /// @throws PluginError when the library is not a grasp planner or create fails.
+  GraspPlanner(std::shared_ptr<PluginLibrary> library, const std::string& config_json);
+  /// Grasps best first, at most `max_grasps`. @throws PluginError on a plugin error.
+  std::vector<checkout_grasp> plan(const checkout_depth_frame& frame, uint32_t max_grasps = 16);
+};
+
+/// A barcode-reader plugin instance.
+class BarcodeReader : public PluginInstance {
+ public:
+  BarcodeReader(std::shared_ptr<PluginLibrary> library, const std::string& config_json);
+  /// Every candidate with its verdict. @throws PluginError on a plugin error.
+  std::vector<checkout_barcode> read(const checkout_color_image& image);
+};
+
+/// A robot-driver plugin instance. Every motion throws PluginError on a driver
+/// error; a CHECKOUT_ERR_FAULT is reported as DriverFault so callers can tell a
+/// robot fault from a plugin bug.
+class RobotDriver : public PluginInstance {
+ public:
+  class DriverFault : public PluginError {
+   public:
+    using PluginError::PluginError;
+  };
+
+  RobotDriver(std::shared_ptr<PluginLibrary> library, const std::string& config_json);
+  /// The frame's buffers are the driver's, valid until the next capture.
+  checkout_depth_frame capture_scene();
+  checkout_grasp_outcome execute_grasp(const checkout_grasp& grasp);
+  checkout_grasp_outcome lift();
+  /// Image valid until the next present; `held` is the slip check.
+  checkout_color_image present(double wrist_angle, bool flipped, checkout_grasp_outcome* held);
+  checkout_grasp_outcome place_back();
+  void drop_in_bag();
+  bool table_empty();
+  void reset_scene(const std::string& scene_json);
+  std::string status_json();
+
+ private:
+  void check_driver(checkout_status status, const char* op) const;
+};
+
+}  // namespace checkout::host
+
+#endif  // CHECKOUT_SERVER_PLUGIN_HOST_PLUGIN_HOST_H_

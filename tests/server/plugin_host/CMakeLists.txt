@@ -1,0 +1,2 @@
+checkout_add_test(plugin_host_test SOURCES plugin_host_test.cc LIBS checkout_plugin_host)
+add_dependencies(plugin_host_test fake_plugins)

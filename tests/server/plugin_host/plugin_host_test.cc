@@ -1,0 +1,126 @@
+#include "plugin_host/plugin_host.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace checkout::host {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+const fs::path kFakes = CHECKOUT_FAKE_PLUGIN_DIR;
+
+std::string load_error(const std::string& name, checkout_plugin_kind kind) {
+  PluginHost host({kFakes});
+  try {
+    auto lib = host.load(name, kind);
+    GraspPlanner planner(lib, "{}");
+  } catch (const PluginError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PluginHost, LoadsAGoodPluginAndCallsIt) {
+  PluginHost host({kFakes});
+  auto lib = host.load("fake_flaw_none", CHECKOUT_KIND_GRASP_PLANNER);
+  EXPECT_EQ(lib->name(), "fake_flaw_none");
+  GraspPlanner planner(lib, "{}");
+  checkout_depth_frame frame{};
+  EXPECT_TRUE(planner.plan(frame).empty());
+}
+
+TEST(PluginHost, NotFoundNamesThePluginAndTheFolders) {
+  EXPECT_THAT(load_error("no_such_plugin", CHECKOUT_KIND_GRASP_PLANNER),
+              AllOf(HasSubstr("no_such_plugin"), HasSubstr("not found"), HasSubstr(kFakes.string())));
+}
+
+TEST(PluginHost, NotALibraryNamesTheFile) {
+  EXPECT_THAT(load_error("fake_garbage", CHECKOUT_KIND_GRASP_PLANNER),
+              AllOf(HasSubstr("libfake_garbage.so"), HasSubstr("cannot load")));
+}
+
+TEST(PluginHost, UnresolvedSymbolIsRefusedAtLoad) {
+  EXPECT_THAT(load_error("fake_flaw_unresolved", CHECKOUT_KIND_GRASP_PLANNER),
+              AllOf(HasSubstr("libfake_flaw_unresolved.so"), HasSubstr("checkout_fake_symbol_that_does_not_exist")));
+}
+
+TEST(PluginHost, MissingEntrySymbolIsNamed) {
+  EXPECT_THAT(load_error("fake_flaw_no_entry", CHECKOUT_KIND_GRASP_PLANNER),
+              AllOf(HasSubstr("libfake_flaw_no_entry.so"), HasSubstr("missing symbol checkout_plugin_entry")));
+}
+
+TEST(PluginHost, NullDescriptorIsRefused) {
+  EXPECT_THAT(load_error("fake_flaw_null_entry", CHECKOUT_KIND_GRASP_PLANNER),
+              AllOf(HasSubstr("libfake_flaw_null_entry.so"), HasSubstr("returned NULL")));
+}
+
+TEST(PluginHost, WrongAbiNamesBothVersions) {
+  EXPECT_THAT(load_error("fake_flaw_wrong_abi", CHECKOUT_KIND_GRASP_PLANNER),
+              AllOf(HasSubstr("libfake_flaw_wrong_abi.so"), HasSubstr("wrong ABI"),
+                    HasSubstr("ABI 99.0"), HasSubstr("host has ABI 1.0")));
+}
+
+TEST(PluginHost, WrongKindNamesBothKinds) {
+  EXPECT_THAT(load_error("fake_flaw_none", CHECKOUT_KIND_ROBOT_DRIVER),
+              AllOf(HasSubstr("libfake_flaw_none.so"), HasSubstr("wrong kind"),
+                    HasSubstr("is a grasp_planner"), HasSubstr("expected a robot_driver")));
+}
+
+TEST(PluginHost, CreateFailureCarriesThePluginsReason) {
+  EXPECT_THAT(load_error("fake_flaw_create_fails", CHECKOUT_KIND_GRASP_PLANNER),
+              AllOf(HasSubstr("fake_flaw_create_fails"), HasSubstr("create failed"),
+                    HasSubstr("create refused on purpose")));
+}
+
+TEST(PluginHost, ExceptionInsidePluginBecomesAnErrorAndTheHostGoesOn) {
+  PluginHost host({kFakes});
+  GraspPlanner planner(host.load("fake_flaw_throws", CHECKOUT_KIND_GRASP_PLANNER), "{}");
+  checkout_depth_frame frame{};
+  for (int i = 0; i < 3; ++i) {
+    try {
+      planner.plan(frame);
+      FAIL() << "plan should have failed";
+    } catch (const PluginError& e) {
+      EXPECT_THAT(e.what(), AllOf(HasSubstr("fake_flaw_throws.plan"), HasSubstr("plan threw on purpose")));
+    }
+  }
+}
+
+TEST(PluginHost, PathNamesLoadDirectly) {
+  PluginHost host({});
+  auto lib = host.load((kFakes / "libfake_flaw_none.so").string(), CHECKOUT_KIND_GRASP_PLANNER);
+  EXPECT_EQ(lib->name(), "fake_flaw_none");
+}
+
+TEST(PluginHost, KindNamesRoundTrip) {
+  for (auto k : {CHECKOUT_KIND_GRASP_PLANNER, CHECKOUT_KIND_BARCODE_READER, CHECKOUT_KIND_ROBOT_DRIVER})
+    EXPECT_EQ(kind_from_name(kind_name(k)), k);
+  EXPECT_THROW(kind_from_name("toaster"), std::invalid_argument);
+}
+
+TEST(PluginHost, ListsManifestsAndReportsBadOnes) {
+  const fs::path dir = fs::temp_directory_path() / ("checkout_manifest_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "good.json") << R"({"name":"good","kind":"grasp_planner","version":"1","library":"libgood.so"})";
+  std::ofstream(dir / "bad.json") << "{ not json";
+  PluginHost host({dir});
+  std::vector<std::string> problems;
+  auto list = host.list(&problems);
+  fs::remove_all(dir);
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0].name, "good");
+  EXPECT_EQ(list[0].library.filename(), "libgood.so");
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_THAT(problems[0], HasSubstr("bad.json"));
+}
+
+}  // namespace
+}  // namespace checkout::host
