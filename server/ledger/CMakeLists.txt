@@ -1,0 +1,12 @@
+# The schema SQL is compiled in; editing a schema/ file regenerates the source.
+file(GLOB schema_files ${CMAKE_SOURCE_DIR}/schema/*.sql)
+set(embedded ${CMAKE_CURRENT_BINARY_DIR}/schema_migrations.cc)
+add_custom_command(OUTPUT ${embedded}
+  COMMAND ${CMAKE_COMMAND} -DSCHEMA_DIR=${CMAKE_SOURCE_DIR}/schema -DOUT=${embedded}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_schema.cmake
+  DEPENDS ${schema_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_schema.cmake
+  COMMENT "Embedding ledger schema migrations")
+
+add_library(checkout_ledger STATIC sqlite.cc migrations.cc ledger.cc ${embedded})
+target_include_directories(checkout_ledger PUBLIC ${CMAKE_SOURCE_DIR}/server)
+target_link_libraries(checkout_ledger PUBLIC SQLite::SQLite3 nlohmann_json::nlohmann_json)

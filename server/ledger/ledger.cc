@@ -1,0 +1,438 @@
+#include "ledger/ledger.h"
+
+#include <chrono>
+#include <fstream>
+#include <random>
+
+#include "ledger/migrations.h"
+
+namespace checkout::ledger {
+namespace {
+
+using nlohmann::json;
+
+std::string now_iso() {
+  const auto now = std::chrono::system_clock::now();
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count();
+  const std::time_t secs = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms % 1000));
+  return buf;
+}
+
+// Sortable by creation time, unique across restarts: co_20261214T014512Z_3fa9c1d2.
+std::string new_checkout_id(const std::string& at) {
+  static thread_local std::mt19937_64 rng{std::random_device{}()};
+  std::string compact;
+  for (char ch : at.substr(0, 19))
+    if (ch != '-' && ch != ':') compact += ch;
+  char suffix[16];
+  std::snprintf(suffix, sizeof suffix, "%08x", static_cast<unsigned>(rng()));
+  return "co_" + compact + "Z_" + suffix;
+}
+
+bool is_gtin14_text(const std::string& g) {
+  return g.size() == 14 && g.find_first_not_of("0123456789") == std::string::npos;
+}
+
+constexpr const char* kSummarySelect = R"sql(
+  SELECT c.id, c.lane, c.created_at, c.currency, c.request_json, s.state, s.state_at,
+    (SELECT count(*) FILTER (WHERE voids_line IS NULL) - count(*) FILTER (WHERE voids_line IS NOT NULL)
+       FROM line_items li WHERE li.checkout_id = c.id),
+    (SELECT coalesce(sum(CASE WHEN voids_line IS NULL THEN price_cents ELSE -price_cents END), 0)
+       FROM line_items li WHERE li.checkout_id = c.id),
+    (SELECT count(*) FROM line_items li WHERE li.checkout_id = c.id AND price_cents IS NULL
+       AND voids_line IS NULL),
+    (SELECT max(seq) FROM events e WHERE e.checkout_id = c.id)
+  FROM checkouts c JOIN checkout_states s ON s.checkout_id = c.id
+)sql";
+
+CheckoutSummary summary_from(const Statement& s) {
+  CheckoutSummary c;
+  c.id = s.text(0);
+  c.lane = s.text(1);
+  c.created_at = s.text(2);
+  c.currency = s.text(3);
+  c.request = json::parse(s.text(4));
+  c.state = s.text(5);
+  c.state_at = s.text(6);
+  c.item_count = s.int64(7);
+  c.total_cents = s.int64(8);
+  c.unpriced_items = s.int64(9);
+  c.last_seq = s.int64(10);
+  return c;
+}
+
+constexpr const char* kEventSelect =
+    "SELECT e.gseq, e.checkout_id, c.lane, e.seq, e.at, e.type, e.payload FROM events e "
+    "JOIN checkouts c ON c.id = e.checkout_id ";
+
+Event event_from(const Statement& s) {
+  return Event{s.int64(0), s.text(1), s.text(2), s.int64(3), s.text(4), s.text(5), json::parse(s.text(6))};
+}
+
+constexpr const char* kItemSelect =
+    "SELECT li.checkout_id, li.line_no, li.event_seq, li.gtin14, li.symbology, li.raw_text, li.name, "
+    "li.price_cents, li.voids_line, li.at FROM line_items li JOIN checkouts c ON c.id = li.checkout_id ";
+
+LineItem item_from(const Statement& s) {
+  return LineItem{s.text(0), s.int64(1), s.int64(2), s.text(3), s.text(4), s.text(5),
+                  s.opt_text(6), s.opt_int64(7), s.opt_int64(8), s.text(9)};
+}
+
+constexpr const char* kFailureSelect =
+    "SELECT f.checkout_id, f.event_seq, f.kind, f.message, f.needs_attention, f.at FROM failures f "
+    "JOIN checkouts c ON c.id = f.checkout_id ";
+
+Failure failure_from(const Statement& s) {
+  return Failure{s.text(0), s.int64(1), s.text(2), s.text(3), s.int64(4) != 0, s.text(5)};
+}
+
+// Appends "AND <col> <op> ?" for each present filter value; binds in order later.
+struct Where {
+  std::string sql;
+  std::vector<std::string> args;
+  void add(const std::optional<std::string>& v, const std::string& clause) {
+    if (!v) return;
+    sql += (sql.empty() ? " WHERE " : " AND ") + clause;
+    args.push_back(*v);
+  }
+  void bind(Statement& s) const {
+    for (size_t i = 0; i < args.size(); ++i) s.bind(static_cast<int>(i + 1), std::string_view(args[i]));
+  }
+};
+
+}  // namespace
+
+bool is_terminal_state(const std::string& state) {
+  return state == "completed" || state == "canceled" || state == "aborted";
+}
+
+class Ledger::ReadLease {
+ public:
+  ReadLease(Ledger& l, std::unique_ptr<Connection> c) : l_(l), c_(std::move(c)) {}
+  ReadLease(ReadLease&&) = default;
+  ~ReadLease() {
+    if (!c_) return;
+    std::lock_guard lock(l_.pool_mu_);
+    l_.readers_.push_back(std::move(c_));
+  }
+  Connection* operator->() { return c_.get(); }
+
+ private:
+  Ledger& l_;
+  std::unique_ptr<Connection> c_;
+};
+
+Ledger::Ledger(const std::filesystem::path& file) : file_(file) {
+  if (file.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(file.parent_path(), ec);
+  }
+  writer_ = std::make_unique<Connection>(file, false);
+  schema_version_ = migrate(*writer_, builtin_migrations());
+}
+
+Ledger::~Ledger() = default;
+
+Ledger::ReadLease Ledger::read() {
+  {
+    std::lock_guard lock(pool_mu_);
+    if (!readers_.empty()) {
+      auto c = std::move(readers_.back());
+      readers_.pop_back();
+      return ReadLease(*this, std::move(c));
+    }
+  }
+  return ReadLease(*this, std::make_unique<Connection>(file_, true));
+}
+
+bool Ledger::healthy() {
+  try {
+    auto r = read();
+    auto s = r->prepare("PRAGMA quick_check");
+    return s.step() && s.text(0) == "ok";
+  } catch (const LedgerError&) {
+    return false;
+  }
+}
+
+std::string Ledger::create_checkout(const std::string& lane, const json& request,
+                                    const std::string& currency,
+                                    const std::optional<std::string>& idempotency_key,
+                                    const std::string& request_hash) {
+  std::lock_guard lock(write_mu_);
+  Transaction tx(*writer_);
+  const std::string at = now_iso();
+  const std::string id = new_checkout_id(at);
+  writer_->prepare("INSERT INTO checkouts (id, lane, created_at, currency, request_json) VALUES (?,?,?,?,?)")
+      .bind(1, std::string_view(id)).bind(2, std::string_view(lane)).bind(3, std::string_view(at))
+      .bind(4, std::string_view(currency)).bind(5, std::string_view(request.dump())).run();
+  if (idempotency_key) {
+    writer_->prepare("INSERT INTO idempotency_keys (key, request_hash, checkout_id, created_at) VALUES (?,?,?,?)")
+        .bind(1, std::string_view(*idempotency_key)).bind(2, std::string_view(request_hash))
+        .bind(3, std::string_view(id)).bind(4, std::string_view(at)).run();
+  }
+  insert_event(id, "state", json{{"state", "accepted"}});
+  tx.commit();
+  return id;
+}
+
+// Caller holds write_mu_ inside a transaction.
+Event Ledger::insert_event(const std::string& checkout_id, const std::string& type, const json& payload) {
+  auto q = writer_->prepare("SELECT lane, (SELECT coalesce(max(seq), 0) FROM events WHERE checkout_id = ?1) "
+                            "FROM checkouts WHERE id = ?1");
+  q.bind(1, std::string_view(checkout_id));
+  if (!q.step()) throw LedgerError("unknown checkout '" + checkout_id + "'");
+  Event e;
+  e.checkout_id = checkout_id;
+  e.lane = q.text(0);
+  e.seq = q.int64(1) + 1;
+  e.at = now_iso();
+  e.type = type;
+  e.payload = payload;
+  writer_->prepare("INSERT INTO events (checkout_id, seq, at, type, payload) VALUES (?,?,?,?,?)")
+      .bind(1, std::string_view(checkout_id)).bind(2, e.seq).bind(3, std::string_view(e.at))
+      .bind(4, std::string_view(type)).bind(5, std::string_view(payload.dump())).run();
+  e.gseq = writer_->last_insert_rowid();
+  return e;
+}
+
+Event Ledger::append_event(const std::string& checkout_id, const std::string& type, const json& payload) {
+  std::lock_guard lock(write_mu_);
+  Transaction tx(*writer_);
+  Event e = insert_event(checkout_id, type, payload);
+  tx.commit();
+  return e;
+}
+
+Event Ledger::append_line_item(const std::string& checkout_id, const LineItemInput& item) {
+  if (!is_gtin14_text(item.gtin14))
+    throw LedgerError("line item: gtin14 must be 14 digits, got '" + item.gtin14 + "'");
+  std::lock_guard lock(write_mu_);
+  Transaction tx(*writer_);
+  auto q = writer_->prepare("SELECT coalesce(max(line_no), 0) + 1 FROM line_items WHERE checkout_id = ?");
+  q.bind(1, std::string_view(checkout_id));
+  q.step();
+  const int64_t line_no = q.int64(0);
+  json payload = item.details;
+  payload["line_no"] = line_no;
+  payload["gtin14"] = item.gtin14;
+  payload["symbology"] = item.symbology;
+  payload["raw_text"] = item.raw_text;
+  payload["name"] = item.name ? json(*item.name) : json(nullptr);
+  payload["price_cents"] = item.price_cents ? json(*item.price_cents) : json(nullptr);
+  if (item.voids_line) payload["voids_line"] = *item.voids_line;
+  Event e = insert_event(checkout_id, item.voids_line ? "void" : "item", payload);
+  writer_->prepare("INSERT INTO line_items (checkout_id, line_no, event_seq, gtin14, symbology, raw_text, "
+                   "name, price_cents, voids_line, at) VALUES (?,?,?,?,?,?,?,?,?,?)")
+      .bind(1, std::string_view(checkout_id)).bind(2, line_no).bind(3, e.seq)
+      .bind(4, std::string_view(item.gtin14)).bind(5, std::string_view(item.symbology))
+      .bind(6, std::string_view(item.raw_text)).bind(7, item.name).bind(8, item.price_cents)
+      .bind(9, item.voids_line).bind(10, std::string_view(e.at)).run();
+  tx.commit();
+  return e;
+}
+
+Event Ledger::append_failure(const std::string& checkout_id, const std::string& kind,
+                             const std::string& message, bool needs_attention, const json& details) {
+  std::lock_guard lock(write_mu_);
+  Transaction tx(*writer_);
+  json payload = details;
+  payload["kind"] = kind;
+  payload["message"] = message;
+  payload["needs_attention"] = needs_attention;
+  Event e = insert_event(checkout_id, "failure", payload);
+  writer_->prepare("INSERT INTO failures (checkout_id, event_seq, kind, message, needs_attention, at) "
+                   "VALUES (?,?,?,?,?,?)")
+      .bind(1, std::string_view(checkout_id)).bind(2, e.seq).bind(3, std::string_view(kind))
+      .bind(4, std::string_view(message)).bind(5, int64_t{needs_attention ? 1 : 0})
+      .bind(6, std::string_view(e.at)).run();
+  tx.commit();
+  return e;
+}
+
+void Ledger::upsert_product(const Product& p) {
+  if (!is_gtin14_text(p.gtin14)) throw LedgerError("product: gtin14 must be 14 digits, got '" + p.gtin14 + "'");
+  std::lock_guard lock(write_mu_);
+  writer_->prepare("INSERT INTO products (gtin14, name, price_cents, currency) VALUES (?,?,?,?) "
+                   "ON CONFLICT (gtin14) DO UPDATE SET name = excluded.name, "
+                   "price_cents = excluded.price_cents, currency = excluded.currency")
+      .bind(1, std::string_view(p.gtin14)).bind(2, std::string_view(p.name)).bind(3, p.price_cents)
+      .bind(4, std::string_view(p.currency)).run();
+}
+
+int Ledger::seed_catalogue(const std::filesystem::path& file, const std::string& default_currency) {
+  std::ifstream in(file);
+  if (!in) throw LedgerError("catalogue " + file.string() + ": cannot read");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw LedgerError("catalogue " + file.string() + ": not JSON: " + e.what());
+  }
+  const json& list = j.is_object() && j.contains("items") ? j["items"] : j;
+  if (!list.is_array()) throw LedgerError("catalogue " + file.string() + ": expected an array or {\"items\": [...]}");
+  std::vector<Product> products;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const json& e = list[i];
+    const std::string where = "catalogue " + file.string() + ": entry " + std::to_string(i) + ": ";
+    try {
+      Product p;
+      std::string g = e.contains("gtin14") ? e.at("gtin14").get<std::string>() : e.at("gtin").get<std::string>();
+      if (g.size() < 14) g.insert(0, 14 - g.size(), '0');
+      p.gtin14 = g;
+      p.name = e.at("name").get<std::string>();
+      p.price_cents = e.at("price_cents").get<int64_t>();
+      p.currency = e.value("currency", default_currency);
+      if (!is_gtin14_text(p.gtin14)) throw LedgerError("gtin '" + g + "' is not 8-14 digits");
+      products.push_back(std::move(p));
+    } catch (const std::exception& ex) {
+      throw LedgerError(where + ex.what());
+    }
+  }
+  std::lock_guard lock(write_mu_);
+  Transaction tx(*writer_);
+  for (const auto& p : products) {
+    writer_->prepare("INSERT INTO products (gtin14, name, price_cents, currency) VALUES (?,?,?,?) "
+                     "ON CONFLICT (gtin14) DO UPDATE SET name = excluded.name, "
+                     "price_cents = excluded.price_cents, currency = excluded.currency")
+        .bind(1, std::string_view(p.gtin14)).bind(2, std::string_view(p.name)).bind(3, p.price_cents)
+        .bind(4, std::string_view(p.currency)).run();
+  }
+  tx.commit();
+  return static_cast<int>(products.size());
+}
+
+std::optional<IdempotencyRecord> Ledger::find_idempotency_key(const std::string& key) {
+  auto r = read();
+  auto s = r->prepare("SELECT request_hash, checkout_id FROM idempotency_keys WHERE key = ?");
+  s.bind(1, std::string_view(key));
+  if (!s.step()) return std::nullopt;
+  return IdempotencyRecord{s.text(0), s.text(1)};
+}
+
+std::optional<CheckoutSummary> Ledger::checkout(const std::string& id) {
+  auto r = read();
+  auto s = r->prepare(std::string(kSummarySelect) + " WHERE c.id = ?");
+  s.bind(1, std::string_view(id));
+  if (!s.step()) return std::nullopt;
+  return summary_from(s);
+}
+
+std::vector<CheckoutSummary> Ledger::checkouts(const CheckoutFilter& f) {
+  Where w;
+  w.add(f.lane, "c.lane = ?");
+  w.add(f.state, "s.state = ?");
+  w.add(f.since, "c.created_at >= ?");
+  w.add(f.until, "c.created_at < ?");
+  auto r = read();
+  auto s = r->prepare(std::string(kSummarySelect) + w.sql + " ORDER BY c.created_at DESC, c.id DESC LIMIT " +
+                      std::to_string(std::max<int64_t>(0, f.limit)));
+  w.bind(s);
+  std::vector<CheckoutSummary> out;
+  while (s.step()) out.push_back(summary_from(s));
+  return out;
+}
+
+std::vector<CheckoutSummary> Ledger::unfinished_checkouts() {
+  auto r = read();
+  auto s = r->prepare(std::string(kSummarySelect) +
+                      " WHERE s.state NOT IN ('completed', 'canceled', 'aborted') ORDER BY c.created_at");
+  std::vector<CheckoutSummary> out;
+  while (s.step()) out.push_back(summary_from(s));
+  return out;
+}
+
+std::vector<Event> Ledger::events(const std::string& checkout_id, int64_t after_seq, int64_t limit) {
+  auto r = read();
+  auto s = r->prepare(std::string(kEventSelect) + "WHERE e.checkout_id = ? AND e.seq > ? ORDER BY e.seq LIMIT ?");
+  s.bind(1, std::string_view(checkout_id)).bind(2, after_seq).bind(3, limit);
+  std::vector<Event> out;
+  while (s.step()) out.push_back(event_from(s));
+  return out;
+}
+
+std::vector<Event> Ledger::lane_events(const std::string& lane, int64_t after_gseq, int64_t limit) {
+  auto r = read();
+  auto s = r->prepare(std::string(kEventSelect) + "WHERE c.lane = ? AND e.gseq > ? ORDER BY e.gseq LIMIT ?");
+  s.bind(1, std::string_view(lane)).bind(2, after_gseq).bind(3, limit);
+  std::vector<Event> out;
+  while (s.step()) out.push_back(event_from(s));
+  return out;
+}
+
+std::vector<LineItem> Ledger::line_items(const std::string& checkout_id) {
+  auto r = read();
+  auto s = r->prepare(std::string(kItemSelect) + "WHERE li.checkout_id = ? ORDER BY li.line_no");
+  s.bind(1, std::string_view(checkout_id));
+  std::vector<LineItem> out;
+  while (s.step()) out.push_back(item_from(s));
+  return out;
+}
+
+std::vector<LineItem> Ledger::line_items(const TimeFilter& f) {
+  Where w;
+  w.add(f.since, "li.at >= ?");
+  w.add(f.until, "li.at < ?");
+  w.add(f.lane, "c.lane = ?");
+  auto r = read();
+  auto s = r->prepare(std::string(kItemSelect) + w.sql + " ORDER BY li.id DESC LIMIT " + std::to_string(f.limit));
+  w.bind(s);
+  std::vector<LineItem> out;
+  while (s.step()) out.push_back(item_from(s));
+  return out;
+}
+
+std::vector<Failure> Ledger::failures(const std::string& checkout_id) {
+  auto r = read();
+  auto s = r->prepare(std::string(kFailureSelect) + "WHERE f.checkout_id = ? ORDER BY f.id");
+  s.bind(1, std::string_view(checkout_id));
+  std::vector<Failure> out;
+  while (s.step()) out.push_back(failure_from(s));
+  return out;
+}
+
+std::vector<Failure> Ledger::failures(const TimeFilter& f) {
+  Where w;
+  w.add(f.since, "f.at >= ?");
+  w.add(f.until, "f.at < ?");
+  w.add(f.lane, "c.lane = ?");
+  auto r = read();
+  auto s = r->prepare(std::string(kFailureSelect) + w.sql + " ORDER BY f.id DESC LIMIT " + std::to_string(f.limit));
+  w.bind(s);
+  std::vector<Failure> out;
+  while (s.step()) out.push_back(failure_from(s));
+  return out;
+}
+
+std::vector<DayTotal> Ledger::totals_by_day(const TimeFilter& f) {
+  Where w;
+  w.add(f.since, "li.at >= ?");
+  w.add(f.until, "li.at < ?");
+  w.add(f.lane, "c.lane = ?");
+  auto r = read();
+  auto s = r->prepare(
+      "SELECT substr(li.at, 1, 10) AS day, count(DISTINCT li.checkout_id), "
+      "count(*) FILTER (WHERE li.voids_line IS NULL) - count(*) FILTER (WHERE li.voids_line IS NOT NULL), "
+      "coalesce(sum(CASE WHEN li.voids_line IS NULL THEN li.price_cents ELSE -li.price_cents END), 0) "
+      "FROM line_items li JOIN checkouts c ON c.id = li.checkout_id" +
+      w.sql + " GROUP BY day ORDER BY day DESC LIMIT " + std::to_string(f.limit));
+  w.bind(s);
+  std::vector<DayTotal> out;
+  while (s.step()) out.push_back(DayTotal{s.text(0), s.int64(1), s.int64(2), s.int64(3)});
+  return out;
+}
+
+std::optional<Product> Ledger::product(const std::string& gtin14) {
+  auto r = read();
+  auto s = r->prepare("SELECT gtin14, name, price_cents, currency FROM products WHERE gtin14 = ?");
+  s.bind(1, std::string_view(gtin14));
+  if (!s.step()) return std::nullopt;
+  return Product{s.text(0), s.text(1), s.int64(2), s.text(3)};
+}
+
+}  // namespace checkout::ledger

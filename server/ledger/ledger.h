@@ -1,0 +1,174 @@
+// The SQLite sales ledger: the system of record of every checkout, item and failure.
+#ifndef CHECKOUT_SERVER_LEDGER_LEDGER_H_
+#define CHECKOUT_SERVER_LEDGER_LEDGER_H_
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ledger/sqlite.h"
+
+namespace checkout::ledger {
+
+/// One step of a checkout. seq counts 1, 2, ... within the checkout; gseq orders
+/// all events of the ledger (lane-wide streams resume from it).
+struct Event {
+  int64_t gseq = 0;
+  std::string checkout_id;
+  std::string lane;
+  int64_t seq = 0;
+  std::string at;  ///< ISO 8601 UTC, millisecond precision
+  std::string type;
+  nlohmann::json payload;
+};
+
+struct LineItemInput {
+  std::string gtin14;       ///< 14 digits, check digit verified by the caller
+  std::string symbology;
+  std::string raw_text;
+  std::optional<std::string> name;        ///< from the catalogue when known
+  std::optional<int64_t> price_cents;     ///< from the catalogue when known
+  std::optional<int64_t> voids_line;      ///< set for a void row
+  nlohmann::json details = nlohmann::json::object();  ///< extra fields for the event
+};
+
+struct LineItem {
+  std::string checkout_id;
+  int64_t line_no = 0;
+  int64_t event_seq = 0;
+  std::string gtin14, symbology, raw_text;
+  std::optional<std::string> name;
+  std::optional<int64_t> price_cents;
+  std::optional<int64_t> voids_line;
+  std::string at;
+};
+
+struct Failure {
+  std::string checkout_id;
+  int64_t event_seq = 0;
+  std::string kind;  ///< missed, slipped, two_items, collision, no_grasp, barcode_not_found, ...
+  std::string message;
+  bool needs_attention = false;
+  std::string at;
+};
+
+struct Product {
+  std::string gtin14;
+  std::string name;
+  int64_t price_cents = 0;
+  std::string currency;
+};
+
+/// The checkout resource as the ledger knows it; state derives from its events.
+struct CheckoutSummary {
+  std::string id, lane, created_at, currency, state, state_at;
+  nlohmann::json request;
+  int64_t item_count = 0;     ///< line items minus voids
+  int64_t total_cents = 0;    ///< sum of known prices, voids subtracted
+  int64_t unpriced_items = 0; ///< items the catalogue did not know
+  int64_t last_seq = 0;
+};
+
+struct CheckoutFilter {
+  std::optional<std::string> lane, state, since, until;  ///< since/until: ISO 8601 prefixes
+  int64_t limit = 100;
+};
+
+struct TimeFilter {
+  std::optional<std::string> since, until, lane;
+  int64_t limit = 1000;
+};
+
+struct DayTotal {
+  std::string day;  ///< YYYY-MM-DD (UTC)
+  int64_t checkouts = 0, items = 0, total_cents = 0;
+};
+
+struct IdempotencyRecord {
+  std::string request_hash;
+  std::string checkout_id;
+};
+
+/// Thread-safe. One writer connection used under a mutex with BEGIN IMMEDIATE (the
+/// ledger has one writer by design), and read connections per caller so queries do
+/// not wait for writes (WAL). Every append returns only after COMMIT with
+/// synchronous=FULL: an acknowledged write survives a crash of the process or the
+/// machine.
+class Ledger {
+ public:
+  /// Opens (creating if needed) and migrates `file` to the built-in schema.
+  /// @throws LedgerError if the file is unusable or newer than this binary.
+  explicit Ledger(const std::filesystem::path& file);
+  ~Ledger();
+
+  const std::filesystem::path& file() const { return file_; }
+  int schema_version() const { return schema_version_; }
+  /// PRAGMA quick_check on a read connection: true when "ok".
+  bool healthy();
+
+  // ---- writes (each one transaction) ----
+
+  /// New checkout with event 1 = {"type":"state","payload":{"state":"accepted"}}, and
+  /// the idempotency key when given. Returns the new id.
+  /// @throws LedgerError if the key already exists (caller checks first).
+  std::string create_checkout(const std::string& lane, const nlohmann::json& request,
+                              const std::string& currency,
+                              const std::optional<std::string>& idempotency_key,
+                              const std::string& request_hash);
+  /// Appends one event with the next seq. @throws LedgerError for an unknown checkout.
+  Event append_event(const std::string& checkout_id, const std::string& type,
+                     const nlohmann::json& payload);
+  /// Event "item" (payload: the line) plus the line_items row, atomically.
+  Event append_line_item(const std::string& checkout_id, const LineItemInput& item);
+  /// Event "failure" plus the failures row, atomically.
+  Event append_failure(const std::string& checkout_id, const std::string& kind,
+                       const std::string& message, bool needs_attention,
+                       const nlohmann::json& details = nlohmann::json::object());
+  /// Inserts or updates catalogue rows; returns how many. Accepts a JSON array, or
+  /// an object with an "items" array, of {gtin|gtin14, name, price_cents[, currency]}.
+  /// @throws LedgerError naming the file and the entry that is wrong.
+  int seed_catalogue(const std::filesystem::path& file, const std::string& default_currency);
+  void upsert_product(const Product& p);
+
+  // ---- reads ----
+
+  std::optional<IdempotencyRecord> find_idempotency_key(const std::string& key);
+  std::optional<CheckoutSummary> checkout(const std::string& id);
+  std::vector<CheckoutSummary> checkouts(const CheckoutFilter& f);
+  /// Checkouts whose state is not terminal (completed, canceled, aborted).
+  std::vector<CheckoutSummary> unfinished_checkouts();
+  std::vector<Event> events(const std::string& checkout_id, int64_t after_seq, int64_t limit = 1000);
+  /// Events of every checkout of `lane` with gseq > after_gseq.
+  std::vector<Event> lane_events(const std::string& lane, int64_t after_gseq, int64_t limit = 1000);
+  std::vector<LineItem> line_items(const std::string& checkout_id);
+  std::vector<LineItem> line_items(const TimeFilter& f);
+  std::vector<Failure> failures(const std::string& checkout_id);
+  std::vector<Failure> failures(const TimeFilter& f);
+  std::vector<DayTotal> totals_by_day(const TimeFilter& f);
+  std::optional<Product> product(const std::string& gtin14);
+
+ private:
+  class ReadLease;
+  ReadLease read();
+  Event insert_event(const std::string& checkout_id, const std::string& type,
+                     const nlohmann::json& payload);
+
+  std::filesystem::path file_;
+  int schema_version_ = 0;
+  std::mutex write_mu_;
+  std::unique_ptr<Connection> writer_;
+  std::mutex pool_mu_;
+  std::vector<std::unique_ptr<Connection>> readers_;
+};
+
+/// True for completed, canceled, aborted.
+bool is_terminal_state(const std::string& state);
+
+}  // namespace checkout::ledger
+
+#endif  // CHECKOUT_SERVER_LEDGER_LEDGER_H_

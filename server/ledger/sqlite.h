@@ -1,0 +1,97 @@
+// A thin RAII layer over the SQLite C API: a connection, a prepared statement,
+// errors as exceptions that carry SQLite's message and the SQL that failed.
+#ifndef CHECKOUT_SERVER_LEDGER_SQLITE_H_
+#define CHECKOUT_SERVER_LEDGER_SQLITE_H_
+
+#include <sqlite3.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace checkout::ledger {
+
+/// A ledger operation failed; what() names the file or statement and SQLite's reason.
+class LedgerError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Statement;
+
+/// One SQLite connection, configured for the ledger on open (WAL, synchronous=FULL,
+/// foreign keys, recursive triggers, busy timeout): these pragmas, all but WAL, do
+/// not persist in the file, so every connection sets them.
+class Connection {
+ public:
+  /// @throws LedgerError when the file cannot be opened or is not a database.
+  Connection(const std::filesystem::path& file, bool read_only);
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+  ~Connection();
+
+  /// Runs one or more statements without results. @throws LedgerError.
+  void exec(std::string_view sql);
+  Statement prepare(std::string_view sql);
+  int64_t last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
+  sqlite3* raw() const { return db_; }
+  const std::filesystem::path& file() const { return file_; }
+
+ private:
+  std::filesystem::path file_;
+  sqlite3* db_ = nullptr;
+};
+
+/// A prepared statement; bind with 1-based indices, step, read columns 0-based.
+class Statement {
+ public:
+  Statement(sqlite3* db, std::string_view sql);
+  Statement(Statement&& o) noexcept : db_(o.db_), stmt_(o.stmt_) { o.stmt_ = nullptr; }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  ~Statement();
+
+  Statement& bind(int i, int64_t v);
+  Statement& bind(int i, std::string_view v);
+  Statement& bind(int i, std::nullopt_t);
+  Statement& bind(int i, const std::optional<int64_t>& v);
+  Statement& bind(int i, const std::optional<std::string>& v);
+  /// True while a row is available. @throws LedgerError (incl. trigger refusals).
+  bool step();
+  /// Runs to completion, for statements without results.
+  void run();
+
+  int64_t int64(int col) const { return sqlite3_column_int64(stmt_, col); }
+  std::string text(int col) const;
+  bool is_null(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
+  std::optional<int64_t> opt_int64(int col) const;
+  std::optional<std::string> opt_text(int col) const;
+
+ private:
+  [[noreturn]] void fail(const char* what) const;
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+/// BEGIN IMMEDIATE ... COMMIT, rolled back by the destructor unless committed.
+/// IMMEDIATE takes the write lock up front, so busy_timeout applies and a writer
+/// never fails half-way with SQLITE_BUSY on lock upgrade.
+class Transaction {
+ public:
+  explicit Transaction(Connection& c);
+  Transaction(const Transaction&) = delete;
+  Transaction& operator=(const Transaction&) = delete;
+  ~Transaction();
+  void commit();
+
+ private:
+  Connection& c_;
+  bool done_ = false;
+};
+
+}  // namespace checkout::ledger
+
+#endif  // CHECKOUT_SERVER_LEDGER_SQLITE_H_

@@ -1,0 +1,1 @@
+checkout_add_benchmark(ledger_bench SOURCES ledger_bench.cc LIBS checkout_ledger)

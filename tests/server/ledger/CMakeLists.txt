@@ -1,0 +1,2 @@
+checkout_add_test(ledger_test SOURCES ledger_test.cc LIBS checkout_ledger)
+checkout_add_test(ledger_crash_test SOURCES ledger_crash_test.cc LIBS checkout_ledger)
