@@ -12,7 +12,7 @@ namespace checkout::barcode_retail {
 enum class Decoder : uint8_t { kZxing = 0, kZbar = 1 };
 
 /// Name of a decoder for reports ("zxing", "zbar").
-const char* decoder_name(Decoder d);
+inline const char* decoder_name(Decoder d) { return d == Decoder::kZxing ? "zxing" : "zbar"; }
 
 /// A 2-D point in pixels (u = column, v = row).
 struct Point {

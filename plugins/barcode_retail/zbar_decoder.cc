@@ -27,6 +27,8 @@ std::unique_ptr<zbar_image_scanner_t, ScannerDeleter> make_scanner() {
   // ITF-14 and shorter retail ITF (even lengths from 4) must be reachable; the
   // acceptance rule, not the decoder, filters short misreads.
   zbar_image_scanner_set_config(s.get(), ZBAR_I25, ZBAR_CFG_MIN_LEN, 4);
+  // Code 128 text is ISO-8859-1: take the bytes, normalise() converts them.
+  zbar_image_scanner_set_config(s.get(), ZBAR_CODE128, ZBAR_CFG_BINARY, 1);
   zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_POSITION, 1);
   zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_X_DENSITY, 1);
   zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_Y_DENSITY, 1);
@@ -84,8 +86,6 @@ RawReads decode_zbar(const GrayView& image) {
   }
   return out;
 }
-
-const char* decoder_name(Decoder d) { return d == Decoder::kZxing ? "zxing" : "zbar"; }
 
 RawReads decode_with(Decoder decoder, const GrayView& image) {
   return decoder == Decoder::kZxing ? decode_zxing(image) : decode_zbar(image);

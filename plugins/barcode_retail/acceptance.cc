@@ -1,0 +1,102 @@
+#include "acceptance.h"
+
+#include <algorithm>
+#include <map>
+#include <utility>
+
+namespace checkout::barcode_retail {
+namespace {
+
+struct Box {
+  float u0, v0, u1, v1;
+};
+
+Box padded_box(const std::array<Point, 4>& c) {
+  Box b{c[0].u, c[0].v, c[0].u, c[0].v};
+  for (const Point& p : c) b.u0 = std::min(b.u0, p.u), b.u1 = std::max(b.u1, p.u), b.v0 = std::min(b.v0, p.v), b.v1 = std::max(b.v1, p.v);
+  // Linear decoders may report a single scan line: pad by a share of the length.
+  const float pad = 4 + 0.1f * std::max(b.u1 - b.u0, b.v1 - b.v0);
+  return {b.u0 - pad, b.v0 - pad, b.u1 + pad, b.v1 + pad};
+}
+
+enum class Loser { kFirst, kSecond, kBoth };
+
+// Which of two overlapping, different readings is marked CONFLICT.
+Loser resolve(const Judged& a, const Judged& b) {
+  // A plain ITF read inside a longer checked one is a short scan of it (ITF has
+  // no length field), not a second opinion.
+  if (!a.read.has_check && b.read.has_check && b.read.text.find(a.read.text) != std::string::npos) return Loser::kFirst;
+  if (!b.read.has_check && a.read.has_check && a.read.text.find(b.read.text) != std::string::npos) return Loser::kSecond;
+  // A lone read against one that both decoders made in several views is
+  // outvoted: it is reported as a conflict and does not veto the other.
+  auto strong = [](const Judged& j) { return j.confirmations >= kOutvoteMin && j.decoders >= 2; };
+  if (strong(a) && b.confirmations == 1) return Loser::kSecond;
+  if (strong(b) && a.confirmations == 1) return Loser::kFirst;
+  return Loser::kBoth;
+}
+
+}  // namespace
+
+bool outlines_overlap(const std::array<Point, 4>& a, const std::array<Point, 4>& b) {
+  const Box x = padded_box(a), y = padded_box(b);
+  return x.u0 <= y.u1 && y.u0 <= x.u1 && x.v0 <= y.v1 && y.v0 <= x.v1;
+}
+
+std::vector<Judged> judge(const std::vector<Observation>& obs, const std::set<std::string>& catalogue) {
+  std::vector<Judged> out;
+  std::map<std::string, size_t> group_of;  // main text -> index in out
+  std::map<std::string, size_t> bad_of;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    const NormalisedRead& r = obs[i].read;
+    auto& index = r.check_ok ? group_of : bad_of;
+    auto [it, fresh] = index.try_emplace(r.main_text, out.size());
+    if (fresh) {
+      Judged j;
+      j.read = r;
+      j.read.addon.clear();
+      j.read.text = r.main_text;
+      j.verdict = r.check_ok ? CHECKOUT_READ_UNCONFIRMED : CHECKOUT_READ_BAD_CHECK;
+      out.push_back(std::move(j));
+    }
+    out[it->second].observations.push_back(static_cast<int>(i));
+  }
+  for (Judged& j : out) {
+    if (j.verdict == CHECKOUT_READ_BAD_CHECK) continue;
+    std::set<std::pair<int, int>> sources;
+    std::set<int> decoders;
+    std::map<std::string, std::set<std::pair<int, int>>> addon_sources;
+    for (int i : j.observations) {
+      const auto src = std::make_pair(static_cast<int>(obs[i].decoder), obs[i].view);
+      sources.insert(src);
+      decoders.insert(src.first);
+      if (!obs[i].read.addon.empty()) addon_sources[obs[i].read.addon].insert(src);
+    }
+    j.confirmations = static_cast<int>(sources.size());
+    j.decoders = static_cast<int>(decoders.size());
+    for (const auto& [addon, srcs] : addon_sources)
+      if (srcs.size() >= 2 && j.read.addon.empty()) attach_addon(j.read, addon);
+    j.in_catalogue = !j.read.gtin14.empty() && catalogue.count(j.read.gtin14) > 0;
+    const bool confirmed = j.read.has_check ? (j.confirmations >= 2 || j.in_catalogue) : decoders.size() >= 2;
+    j.verdict = confirmed ? CHECKOUT_READ_ACCEPTED : CHECKOUT_READ_UNCONFIRMED;
+  }
+  // Different valid readings of overlapping outlines: one label read two ways.
+  std::vector<bool> conflict(out.size(), false);
+  for (size_t a = 0; a < out.size(); ++a)
+    for (size_t b = a + 1; b < out.size(); ++b) {
+      if (out[a].verdict == CHECKOUT_READ_BAD_CHECK || out[b].verdict == CHECKOUT_READ_BAD_CHECK) continue;
+      bool overlap = false;
+      for (int i : out[a].observations)
+        for (int k : out[b].observations) overlap = overlap || outlines_overlap(obs[i].corners, obs[k].corners);
+      if (!overlap) continue;
+      switch (resolve(out[a], out[b])) {
+        case Loser::kFirst: conflict[a] = true; break;
+        case Loser::kSecond: conflict[b] = true; break;
+        case Loser::kBoth: conflict[a] = conflict[b] = true; break;
+      }
+    }
+  for (size_t a = 0; a < out.size(); ++a)
+    if (conflict[a]) out[a].verdict = CHECKOUT_READ_CONFLICT;
+  return out;
+}
+
+}  // namespace checkout::barcode_retail

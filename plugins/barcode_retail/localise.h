@@ -1,0 +1,47 @@
+#ifndef CHECKOUT_BARCODE_RETAIL_LOCALISE_H_
+#define CHECKOUT_BARCODE_RETAIL_LOCALISE_H_
+
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+namespace checkout::barcode_retail {
+
+/// A region that looks like a linear barcode.
+struct Candidate {
+  /// Region in full-image pixels; angle (deg) is the scan direction, i.e. the
+  /// dominant gradient direction across the bars; width runs along it.
+  cv::RotatedRect box;
+  double coherence = 0;  ///< mean orientation coherence in [0, 1]
+  double score = 0;      ///< ranking: area x coherence
+};
+
+/// Settings of the localiser (defaults chosen on the DEV photos; see README).
+struct LocaliserOptions {
+  int work_size = 640;           ///< longest side of the analysis image, px
+  double min_coherence = 0.55;   ///< structure-tensor coherence of bar texture
+  double min_energy_frac = 0.1;  ///< gradient energy vs the 99th percentile
+  int max_candidates = 3;
+};
+
+/// Finds barcode-like regions and their orientation from the gradient structure
+/// tensor: parallel bars give strong, coherent gradients in one direction.
+/// Works at any in-plane angle. Returns at most max_candidates, best first.
+/// @pre gray is CV_8UC1 and non-empty.
+std::vector<Candidate> localise_barcodes(const cv::Mat& gray, const LocaliserOptions& options = {});
+
+/// An upright crop of `gray` around `box`, rotated so that the scan direction is
+/// horizontal, widened by quiet-zone margins and scaled so decoders get enough
+/// pixels (at least `min_rows` rows, about `target_len` px along the scan).
+/// `to_image` receives the 2x3 affine map from crop pixels back to `gray`.
+cv::Mat aligned_crop(const cv::Mat& gray, const cv::RotatedRect& box, double margin, int min_rows,
+                     double target_len, cv::Matx23d& to_image);
+
+/// `gray` rotated by `deg` (counter-clockwise) on a canvas large enough to hold
+/// it, the empty corners filled with the mean of the border pixels. `to_image`
+/// receives the map from rotated pixels back to `gray`.
+cv::Mat rotate_expand(const cv::Mat& gray, double deg, cv::Matx23d& to_image);
+
+}  // namespace checkout::barcode_retail
+
+#endif  // CHECKOUT_BARCODE_RETAIL_LOCALISE_H_

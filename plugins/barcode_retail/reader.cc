@@ -1,0 +1,267 @@
+#include "reader.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "gtin.h"
+#include "localise.h"
+
+namespace checkout::barcode_retail {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// Decoders need a few parallel scan lines; thinner inputs are scan-line strips.
+constexpr int kMinRows = 32;
+// Frames above this are only decoded through localised crops in fast mode:
+// a full 2 MP decode costs 25-60 ms per decoder.
+constexpr double kFullFrameMaxPixels = 1.0e6;
+
+struct View {
+  cv::Mat image;
+  cv::Matx23d to_image;  // view pixels -> original pixels
+  std::string name;
+};
+
+Point map_point(const cv::Matx23d& m, Point p) {
+  return {static_cast<float>(m(0, 0) * p.u + m(0, 1) * p.v + m(0, 2)),
+          static_cast<float>(m(1, 0) * p.u + m(1, 1) * p.v + m(1, 2))};
+}
+
+// The image itself, stretched across its thin side if it is a strip.
+View full_view(const cv::Mat& gray) {
+  View v{gray, cv::Matx23d(1, 0, 0, 0, 1, 0), "full"};
+  const double sy = gray.rows < kMinRows ? static_cast<double>(kMinRows) / gray.rows : 1.0;
+  const double sx = gray.cols < kMinRows ? static_cast<double>(kMinRows) / gray.cols : 1.0;
+  if (sx > 1 || sy > 1) {
+    cv::resize(gray, v.image, cv::Size(), sx, sy, cv::INTER_LINEAR);
+    v.to_image = cv::Matx23d(1 / sx, 0, 0, 0, 1 / sy, 0);
+  }
+  return v;
+}
+
+View crop_view(const cv::Mat& gray, const cv::RotatedRect& box, double margin, double target_len, std::string name) {
+  View v;
+  v.image = aligned_crop(gray, box, margin, kMinRows, target_len, v.to_image);
+  v.name = std::move(name);
+  return v;
+}
+
+// A box around what a decoder claimed, in original pixels, oriented along the
+// scan direction of the view it was read in.
+cv::RotatedRect box_of_read(const Observation& o, const View& v) {
+  const double dx = v.to_image(0, 0), dy = v.to_image(1, 0);
+  const double t = std::atan2(dy, dx), ct = std::cos(t), st = std::sin(t);
+  double a0 = 1e18, a1 = -1e18, b0 = 1e18, b1 = -1e18, cu = 0, cv_ = 0;
+  for (const Point& p : o.corners) cu += p.u / 4, cv_ += p.v / 4;
+  for (const Point& p : o.corners) {
+    const double a = (p.u - cu) * ct + (p.v - cv_) * st, b = -(p.u - cu) * st + (p.v - cv_) * ct;
+    a0 = std::min(a0, a), a1 = std::max(a1, a), b0 = std::min(b0, b), b1 = std::max(b1, b);
+  }
+  const double len = std::max(a1 - a0, 16.0);
+  const double across = std::max(b1 - b0, 0.3 * len);
+  return cv::RotatedRect(cv::Point2f(static_cast<float>(cu + 0.5 * (a0 + a1) * ct - 0.5 * (b0 + b1) * st),
+                                     static_cast<float>(cv_ + 0.5 * (a0 + a1) * st + 0.5 * (b0 + b1) * ct)),
+                         cv::Size2f(static_cast<float>(len), static_cast<float>(across)), static_cast<float>(t * 180 / CV_PI));
+}
+
+// Normalises one job's reads; zbar reports an add-on as its own symbol, so it
+// is joined to the EAN/UPC read of the same job.
+void collect(const RawReads& raws, const View& view, int view_index, std::vector<Observation>& out) {
+  std::string addon;
+  for (const RawRead& r : raws)
+    if (is_addon_read(r)) addon = r.text;
+  for (const RawRead& r : raws) {
+    auto n = normalise(r);
+    if (!n) continue;
+    if (!addon.empty() && n->addon.empty()) attach_addon(*n, addon);
+    Observation o;
+    o.read = std::move(*n);
+    o.decoder = r.decoder;
+    o.view = view_index;
+    for (int i = 0; i < 4; ++i) o.corners[i] = map_point(view.to_image, r.corners[i]);
+    out.push_back(std::move(o));
+  }
+}
+
+void decode_views(WorkerPool& pool, const std::vector<View>& views, size_t first, std::vector<Observation>& obs,
+                  CrashCounts& counts) {
+  std::vector<DecodeJob> jobs;
+  std::vector<size_t> job_view;
+  for (size_t i = first; i < views.size(); ++i)
+    for (Decoder d : {Decoder::kZxing, Decoder::kZbar}) {
+      const cv::Mat& m = views[i].image;
+      jobs.push_back({GrayView{m.data, m.cols, m.rows, static_cast<int>(m.step)}, d, {}, DecodeOutcome::kOk});
+      job_view.push_back(i);
+    }
+  pool.run(jobs, counts);
+  for (size_t j = 0; j < jobs.size(); ++j)
+    collect(jobs[j].reads, views[job_view[j]], static_cast<int>(job_view[j]), obs);
+}
+
+std::array<Point, 4> corners_of(const cv::RotatedRect& r) {
+  cv::Point2f p[4];
+  r.points(p);  // bottom-left, top-left, top-right, bottom-right
+  return {Point{p[1].x, p[1].y}, Point{p[2].x, p[2].y}, Point{p[3].x, p[3].y}, Point{p[0].x, p[0].y}};
+}
+
+}  // namespace
+
+ReaderConfig parse_config(const std::string& text) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text.empty() ? "{}" : text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("barcode_retail config: not JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw std::invalid_argument("barcode_retail config: must be a JSON object");
+  ReaderConfig c;
+  for (const auto& [key, value] : j.items()) {
+    if (key == "mode") {
+      if (!value.is_string() || (value != "fast" && value != "sweep"))
+        throw std::invalid_argument("barcode_retail config: \"mode\" must be \"fast\" or \"sweep\"");
+      c.mode = value == "fast" ? Mode::kFast : Mode::kSweep;
+    } else if (key == "threads") {
+      if (!value.is_number_integer() || value.get<int>() < 1 || value.get<int>() > 16)
+        throw std::invalid_argument("barcode_retail config: \"threads\" must be an integer 1..16");
+      c.threads = value.get<int>();
+    } else if (key == "timeout_ms") {
+      if (!value.is_number_integer() || value.get<int>() < 100)
+        throw std::invalid_argument("barcode_retail config: \"timeout_ms\" must be an integer >= 100");
+      c.timeout_ms = value.get<int>();
+    } else if (key == "worker_path") {
+      if (!value.is_string()) throw std::invalid_argument("barcode_retail config: \"worker_path\" must be a string");
+      c.worker_path = value.get<std::string>();
+    } else if (key == "catalogue") {
+      if (!value.is_array()) throw std::invalid_argument("barcode_retail config: \"catalogue\" must be an array of GTINs");
+      for (const auto& g : value) {
+        const auto g14 = g.is_string() ? to_gtin14(g.get<std::string>()) : std::nullopt;
+        if (!g14) throw std::invalid_argument("barcode_retail config: catalogue entry " + g.dump() + " is not a valid GTIN");
+        c.catalogue.insert(*g14);
+      }
+    } else {
+      throw std::invalid_argument("barcode_retail config: unknown key \"" + key + "\"");
+    }
+  }
+  return c;
+}
+
+Reader::Reader(ReaderConfig config)
+    : config_([&] {
+        if (config.worker_path.empty()) config.worker_path = default_worker_path();
+        if (config.worker_path.empty())
+          throw std::runtime_error("barcode_retail: checkout-barcode-worker not found beside the plugin; set \"worker_path\"");
+        return config;
+      }()),
+      pool_(config_.worker_path, config_.threads, config_.timeout_ms) {}
+
+ReadResult Reader::read(const cv::Mat& gray) {
+  if (gray.empty() || gray.type() != CV_8UC1) throw std::invalid_argument("barcode_retail: image must be non-empty 8-bit grey");
+  const auto t0 = Clock::now();
+  ReadResult result;
+  std::vector<View> views;
+  std::vector<Observation> obs;
+  double localise_ms = 0, decode_ms = 0, confirm_ms = 0;
+  int candidates = 0;
+
+  if (config_.mode == Mode::kSweep) {
+    views.push_back(full_view(gray));
+    for (int k = 1; k < 8; ++k) {
+      View v;
+      v.image = rotate_expand(views[0].image, 45.0 * k, v.to_image);
+      // compose: rotated -> stretched full view -> original
+      const cv::Matx23d& f = views[0].to_image;
+      v.to_image = cv::Matx23d(f(0, 0) * v.to_image(0, 0), f(0, 0) * v.to_image(0, 1), f(0, 0) * v.to_image(0, 2),
+                               f(1, 1) * v.to_image(1, 0), f(1, 1) * v.to_image(1, 1), f(1, 1) * v.to_image(1, 2));
+      v.name = "rot" + std::to_string(45 * k);
+      views.push_back(std::move(v));
+    }
+    const auto t1 = Clock::now();
+    decode_views(pool_, views, 0, obs, result.crashes);
+    decode_ms = ms_since(t1);
+  } else {
+    const auto t1 = Clock::now();
+    const std::vector<Candidate> found = localise_barcodes(gray);
+    candidates = static_cast<int>(found.size());
+    if (gray.total() <= kFullFrameMaxPixels || found.empty()) views.push_back(full_view(gray));
+    for (size_t i = 0; i < found.size(); ++i)
+      views.push_back(crop_view(gray, found[i].box, 0.25, 640, "crop" + std::to_string(i)));
+    localise_ms = ms_since(t1);
+    const auto t2 = Clock::now();
+    decode_views(pool_, views, 0, obs, result.crashes);
+    decode_ms = ms_since(t2);
+
+    // Nothing valid from the crops of a large frame: fall back to the whole frame.
+    bool any_valid = false;
+    for (const Observation& o : obs) any_valid = any_valid || o.read.check_ok;
+    if (!any_valid && views.front().name != "full") {
+      views.push_back(full_view(gray));
+      decode_views(pool_, views, views.size() - 1, obs, result.crashes);
+    }
+
+    // Confirmation round: a read seen in one view only is re-read from a crop
+    // cut around what the decoder itself reported.
+    const auto t3 = Clock::now();
+    const std::vector<Judged> first = judge(obs, config_.catalogue);
+    const size_t before = views.size();
+    for (const Judged& j : first) {
+      // An add-on seen by one source only also asks for a second look.
+      int addon_reads = 0;
+      for (int i : j.observations) addon_reads += !obs[i].read.addon.empty();
+      const bool unconfirmed = j.verdict == CHECKOUT_READ_UNCONFIRMED && !j.in_catalogue;
+      if (!unconfirmed && !(j.verdict == CHECKOUT_READ_ACCEPTED && addon_reads == 1)) continue;
+      int pick = j.observations.front();
+      for (int i : j.observations)
+        if (!obs[i].read.addon.empty()) pick = i;
+      const Observation& o = obs[pick];
+      // Wider margins when the add-on (right of the main symbol) must be inside.
+      views.push_back(crop_view(gray, box_of_read(o, views[o.view]), addon_reads ? 0.6 : 0.35, 400,
+                                "recrop" + std::to_string(views.size())));
+    }
+    if (views.size() > before) decode_views(pool_, views, before, obs, result.crashes);
+    confirm_ms = ms_since(t3);
+  }
+
+  for (Judged& j : judge(obs, config_.catalogue)) {
+    Symbol s;
+    std::vector<cv::Point2f> pts;
+    for (int i : j.observations) {
+      for (const Point& p : obs[i].corners) pts.emplace_back(p.u, p.v);
+      s.sources.push_back(std::string(decoder_name(obs[i].decoder)) + "@" + views[obs[i].view].name);
+    }
+    s.region = cv::minAreaRect(pts);
+    s.corners = corners_of(s.region);
+    s.judged = std::move(j);
+    result.symbols.push_back(std::move(s));
+  }
+  std::stable_sort(result.symbols.begin(), result.symbols.end(), [](const Symbol& a, const Symbol& b) {
+    return a.judged.verdict < b.judged.verdict;
+  });
+
+  lifetime_.crashes += result.crashes.crashes;
+  lifetime_.timeouts += result.crashes.timeouts;
+  lifetime_.restarts += result.crashes.restarts;
+  result.total_ms = ms_since(t0);
+  nlohmann::json rep = {
+      {"mode", config_.mode == Mode::kFast ? "fast" : "sweep"},
+      {"threads", config_.threads},
+      {"views", views.size()},
+      {"decodes", 2 * views.size()},
+      {"candidates", candidates},
+      {"timing_ms", {{"localise", localise_ms}, {"decode", decode_ms}, {"confirm", confirm_ms}, {"total", result.total_ms}}},
+      {"crashes_contained", result.crashes.crashes},
+      {"timeouts", result.crashes.timeouts},
+      {"worker_restarts", result.crashes.restarts},
+      {"crash_details", result.crashes.details},
+      {"lifetime", {{"crashes_contained", lifetime_.crashes}, {"timeouts", lifetime_.timeouts}, {"worker_restarts", lifetime_.restarts}}},
+  };
+  result.report_json = rep.dump();
+  return result;
+}
+
+}  // namespace checkout::barcode_retail
