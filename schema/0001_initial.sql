@@ -72,10 +72,11 @@ CREATE INDEX failures_by_time ON failures (at);
 
 -- The state of a checkout is the payload of its latest 'state' event.
 CREATE VIEW checkout_states AS
-  SELECT e.checkout_id, json_extract(e.payload, '$.state') AS state, e.at AS state_at
+  SELECT e.checkout_id, json_extract(e.payload, '$.state') AS state,
+         coalesce(json_extract(e.payload, '$.reason'), '') AS reason, e.at AS state_at
   FROM events e
-  WHERE e.type = 'state'
-    AND e.seq = (SELECT max(seq) FROM events x WHERE x.checkout_id = e.checkout_id AND x.type = 'state');
+  WHERE e.type = 'checkout.state'
+    AND e.seq = (SELECT max(seq) FROM events x WHERE x.checkout_id = e.checkout_id AND x.type = 'checkout.state');
 
 -- Append-only. With recursive_triggers=ON (set on every connection) the delete
 -- half of INSERT OR REPLACE fires the DELETE triggers too, so REPLACE is refused.

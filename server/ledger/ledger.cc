@@ -46,7 +46,7 @@ constexpr const char* kSummarySelect = R"sql(
        FROM line_items li WHERE li.checkout_id = c.id),
     (SELECT count(*) FROM line_items li WHERE li.checkout_id = c.id AND price_cents IS NULL
        AND voids_line IS NULL),
-    (SELECT max(seq) FROM events e WHERE e.checkout_id = c.id)
+    (SELECT max(seq) FROM events e WHERE e.checkout_id = c.id), s.reason
   FROM checkouts c JOIN checkout_states s ON s.checkout_id = c.id
 )sql";
 
@@ -63,6 +63,7 @@ CheckoutSummary summary_from(const Statement& s) {
   c.total_cents = s.int64(8);
   c.unpriced_items = s.int64(9);
   c.last_seq = s.int64(10);
+  c.reason = s.text(11);
   return c;
 }
 
@@ -176,7 +177,7 @@ std::string Ledger::create_checkout(const std::string& lane, const json& request
         .bind(1, std::string_view(*idempotency_key)).bind(2, std::string_view(request_hash))
         .bind(3, std::string_view(id)).bind(4, std::string_view(at)).run();
   }
-  insert_event(id, "state", json{{"state", "accepted"}});
+  insert_event(id, "checkout.state", json{{"state", "accepted"}});
   tx.commit();
   return id;
 }
@@ -226,7 +227,7 @@ Event Ledger::append_line_item(const std::string& checkout_id, const LineItemInp
   payload["name"] = item.name ? json(*item.name) : json(nullptr);
   payload["price_cents"] = item.price_cents ? json(*item.price_cents) : json(nullptr);
   if (item.voids_line) payload["voids_line"] = *item.voids_line;
-  Event e = insert_event(checkout_id, item.voids_line ? "void" : "item", payload);
+  Event e = insert_event(checkout_id, item.voids_line ? "item.voided" : "item.added", payload);
   writer_->prepare("INSERT INTO line_items (checkout_id, line_no, event_seq, gtin14, symbology, raw_text, "
                    "name, price_cents, voids_line, at) VALUES (?,?,?,?,?,?,?,?,?,?)")
       .bind(1, std::string_view(checkout_id)).bind(2, line_no).bind(3, e.seq)
@@ -245,7 +246,7 @@ Event Ledger::append_failure(const std::string& checkout_id, const std::string& 
   payload["kind"] = kind;
   payload["message"] = message;
   payload["needs_attention"] = needs_attention;
-  Event e = insert_event(checkout_id, "failure", payload);
+  Event e = insert_event(checkout_id, "failure.recorded", payload);
   writer_->prepare("INSERT INTO failures (checkout_id, event_seq, kind, message, needs_attention, at) "
                    "VALUES (?,?,?,?,?,?)")
       .bind(1, std::string_view(checkout_id)).bind(2, e.seq).bind(3, std::string_view(kind))

@@ -67,6 +67,7 @@ struct Product {
 /// The checkout resource as the ledger knows it; state derives from its events.
 struct CheckoutSummary {
   std::string id, lane, created_at, currency, state, state_at;
+  std::string reason;  ///< the latest state event's reason (why needs_attention / aborted)
   nlohmann::json request;
   int64_t item_count = 0;     ///< line items minus voids
   int64_t total_cents = 0;    ///< sum of known prices, voids subtracted
@@ -113,7 +114,7 @@ class Ledger {
 
   // ---- writes (each one transaction) ----
 
-  /// New checkout with event 1 = {"type":"state","payload":{"state":"accepted"}}, and
+  /// New checkout with event 1 = {"type":"checkout.state","payload":{"state":"accepted"}}, and
   /// the idempotency key when given. Returns the new id.
   /// @throws LedgerError if the key already exists (caller checks first).
   std::string create_checkout(const std::string& lane, const nlohmann::json& request,
@@ -123,9 +124,9 @@ class Ledger {
   /// Appends one event with the next seq. @throws LedgerError for an unknown checkout.
   Event append_event(const std::string& checkout_id, const std::string& type,
                      const nlohmann::json& payload);
-  /// Event "item" (payload: the line) plus the line_items row, atomically.
+  /// Event "item.added" ("item.voided" for a void; payload: the line) plus the line_items row, atomically.
   Event append_line_item(const std::string& checkout_id, const LineItemInput& item);
-  /// Event "failure" plus the failures row, atomically.
+  /// Event "failure.recorded" plus the failures row, atomically.
   Event append_failure(const std::string& checkout_id, const std::string& kind,
                        const std::string& message, bool needs_attention,
                        const nlohmann::json& details = nlohmann::json::object());

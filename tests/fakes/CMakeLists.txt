@@ -30,3 +30,10 @@ foreach(f ${flaws})
   string(TOLOWER ${f} lower)
   add_dependencies(fake_plugins fake_flaw_${lower})
 endforeach()
+
+# The scripted robot, planner and reader (see fake_scripted_robot.cc).
+
+fake_plugin(fake_robot SOURCES fake_scripted_robot.cc DEFS FAKE_ROLE=1 LIBS nlohmann_json::nlohmann_json)
+fake_plugin(fake_planner SOURCES fake_scripted_robot.cc DEFS FAKE_ROLE=2 LIBS nlohmann_json::nlohmann_json)
+fake_plugin(fake_reader SOURCES fake_scripted_robot.cc DEFS FAKE_ROLE=3 LIBS nlohmann_json::nlohmann_json)
+add_dependencies(fake_plugins fake_robot fake_planner fake_reader)

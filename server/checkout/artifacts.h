@@ -1,0 +1,33 @@
+// Pictures a person would rather see than numbers: the depth frame with the
+// planned grasps drawn on it, and the crop of each barcode read.
+#ifndef CHECKOUT_SERVER_CHECKOUT_ARTIFACTS_H_
+#define CHECKOUT_SERVER_CHECKOUT_ARTIFACTS_H_
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "checkout/plugin.h"
+
+namespace checkout::runner {
+
+/// The depth image (near = warm colours, no depth = black) with every grasp's two
+/// contacts and closing line, numbered by rank; `chosen` (an index, or -1) is drawn
+/// thick. Returns PNG bytes.
+std::string render_grasp_overlay(const checkout_depth_frame& frame, const std::vector<checkout_grasp>& grasps,
+                                 int chosen);
+
+/// The part of `image` inside the read's corners, with a margin, as PNG bytes
+/// (the whole image, scaled down, when the corners are degenerate).
+std::string render_barcode_crop(const checkout_color_image& image, const checkout_barcode& read);
+
+/// Folder of one checkout's artifacts under `root`, created if missing.
+std::filesystem::path artifact_folder(const std::filesystem::path& root, const std::string& checkout_id);
+
+/// Writes `bytes` to folder/name atomically (temp file + rename).
+/// @throws std::runtime_error naming the file on failure.
+void write_artifact(const std::filesystem::path& folder, const std::string& name, const std::string& bytes);
+
+}  // namespace checkout::runner
+
+#endif  // CHECKOUT_SERVER_CHECKOUT_ARTIFACTS_H_

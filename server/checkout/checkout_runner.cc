@@ -1,0 +1,349 @@
+#include "checkout/checkout_runner.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <map>
+#include <set>
+#include <vector>
+
+#include "checkout/artifacts.h"
+
+namespace checkout::runner {
+
+using nlohmann::json;
+
+void RunControl::request_cancel() {
+  std::lock_guard l(mu_);
+  cancel_ = true;
+  cv_.notify_all();
+}
+void RunControl::request_shutdown() {
+  std::lock_guard l(mu_);
+  shutdown_ = true;
+  cv_.notify_all();
+}
+void RunControl::resume() {
+  std::lock_guard l(mu_);
+  resume_ = true;
+  cv_.notify_all();
+}
+bool RunControl::cancel_requested() const {
+  std::lock_guard l(mu_);
+  return cancel_;
+}
+bool RunControl::shutdown_requested() const {
+  std::lock_guard l(mu_);
+  return shutdown_;
+}
+RunControl::Wake RunControl::wait_for_person() {
+  std::unique_lock l(mu_);
+  cv_.wait(l, [&] { return cancel_ || shutdown_ || resume_; });
+  if (shutdown_) return Wake::shutdown;
+  if (cancel_) return Wake::canceled;
+  resume_ = false;
+  return Wake::resumed;
+}
+
+namespace {
+
+const char* result_name(int32_t r) {
+  switch (r) {
+    case CHECKOUT_GRASP_HELD: return "held";
+    case CHECKOUT_GRASP_MISSED: return "missed";
+    case CHECKOUT_GRASP_SLIPPED: return "slipped";
+    case CHECKOUT_GRASP_TWO_ITEMS: return "two_items";
+    case CHECKOUT_GRASP_COLLISION: return "collision";
+    default: return "unknown";
+  }
+}
+
+json grasp_json(const checkout_grasp& g) {
+  return {{"position", {g.pose.position[0], g.pose.position[1], g.pose.position[2]}},
+          {"orientation", {g.pose.orientation[0], g.pose.orientation[1], g.pose.orientation[2], g.pose.orientation[3]}},
+          {"spread", g.spread},
+          {"score", g.score},
+          {"collision_free", g.collision_free != 0},
+          {"contact_px", {{g.contact_px[0][0], g.contact_px[0][1]}, {g.contact_px[1][0], g.contact_px[1][1]}}}};
+}
+
+std::string numbered(const char* stem, int n) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s-%04d.png", stem, n);
+  return buf;
+}
+
+// Ways an item's handling ends other than "bagged"; each maps to a failure kind.
+struct Trouble {
+  std::string kind;
+  std::string message;
+};
+
+}  // namespace
+
+// State of one run: counters, the item in hand, and the steps as methods.
+class CheckoutRunner::Run {
+ public:
+  Run(CheckoutRunner& r, const std::string& id, RunControl& control) : r_(r), id_(id), control_(control) {}
+
+  RunResult go() {
+    j().state(id_, "executing");
+    while (true) {
+      if (auto end = at_safe_point(false)) return *end;
+      if (result_.items >= r_.config_.max_items) {
+        if (auto end = needs_person("too_many_items", "more than " + std::to_string(r_.config_.max_items) +
+                                                          " items: is something on the table that is not for sale?"))
+          return *end;
+        continue;
+      }
+      std::optional<Trouble> trouble;
+      try {
+        bool done = false;
+        trouble = one_item(done);
+        if (stop_) return *stop_;
+        if (done) return finish("completed", "");
+      } catch (const host::RobotDriver::DriverFault& e) {
+        trouble = Trouble{"driver_fault", e.what()};
+        ++faults_;
+      } catch (const host::PluginError& e) {
+        trouble = Trouble{"plugin_error", e.what()};
+        ++faults_;
+      }
+      if (!trouble) continue;
+      if (auto end = handle(*trouble)) return *end;
+    }
+  }
+
+ private:
+  Journal& j() { return r_.journal_; }
+  const RunnerConfig& cfg() const { return r_.config_; }
+  host::RobotDriver& driver() { return r_.plugins_.driver; }
+
+  // Records the trouble, and when its bound is used up asks for a person.
+  std::optional<RunResult> handle(const Trouble& t) {
+    std::string why;
+    if (faults_ > cfg().max_driver_faults) why = "driver or plugin failed " + std::to_string(faults_) + " times: " + t.message;
+    else if (grasp_failures_ >= cfg().max_grasp_failures)
+      why = std::to_string(grasp_failures_) + " grasps failed on this item (last: " + t.kind + ")";
+    else if (empty_plans_ > cfg().max_empty_plans) why = "no grasp found on a table that is not empty";
+    else if (regrasps_ > cfg().max_regrasps)
+      why = "no barcode read after " + std::to_string(regrasps_ - 1) + " regrasps";
+    if (why.empty()) {
+      j().failure(id_, t.kind, t.message, false);
+      return std::nullopt;
+    }
+    return needs_person(t.kind, why + " [" + t.message + "]");
+  }
+
+  std::optional<RunResult> needs_person(const std::string& kind, const std::string& reason) {
+    j().failure(id_, kind, reason, true);
+    j().state(id_, "needs_attention", reason);
+    if (!cfg().wait_on_needs_attention) {
+      result_.state = "needs_attention";
+      result_.reason = reason;
+      return result_;
+    }
+    switch (control_.wait_for_person()) {
+      case RunControl::Wake::resumed:
+        reset_item_counters();
+        j().state(id_, "executing", "resumed by a person");
+        return std::nullopt;
+      case RunControl::Wake::canceled:
+        j().state(id_, "canceling");
+        return finish("canceled", "canceled while waiting for a person");
+      case RunControl::Wake::shutdown:
+        return finish("aborted", "checkoutd shut down while waiting for a person");
+    }
+    return std::nullopt;
+  }
+
+  // Nothing in the hand: cancel and shutdown are honoured here.
+  std::optional<RunResult> at_safe_point(bool holding) {
+    const bool shutdown = control_.shutdown_requested();
+    if (!shutdown && !control_.cancel_requested()) return std::nullopt;
+    if (holding) {
+      try {
+        driver().place_back();
+        j().event(id_, "item.placed_back", {{"why", shutdown ? "shutdown" : "cancel"}});
+      } catch (const host::PluginError& e) {
+        j().failure(id_, "driver_fault", std::string("placing the item back: ") + e.what(), false);
+      }
+    }
+    if (shutdown) return finish("aborted", "checkoutd shut down");
+    return finish("canceled", "canceled on request");
+  }
+
+  RunResult finish(const std::string& state, const std::string& reason) {
+    j().state(id_, state, reason);
+    result_.state = state;
+    result_.reason = reason;
+    return result_;
+  }
+
+  void reset_item_counters() {
+    grasp_failures_ = 0;
+    regrasps_ = 0;
+    faults_ = 0;
+    empty_plans_ = 0;
+    tabu_.clear();
+  }
+
+  bool is_tabu(const checkout_grasp& g) const {
+    for (const auto& t : tabu_) {
+      const double dx = g.pose.position[0] - t[0], dy = g.pose.position[1] - t[1], dz = g.pose.position[2] - t[2];
+      if (std::sqrt(dx * dx + dy * dy + dz * dz) < cfg().tabu_radius_m) return true;
+    }
+    return false;
+  }
+
+  // One pass: capture, plan, grasp, lift, scan, bag. Returns the trouble, if any.
+  std::optional<Trouble> one_item(bool& table_clear) {
+    if (driver().table_empty()) {
+      table_clear = true;
+      return std::nullopt;
+    }
+    const checkout_depth_frame frame = driver().capture_scene();
+    j().event(id_, "scene.captured", {{"width", frame.width}, {"height", frame.height}});
+    std::vector<checkout_grasp> grasps = r_.plugins_.planner.plan(frame, cfg().plan_top_n);
+    int chosen = -1;
+    for (size_t i = 0; i < grasps.size(); ++i)
+      if (!is_tabu(grasps[i])) {
+        chosen = static_cast<int>(i);
+        break;
+      }
+    ++result_.grasp_attempts;
+    json planned{{"attempt", result_.grasp_attempts}, {"count", grasps.size()}};
+    if (!cfg().artifacts_root.empty()) {
+      const std::string name = numbered("grasp", result_.grasp_attempts);
+      write_artifact(artifact_folder(cfg().artifacts_root, id_), name, render_grasp_overlay(frame, grasps, chosen));
+      planned["artifact"] = name;
+    }
+    if (chosen >= 0) planned["grasp"] = grasp_json(grasps[chosen]);
+    planned["timing"] = json::parse(r_.plugins_.planner.last_report(), nullptr, false);
+    j().event(id_, "grasp.planned", planned);
+    if (chosen < 0) {
+      ++empty_plans_;
+      return Trouble{"no_grasp", grasps.empty() ? "the planner found no grasp" : "every grasp found had already failed"};
+    }
+    empty_plans_ = 0;
+    const checkout_grasp& g = grasps[chosen];
+
+    const checkout_grasp_outcome closed = driver().execute_grasp(g);
+    j().event(id_, "grasp.executed", {{"result", result_name(closed.result)}, {"message", closed.message}});
+    if (closed.result != CHECKOUT_GRASP_HELD) return grasp_failed(g, closed);
+    const checkout_grasp_outcome lifted = driver().lift();
+    j().event(id_, "item.lifted", {{"result", result_name(lifted.result)}, {"message", lifted.message}});
+    if (lifted.result == CHECKOUT_GRASP_TWO_ITEMS) driver().place_back();
+    if (lifted.result != CHECKOUT_GRASP_HELD) return grasp_failed(g, lifted);
+    return scan_and_bag();
+  }
+
+  std::optional<Trouble> grasp_failed(const checkout_grasp& g, const checkout_grasp_outcome& o) {
+    ++grasp_failures_;
+    tabu_.push_back({g.pose.position[0], g.pose.position[1], g.pose.position[2]});
+    return Trouble{result_name(o.result), o.message[0] ? o.message : result_name(o.result)};
+  }
+
+  struct Found {
+    checkout_barcode read;
+    std::string crop_png;
+    json view;
+  };
+
+  // Wrist sweep, then the flip and another sweep; first confirmed read wins.
+  std::optional<Trouble> scan_and_bag() {
+    std::map<std::string, std::set<int>> unconfirmed;  // gtin14 -> views it was read in
+    std::optional<Found> found;
+    std::set<std::string> conflicting;
+    int view = 0;
+    const int step = std::clamp(cfg().wrist_step_deg, 1, 360);
+    for (int flipped = 0; flipped <= (cfg().flip ? 1 : 0) && !found; ++flipped) {
+      for (int deg = 0; deg < 360 && !found; deg += step, ++view) {
+        if (auto end = at_safe_point(true)) {
+          stop_ = end;
+          return std::nullopt;
+        }
+        checkout_grasp_outcome held{};
+        const checkout_color_image img = driver().present(deg * M_PI / 180.0, flipped != 0, &held);
+        if (held.result != CHECKOUT_GRASP_HELD) {
+          ++grasp_failures_;
+          return Trouble{"slipped", std::string("lost the item while presenting it: ") + held.message};
+        }
+        const auto reads = r_.plugins_.reader.read(img);
+        json seen = json::array();
+        for (const auto& b : reads) {
+          seen.push_back({{"text", b.text}, {"symbology", b.symbology}, {"gtin14", b.gtin14}, {"verdict", b.verdict}});
+          const std::string gtin = b.gtin14;
+          if (gtin.empty()) continue;
+          bool accept = b.verdict == CHECKOUT_READ_ACCEPTED;
+          if (b.verdict == CHECKOUT_READ_UNCONFIRMED) {
+            // Two unconfirmed reads of one GTIN from different views confirm each other.
+            auto& views = unconfirmed[gtin];
+            views.insert(view);
+            accept = views.size() >= 2;
+          }
+          if (b.verdict == CHECKOUT_READ_CONFLICT) conflicting.insert(gtin);
+          if (accept && !found) found = Found{b, render_barcode_crop(img, b), {{"wrist_deg", deg}, {"flipped", flipped != 0}}};
+        }
+        j().event(id_, "scan.view", {{"view", view}, {"wrist_deg", deg}, {"flipped", flipped != 0},
+                                     {"reads", seen}, {"report", json::parse(r_.plugins_.reader.last_report(), nullptr, false)}});
+      }
+    }
+    if (!found) {
+      ++regrasps_;
+      ++result_.regrasps;
+      const checkout_grasp_outcome put = driver().place_back();
+      j().event(id_, "item.placed_back", {{"why", "no barcode read"}, {"regrasp", regrasps_}, {"message", put.message}});
+      std::string msg = "no barcode read in " + std::to_string(view) + " views";
+      if (!conflicting.empty()) msg += " (conflicting reads seen)";
+      return Trouble{"barcode_not_found", msg};
+    }
+    record_item(*found);
+    driver().drop_in_bag();
+    j().event(id_, "item.bagged", {{"line_no", result_.items}});
+    reset_item_counters();
+    return std::nullopt;
+  }
+
+  void record_item(const Found& f) {
+    ledger::LineItemInput li;
+    li.gtin14 = f.read.gtin14;
+    li.symbology = f.read.symbology;
+    li.raw_text = f.read.text;
+    if (auto p = j().ledger().product(li.gtin14)) {
+      li.name = p->name;
+      li.price_cents = p->price_cents;
+    }
+    li.details = {{"view", f.view}, {"confirmations", f.read.confirmations}};
+    if (!cfg().artifacts_root.empty()) {
+      const std::string name = numbered("barcode", result_.items + 1);
+      write_artifact(artifact_folder(cfg().artifacts_root, id_), name, f.crop_png);
+      li.details["artifact"] = name;
+    }
+    j().item(id_, li);
+    ++result_.items;
+  }
+
+ public:
+  std::optional<RunResult> stop_;  // set when a scan hit a cancel or shutdown
+
+ private:
+  CheckoutRunner& r_;
+  const std::string& id_;
+  RunControl& control_;
+  RunResult result_;
+  int grasp_failures_ = 0, regrasps_ = 0, faults_ = 0, empty_plans_ = 0;
+  std::vector<std::array<double, 3>> tabu_;
+};
+
+CheckoutRunner::CheckoutRunner(Journal& journal, RunnerPlugins plugins, RunnerConfig config)
+    : journal_(journal), plugins_(plugins), config_(std::move(config)) {}
+
+RunResult CheckoutRunner::run(const std::string& checkout_id, RunControl& control) {
+  Run run(*this, checkout_id, control);
+  return run.go();
+}
+
+}  // namespace checkout::runner

@@ -1,0 +1,92 @@
+// The checkout state machine of the paper (Klingbeil et al. 2011, Fig. 14) with
+// every failure edge explicit and bounded. One runner drives one robot.
+#ifndef CHECKOUT_SERVER_CHECKOUT_CHECKOUT_RUNNER_H_
+#define CHECKOUT_SERVER_CHECKOUT_CHECKOUT_RUNNER_H_
+
+#include <condition_variable>
+#include <filesystem>
+#include <mutex>
+#include <string>
+
+#include "checkout/journal.h"
+#include "plugin_host/plugin_host.h"
+
+namespace checkout::runner {
+
+/// Bounds and options of one runner. Every retry loop has a bound here.
+struct RunnerConfig {
+  int max_grasp_failures = 4;  ///< failed grasps (missed, slipped, two items, collision) per item
+  int max_regrasps = 2;        ///< place-back-and-regrasp cycles when no barcode reads, per item
+  int max_empty_plans = 2;     ///< plans with no grasp on a table that is not empty, in a row
+  int max_driver_faults = 2;   ///< driver faults or plugin errors per item
+  int max_items = 60;          ///< items per checkout, a guard against a table that never clears
+  int wrist_step_deg = 30;     ///< wrist roll between views, 0..360
+  bool flip = true;            ///< after the wrist sweep, flip and sweep again
+  uint32_t plan_top_n = 8;     ///< grasps asked of the planner per frame
+  double tabu_radius_m = 0.02; ///< skip grasps this close to one that already failed on this item
+  /// true (checkoutd): needs_attention waits for a person (resume or cancel);
+  /// false (experiments): the run ends in needs_attention.
+  bool wait_on_needs_attention = true;
+  std::string currency = "EUR";
+  /// Where grasp overlays and barcode crops go (one folder per checkout); empty = none.
+  std::filesystem::path artifacts_root;
+};
+
+/// Requests to a running checkout from other threads, honoured at safe points
+/// (nothing in the hand, or between two views).
+class RunControl {
+ public:
+  enum class Wake { resumed, canceled, shutdown };
+  void request_cancel();
+  void request_shutdown();
+  /// A person cleared what needed attention.
+  void resume();
+  bool cancel_requested() const;
+  bool shutdown_requested() const;
+  /// Blocks in needs_attention until resume, cancel or shutdown.
+  Wake wait_for_person();
+
+ private:
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  bool cancel_ = false, shutdown_ = false, resume_ = false;
+};
+
+/// How a run ended: completed, canceled, aborted, or needs_attention (only with
+/// wait_on_needs_attention = false).
+struct RunResult {
+  std::string state;
+  std::string reason;
+  int items = 0;
+  int grasp_attempts = 0;
+  int regrasps = 0;
+};
+
+/// The plugin instances one runner drives; all used from the runner's thread only.
+struct RunnerPlugins {
+  host::RobotDriver& driver;
+  host::GraspPlanner& planner;
+  host::BarcodeReader& reader;
+};
+
+class CheckoutRunner {
+ public:
+  CheckoutRunner(Journal& journal, RunnerPlugins plugins, RunnerConfig config);
+
+  /// Runs checkout `checkout_id` (already created in the ledger, state accepted)
+  /// until the table is clear, it is canceled, or it is aborted. Every step is a
+  /// ledger event before anything else sees it.
+  /// @throws ledger::LedgerError when the ledger cannot be written; the checkout
+  ///   is then left unfinished and is closed as aborted on the next start.
+  RunResult run(const std::string& checkout_id, RunControl& control);
+
+ private:
+  class Run;
+  Journal& journal_;
+  RunnerPlugins plugins_;
+  RunnerConfig config_;
+};
+
+}  // namespace checkout::runner
+
+#endif  // CHECKOUT_SERVER_CHECKOUT_CHECKOUT_RUNNER_H_

@@ -1,0 +1,180 @@
+#include "checkout/checkout_runner.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "server/ledger/ledger_test_util.h"
+
+namespace checkout::runner {
+namespace {
+
+using nlohmann::json;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+// The scripted fakes, loaded through the real plugin host.
+struct Rig {
+  explicit Rig(const json& scene, RunnerConfig cfg = {})
+      : host({CHECKOUT_FAKE_PLUGIN_DIR}),
+        ledger(dir / "ledger.db"),
+        driver(host.load("fake_robot", CHECKOUT_KIND_ROBOT_DRIVER), scene.dump()),
+        planner(host.load("fake_planner", CHECKOUT_KIND_GRASP_PLANNER), "{}"),
+        reader(host.load("fake_reader", CHECKOUT_KIND_BARCODE_READER), "{}"),
+        journal(ledger, &bus) {
+    cfg.wait_on_needs_attention = false;
+    cfg.artifacts_root = dir / "artifacts";
+    runner = std::make_unique<CheckoutRunner>(journal, RunnerPlugins{driver, planner, reader}, cfg);
+    id = ledger.create_checkout("lane-1", {{"lane", "lane-1"}}, "EUR", std::nullopt, "");
+  }
+  RunResult run() { return runner->run(id, control); }
+  std::vector<std::string> failure_kinds() {
+    std::vector<std::string> k;
+    for (const auto& f : ledger.failures(id)) k.push_back(f.kind);
+    return k;
+  }
+  std::vector<std::string> event_types() {
+    std::vector<std::string> t;
+    for (const auto& e : ledger.events(id, 0)) t.push_back(e.type);
+    return t;
+  }
+
+  ledger::testing::TempDir dir;
+  host::PluginHost host;
+  ledger::Ledger ledger;
+  host::RobotDriver driver;
+  host::GraspPlanner planner;
+  host::BarcodeReader reader;
+  EventBus bus;
+  Journal journal;
+  RunControl control;
+  std::unique_ptr<CheckoutRunner> runner;
+  std::string id;
+};
+
+json items_scene(std::vector<json> items) { return {{"items", items}}; }
+
+json item(const std::string& gtin, json extra = json::object()) {
+  extra["gtin"] = gtin;
+  return extra;
+}
+
+TEST(CheckoutRunner, ClearsATableOfReadableItems) {
+  Rig rig(items_scene({item("05012345678900"), item("00012345678905", {{"read_views", {4}}})}));
+  std::ofstream(rig.dir / "cat.json") << R"([{"gtin":"5012345678900","name":"Soap","price_cents":199}])";
+  rig.ledger.seed_catalogue(rig.dir / "cat.json", "EUR");
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(r.items, 2);
+  const auto items = rig.ledger.line_items(rig.id);
+  ASSERT_EQ(items.size(), 2u);
+  EXPECT_EQ(items[0].gtin14, "05012345678900");
+  EXPECT_EQ(items[0].name, "Soap");
+  EXPECT_EQ(items[0].price_cents, 199);
+  EXPECT_EQ(items[1].gtin14, "00012345678905");
+  EXPECT_FALSE(items[1].price_cents);
+  EXPECT_EQ(rig.ledger.checkout(rig.id)->state, "completed");
+  EXPECT_TRUE(rig.failure_kinds().empty());
+  // Every step is an event, seq without gaps; artifacts exist for grasps and barcodes.
+  const auto events = rig.ledger.events(rig.id, 0);
+  for (size_t i = 0; i < events.size(); ++i) EXPECT_EQ(events[i].seq, static_cast<int64_t>(i + 1));
+  EXPECT_TRUE(std::filesystem::exists(rig.dir / "artifacts" / rig.id / "grasp-0001.png"));
+  EXPECT_TRUE(std::filesystem::exists(rig.dir / "artifacts" / rig.id / "barcode-0002.png"));
+}
+
+TEST(CheckoutRunner, RetriesAMissedGraspAndASlip) {
+  Rig rig(items_scene({item("05012345678900", {{"grasps", {"missed"}}, {"lifts", {"slipped"}}})}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(r.items, 1);
+  EXPECT_EQ(r.grasp_attempts, 3);
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("missed", "slipped"));
+}
+
+TEST(CheckoutRunner, RegraspsWhenTheGripperHidesTheBarcode) {
+  Rig rig(items_scene({item("05012345678900", {{"readable_after_regrasps", 1}})}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(r.regrasps, 1);
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("barcode_not_found"));
+  const auto t = rig.event_types();
+  EXPECT_EQ(std::count(t.begin(), t.end(), "item.placed_back"), 1);
+  // 12 wrist views + 12 after the flip before giving up on the first grasp.
+  EXPECT_GE(std::count(t.begin(), t.end(), "scan.view"), 24);
+}
+
+TEST(CheckoutRunner, AnItemThatNeverReadsNeedsAPerson) {
+  RunnerConfig cfg;
+  cfg.max_regrasps = 2;
+  Rig rig(items_scene({item("05012345678900", {{"read_views", json::array()}})}), cfg);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("no barcode read"));
+  EXPECT_EQ(r.regrasps, 3);
+  const auto c = rig.ledger.checkout(rig.id);
+  EXPECT_EQ(c->state, "needs_attention");
+  const auto f = rig.ledger.failures(rig.id);
+  ASSERT_FALSE(f.empty());
+  EXPECT_TRUE(f.back().needs_attention);
+}
+
+TEST(CheckoutRunner, TwoItemsLiftedArePutBackAndRetried) {
+  Rig rig(items_scene({item("05012345678900", {{"lifts", {"two_items"}}})}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("two_items"));
+}
+
+TEST(CheckoutRunner, ADriverFaultIsRecordedAndRetriedWithinBounds) {
+  Rig rig(items_scene({item("05012345678900", {{"fault_on_grasp", 1}})}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  ASSERT_THAT(rig.failure_kinds(), ElementsAre("driver_fault"));
+  EXPECT_THAT(rig.ledger.failures(rig.id)[0].message, HasSubstr("scripted fault"));
+}
+
+TEST(CheckoutRunner, RepeatedFaultsNeedAPerson) {
+  RunnerConfig cfg;
+  cfg.max_driver_faults = 1;
+  Rig rig(items_scene({item("05012345678900", {{"fault_on_grasp", 5}})}), cfg);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("driver or plugin failed"));
+}
+
+TEST(CheckoutRunner, GraspFailuresAreBounded) {
+  RunnerConfig cfg;
+  cfg.max_grasp_failures = 3;
+  Rig rig(items_scene({item("05012345678900", {{"grasps", {"missed", "missed", "missed", "missed"}}})}), cfg);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_EQ(r.grasp_attempts, 3);
+}
+
+TEST(CheckoutRunner, CancelIsHonouredAtTheNextSafePoint) {
+  Rig rig(items_scene({item("05012345678900")}));
+  rig.control.request_cancel();
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "canceled");
+  EXPECT_EQ(r.items, 0);
+  EXPECT_EQ(rig.ledger.checkout(rig.id)->state, "canceled");
+}
+
+TEST(CheckoutRunner, EventsAreAnnouncedAfterTheyAreDurable) {
+  Rig rig(items_scene({item("05012345678900")}));
+  std::vector<int64_t> seen;
+  bool all_durable = true;
+  auto sub = rig.bus.subscribe(rig.id, "", [&](const ledger::Event& e) {
+    seen.push_back(e.seq);
+    // A second connection sees the row already: it was committed before publish.
+    all_durable = all_durable && rig.ledger.events(rig.id, e.seq - 1, 1).size() == 1;
+  });
+  rig.run();
+  ASSERT_FALSE(seen.empty());
+  EXPECT_TRUE(all_durable);
+  for (size_t i = 1; i < seen.size(); ++i) EXPECT_EQ(seen[i], seen[i - 1] + 1);
+}
+
+}  // namespace
+}  // namespace checkout::runner
