@@ -95,7 +95,7 @@ TEST(LedgerCrash, SigkillMidStreamLosesNoAcknowledgedWrite) {
     for (int64_t n : acked) ASSERT_TRUE(present.count(n)) << "round " << round << ": acked line " << n << " lost";
     // Each line item has its event, in the same transaction.
     for (const auto& e : l.events(id, 0))
-      if (e.type == "item") EXPECT_TRUE(present.count(e.payload["line_no"].get<int64_t>()));
+      if (e.type == "item.added") EXPECT_TRUE(present.count(e.payload["line_no"].get<int64_t>()));
     total_acked += static_cast<int64_t>(acked.size());
   }
   RecordProperty("acknowledged_writes", std::to_string(total_acked));

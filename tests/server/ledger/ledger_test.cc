@@ -202,9 +202,9 @@ TEST(Ledger, StateDerivesFromTheLatestStateEvent) {
   TempDir dir;
   Ledger l(dir / "ledger.db");
   const auto id = l.create_checkout("lane-1", {{"n", 1}}, "EUR", std::nullopt, "");
-  l.append_event(id, "state", {{"state", "executing"}});
+  l.append_event(id, "checkout.state", {{"state", "executing"}});
   EXPECT_EQ(l.unfinished_checkouts().size(), 1u);
-  l.append_event(id, "state", {{"state", "completed"}});
+  l.append_event(id, "checkout.state", {{"state", "completed"}});
   EXPECT_EQ(l.checkout(id)->state, "completed");
   EXPECT_TRUE(l.unfinished_checkouts().empty());
   CheckoutFilter f;
