@@ -1,0 +1,40 @@
+# grasp_klingbeil: Klingbeil et al. 2011 grasp selection as a grasp-planner plugin,
+# its command-line tool checkout-grasp and an evaluation tool for labelled scenes.
+find_package(PCL 1.13 REQUIRED COMPONENTS common features io segmentation)
+
+# The planner algorithm; PCL only inside surface_normals.cc.
+add_library(grasp_klingbeil_core STATIC
+  planner_config.cc
+  planning_image.cc
+  surface_normals.cc
+  search_lines.cc
+  planar_grasps.cc
+  robust_grasps.cc
+  gripper_collision.cc
+  planner.cc)
+target_include_directories(grasp_klingbeil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(grasp_klingbeil_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(grasp_klingbeil_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE nlohmann_json::nlohmann_json pcl_common pcl_features Threads::Threads)
+
+# Files in and pictures out (for the tools, tests and benchmarks; not the plugin).
+add_library(grasp_klingbeil_io STATIC frame_io.cc overlay.cc grasp_json.cc scene_check.cc)
+target_include_directories(grasp_klingbeil_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(grasp_klingbeil_io
+  PUBLIC grasp_klingbeil_core
+  PRIVATE nlohmann_json::nlohmann_json pcl_common pcl_io pcl_segmentation opencv_core opencv_imgproc opencv_imgcodecs)
+
+checkout_add_plugin(grasp_klingbeil KIND grasp_planner
+  DESCRIPTION "Klingbeil et al. 2011 grasp selection on organized depth frames"
+  SOURCES plugin.cc)
+target_link_libraries(grasp_klingbeil PRIVATE grasp_klingbeil_core)
+
+add_executable(checkout-grasp checkout_grasp_main.cc)
+target_link_libraries(checkout-grasp PRIVATE grasp_klingbeil_io)
+
+add_executable(checkout-grasp-eval scene_eval_main.cc)
+target_link_libraries(checkout-grasp-eval PRIVATE grasp_klingbeil_io)
+
+include(GNUInstallDirs)
+install(TARGETS checkout-grasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,168 @@
+#include "frame_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include <opencv2/imgcodecs.hpp>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/conversions.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+namespace checkout::grasp_klingbeil {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+bool has_field(const pcl::PCLPointCloud2& c, const std::string& name) {
+  return std::any_of(c.fields.begin(), c.fields.end(), [&](const pcl::PCLPointField& f) { return f.name == name; });
+}
+
+void check_size(const std::string& path, long width, long height) {
+  if (width < 16 || height < 16 || width > 10000 || height > 10000)
+    throw FrameError(path + ": wrong size " + std::to_string(width) + "x" + std::to_string(height) +
+                     " (need 16..10000 px per side)");
+}
+
+LoadedFrame load_pcd(const std::string& path) {
+  // Errors are ours to report, in one line; PCL would print its own as well.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  pcl::PCLPointCloud2 blob;
+  if (pcl::io::loadPCDFile(path, blob) != 0) throw FrameError(path + ": cannot read PCD file");
+  if (blob.height <= 1) throw FrameError(path + ": point cloud is not organized (height 1)");
+  check_size(path, blob.width, blob.height);
+  if (!has_field(blob, "x") || !has_field(blob, "y") || !has_field(blob, "z"))
+    throw FrameError(path + ": PCD has no x y z fields");
+  LoadedFrame f;
+  f.width = static_cast<int>(blob.width);
+  f.height = static_cast<int>(blob.height);
+  const size_t n = static_cast<size_t>(f.width) * f.height;
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  pcl::fromPCLPointCloud2(blob, xyz);
+  if (xyz.size() != n) throw FrameError(path + ": wrong size: point count is not width*height");
+  f.xyz.resize(3 * n);
+  for (size_t i = 0; i < n; ++i) {
+    const auto& p = xyz[i];
+    const bool ok = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.z > 0;
+    f.xyz[3 * i] = ok ? p.x : kNaN;
+    f.xyz[3 * i + 1] = ok ? p.y : kNaN;
+    f.xyz[3 * i + 2] = ok ? p.z : kNaN;
+  }
+  if (has_field(blob, "rgb") || has_field(blob, "rgba")) {
+    pcl::PointCloud<pcl::PointXYZRGB> rgb;
+    pcl::fromPCLPointCloud2(blob, rgb);
+    f.rgb.resize(3 * n);
+    for (size_t i = 0; i < n; ++i) {
+      f.rgb[3 * i] = rgb[i].r;
+      f.rgb[3 * i + 1] = rgb[i].g;
+      f.rgb[3 * i + 2] = rgb[i].b;
+    }
+  }
+  if (has_field(blob, "label")) {
+    pcl::PointCloud<pcl::PointXYZL> lab;
+    pcl::fromPCLPointCloud2(blob, lab);
+    f.label.resize(n);
+    for (size_t i = 0; i < n; ++i) f.label[i] = lab[i].label;
+  }
+  return f;
+}
+
+LoadedFrame load_depth_image(const std::string& path, const Intrinsics& k) {
+  const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH);
+  if (img.empty()) throw FrameError(path + ": cannot read image");
+  if (img.channels() != 1) throw FrameError(path + ": depth image must have one channel");
+  check_size(path, img.cols, img.rows);
+  float to_m = 0;
+  if (img.depth() == CV_16U) {
+    to_m = 0.001f;
+  } else if (img.depth() == CV_32F) {
+    to_m = 1.0f;
+  } else {
+    throw FrameError(path + ": depth image must be 16-bit (mm) or 32-bit float (m)");
+  }
+  LoadedFrame f;
+  f.width = img.cols;
+  f.height = img.rows;
+  f.intrinsics = k;
+  f.xyz.assign(3 * static_cast<size_t>(f.width) * f.height, kNaN);
+  for (int v = 0; v < f.height; ++v) {
+    for (int u = 0; u < f.width; ++u) {
+      const float z = img.depth() == CV_16U ? img.at<uint16_t>(v, u) * to_m : img.at<float>(v, u);
+      if (!(z > 0) || !std::isfinite(z)) continue;
+      float* p = &f.xyz[3 * (static_cast<size_t>(v) * f.width + u)];
+      p[0] = static_cast<float>((u - k.cx) / k.fx) * z;
+      p[1] = static_cast<float>((v - k.cy) / k.fy) * z;
+      p[2] = z;
+    }
+  }
+  return f;
+}
+
+size_t count_valid(const LoadedFrame& f) {
+  size_t n = 0;
+  for (size_t i = 2; i < f.xyz.size(); i += 3) n += f.xyz[i] > 0;
+  return n;
+}
+
+}  // namespace
+
+Intrinsics fit_intrinsics(const float* xyz, int width, int height) {
+  // Two independent 1-D regressions: u on x/z and v on y/z.
+  double su = 0, sa = 0, saa = 0, sua = 0, sv = 0, sb = 0, sbb = 0, svb = 0;
+  long n = 0;
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const float* p = xyz + 3 * (static_cast<size_t>(v) * width + u);
+      if (!(p[2] > 0)) continue;
+      const double a = p[0] / p[2], b = p[1] / p[2];
+      su += u;
+      sa += a;
+      saa += a * a;
+      sua += u * a;
+      sv += v;
+      sb += b;
+      sbb += b * b;
+      svb += v * b;
+      ++n;
+    }
+  }
+  if (n < 100) throw FrameError("too few valid points to fit intrinsics");
+  const double da = n * saa - sa * sa, db = n * sbb - sb * sb;
+  if (da <= 0 || db <= 0) throw FrameError("cannot fit intrinsics: points are degenerate");
+  Intrinsics k;
+  k.fx = (n * sua - sa * su) / da;
+  k.cx = (su - k.fx * sa) / n;
+  k.fy = (n * svb - sb * sv) / db;
+  k.cy = (sv - k.fy * sb) / n;
+  if (!(k.fx > 0) || !(k.fy > 0)) throw FrameError("fitted intrinsics are not a camera (fx or fy <= 0)");
+  return k;
+}
+
+LoadedFrame load_frame(const std::string& path, const std::optional<Intrinsics>& intrinsics) {
+  if (!std::filesystem::exists(path)) throw FrameError(path + ": no such file");
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return std::tolower(ch); });
+  LoadedFrame f;
+  if (ext == ".pcd") {
+    f = load_pcd(path);
+    if (intrinsics) {
+      f.intrinsics = *intrinsics;
+    } else {
+      if (count_valid(f) == 0) throw FrameError(path + ": no valid depth");
+      f.intrinsics = fit_intrinsics(f.xyz.data(), f.width, f.height);
+      f.intrinsics_fitted = true;
+    }
+  } else if (ext == ".png" || ext == ".tif" || ext == ".tiff") {
+    if (!intrinsics) throw FrameError(path + ": a depth image needs --intrinsics fx,fy,cx,cy");
+    f = load_depth_image(path, *intrinsics);
+  } else {
+    throw FrameError(path + ": unknown file type (need .pcd, .png, .tif or .tiff)");
+  }
+  if (count_valid(f) == 0) throw FrameError(path + ": no valid depth");
+  return f;
+}
+
+}  // namespace checkout::grasp_klingbeil

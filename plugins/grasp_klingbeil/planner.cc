@@ -1,0 +1,153 @@
+#include "planner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "gripper_collision.h"
+#include "planar_grasps.h"
+#include "robust_grasps.h"
+#include "surface_normals.h"
+
+namespace checkout::grasp_klingbeil {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+void check_frame(const DepthFrameView& f) {
+  if (f.width <= 0 || f.height <= 0) throw std::invalid_argument("depth frame has zero size");
+  if (f.width > 10000 || f.height > 10000) throw std::invalid_argument("depth frame larger than 10000 px");
+  if (!f.xyz) throw std::invalid_argument("depth frame has no xyz buffer");
+  const Intrinsics& k = f.intrinsics;
+  if (!(k.fx > 0) || !(k.fy > 0) || !std::isfinite(k.cx) || !std::isfinite(k.cy))
+    throw std::invalid_argument("depth frame intrinsics need fx, fy > 0 and finite cx, cy");
+}
+
+// Runs job(i) for i in [0, n) on `threads` threads (the caller's included).
+template <class Job>
+void parallel_for(int n, int threads, Job&& job) {
+  std::atomic<int> next{0};
+  auto worker = [&] {
+    for (int i = next++; i < n; i = next++) job(i);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+}
+
+}  // namespace
+
+Planner::Planner(PlannerConfig config) : config_(std::move(config)) { validate(config_); }
+
+std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
+  check_frame(frame);
+  report_ = PlanReport{};
+  const PlannerConfig& c = config_;
+  const auto t_start = Clock::now();
+
+  auto t = Clock::now();
+  PlanningImage img = make_planning_image(frame.xyz, frame.width, frame.height, frame.intrinsics, c);
+  report_.times.prepare_ms = ms_since(t);
+
+  t = Clock::now();
+  report_.filled_pixels = densify(img, c);
+  report_.times.densify_ms = ms_since(t);
+  for (int i = 0; i < img.width * img.height; ++i) report_.valid_pixels += img.valid(i);
+
+  t = Clock::now();
+  const std::vector<float> normals = estimate_normals(img, c);
+  report_.times.normals_ms = ms_since(t);
+
+  t = Clock::now();
+  if (lines_width_ != img.width || lines_height_ != img.height) {
+    lines_.clear();
+    for (double a : c.search_angles_deg) lines_.emplace_back(img.width, img.height, a);
+    lines_width_ = img.width;
+    lines_height_ = img.height;
+  }
+  std::vector<AnglePlanarGrasps> planar(lines_.size());
+  parallel_for(static_cast<int>(lines_.size()), c.threads,
+               [&](int a) { planar[a] = find_planar_grasps(img, normals, lines_[a], c); });
+  for (const auto& p : planar) {
+    report_.planar_per_angle.push_back(static_cast<int64_t>(p.grasps.size()));
+    report_.pairs_evaluated += p.pairs_evaluated;
+  }
+  report_.times.planar_ms = ms_since(t);
+
+  t = Clock::now();
+  SamplingStats st;
+  std::vector<RobustGrasp> robust = find_robust_grasps(img, planar, c, &st);
+  report_.samples = st.samples;
+  report_.no_partner = st.no_partner;
+  report_.infeasible = st.infeasible;
+  report_.scored = st.scored;
+  report_.times.robust_ms = ms_since(t);
+
+  t = Clock::now();
+  const SceneCloud scene{frame.xyz, frame.width, frame.height, frame.intrinsics};
+  const Eigen::Isometry3d& T = frame.camera_pose;
+  const Intrinsics& k = frame.intrinsics;
+  std::vector<Grasp> out;
+  out.reserve(robust.size());
+  for (const RobustGrasp& r : robust) {
+    Grasp g;
+    g.points_in_boxes = count_points_in_boxes(gripper_boxes(r, c), scene);
+    g.collision_free = true;
+    for (int n : g.points_in_boxes) g.collision_free = g.collision_free && n < c.collision_min_points;
+    const Eigen::Matrix3d R = T.linear() * r.rotation;
+    g.position = T * r.position;
+    g.orientation = Eigen::Quaterniond(R).normalized();
+    g.approach = R.col(0);
+    g.closing = R.col(1);
+    g.spread = r.spread;
+    g.grasp_depth = r.grasp_depth;
+    g.score = r.score;
+    for (int i = 0; i < 2; ++i) {
+      g.contact[i] = T * r.contact[i];
+      g.contact_px[i] = {k.fx * r.contact[i].x() / r.contact[i].z() + k.cx,
+                         k.fy * r.contact[i].y() / r.contact[i].z() + k.cy};
+    }
+    g.pregrasp = g.position - c.pregrasp_distance * g.approach;
+    g.search_angle_deg = c.search_angles_deg[r.angle];
+    report_.colliding += !g.collision_free;
+    out.push_back(g);
+  }
+  if (c.rank_collision_free_first) {
+    std::stable_partition(out.begin(), out.end(), [](const Grasp& g) { return g.collision_free; });
+  }
+  report_.grasps = static_cast<int>(out.size());
+  report_.times.collision_ms = ms_since(t);
+  report_.times.total_ms = ms_since(t_start);
+  return out;
+}
+
+std::string Planner::last_report_json() const {
+  const StageTimes& s = report_.times;
+  nlohmann::json j;
+  j["timings_ms"] = {{"prepare", s.prepare_ms},   {"densify", s.densify_ms}, {"normals", s.normals_ms},
+                     {"planar", s.planar_ms},     {"robust", s.robust_ms},   {"collision", s.collision_ms},
+                     {"total", s.total_ms}};
+  j["counts"] = {{"valid_pixels", report_.valid_pixels},
+                 {"filled_pixels", report_.filled_pixels},
+                 {"planar_per_angle", report_.planar_per_angle},
+                 {"pairs_evaluated", report_.pairs_evaluated},
+                 {"samples", report_.samples},
+                 {"no_partner", report_.no_partner},
+                 {"infeasible", report_.infeasible},
+                 {"scored", report_.scored},
+                 {"grasps", report_.grasps},
+                 {"colliding", report_.colliding}};
+  return j.dump();
+}
+
+}  // namespace checkout::grasp_klingbeil

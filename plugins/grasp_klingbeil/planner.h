@@ -1,0 +1,91 @@
+// The whole grasp planner of Klingbeil et al. 2011, III-A: densify, normals,
+// planar grasps per angle (in parallel), robust grasps, collision check, pre-grasp.
+#ifndef CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNER_H_
+#define CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNER_H_
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "planner_config.h"
+#include "planning_image.h"
+#include "search_lines.h"
+
+namespace checkout::grasp_klingbeil {
+
+/// One organized depth frame (borrowed buffers).
+struct DepthFrameView {
+  int width = 0, height = 0;
+  const float* xyz = nullptr;  ///< width*height*3, camera optical frame, NaN = no depth
+  Intrinsics intrinsics;
+  /// Camera optical frame in the robot base frame (identity for files).
+  Eigen::Isometry3d camera_pose = Eigen::Isometry3d::Identity();
+};
+
+/// A returned grasp, in the robot base frame (gripper frame as in plugin.h).
+struct Grasp {
+  Eigen::Vector3d position;          ///< midpoint of the contacts
+  Eigen::Quaterniond orientation;    ///< gripper frame: x approach, y closing
+  Eigen::Vector3d approach, closing;
+  double spread = 0, grasp_depth = 0, score = 0;
+  std::array<Eigen::Vector3d, 2> contact;
+  std::array<std::array<double, 2>, 2> contact_px{};  ///< (u, v) in the input image
+  Eigen::Vector3d pregrasp;
+  bool collision_free = false;
+  std::array<int, 3> points_in_boxes{};  ///< scene points in finger 0, finger 1, palm
+  double search_angle_deg = 0;
+};
+
+/// Wall time of each stage of the last plan, milliseconds.
+struct StageTimes {
+  double prepare_ms = 0;  ///< downsample + range gate
+  double densify_ms = 0;
+  double normals_ms = 0;
+  double planar_ms = 0;   ///< all angles (in parallel when threads > 1)
+  double robust_ms = 0;
+  double collision_ms = 0;
+  double total_ms = 0;
+};
+
+/// What the last plan did besides its grasps.
+struct PlanReport {
+  StageTimes times;
+  int filled_pixels = 0;
+  int valid_pixels = 0;
+  std::vector<int64_t> planar_per_angle;
+  int64_t pairs_evaluated = 0;
+  int64_t samples = 0, no_partner = 0, infeasible = 0, scored = 0;
+  int grasps = 0, colliding = 0;
+};
+
+/// Plans grasps; holds its configuration and nothing of earlier frames.
+class Planner {
+ public:
+  /// @throws std::invalid_argument if config is out of range.
+  explicit Planner(PlannerConfig config);
+
+  /// Grasps best first, at most config.top_n.
+  /// @throws std::invalid_argument for a frame that is malformed (size, NULL
+  ///   buffer, intrinsics) or has no valid depth.
+  std::vector<Grasp> plan(const DepthFrameView& frame);
+
+  const PlannerConfig& config() const { return config_; }
+  const PlanReport& last_report() const { return report_; }
+  /// last_report as a JSON object: {"timings_ms": {...}, "counts": {...}}.
+  std::string last_report_json() const;
+
+ private:
+  PlannerConfig config_;
+  PlanReport report_;
+  // Search lines depend only on the image size: kept across frames of one size.
+  std::vector<SearchLines> lines_;
+  int lines_width_ = 0, lines_height_ = 0;
+};
+
+}  // namespace checkout::grasp_klingbeil
+
+#endif  // CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNER_H_

@@ -1,0 +1,132 @@
+// Every parameter of the grasp planner, with PR2-like defaults. The JSON keys of
+// the plugin's configuration are exactly the member names below.
+#ifndef CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNER_CONFIG_H_
+#define CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNER_CONFIG_H_
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace checkout::grasp_klingbeil {
+
+/// Parameters of Klingbeil et al. 2011, section III-A, plus the ones the paper leaves
+/// open. Lengths in metres, angles in degrees (JSON friendly), times in ms.
+struct PlannerConfig {
+  // ---- gripper geometry (PR2 parallel gripper, see shared/facts.md) ----
+  /// s_max: largest spread a planar grasp may have. The PR2 opens to 0.09 m; PR2
+  /// grasp planners use 0.083 to keep room to open around the item.
+  double max_spread = 0.083;
+  /// Smallest spread considered: thinner slices are depth noise, not an item.
+  double min_spread = 0.008;
+  /// delta_max: distance between the gripper tip and the palm.
+  double max_grasp_depth = 0.042;
+  /// Width of a finger pad across the closing direction (robust-grasp pair spacing).
+  double pad_width = 0.023;
+  /// Extra spacing beyond pad_width between the two planar grasps of a robust
+  /// grasp: the paper's margin for control and perception error.
+  double pair_margin = 0.010;
+  /// How far S_ext reaches past each side of the grasp region.
+  double ext_length = 0.020;
+
+  // ---- objective J_g = theta . f ----
+  /// theta: weights of f = [normal alignment, grasp-depth fit, spread fit].
+  std::array<double, 3> theta = {2.0, 1.0, 1.0};
+  /// delta_des: desired grasp-depth (deep enough not to slip, short of the palm).
+  double desired_grasp_depth = 0.025;
+  /// s_des: desired spread.
+  double desired_spread = 0.050;
+  /// Contacts whose normal-to-closing alignment (first feature) is below this are
+  /// not considered: cheap pruning, and the paper's "normals aligned" requirement.
+  double min_normal_alignment = 0.3;
+
+  // ---- planar-grasp search ----
+  /// Search angles: the image is scanned along lines at these angles (0 = down the
+  /// columns, 90 = along the rows).
+  std::vector<double> search_angles_deg = {0.0, 45.0, 90.0, 135.0};
+  /// Planar grasps kept per angle as the weighted sampling distribution.
+  int planar_top_k = 1500;
+  /// Planar grasps with J_g at or below this are dropped.
+  double min_planar_score = 0.0;
+
+  // ---- robust grasps (RANSAC-like) ----
+  /// Number of sampled planar-grasp pairs.
+  int iterations = 1500;
+  /// Two planar grasps are "similar" when their grasp-depths and spreads differ by
+  /// at most these.
+  double similar_depth_tolerance = 0.010;
+  double similar_spread_tolerance = 0.010;
+  /// A planar grasp "exists" on a line of S_int / S_ext when both its contacts lie
+  /// within this distance of the contacts the pair predicts there.
+  double match_radius = 0.010;
+  /// Delta of the discount 1 / (1 + Delta) is the mean contact offset divided by
+  /// this length (the paper leaves Delta's unit open).
+  double discount_length = 0.005;
+  /// Number of grasps returned (top n distinct).
+  int top_n = 10;
+  /// Two grasps are distinct when their centres are at least distinct_distance
+  /// apart or their closing axes differ by at least distinct_angle_deg.
+  double distinct_distance = 0.020;
+  double distinct_angle_deg = 30.0;
+  /// Seed of the random sampling: equal seeds and inputs give equal grasps.
+  uint64_t seed = 1;
+  /// Worker threads for the angle search and the sampling (1 = caller's thread only).
+  int threads = 1;
+
+  // ---- depth preprocessing ----
+  /// Plan on an image reduced by this factor (1 = full resolution). Each block
+  /// keeps its nearest valid point, so thin foreground survives and no depth is
+  /// averaged across an edge.
+  int downsample = 2;
+  /// Holes (NaN runs) up to this many full-resolution pixels long are filled.
+  int max_hole_px = 12;
+  /// Depth step, per metre of depth, above which neighbouring pixels are on two
+  /// different surfaces (an occluding edge). 0.02 = 2 cm at 1 m.
+  double edge_jump_per_m = 0.02;
+  /// Points outside [min_range, max_range] (distance from the camera) are ignored:
+  /// the sensor's near limit and the arm's reach.
+  double min_range = 0.3;
+  double max_range = 2.0;
+
+  // ---- normals (PCL integral-image normal estimation) ----
+  /// Smoothing window of the integral-image normals, pixels of the planning image.
+  double normal_smoothing_size = 6.0;
+  /// PCL's max depth change factor: stops normal smoothing across depth edges.
+  double normal_max_depth_change = 0.02;
+
+  // ---- gripper boxes for the collision check (gripper frame, origin = contact midpoint) ----
+  /// The fingertips reach this far past the contacts along the approach.
+  double tip_overshoot = 0.005;
+  /// Each finger opens this much wider than its contact before closing.
+  double finger_clearance = 0.005;
+  double finger_thickness = 0.010;
+  /// Palm box (behind the fingers): width along closing, height along pad width,
+  /// depth along the approach.
+  double palm_width = 0.110;
+  double palm_height = 0.050;
+  double palm_depth = 0.050;
+  /// Pre-grasp: the gripper position backed off this far along -approach.
+  double pregrasp_distance = 0.10;
+  /// Check the fingers' sweep from the pre-grasp too, not only the final pose.
+  bool check_approach_path = true;
+  /// A gripper box with at least this many scene points in it is in collision.
+  int collision_min_points = 3;
+  /// Collision-free grasps are ranked before colliding ones (score order within).
+  bool rank_collision_free_first = true;
+};
+
+/// Parses a JSON object of settings over the defaults ("{}" = defaults).
+/// @throws std::invalid_argument naming the key on unknown keys, wrong types or
+///   out-of-range values (one line).
+PlannerConfig config_from_json(std::string_view json_text);
+
+/// The configuration as a JSON object (every key).
+std::string config_to_json(const PlannerConfig& config);
+
+/// Checks ranges and consistency. @throws std::invalid_argument naming the field.
+void validate(const PlannerConfig& config);
+
+}  // namespace checkout::grasp_klingbeil
+
+#endif  // CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNER_CONFIG_H_

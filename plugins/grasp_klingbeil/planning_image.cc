@@ -1,0 +1,106 @@
+#include "planning_image.h"
+
+#include <limits>
+#include <stdexcept>
+
+namespace checkout::grasp_klingbeil {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+void set_from_depth(PlanningImage& img, int u, int v, float z) {
+  const Intrinsics& k = img.intrinsics;
+  float* p = &img.xyz[3 * (v * img.width + u)];
+  p[0] = static_cast<float>((u - k.cx) / k.fx) * z;
+  p[1] = static_cast<float>((v - k.cy) / k.fy) * z;
+  p[2] = z;
+}
+
+// Fills the NaN runs of one line of pixels (indices first + t * step). Reads the
+// depths in `src` and writes filled points into `img`, so a row pass does not feed
+// on its own output.
+int fill_line(PlanningImage& img, const std::vector<float>& src_z, int first, int step, int count,
+              int max_hole, const PlannerConfig& c) {
+  int filled = 0;
+  int last_valid = -1;
+  for (int t = 0; t < count; ++t) {
+    const int i = first + t * step;
+    if (std::isnan(src_z[i])) continue;
+    const int gap = t - last_valid - 1;
+    if (last_valid >= 0 && gap > 0 && gap <= max_hole) {
+      const float za = src_z[first + last_valid * step];
+      const float zb = src_z[i];
+      const bool same_surface = std::abs(za - zb) <= PlanningImage::edge_jump(c, std::max(za, zb));
+      for (int g = 1; g <= gap; ++g) {
+        const int k = first + (last_valid + g) * step;
+        const float a = static_cast<float>(g) / static_cast<float>(gap + 1);
+        const float z = same_surface ? za + a * (zb - za) : std::max(za, zb);
+        set_from_depth(img, k % img.width, k / img.width, z);
+        ++filled;
+      }
+    }
+    last_valid = t;
+  }
+  return filled;
+}
+
+}  // namespace
+
+PlanningImage make_planning_image(const float* xyz, int width, int height,
+                                  const Intrinsics& k, const PlannerConfig& c) {
+  const int f = c.downsample;
+  PlanningImage img;
+  img.scale = f;
+  img.full_width = width;
+  img.full_height = height;
+  img.width = width / f;
+  img.height = height / f;
+  if (img.width < 3 || img.height < 3) throw std::invalid_argument("depth frame too small");
+  img.intrinsics = {k.fx / f, k.fy / f, (k.cx - 0.5 * (f - 1)) / f, (k.cy - 0.5 * (f - 1)) / f};
+  const size_t n = static_cast<size_t>(img.width) * img.height;
+  img.xyz.assign(3 * n, kNaN);
+  img.source.assign(n, -1);
+  const float r2min = static_cast<float>(c.min_range * c.min_range);
+  const float r2max = static_cast<float>(c.max_range * c.max_range);
+  size_t valid = 0;
+  for (int v = 0; v < img.height; ++v) {
+    for (int u = 0; u < img.width; ++u) {
+      int best = -1;
+      float best_z = std::numeric_limits<float>::infinity();
+      for (int dv = 0; dv < f; ++dv) {
+        const float* row = xyz + 3 * static_cast<size_t>((v * f + dv) * width + u * f);
+        for (int du = 0; du < f; ++du) {
+          const float* p = row + 3 * du;
+          if (!(p[2] > 0)) continue;  // NaN or behind the camera
+          const float r2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+          if (r2 < r2min || r2 > r2max || p[2] >= best_z) continue;
+          best_z = p[2];
+          best = (v * f + dv) * width + u * f + du;
+        }
+      }
+      if (best < 0) continue;
+      const size_t i = static_cast<size_t>(v) * img.width + u;
+      img.source[i] = best;
+      for (int a = 0; a < 3; ++a) img.xyz[3 * i + a] = xyz[3 * static_cast<size_t>(best) + a];
+      ++valid;
+    }
+  }
+  if (valid == 0) throw std::invalid_argument("depth frame has no valid depth in range");
+  return img;
+}
+
+int densify(PlanningImage& img, const PlannerConfig& c) {
+  const int max_hole = c.max_hole_px / img.scale;
+  if (max_hole <= 0) return 0;
+  const int n = img.width * img.height;
+  std::vector<float> z(n);
+  for (int i = 0; i < n; ++i) z[i] = img.xyz[3 * i + 2];
+  int filled = 0;
+  for (int v = 0; v < img.height; ++v) filled += fill_line(img, z, v * img.width, 1, img.width, max_hole, c);
+  // Columns see the original depths plus the row fills.
+  for (int i = 0; i < n; ++i) z[i] = img.xyz[3 * i + 2];
+  for (int u = 0; u < img.width; ++u) filled += fill_line(img, z, u, img.width, img.height, max_hole, c);
+  return filled;
+}
+
+}  // namespace checkout::grasp_klingbeil

@@ -1,0 +1,53 @@
+// The planner's working image: the input frame reduced, range-gated and densified.
+#ifndef CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNING_IMAGE_H_
+#define CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNING_IMAGE_H_
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "planner_config.h"
+
+namespace checkout::grasp_klingbeil {
+
+/// Pinhole intrinsics, u = fx x / z + cx, v = fy y / z + cy.
+struct Intrinsics {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+};
+
+/// An organized cloud in the camera optical frame at planning resolution.
+struct PlanningImage {
+  int width = 0, height = 0;
+  int scale = 1;           ///< full-resolution pixels per planning pixel, per axis
+  Intrinsics intrinsics;   ///< of the planning image
+  std::vector<float> xyz;  ///< 3 floats per pixel, NaN where no depth
+  /// Full-resolution pixel index each planning pixel's point came from, -1 where
+  /// densify filled it.
+  std::vector<int32_t> source;
+  int full_width = 0, full_height = 0;
+
+  bool valid(int i) const { return !std::isnan(xyz[3 * i + 2]); }
+  float z(int i) const { return xyz[3 * i + 2]; }
+  /// Depth jump above which two neighbours lie on different surfaces.
+  static float edge_jump(const PlannerConfig& c, float z) {
+    return static_cast<float>(c.edge_jump_per_m) * z;
+  }
+};
+
+/// Reduces a full-resolution frame by config.downsample, keeping the nearest valid
+/// point of each block, and drops points outside [min_range, max_range].
+/// @pre xyz holds width*height*3 floats; intrinsics fx, fy > 0.
+/// @throws std::invalid_argument when no pixel has valid depth in range.
+PlanningImage make_planning_image(const float* xyz, int width, int height,
+                                  const Intrinsics& intrinsics, const PlannerConfig& config);
+
+/// Fills holes up to config.max_hole_px long, row-wise then column-wise. A hole
+/// whose two ends lie on one surface is interpolated; one whose ends straddle a
+/// depth edge is filled with the farther end's depth (it is the sensor's shadow of
+/// the background), so no surface is invented across an object edge.
+/// @returns the number of filled pixels.
+int densify(PlanningImage& image, const PlannerConfig& config);
+
+}  // namespace checkout::grasp_klingbeil
+
+#endif  // CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNING_IMAGE_H_

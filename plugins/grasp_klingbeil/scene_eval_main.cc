@@ -1,0 +1,97 @@
+// checkout-grasp-eval: plans on every .pcd of a folder and prints the per-scene
+// table of where the grasps land (the "Done when" numbers), with overlay PNGs.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "frame_io.h"
+#include "overlay.h"
+#include "planner.h"
+#include "scene_check.h"
+
+namespace fs = std::filesystem;
+namespace gk = checkout::grasp_klingbeil;
+
+int main(int argc, char** argv) {
+  try {
+    std::string dir = "../shared/data/scenes", out_dir, config_json = "{}";
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
+      else if (a == "--config" && i + 1 < argc) config_json = argv[++i];
+      else if (a == "--help") {
+        std::printf("usage: checkout-grasp-eval [scene_dir] [--out png_dir] [--config JSON]\n");
+        return 0;
+      } else dir = a;
+    }
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.path().extension() == ".pcd") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw std::runtime_error(dir + ": no .pcd files");
+    if (!out_dir.empty()) fs::create_directories(out_dir);
+
+    gk::Planner planner(gk::config_from_json(config_json));
+    int labelled = 0, labelled_top1 = 0, top1_on_object = 0, top5_total = 0, top5_on = 0;
+    int labelled_top5_total = 0, labelled_top5_same = 0, grasps_total = 0, grasps_free = 0;
+    int top1_free = 0;
+    std::printf("| scene | truth | grasps | top-1 contacts (object ids) | top-1 on object | top-1 same object | top-5 on object | collision-free | total ms |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+    for (const fs::path& p : files) {
+      const gk::LoadedFrame frame = gk::load_frame(p.string(), std::nullopt);
+      const gk::SceneTruth truth = gk::scene_truth(frame);
+      const std::vector<gk::Grasp> grasps = planner.plan(frame.view());
+      const double ms = planner.last_report().times.total_ms;
+      int on5 = 0, n5 = 0, same5 = 0, free_n = 0;
+      for (size_t r = 0; r < grasps.size(); ++r) {
+        free_n += grasps[r].collision_free;
+        if (r >= 5) continue;
+        const gk::GraspCheck c = gk::check_grasp(truth, frame, grasps[r]);
+        ++n5;
+        on5 += c.on_object;
+        same5 += c.same_object;
+      }
+      grasps_total += static_cast<int>(grasps.size());
+      grasps_free += free_n;
+      top5_total += n5;
+      top5_on += on5;
+      std::string ids = "-", on = "no", same = truth.from_labels ? "no" : "n/a";
+      if (!grasps.empty()) {
+        const gk::GraspCheck c = gk::check_grasp(truth, frame, grasps[0]);
+        ids = std::to_string(c.object[0]) + "," + std::to_string(c.object[1]);
+        on = c.on_object ? "yes" : "no";
+        top1_on_object += c.on_object;
+        top1_free += grasps[0].collision_free;
+        if (truth.from_labels) {
+          same = c.same_object ? "yes" : "no";
+          labelled_top1 += c.same_object;
+        }
+      }
+      if (truth.from_labels) {
+        ++labelled;
+        labelled_top5_total += n5;
+        labelled_top5_same += same5;
+      }
+      std::printf("| %s | %s | %zu | %s | %s | %s | %d/%d | %d/%zu | %.1f |\n", p.filename().c_str(),
+                  truth.from_labels ? "labels" : "planes", grasps.size(), ids.c_str(), on.c_str(), same.c_str(), on5,
+                  n5, free_n, grasps.size(), ms);
+      if (!out_dir.empty()) {
+        gk::write_overlay_png((fs::path(out_dir) / (p.stem().string() + ".png")).string(), frame, grasps,
+                              p.filename().string());
+      }
+    }
+    std::printf("\nscenes %zu: top-1 on an object %d/%zu; labelled (mOSD) top-1 both contacts on one object %d/%d; "
+                "top-5 on objects %d/%d (%.1f %%), labelled top-5 on one object %d/%d (%.1f %%)\n",
+                files.size(), top1_on_object, files.size(), labelled_top1, labelled, top5_on, top5_total,
+                top5_total ? 100.0 * top5_on / top5_total : 0.0, labelled_top5_same, labelled_top5_total,
+                labelled_top5_total ? 100.0 * labelled_top5_same / labelled_top5_total : 0.0);
+    std::printf("collision-free (region shape claim): %d/%d returned grasps (%.1f %%), top-1 %d/%zu\n", grasps_free,
+                grasps_total, grasps_total ? 100.0 * grasps_free / grasps_total : 0.0, top1_free, files.size());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "checkout-grasp-eval: %s\n", e.what());
+    return 1;
+  }
+}
