@@ -11,7 +11,7 @@ target_include_directories(barcode_retail_decoders PUBLIC ${CMAKE_CURRENT_SOURCE
 
 # Everything else: GTIN rules, normalisation, localisation, acceptance, workers.
 add_library(barcode_retail_core STATIC
-  gtin.cc normalise.cc acceptance.cc localise.cc worker_protocol.cc worker_pool.cc reader.cc)
+  gtin.cc normalise.cc acceptance.cc localise.cc worker_protocol.cc worker_pool.cc reader.cc scoring.cc)
 target_include_directories(barcode_retail_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(barcode_retail_core PUBLIC checkout_sdk opencv_core opencv_imgproc
   nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
@@ -25,6 +25,6 @@ checkout_add_plugin(barcode_retail KIND barcode_reader
 target_link_libraries(barcode_retail PRIVATE barcode_retail_core)
 add_dependencies(barcode_retail checkout-barcode-worker)
 
-add_executable(checkout-barcode checkout_barcode_main.cc scoring.cc)
+add_executable(checkout-barcode checkout_barcode_main.cc)
 target_link_libraries(checkout-barcode PRIVATE barcode_retail_core opencv_imgcodecs)
 add_dependencies(checkout-barcode checkout-barcode-worker)

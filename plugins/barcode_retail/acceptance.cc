@@ -27,6 +27,12 @@ Loser resolve(const Judged& a, const Judged& b) {
   // no length field), not a second opinion.
   if (!a.read.has_check && b.read.has_check && b.read.text.find(a.read.text) != std::string::npos) return Loser::kFirst;
   if (!b.read.has_check && a.read.has_check && a.read.text.find(b.read.text) != std::string::npos) return Loser::kSecond;
+  // Of two plain ITF reads one inside the other, the shorter is the short scan.
+  if (!a.read.has_check && !b.read.has_check && a.read.text.size() != b.read.text.size()) {
+    const Judged& shorter = a.read.text.size() < b.read.text.size() ? a : b;
+    const Judged& longer = &shorter == &a ? b : a;
+    if (longer.read.text.find(shorter.read.text) != std::string::npos) return &shorter == &a ? Loser::kFirst : Loser::kSecond;
+  }
   // A lone read against one that both decoders made in several views is
   // outvoted: it is reported as a conflict and does not veto the other.
   auto strong = [](const Judged& j) { return j.confirmations >= kOutvoteMin && j.decoders >= 2; };

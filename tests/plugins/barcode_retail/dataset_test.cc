@@ -1,0 +1,115 @@
+// Done-when criteria of issue 4 on the DEV photos in ../shared/data/barcodes:
+// 0 deg over every retail image, rotated (22.5, 45, random) over a sample of
+// every fourth image to keep ctest short. The full rotated runs are the CLI's
+// job (see plugins/barcode_retail/README.md). Floors are regression guards set
+// below the measured scores, not the targets.
+#include <opencv2/imgcodecs.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "localise.h"
+#include "reader.h"
+#include "scoring.h"
+
+namespace checkout::barcode_retail {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kData = "../shared/data/barcodes";
+
+struct Sample {
+  fs::path image;
+  std::string expected;
+};
+
+std::vector<Sample> retail_images(int every) {
+  std::vector<Sample> out;
+  std::vector<fs::path> all;
+  for (const auto& e : fs::recursive_directory_iterator(kData)) {
+    const auto ext = e.path().extension();
+    if ((ext == ".png" || ext == ".jpg") && e.path().parent_path().filename().string().rfind("qrcode", 0) != 0)
+      all.push_back(e.path());
+  }
+  std::sort(all.begin(), all.end());
+  for (size_t i = 0; i < all.size(); i += every) {
+    fs::path t = all[i];
+    t.replace_extension(".txt");
+    std::ifstream f(t, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    out.push_back({all[i], ss.str()});
+  }
+  return out;
+}
+
+struct Score {
+  int correct = 0, wrong = 0, images = 0, crashes = 0;
+};
+
+Score run(Reader& reader, const std::vector<Sample>& samples, double angle, unsigned seed = 0) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> dist(0, 360);
+  Score s;
+  for (const Sample& x : samples) {
+    cv::Mat gray = cv::imread(x.image.string(), cv::IMREAD_GRAYSCALE);
+    const double a = seed ? dist(rng) : angle;
+    if (a != 0) {
+      cv::Matx23d unused;
+      gray = rotate_expand(gray, a, unused);
+    }
+    const ReadResult r = reader.read(gray);
+    std::vector<std::string> accepted;
+    for (const Symbol& sym : r.symbols)
+      if (sym.judged.verdict == CHECKOUT_READ_ACCEPTED) accepted.push_back(sym.judged.read.text);
+    const Outcome o = score_image(x.expected, accepted);
+    s.images++;
+    s.correct += o == Outcome::kCorrect;
+    s.wrong += o == Outcome::kWrong;
+    s.crashes += r.crashes.crashes;
+    if (o == Outcome::kWrong) ADD_FAILURE() << "wrong read accepted: " << x.image << " at " << a << " deg";
+  }
+  return s;
+}
+
+class BarcodeRetailDataset : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kData / "manifest.tsv")) GTEST_SKIP() << "barcode data missing at " << kData << " (from the repo root)";
+    ReaderConfig cfg;
+    cfg.worker_path = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkout-barcode-worker";
+    reader_ = std::make_unique<Reader>(cfg);
+  }
+  std::unique_ptr<Reader> reader_;
+};
+
+TEST_F(BarcodeRetailDataset, AllRetailImagesAtZeroDegrees) {
+  const auto samples = retail_images(1);
+  ASSERT_EQ(samples.size(), 199u) << "the retail sets hold 199 images";
+  const Score s = run(*reader_, samples, 0);
+  RecordProperty("correct", s.correct);
+  RecordProperty("crashes_contained", s.crashes);
+  std::printf("0 deg: %d/%d correct, %d wrong, %d crashes contained\n", s.correct, s.images, s.wrong, s.crashes);
+  EXPECT_EQ(s.wrong, 0);
+  EXPECT_GE(s.correct, 183);  // measured 187 (target 195)
+}
+
+TEST_F(BarcodeRetailDataset, RotatedSampleKeepsMostReads) {
+  const auto samples = retail_images(4);
+  const Score base = run(*reader_, samples, 0);
+  for (double angle : {22.5, 45.0, -1.0}) {
+    const Score s = angle < 0 ? run(*reader_, samples, 0, 7) : run(*reader_, samples, angle);
+    std::printf("%s: %d/%d correct (0 deg: %d), %d wrong, %d crashes contained\n",
+                angle < 0 ? "random (seed 7)" : (std::to_string(angle) + " deg").c_str(), s.correct, s.images,
+                base.correct, s.wrong, s.crashes);
+    EXPECT_EQ(s.wrong, 0);
+    EXPECT_GE(s.correct, 0.85 * base.correct);  // measured about 0.91-0.95 (target 0.95)
+  }
+}
+
+}  // namespace
+}  // namespace checkout::barcode_retail
