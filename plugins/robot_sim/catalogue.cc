@@ -1,0 +1,142 @@
+#include "catalogue.h"
+
+#include <ZXing/BitMatrix.h>
+#include <ZXing/MultiFormatWriter.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+namespace checkout::robot_sim {
+namespace {
+
+std::vector<bool> encode_modules(const std::string& code, const std::string& symbology) {
+  const auto format =
+      symbology == "EAN-13" ? ZXing::BarcodeFormat::EAN13 : ZXing::BarcodeFormat::UPCA;
+  const ZXing::BitMatrix m = ZXing::MultiFormatWriter(format).setMargin(0).encode(code, 0, 1);
+  std::vector<bool> out(m.width());
+  for (int x = 0; x < m.width(); ++x) out[x] = m.get(x, 0);
+  return out;
+}
+
+Label parse_label(const nlohmann::json& j, const Item& item) {
+  Label l;
+  const std::string face = j.at("face").get<std::string>();
+  if (item.shape == Shape::kBox) {
+    if (face.size() != 2 || (face[0] != '+' && face[0] != '-') || face[1] < 'x' || face[1] > 'z')
+      throw std::runtime_error("label.face must be one of +x -x +y -y +z -z, got '" + face + "'");
+    l.sign = face[0] == '+' ? 1 : -1;
+    l.axis = face[1] - 'x';
+  } else {
+    l.wrapped = true;
+  }
+  l.module_m = j.value("module_mm", 0.33) * 1e-3;
+  l.bar_height_m = j.value("bar_height_mm", 22.85) * 1e-3;
+  if (l.module_m < 0.2e-3 || l.module_m > 0.7e-3)
+    throw std::runtime_error("label.module_mm outside GS1's 0.264..0.66 mm range");
+  return l;
+}
+
+}  // namespace
+
+bool gtin_check_ok(std::string_view digits) {
+  if (digits.size() != 8 && digits.size() != 12 && digits.size() != 13 && digits.size() != 14)
+    return false;
+  int sum = 0;
+  for (size_t i = 0; i + 1 < digits.size(); ++i) {
+    const char c = digits[digits.size() - 2 - i];
+    if (c < '0' || c > '9') return false;
+    sum += (c - '0') * (i % 2 == 0 ? 3 : 1);
+  }
+  const char last = digits.back();
+  return last >= '0' && last <= '9' && (10 - sum % 10) % 10 == last - '0';
+}
+
+double Item::bounding_radius() const {
+  switch (shape) {
+    case Shape::kBox: return std::sqrt(half[0] * half[0] + half[1] * half[1] + half[2] * half[2]);
+    case Shape::kCylinder: return std::hypot(half[0], half[1]);
+    case Shape::kCapsule: return half[0] + half[1];
+  }
+  return 0;
+}
+
+std::string Catalogue::default_path() {
+  if (const char* env = std::getenv("CHECKOUT_SIM_ITEMS")) return env;
+  return CHECKOUT_ROBOT_SIM_ITEMS;
+}
+
+Catalogue Catalogue::load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open item catalogue " + path);
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("item catalogue " + path + " is not JSON: " + e.what());
+  }
+  Catalogue cat;
+  for (const auto& j : doc.at("items")) {
+    Item it;
+    it.name = j.at("name").get<std::string>();
+    try {
+      it.display_name = j.value("display_name", it.name);
+      const std::string shape = j.at("shape").get<std::string>();
+      const auto size = j.at("size_m").get<std::vector<double>>();
+      if (shape == "box" && size.size() == 3) {
+        it.shape = Shape::kBox;
+        it.half = {size[0] / 2, size[1] / 2, size[2] / 2};
+      } else if (shape == "cylinder" && size.size() == 2) {
+        it.shape = Shape::kCylinder;
+        it.half = {size[0] / 2, size[1] / 2, 0};
+      } else if (shape == "capsule" && size.size() == 2 && size[1] > size[0]) {
+        it.shape = Shape::kCapsule;
+        it.half = {size[0] / 2, (size[1] - size[0]) / 2, 0};
+      } else {
+        throw std::runtime_error("shape must be box [x,y,z], cylinder [d,h] or capsule [d,l>d]");
+      }
+      if (*std::min_element(size.begin(), size.end()) <= 0.005)
+        throw std::runtime_error("size_m entries must exceed 5 mm");
+      it.mass_kg = j.at("mass_kg").get<double>();
+      it.friction = j.at("friction").get<double>();
+      if (it.mass_kg <= 0 || it.friction <= 0) throw std::runtime_error("mass and friction must be > 0");
+      const auto rgb = j.at("color_rgb").get<std::vector<int>>();
+      if (rgb.size() != 3) throw std::runtime_error("color_rgb needs 3 values");
+      for (int k = 0; k < 3; ++k) it.color[k] = std::clamp(rgb[k], 0, 255) / 255.0;
+      it.code = j.at("gtin").get<std::string>();
+      it.symbology = j.at("symbology").get<std::string>();
+      const size_t want = it.symbology == "EAN-13" ? 13 : it.symbology == "UPC-A" ? 12 : 0;
+      if (want == 0) throw std::runtime_error("symbology must be EAN-13 or UPC-A");
+      if (it.code.size() != want || !gtin_check_ok(it.code))
+        throw std::runtime_error("gtin '" + it.code + "' is not a valid " + it.symbology);
+      it.gtin14 = std::string(14 - it.code.size(), '0') + it.code;
+      it.label = parse_label(j.at("label"), it);
+      it.label.modules = encode_modules(it.code, it.symbology);
+      it.price_cents = j.at("price_cents").get<long>();
+    } catch (const std::exception& e) {
+      throw std::runtime_error("item catalogue " + path + ", item '" + it.name + "': " + e.what());
+    }
+    if (cat.index_of(it.name) >= 0)
+      throw std::runtime_error("item catalogue " + path + ": duplicate item '" + it.name + "'");
+    cat.items_.push_back(std::move(it));
+  }
+  if (cat.items_.empty()) throw std::runtime_error("item catalogue " + path + " has no items");
+  return cat;
+}
+
+int Catalogue::index_of(std::string_view name) const {
+  for (size_t i = 0; i < items_.size(); ++i)
+    if (items_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+const Item& Catalogue::find(std::string_view name) const {
+  const int i = index_of(name);
+  if (i < 0) throw std::invalid_argument("unknown item '" + std::string(name) + "'");
+  return items_[i];
+}
+
+}  // namespace checkout::robot_sim

@@ -1,0 +1,66 @@
+#ifndef CHECKOUT_ROBOT_SIM_CATALOGUE_H_
+#define CHECKOUT_ROBOT_SIM_CATALOGUE_H_
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace checkout::robot_sim {
+
+enum class Shape { kBox, kCylinder, kCapsule };
+
+/// Where the barcode label sits on an item. Boxes: one face (+x, -x, +y, -y, +z, -z
+/// of the item's own frame), bars along the face's longer edge. Cylinders and capsules:
+/// wrapped around the side, centred on the local +x direction, bars parallel to the axis.
+struct Label {
+  int axis = 0;    ///< face normal axis 0, 1, 2 (boxes only)
+  int sign = 1;    ///< +1 or -1 (boxes only)
+  bool wrapped = false;
+  double module_m = 0.00033;
+  double bar_height_m = 0.02285;
+  std::vector<bool> modules;  ///< the symbol's 95 modules, true = dark bar
+};
+
+/// One item of the catalogue (see items.json for units).
+struct Item {
+  std::string name, display_name;
+  Shape shape = Shape::kBox;
+  /// MuJoCo geom size: box half extents; cylinder/capsule (radius, half-length of
+  /// the cylindrical part, unused).
+  std::array<double, 3> half{};
+  double mass_kg = 0, friction = 0.5;
+  std::array<double, 3> color{};  ///< albedo 0..1
+  std::string gtin14;             ///< right-justified 14 digits
+  std::string symbology;          ///< "EAN-13" or "UPC-A"
+  std::string code;               ///< digits as printed (13 or 12)
+  Label label;
+  long price_cents = 0;
+  /// Radius of the sphere around the geom centre that holds the whole item.
+  double bounding_radius() const;
+};
+
+/// True when `digits` (8, 12, 13 or 14 digits) carries a correct GS1 mod-10 check digit.
+bool gtin_check_ok(std::string_view digits);
+
+/// The item catalogue, read from a JSON data file.
+class Catalogue {
+ public:
+  /// Reads the catalogue.
+  /// @throws std::runtime_error naming the file and the bad field (bad GTIN, shape, ...).
+  static Catalogue load(const std::string& path);
+  /// items.json next to the plugin sources (compiled-in path), or $CHECKOUT_SIM_ITEMS.
+  static std::string default_path();
+
+  const std::vector<Item>& items() const { return items_; }
+  /// @throws std::invalid_argument when no item has that name.
+  const Item& find(std::string_view name) const;
+  int index_of(std::string_view name) const;  ///< -1 when absent
+
+ private:
+  std::vector<Item> items_;
+};
+
+}  // namespace checkout::robot_sim
+
+#endif  // CHECKOUT_ROBOT_SIM_CATALOGUE_H_

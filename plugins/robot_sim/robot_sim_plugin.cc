@@ -1,0 +1,179 @@
+// The robot_driver plugin: checkout_robot_driver_ops over SimRobot.
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "checkout/plugin.h"
+#include "checkout/plugin_guard.h"
+#include "sim_robot.h"
+
+namespace checkout::robot_sim {
+namespace {
+
+using sdk::guard;
+using sdk::self_as;
+
+struct Driver : sdk::Instance {
+  explicit Driver(const char* config) : robot(SimConfig::parse(config)) {}
+  SimRobot robot;
+  DepthImage frame;
+  ColorImage image;
+  std::string status;
+  uint64_t frames = 0;
+
+  void report(const char* op, std::chrono::steady_clock::time_point t0) {
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    last_report = nlohmann::json{{"op", op}, {"wall_ms", ms}, {"sim_time_s", robot.sim_time()}}.dump();
+  }
+};
+
+void fill(checkout_grasp_outcome* out, const Outcome& o) {
+  out->result = static_cast<int32_t>(o.result);
+  sdk::copy_cstr(out->message, sizeof(out->message), o.message);
+}
+
+Eigen::Isometry3d pose_of(const checkout_pose& p) {
+  const Eigen::Quaterniond q(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3]);
+  if (!(std::abs(q.norm() - 1.0) < 1e-3)) throw sdk::InvalidInput("grasp pose quaternion is not unit (w, x, y, z)");
+  return make_pose({p.position[0], p.position[1], p.position[2]}, q);
+}
+
+checkout_status capture_scene(void* self, checkout_depth_frame* out) {
+  return guard(self, [&] {
+    if (!out) throw sdk::InvalidInput("capture_scene: out is NULL");
+    auto& d = self_as<Driver>(self);
+    const auto t0 = std::chrono::steady_clock::now();
+    d.robot.capture(&d.frame);
+    out->width = d.frame.k.width;
+    out->height = d.frame.k.height;
+    out->xyz = d.frame.xyz.data();
+    out->intensity = d.frame.intensity.data();
+    out->rgb = nullptr;
+    out->intrinsics = {d.frame.k.fx, d.frame.k.fy, d.frame.k.cx, d.frame.k.cy};
+    const Eigen::Quaterniond q(d.frame.camera_pose.linear());
+    for (int k = 0; k < 3; ++k) out->camera_pose.position[k] = d.frame.camera_pose.translation()[k];
+    out->camera_pose.orientation[0] = q.w();
+    out->camera_pose.orientation[1] = q.x();
+    out->camera_pose.orientation[2] = q.y();
+    out->camera_pose.orientation[3] = q.z();
+    out->stamp_ns = static_cast<uint64_t>(d.robot.sim_time() * 1e9);
+    ++d.frames;
+    d.report("capture_scene", t0);
+    return CHECKOUT_OK;
+  });
+}
+
+checkout_status execute_grasp(void* self, const checkout_grasp* grasp, checkout_grasp_outcome* out) {
+  return guard(self, [&] {
+    if (!grasp || !out) throw sdk::InvalidInput("execute_grasp: grasp or out is NULL");
+    auto& d = self_as<Driver>(self);
+    const auto t0 = std::chrono::steady_clock::now();
+    GraspCommand cmd;
+    cmd.pose = pose_of(grasp->pose);
+    cmd.spread = grasp->spread;
+    cmd.grasp_depth = grasp->grasp_depth;
+    fill(out, d.robot.execute_grasp(cmd));
+    d.report("execute_grasp", t0);
+    return CHECKOUT_OK;
+  });
+}
+
+checkout_status lift(void* self, checkout_grasp_outcome* out) {
+  return guard(self, [&] {
+    if (!out) throw sdk::InvalidInput("lift: out is NULL");
+    auto& d = self_as<Driver>(self);
+    const auto t0 = std::chrono::steady_clock::now();
+    fill(out, d.robot.lift());
+    d.report("lift", t0);
+    return CHECKOUT_OK;
+  });
+}
+
+checkout_status present(void* self, double wrist_angle, int32_t flipped, checkout_color_image* image,
+                        checkout_grasp_outcome* held) {
+  return guard(self, [&] {
+    if (!image || !held) throw sdk::InvalidInput("present: image or held is NULL");
+    auto& d = self_as<Driver>(self);
+    const auto t0 = std::chrono::steady_clock::now();
+    fill(held, d.robot.present(wrist_angle, flipped != 0, &d.image));
+    image->width = d.image.width;
+    image->height = d.image.height;
+    image->stride = d.image.width * 3;
+    image->format = CHECKOUT_PIXEL_RGB8;
+    image->data = d.image.rgb.data();
+    d.report("present", t0);
+    return CHECKOUT_OK;
+  });
+}
+
+checkout_status place_back(void* self, checkout_grasp_outcome* out) {
+  return guard(self, [&] {
+    if (!out) throw sdk::InvalidInput("place_back: out is NULL");
+    auto& d = self_as<Driver>(self);
+    const auto t0 = std::chrono::steady_clock::now();
+    fill(out, d.robot.place_back());
+    d.report("place_back", t0);
+    return CHECKOUT_OK;
+  });
+}
+
+checkout_status drop_in_bag(void* self) {
+  return guard(self, [&] {
+    auto& d = self_as<Driver>(self);
+    const auto t0 = std::chrono::steady_clock::now();
+    d.robot.drop_in_bag();
+    d.report("drop_in_bag", t0);
+    return CHECKOUT_OK;
+  });
+}
+
+checkout_status table_empty(void* self, int32_t* empty) {
+  return guard(self, [&] {
+    if (!empty) throw sdk::InvalidInput("table_empty: empty is NULL");
+    *empty = self_as<Driver>(self).robot.table_empty() ? 1 : 0;
+    return CHECKOUT_OK;
+  });
+}
+
+checkout_status reset_scene(void* self, const char* scene_json) {
+  return guard(self, [&] {
+    auto& d = self_as<Driver>(self);
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      d.robot.reset_scene(SceneSpec::parse(scene_json ? scene_json : "{}"));
+    } catch (const std::invalid_argument& e) {
+      throw sdk::InvalidInput(e.what());
+    }
+    d.report("reset_scene", t0);
+    return CHECKOUT_OK;
+  });
+}
+
+const char* status_json(void* self) {
+  auto& d = self_as<Driver>(self);
+  try {
+    d.status = d.robot.status_json();
+  } catch (const std::exception& e) {
+    d.status = nlohmann::json{{"fault", std::string("status failed: ") + e.what()}}.dump();
+  }
+  return d.status.c_str();
+}
+
+void* create(const char* config, char* error, size_t capacity) {
+  return sdk::create_guarded<Driver>(config, error, capacity);
+}
+
+const checkout_robot_driver_ops kOps = {capture_scene, execute_grasp, lift, present, place_back,
+                                        drop_in_bag, table_empty, reset_scene, status_json};
+
+const checkout_plugin kPlugin = {CHECKOUT_ABI_MAJOR, CHECKOUT_ABI_MINOR, sizeof(checkout_plugin),
+                                 CHECKOUT_KIND_ROBOT_DRIVER, "robot_sim", "0.1.0", create,
+                                 sdk::destroy_instance, sdk::last_error_of, sdk::last_report_of,
+                                 nullptr, nullptr, &kOps};
+
+}  // namespace
+}  // namespace checkout::robot_sim
+
+extern "C" CHECKOUT_EXPORT const checkout_plugin* checkout_plugin_entry(uint32_t host_abi_major) {
+  return host_abi_major == CHECKOUT_ABI_MAJOR ? &checkout::robot_sim::kPlugin : nullptr;
+}

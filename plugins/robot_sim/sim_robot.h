@@ -1,0 +1,105 @@
+#ifndef CHECKOUT_ROBOT_SIM_SIM_ROBOT_H_
+#define CHECKOUT_ROBOT_SIM_SIM_ROBOT_H_
+
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+
+#include "color_camera.h"
+#include "depth_camera.h"
+#include "scene.h"
+#include "world.h"
+
+namespace checkout::robot_sim {
+
+/// Same numbering as checkout_grasp_result in plugin.h.
+enum class GraspResult { kHeld = 0, kMissed = 1, kSlipped = 2, kTwoItems = 3, kCollision = 4 };
+const char* to_string(GraspResult r);
+
+struct Outcome {
+  GraspResult result = GraspResult::kHeld;
+  std::string message;
+};
+
+/// A grasp to execute: the gripper frame (x approach, y closing) at the midpoint of
+/// the two contacts, in the base frame.
+struct GraspCommand {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  double spread = 0.05;       ///< distance between the contacts
+  double grasp_depth = 0.02;  ///< slice of the item toward the palm
+};
+
+struct SimConfig {
+  double grip_force_n = 40.0;  ///< finger force limit
+  bool depth_noise = true;
+  bool color_noise = true;
+  uint64_t noise_seed = 7;
+  std::string items_path;      ///< empty = Catalogue::default_path()
+  /// Parses {"grip_force_n", "depth_noise", "color_noise", "noise_seed", "items"}.
+  /// @throws std::invalid_argument naming the bad field.
+  static SimConfig parse(const std::string& json);
+};
+
+/// The simulated robot: owns the scene's World and the two cameras and runs every
+/// motion through the physics. Not thread-safe (one caller at a time).
+class SimRobot {
+ public:
+  /// @throws std::runtime_error when the catalogue cannot be read.
+  explicit SimRobot(const SimConfig& config);
+  SimRobot(const SimConfig& config, std::shared_ptr<const Catalogue> catalogue);
+
+  /// Builds and settles a new scene. @throws std::invalid_argument on a bad spec.
+  void reset_scene(const SceneSpec& spec);
+  /// Hand out of view, then one depth frame of the table.
+  void capture(DepthImage* out);
+  /// Pre-grasp, approach along the approach axis, close with limited force.
+  Outcome execute_grasp(const GraspCommand& grasp);
+  /// Lifts 20 cm, holds 1 s, and reports what came up.
+  Outcome lift();
+  /// Brings the held item before the colour camera at a wrist roll; `flipped` turns
+  /// the fingertips toward the camera to show the faces hidden at the first grasp.
+  Outcome present(double wrist_angle, bool flipped, ColorImage* image);
+  /// Puts the held item back on the table turned 90 deg, opens and retracts.
+  Outcome place_back();
+  /// Drops the held item into the bag. @throws sdk-style std::logic_error if empty hand.
+  void drop_in_bag();
+  /// No item left on the table (held items count as not on the table).
+  bool table_empty() const;
+  std::string status_json() const;
+
+  World& world() { return *world_; }
+  const Catalogue& catalogue() const { return *catalogue_; }
+  int held_item() const { return held_; }
+  const std::optional<std::string>& fault() const { return fault_; }
+  double sim_time() const { return sim_time_ + (world_ ? world_->time() : 0); }
+  const DepthCamera& depth_camera() const { return depth_; }
+  const ColorCamera& color_camera() const { return color_; }
+  /// Grip force for the next grasps (the Coulomb test sweeps it).
+  void set_grip_force(double newtons);
+
+ private:
+  void move_hand(const Eigen::Isometry3d& target, double speed, double max_force_n, bool* blocked);
+  void go_home();
+  void open_gripper(double gap);
+  int find_held(unsigned* in_hand) const;
+
+  SimConfig config_;
+  std::shared_ptr<const Catalogue> catalogue_;
+  std::unique_ptr<World> world_;
+  SceneSpec spec_;
+  DepthCamera depth_;
+  ColorCamera color_;
+  std::mt19937_64 noise_rng_;
+  int held_ = -1;
+  unsigned grasped_mask_ = 0;
+  Eigen::Vector3d grasp_xy_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d grasp_approach_ = -Eigen::Vector3d::UnitZ();
+  double sim_time_ = 0;
+  int bagged_ = 0, lost_ = 0;
+  std::optional<std::string> fault_;
+};
+
+}  // namespace checkout::robot_sim
+
+#endif  // CHECKOUT_ROBOT_SIM_SIM_ROBOT_H_

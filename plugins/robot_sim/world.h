@@ -1,0 +1,116 @@
+#ifndef CHECKOUT_ROBOT_SIM_WORLD_H_
+#define CHECKOUT_ROBOT_SIM_WORLD_H_
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "catalogue.h"
+
+namespace checkout::robot_sim {
+
+/// Dimensions of the PR2-like gripper and the cell layout, in the robot base frame
+/// (x forward, y left, z up, origin on the table surface).
+namespace layout {
+inline constexpr double kMaxOpening = 0.09;      ///< finger gap fully open
+inline constexpr double kPadLength = 0.042;      ///< palm face to fingertip
+inline constexpr double kPadWidth = 0.023;       ///< across the closing direction
+inline constexpr double kPadThickness = 0.008;
+inline constexpr double kTableX[2] = {0.10, 1.00};
+inline constexpr double kTableY[2] = {-0.55, 0.55};
+inline constexpr double kWorkX[2] = {0.45, 0.75};  ///< where scenes put items
+inline constexpr double kWorkY[2] = {-0.16, 0.16};
+inline const Eigen::Vector3d kHeadCamera{0.05, 0.0, 0.62};
+inline const Eigen::Vector3d kHeadLookAt{0.62, 0.0, 0.0};
+inline const Eigen::Vector3d kBagCentre{0.40, 0.72, -0.30};  ///< bag floor centre
+inline const Eigen::Vector3d kPresentPoint{0.40, -0.40, 0.40};
+inline constexpr double kPresentDistance = 0.22;  ///< colour camera to item centre
+}  // namespace layout
+
+/// Body and geom classes of the simulated cell.
+enum class Part { kNone, kTable, kBag, kPalm, kPadLeft, kPadRight, kItem };
+
+/// The MuJoCo model and state of one scene: table, bag, a free wrist (mocap + weld)
+/// carrying a parallel gripper with force-limited fingers, and the scene's items.
+/// Gravity on the hand is compensated through xfrc_applied (MuJoCo 2.2.2 has no gravcomp).
+class World {
+ public:
+  /// Builds the MJCF for `items` (catalogue entries, one body each) and loads it.
+  /// @throws std::runtime_error with MuJoCo's message when the model does not compile.
+  World(const Catalogue& catalogue, const std::vector<int>& items);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// The generated MJCF text (for debugging and the README).
+  static std::string mjcf(const Catalogue& catalogue, const std::vector<int>& items);
+
+  /// Advances `n` steps of 2 ms with the finger servo and gravity compensation.
+  void step(int n = 1);
+  double time() const { return d_->time; }
+
+  /// Finger command: gap to reach (0 = closed) and force limit per finger (N).
+  void set_grip(double gap, double max_force);
+  double gap() const;          ///< current finger gap, metres
+  /// Sets the fingers to `gap` at once (used with teleport_hand before an approach).
+  void set_gap_now(double gap);
+  double grip_force() const { return max_force_; }
+
+  /// Moves the wrist target (mocap); the hand follows through the weld.
+  void set_hand_target(const Eigen::Isometry3d& pose);
+  Eigen::Isometry3d hand_target() const;
+  /// Puts hand and target at `pose` at rest, fingers kept where they are.
+  void teleport_hand(const Eigen::Isometry3d& pose);
+  /// Hand frame = gripper frame at the palm face centre (x approach, y closing).
+  Eigen::Isometry3d hand_pose() const;
+
+  int num_items() const { return static_cast<int>(items_.size()); }
+  const Item& item(int i) const { return *items_[i]; }
+  int catalogue_index(int i) const { return item_ids_[i]; }
+  Eigen::Isometry3d item_pose(int i) const;
+  Eigen::Vector3d item_velocity(int i) const;
+  void set_item_pose(int i, const Eigen::Isometry3d& pose);
+  /// Takes an item out of the world (bagged): parked far away, frozen, not rendered.
+  void park_item(int i);
+  bool parked(int i) const { return parked_[i]; }
+
+  /// What a geom belongs to, and for items which one.
+  Part part_of_geom(int geom, int* item = nullptr) const;
+  /// Items touching the inner face of each pad with at least `min_force` N (bit i = item i).
+  void pad_contacts(double min_force, unsigned* left, unsigned* right) const;
+  /// Total contact normal force on palm and pads from items or table (N).
+  double hand_contact_force(bool* palm_hit) const;
+  /// Largest linear speed of an unparked item.
+  double max_item_speed() const;
+
+  const mjModel* model() const { return m_; }
+  mjData* data() { return d_; }
+  const mjData* data() const { return d_; }
+  int item_geom(int i) const { return item_geom_[i]; }
+  int palm_geom() const { return palm_geom_; }
+  int pad_geom(int side) const { return pad_geom_[side]; }
+  int table_geom() const { return table_geom_; }
+
+ private:
+  void apply_controls();
+
+  mjModel* m_ = nullptr;
+  mjData* d_ = nullptr;
+  std::vector<const Item*> items_;
+  std::vector<int> item_ids_, item_body_, item_geom_, item_qpos_, item_dof_;
+  std::vector<bool> parked_;
+  std::vector<Eigen::Isometry3d> park_pose_;
+  int hand_body_ = -1, hand_qpos_ = -1, hand_dof_ = -1, finger_body_[2]{}, finger_qpos_[2]{},
+      finger_dof_[2]{}, palm_geom_ = -1, pad_geom_[2]{}, table_geom_ = -1, mocap_ = -1;
+  int geom_bag_lo_ = -1, geom_bag_hi_ = -1;
+  double gap_target_ = layout::kMaxOpening, max_force_ = 40.0, ramp_q_[2]{};
+};
+
+/// Pose from a position and (w, x, y, z) quaternion.
+Eigen::Isometry3d make_pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
+
+}  // namespace checkout::robot_sim
+
+#endif  // CHECKOUT_ROBOT_SIM_WORLD_H_

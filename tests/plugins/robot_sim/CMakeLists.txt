@@ -1,0 +1,7 @@
+find_library(ROBOT_SIM_ZBAR zbar REQUIRED)
+checkout_add_test(robot_sim_physics_test SOURCES physics_test.cc LIBS robot_sim_core)
+checkout_add_test(robot_sim_camera_test SOURCES camera_test.cc LIBS robot_sim_core ${ROBOT_SIM_ZBAR})
+checkout_add_test(robot_sim_catalogue_test SOURCES catalogue_test.cc LIBS robot_sim_core)
+checkout_add_test(robot_sim_plugin_test SOURCES plugin_test.cc LIBS robot_sim_core ${CMAKE_DL_LIBS})
+target_compile_definitions(robot_sim_plugin_test PRIVATE ROBOT_SIM_PLUGIN_PATH="$<TARGET_FILE:robot_sim>")
+add_dependencies(robot_sim_plugin_test robot_sim)

@@ -1,0 +1,106 @@
+// Camera credibility: depth of a plane and its noise against the Kinect model,
+// projector shadows, and barcode decodability against the viewing angle.
+#include <zbar.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "catalogue.h"
+#include "color_camera.h"
+#include "depth_camera.h"
+
+namespace checkout::robot_sim {
+namespace {
+
+Primitive wall(double z) {
+  Primitive p;
+  p.type = Shape::kBox;
+  p.half = Eigen::Vector3d(3, 3, 0.01);
+  p.pos = Eigen::Vector3d(0, 0, z + 0.01);
+  p.bound = p.half.norm();
+  return p;
+}
+
+TEST(DepthCameraTest, PlaneAtOneMetreReadsOneMetreWithModelNoise) {
+  const DepthCamera cam(Eigen::Isometry3d::Identity(), Pinhole{}, KinectNoise{});
+  std::mt19937_64 rng(3);
+  DepthImage img;
+  cam.render({wall(1.0)}, rng, &img);
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (int v = 190; v < 290; ++v)
+    for (int u = 270; u < 370; ++u) {
+      const float z = img.xyz[3 * (v * 640 + u) + 2];
+      ASSERT_FALSE(std::isnan(z));
+      sum += z;
+      sum2 += z * z;
+      ++n;
+    }
+  const double mean = sum / n, sigma = std::sqrt(sum2 / n - mean * mean);
+  const double model = cam.noise().plane_sigma(1.0, 525);
+  EXPECT_NEAR(mean, 1.0, 0.002);
+  EXPECT_NEAR(sigma, model, 0.3 * model) << "model " << model;
+}
+
+TEST(DepthCameraTest, ProjectorShadowBesideAStep) {
+  // A box 0.8 m away in front of a wall at 1.2 m: dark band fb (1/z1 - 1/z2) px wide.
+  Primitive front;
+  front.half = Eigen::Vector3d(0.1, 0.1, 0.05);
+  front.pos = Eigen::Vector3d(0, 0, 0.85);
+  front.bound = front.half.norm();
+  KinectNoise noise;
+  noise.edge_dropout = 0;
+  const DepthCamera cam(Eigen::Isometry3d::Identity(), Pinhole{}, noise);
+  std::mt19937_64 rng(5);
+  DepthImage img;
+  cam.render({wall(1.2), front}, rng, &img);
+  // The band lies left of the box's edge (u = 253.9); count holes on that stretch of rows.
+  const double expected = 525 * 0.075 * (1 / 0.8 - 1 / 1.2);
+  for (int v : {220, 240, 260}) {
+    int holes = 0;
+    for (int u = 200; u < 262; ++u) holes += std::isnan(img.xyz[3 * (v * 640 + u) + 2]);
+    EXPECT_NEAR(holes, expected, 2.5) << "row " << v;
+  }
+  // Nothing is shadowed on the box's right side.
+  for (int u = 390; u < 440; ++u) EXPECT_FALSE(std::isnan(img.xyz[3 * (240 * 640 + u) + 2])) << u;
+}
+
+// Label facing the camera at the presentation distance, then turned 80 deg.
+std::string decode_label_at(double yaw) {
+  const Catalogue cat = Catalogue::load(Catalogue::default_path());
+  const Item& soap = cat.find("soap_bar");  // EAN-13 on its +x face
+  Primitive p;
+  p.type = Shape::kBox;
+  p.half = Eigen::Vector3d(soap.half[0], soap.half[1], soap.half[2]);
+  p.label = &soap.label;
+  p.albedo = Eigen::Vector3d(soap.color[0], soap.color[1], soap.color[2]);
+  p.bound = p.half.norm();
+  // Camera optical axis = base +z here; the +x face turned toward the camera (-z), then yawed.
+  const Eigen::Matrix3d face_to_cam = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  p.rot = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitX()).toRotationMatrix() * face_to_cam;
+  p.pos = Eigen::Vector3d(0, 0, 0.22);
+  const ColorCamera cam(Eigen::Isometry3d::Identity(), ColorCameraModel{});
+  std::mt19937_64 rng(11);
+  ColorImage img;
+  cam.render({p}, rng, &img);
+  std::vector<uint8_t> grey(static_cast<size_t>(img.width) * img.height);
+  for (size_t i = 0; i < grey.size(); ++i)
+    grey[i] = static_cast<uint8_t>((77 * img.rgb[3 * i] + 150 * img.rgb[3 * i + 1] + 29 * img.rgb[3 * i + 2]) >> 8);
+  zbar::ImageScanner scanner;
+  scanner.set_config(zbar::ZBAR_NONE, zbar::ZBAR_CFG_ENABLE, 0);
+  scanner.set_config(zbar::ZBAR_EAN13, zbar::ZBAR_CFG_ENABLE, 1);
+  scanner.set_config(zbar::ZBAR_UPCA, zbar::ZBAR_CFG_ENABLE, 1);
+  zbar::Image zimg(img.width, img.height, "Y800", grey.data(), grey.size());
+  scanner.scan(zimg);
+  for (auto s = zimg.symbol_begin(); s != zimg.symbol_end(); ++s) return s->get_data();
+  return "";
+}
+
+TEST(ColorCameraTest, FacingLabelDecodesAndEightyDegreesDoesNot) {
+  EXPECT_EQ(decode_label_at(0.0), "8712561001939");
+  EXPECT_EQ(decode_label_at(80.0 * M_PI / 180), "");
+}
+
+}  // namespace
+}  // namespace checkout::robot_sim

@@ -1,0 +1,128 @@
+// Physics credibility checks of the simulated cell: Coulomb friction at the grip,
+// two-item and missed grasps, no creep at rest.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scene.h"
+#include "sim_robot.h"
+#include "test_items.h"
+
+namespace checkout::robot_sim {
+namespace {
+
+class PhysicsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    SimConfig c;
+    c.items_path = testing::write_test_items();
+    c.depth_noise = c.color_noise = false;
+    robot_ = std::make_unique<SimRobot>(c);
+  }
+
+  /// Scene with the named items, each put at `xy`, turned by `yaw` about z, and settled.
+  void place(const std::vector<std::string>& names, const std::vector<Eigen::Vector3d>& xy, double yaw = 0) {
+    SceneSpec s;
+    s.items = names;
+    robot_->reset_scene(s);
+    World& w = robot_->world();
+    for (int i = 0; i < w.num_items(); ++i) {
+      const double h = w.item(i).half[2];
+      w.set_item_pose(i, make_pose({xy[i].x(), xy[i].y(), h + 0.0005},
+                                   Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()))));
+    }
+    settle(w, 2.0);
+  }
+
+  /// Top-down grasp (approach -z) at `centre`, closing along base y.
+  static GraspCommand top_down(const Eigen::Vector3d& centre, double spread, double depth) {
+    GraspCommand g;
+    Eigen::Matrix3d r;
+    r.col(0) = -Eigen::Vector3d::UnitZ();
+    r.col(1) = Eigen::Vector3d::UnitY();
+    r.col(2) = r.col(0).cross(r.col(1));
+    g.pose.linear() = r;
+    g.pose.translation() = centre;
+    g.spread = spread;
+    g.grasp_depth = depth;
+    return g;
+  }
+
+  GraspResult grasp_and_lift(const GraspCommand& g) {
+    Outcome o = robot_->execute_grasp(g);
+    if (o.result == GraspResult::kHeld) o = robot_->lift();
+    last_ = o.message;
+    return o.result;
+  }
+
+  std::string last_;
+
+  std::unique_ptr<SimRobot> robot_;
+};
+
+// A 1 kg box with mu 0.5 needs m g / (2 mu) = 9.81 N per finger to hang on friction.
+TEST_F(PhysicsTest, CoulombThresholdWithinTenPercent) {
+  const double threshold = 1.0 * 9.81 / (2 * 0.5);
+  const Eigen::Vector3d at(0.6, 0.0, 0.03);
+  place({"kilo_box"}, {at});
+  robot_->set_grip_force(1.1 * threshold);
+  EXPECT_EQ(grasp_and_lift(top_down(at, 0.06, 0.03)), GraspResult::kHeld) << robot_->status_json();
+  place({"kilo_box"}, {at});
+  robot_->set_grip_force(0.9 * threshold);
+  EXPECT_EQ(grasp_and_lift(top_down(at, 0.06, 0.03)), GraspResult::kSlipped) << robot_->status_json();
+}
+
+TEST_F(PhysicsTest, SpanningTwoTouchingBoxesReportsTwoItems) {
+  // small_box turned 90 deg is 30 mm along y: two side by side make a 60 mm block.
+  place({"small_box", "small_box"}, {{0.6, -0.0151, 0}, {0.6, 0.0151, 0}}, M_PI / 2);
+  const GraspResult r = grasp_and_lift(top_down({0.6, 0.0, 0.02}, 0.06, 0.02));
+  EXPECT_EQ(r, GraspResult::kTwoItems) << last_;
+}
+
+TEST_F(PhysicsTest, GraspTwoCentimetresBesideIsMissed) {
+  place({"small_box"}, {{0.6, 0.0, 0}}, M_PI / 2);
+  // Turned, the box spans x in [0.575, 0.625]; the pads (23 mm wide along x) end 2 cm
+  // beyond its face.
+  const Outcome o = robot_->execute_grasp(top_down({0.625 + 0.02 + 0.0115, 0.0, 0.02}, 0.03, 0.02));
+  EXPECT_EQ(o.result, GraspResult::kMissed) << o.message;
+}
+
+TEST_F(PhysicsTest, RestingItemDoesNotCreep) {
+  place({"kilo_box", "small_box"}, {{0.6, 0.0, 0}, {0.5, 0.1, 0}});
+  World& w = robot_->world();
+  const Eigen::Isometry3d a0 = w.item_pose(0), b0 = w.item_pose(1);
+  w.step(2500);  // 5 s
+  EXPECT_LT((w.item_pose(0).translation() - a0.translation()).norm(), 5e-4);
+  EXPECT_LT((w.item_pose(1).translation() - b0.translation()).norm(), 5e-4);
+  EXPECT_LT(Eigen::Quaterniond(w.item_pose(0).linear()).angularDistance(Eigen::Quaterniond(a0.linear())), 0.01);
+}
+
+TEST_F(PhysicsTest, HeldItemSurvivesPresentAndGoesToBag) {
+  const Eigen::Vector3d at(0.6, 0.0, 0.02);
+  place({"small_box"}, {at}, M_PI / 2);
+  robot_->set_grip_force(40);
+  ASSERT_EQ(grasp_and_lift(top_down(at, 0.03, 0.02)), GraspResult::kHeld) << last_;
+  ColorImage img;
+  for (double a : {0.0, 0.52, 1.05, 3.14}) EXPECT_EQ(robot_->present(a, false, &img).result, GraspResult::kHeld);
+  EXPECT_EQ(robot_->present(0.0, true, &img).result, GraspResult::kHeld);
+  EXPECT_EQ(img.width, 1600);
+  EXPECT_FALSE(robot_->table_empty() && robot_->held_item() < 0);
+  robot_->drop_in_bag();
+  EXPECT_TRUE(robot_->table_empty());
+  EXPECT_NE(robot_->status_json().find("\"bagged\":1"), std::string::npos) << robot_->status_json();
+}
+
+TEST_F(PhysicsTest, PlaceBackLandsOnAnotherFace) {
+  const Eigen::Vector3d at(0.6, 0.0, 0.02);
+  place({"small_box"}, {at}, M_PI / 2);
+  ASSERT_EQ(grasp_and_lift(top_down(at, 0.03, 0.02)), GraspResult::kHeld) << last_;
+  const Outcome o = robot_->place_back();
+  EXPECT_EQ(o.result, GraspResult::kHeld) << o.message;
+  // Item z axis pointed up before; after a quarter turn it lies on another face.
+  const Eigen::Vector3d up = robot_->world().item_pose(0).linear().transpose() * Eigen::Vector3d::UnitZ();
+  EXPECT_LT(std::abs(up.z()), 0.5) << up.transpose();
+  EXPECT_FALSE(robot_->table_empty());
+}
+
+}  // namespace
+}  // namespace checkout::robot_sim

@@ -1,0 +1,80 @@
+// The robot_sim plugin through its C ABI, loaded with dlopen like the host does.
+#include <dlfcn.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "checkout/plugin.h"
+
+namespace {
+
+class PluginTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    lib_ = dlopen(ROBOT_SIM_PLUGIN_PATH, RTLD_NOW | RTLD_LOCAL);
+    ASSERT_NE(lib_, nullptr) << dlerror();
+    auto entry = reinterpret_cast<checkout_plugin_entry_fn>(dlsym(lib_, CHECKOUT_ENTRY_SYMBOL));
+    ASSERT_NE(entry, nullptr);
+    p_ = entry(CHECKOUT_ABI_MAJOR);
+    ASSERT_NE(p_, nullptr);
+    ASSERT_EQ(p_->kind, CHECKOUT_KIND_ROBOT_DRIVER);
+    char err[256] = "";
+    self_ = p_->create(R"({"noise_seed": 3})", err, sizeof(err));
+    ASSERT_NE(self_, nullptr) << err;
+  }
+  void TearDown() override {
+    if (self_) p_->destroy(self_);
+  }
+  void* lib_ = nullptr;
+  const checkout_plugin* p_ = nullptr;
+  void* self_ = nullptr;
+};
+
+TEST_F(PluginTest, BadConfigFailsCreateWithAReason) {
+  char err[256] = "";
+  EXPECT_EQ(p_->create(R"({"grip_force_n": -3})", err, sizeof(err)), nullptr);
+  EXPECT_NE(std::string(err).find("grip_force_n"), std::string::npos) << err;
+}
+
+TEST_F(PluginTest, ResetSceneRejectsUnknownScenarioAndItem) {
+  const auto* ops = p_->robot_driver;
+  EXPECT_EQ(ops->reset_scene(self_, R"({"scenario": "messy"})"), CHECKOUT_ERR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(p_->last_error(self_)).find("scenario"), std::string::npos);
+  EXPECT_EQ(ops->reset_scene(self_, R"({"items": ["unicorn"]})"), CHECKOUT_ERR_INVALID_ARGUMENT);
+  EXPECT_EQ(ops->reset_scene(self_, "not json"), CHECKOUT_ERR_INVALID_ARGUMENT);
+}
+
+TEST_F(PluginTest, CapturesAFrameOfTheSceneWithCameraPose) {
+  const auto* ops = p_->robot_driver;
+  ASSERT_EQ(ops->reset_scene(self_, R"({"scenario": "cluttered", "seed": 4})"), CHECKOUT_OK) << p_->last_error(self_);
+  checkout_depth_frame f{};
+  ASSERT_EQ(ops->capture_scene(self_, &f), CHECKOUT_OK) << p_->last_error(self_);
+  EXPECT_EQ(f.width, 640u);
+  EXPECT_EQ(f.intrinsics.fx, 525);
+  // Camera sits above the table looking down and forward.
+  EXPECT_GT(f.camera_pose.position[2], 0.3);
+  int valid = 0;
+  for (uint32_t i = 0; i < f.width * f.height; ++i) valid += !std::isnan(f.xyz[3 * i + 2]);
+  EXPECT_GT(valid, 200000);
+  int32_t empty = 1;
+  ASSERT_EQ(ops->table_empty(self_, &empty), CHECKOUT_OK);
+  EXPECT_EQ(empty, 0);
+  const std::string status = ops->status_json(self_);
+  EXPECT_NE(status.find("\"fault\":null"), std::string::npos) << status;
+  EXPECT_NE(status.find("gtin"), std::string::npos) << status;
+}
+
+TEST_F(PluginTest, DropWithEmptyHandIsAFault) {
+  EXPECT_EQ(p_->robot_driver->drop_in_bag(self_), CHECKOUT_ERR_FAULT);
+  EXPECT_NE(std::string(p_->last_error(self_)).find("holds nothing"), std::string::npos);
+}
+
+TEST_F(PluginTest, NonUnitQuaternionIsInvalid) {
+  checkout_grasp g{};
+  g.pose.orientation[0] = 2;
+  checkout_grasp_outcome o{};
+  EXPECT_EQ(p_->robot_driver->execute_grasp(self_, &g, &o), CHECKOUT_ERR_INVALID_ARGUMENT);
+}
+
+}  // namespace
