@@ -76,20 +76,20 @@ Event event_from(const Statement& s) {
 }
 
 constexpr const char* kItemSelect =
-    "SELECT li.checkout_id, li.line_no, li.event_seq, li.gtin14, li.symbology, li.raw_text, li.name, "
-    "li.price_cents, li.voids_line, li.at FROM line_items li JOIN checkouts c ON c.id = li.checkout_id ";
+    "SELECT li.checkout_id, c.lane, c.currency, li.line_no, li.event_seq, li.gtin14, li.symbology, li.raw_text, "
+    "li.name, li.price_cents, li.voids_line, li.at FROM line_items li JOIN checkouts c ON c.id = li.checkout_id ";
 
 LineItem item_from(const Statement& s) {
-  return LineItem{s.text(0), s.int64(1), s.int64(2), s.text(3), s.text(4), s.text(5),
-                  s.opt_text(6), s.opt_int64(7), s.opt_int64(8), s.text(9)};
+  return LineItem{s.text(0), s.text(1), s.text(2), s.int64(3), s.int64(4), s.text(5), s.text(6), s.text(7),
+                  s.opt_text(8), s.opt_int64(9), s.opt_int64(10), s.text(11)};
 }
 
 constexpr const char* kFailureSelect =
-    "SELECT f.checkout_id, f.event_seq, f.kind, f.message, f.needs_attention, f.at FROM failures f "
+    "SELECT f.checkout_id, c.lane, f.event_seq, f.kind, f.message, f.needs_attention, f.at FROM failures f "
     "JOIN checkouts c ON c.id = f.checkout_id ";
 
 Failure failure_from(const Statement& s) {
-  return Failure{s.text(0), s.int64(1), s.text(2), s.text(3), s.int64(4) != 0, s.text(5)};
+  return Failure{s.text(0), s.text(1), s.int64(2), s.text(3), s.text(4), s.int64(5) != 0, s.text(6)};
 }
 
 // Appends "AND <col> <op> ?" for each present filter value; binds in order later.
@@ -417,14 +417,14 @@ std::vector<DayTotal> Ledger::totals_by_day(const TimeFilter& f) {
   w.add(f.lane, "c.lane = ?");
   auto r = read();
   auto s = r->prepare(
-      "SELECT substr(li.at, 1, 10) AS day, count(DISTINCT li.checkout_id), "
+      "SELECT substr(li.at, 1, 10) AS day, c.lane, c.currency, count(DISTINCT li.checkout_id), "
       "count(*) FILTER (WHERE li.voids_line IS NULL) - count(*) FILTER (WHERE li.voids_line IS NOT NULL), "
       "coalesce(sum(CASE WHEN li.voids_line IS NULL THEN li.price_cents ELSE -li.price_cents END), 0) "
       "FROM line_items li JOIN checkouts c ON c.id = li.checkout_id" +
-      w.sql + " GROUP BY day ORDER BY day DESC LIMIT " + std::to_string(f.limit));
+      w.sql + " GROUP BY day, c.lane, c.currency ORDER BY day DESC, c.lane LIMIT " + std::to_string(f.limit));
   w.bind(s);
   std::vector<DayTotal> out;
-  while (s.step()) out.push_back(DayTotal{s.text(0), s.int64(1), s.int64(2), s.int64(3)});
+  while (s.step()) out.push_back(DayTotal{s.text(0), s.text(1), s.text(2), s.int64(3), s.int64(4), s.int64(5)});
   return out;
 }
 

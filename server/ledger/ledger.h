@@ -39,6 +39,8 @@ struct LineItemInput {
 
 struct LineItem {
   std::string checkout_id;
+  std::string lane;
+  std::string currency;
   int64_t line_no = 0;
   int64_t event_seq = 0;
   std::string gtin14, symbology, raw_text;
@@ -50,6 +52,7 @@ struct LineItem {
 
 struct Failure {
   std::string checkout_id;
+  std::string lane;
   int64_t event_seq = 0;
   std::string kind;  ///< missed, slipped, two_items, collision, no_grasp, barcode_not_found, ...
   std::string message;
@@ -87,6 +90,8 @@ struct TimeFilter {
 
 struct DayTotal {
   std::string day;  ///< YYYY-MM-DD (UTC)
+  std::string lane;
+  std::string currency;
   int64_t checkouts = 0, items = 0, total_cents = 0;
 };
 
@@ -150,6 +155,7 @@ class Ledger {
   std::vector<LineItem> line_items(const TimeFilter& f);
   std::vector<Failure> failures(const std::string& checkout_id);
   std::vector<Failure> failures(const TimeFilter& f);
+  /// Per day (UTC), lane and currency, newest day first.
   std::vector<DayTotal> totals_by_day(const TimeFilter& f);
   std::optional<Product> product(const std::string& gtin14);
 

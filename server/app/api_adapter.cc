@@ -1,0 +1,248 @@
+#include "app/api_adapter.h"
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace checkout::app {
+using nlohmann::json;
+
+namespace {
+
+http::Event to_http(const ledger::Event& e) {
+  http::Event h;
+  h.checkout_id = e.checkout_id;
+  h.lane = e.lane;
+  h.seq = e.seq;
+  h.type = e.type;
+  h.payload = e.payload;
+  h.time = e.at;
+  h.terminal = e.type == "checkout.state" && ledger::is_terminal_state(e.payload.value("state", ""));
+  return h;
+}
+
+std::vector<http::LineItem> to_http(const std::vector<ledger::LineItem>& rows) {
+  std::set<std::pair<std::string, int64_t>> voided;
+  for (const auto& r : rows)
+    if (r.voids_line) voided.insert({r.checkout_id, *r.voids_line});
+  std::vector<http::LineItem> out;
+  for (const auto& r : rows) {
+    http::LineItem i;
+    i.line = r.line_no;
+    i.checkout_id = r.checkout_id;
+    i.lane = r.lane;
+    i.gtin14 = r.gtin14;
+    i.symbology = r.symbology;
+    i.raw_text = r.raw_text;
+    i.name = r.name.value_or("");
+    i.price_cents = r.price_cents;
+    i.currency = r.currency;
+    i.time = r.at;
+    i.event_seq = r.event_seq;
+    i.voided = voided.count({r.checkout_id, r.line_no}) > 0 || r.voids_line.has_value();
+    out.push_back(std::move(i));
+  }
+  return out;
+}
+
+http::Failure to_http(const ledger::Failure& f) {
+  return http::Failure{f.checkout_id, f.lane, f.kind, f.message, f.needs_attention, f.at, f.event_seq};
+}
+
+ledger::TimeFilter time_filter(const http::QueryFilter& f) {
+  ledger::TimeFilter t;
+  t.since = f.since;
+  t.until = f.until;
+  t.lane = f.lane;
+  t.limit = static_cast<int64_t>(f.limit);
+  return t;
+}
+
+bool safe_artifact_name(const std::string& n) {
+  return !n.empty() && n.size() < 128 && n.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-_.") == std::string::npos &&
+         n.find("..") == std::string::npos;
+}
+
+}  // namespace
+
+ApiAdapter::ApiAdapter(ledger::Ledger& ledger, runner::LaneManager& lanes, runner::EventBus& bus,
+                       const host::PluginHost& host, std::filesystem::path artifacts_root, std::string version)
+    : ledger_(ledger), lanes_(lanes), bus_(bus), host_(host), artifacts_root_(std::move(artifacts_root)),
+      version_(std::move(version)) {}
+
+std::string ApiAdapter::request_hash(const json& body) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : body.dump()) {
+    h ^= ch;
+    h *= 1099511628211ull;
+  }
+  std::ostringstream s;
+  s << std::hex << h;
+  return s.str();
+}
+
+http::Health ApiAdapter::health() {
+  http::Health h;
+  h.version = version_;
+  h.ledger_ok = ledger_.healthy();
+  h.ledger_message = h.ledger_ok ? "ok" : "quick_check failed on " + ledger_.file().string();
+  for (const auto& p : lanes_.plugins())
+    if (p.loaded) h.plugins_loaded.push_back(p.name);
+  return h;
+}
+
+http::StartResult ApiAdapter::start_checkout(const http::StartRequest& req) {
+  json stored = req.body;
+  const auto out = lanes_.start(req.lane, stored, req.idempotency_key, request_hash(req.body));
+  http::StartResult r;
+  using K = runner::StartOutcome::Kind;
+  using O = http::StartResult::Outcome;
+  switch (out.kind) {
+    case K::created: r.outcome = O::created; break;
+    case K::replayed: r.outcome = O::replayed; break;
+    case K::key_mismatch: r.outcome = O::key_mismatch; break;
+    case K::lane_busy: r.outcome = O::lane_busy; break;
+    case K::unknown_lane: r.outcome = O::unknown_lane; break;
+    case K::lane_out_of_service: r.outcome = O::lane_busy; break;
+  }
+  r.message = out.message;
+  if (!out.checkout_id.empty()) r.checkout = get_checkout(out.checkout_id);
+  return r;
+}
+
+std::optional<http::Checkout> ApiAdapter::get_checkout(const std::string& id) {
+  const auto c = ledger_.checkout(id);
+  if (!c) return std::nullopt;
+  http::Checkout h;
+  h.id = c->id;
+  h.lane = c->lane;
+  h.state = c->state;
+  h.reason = c->reason;
+  h.created_at = c->created_at;
+  h.updated_at = c->state_at;
+  h.last_seq = c->last_seq;
+  h.items = to_http(ledger_.line_items(id));
+  for (const auto& f : ledger_.failures(id)) h.failures.push_back(to_http(f));
+  for (const auto& e : ledger_.events(id, 0, 100000)) {
+    if (!e.payload.is_object() || !e.payload.contains("artifact")) continue;
+    const std::string kind = e.type == "grasp.planned" ? "grasp_overlay" : "barcode_crop";
+    h.artifacts.push_back({e.payload["artifact"].get<std::string>(), kind, "image/png", e.seq});
+  }
+  h.total_cents = c->total_cents;
+  h.currency = c->currency;
+  h.request = c->request;
+  // updated_at is the newest event of any kind, not only the newest state change.
+  if (auto last = ledger_.events(id, c->last_seq - 1, 1); !last.empty()) h.updated_at = last[0].at;
+  return h;
+}
+
+http::CancelResult ApiAdapter::cancel_checkout(const std::string& id, const std::string& principal) {
+  http::CancelResult r;
+  switch (lanes_.cancel(id)) {
+    case runner::CancelOutcome::accepted: r.outcome = http::CancelResult::Outcome::accepted; break;
+    case runner::CancelOutcome::already_final: r.outcome = http::CancelResult::Outcome::already_final; break;
+    case runner::CancelOutcome::not_found: r.outcome = http::CancelResult::Outcome::not_found; return r;
+  }
+  r.checkout = get_checkout(id);
+  return r;
+}
+
+std::optional<std::vector<http::Event>> ApiAdapter::events(const std::string& id, std::int64_t after_seq,
+                                                           std::size_t limit) {
+  if (!ledger_.checkout(id)) return std::nullopt;
+  std::vector<http::Event> out;
+  for (const auto& e : ledger_.events(id, after_seq, static_cast<int64_t>(limit))) out.push_back(to_http(e));
+  return out;
+}
+
+std::vector<http::CheckoutSummary> ApiAdapter::list_checkouts(const http::QueryFilter& f) {
+  ledger::CheckoutFilter lf;
+  lf.lane = f.lane;
+  lf.state = f.state;
+  lf.since = f.since;
+  lf.until = f.until;
+  lf.limit = static_cast<int64_t>(f.limit);
+  std::vector<http::CheckoutSummary> out;
+  for (const auto& c : ledger_.checkouts(lf))
+    out.push_back({c.id, c.lane, c.state, c.created_at, c.state_at, c.item_count, c.total_cents, c.currency});
+  return out;
+}
+
+std::vector<http::LineItem> ApiAdapter::ledger_items(const http::QueryFilter& f) {
+  if (f.checkout_id) return to_http(ledger_.line_items(*f.checkout_id));
+  return to_http(ledger_.line_items(time_filter(f)));
+}
+
+std::vector<http::Failure> ApiAdapter::ledger_failures(const http::QueryFilter& f) {
+  const auto rows = f.checkout_id ? ledger_.failures(*f.checkout_id) : ledger_.failures(time_filter(f));
+  std::vector<http::Failure> out;
+  for (const auto& r : rows)
+    if (!f.needs_person || *f.needs_person == r.needs_attention) out.push_back(to_http(r));
+  return out;
+}
+
+std::vector<http::TotalsRow> ApiAdapter::ledger_totals_by_day(const http::QueryFilter& f) {
+  std::vector<http::TotalsRow> out;
+  for (const auto& d : ledger_.totals_by_day(time_filter(f)))
+    out.push_back({d.day, d.lane, d.checkouts, d.items, d.total_cents, d.currency});
+  return out;
+}
+
+std::vector<http::Lane> ApiAdapter::lanes() {
+  std::vector<http::Lane> out;
+  for (const auto& l : lanes_.lanes()) out.push_back({l.name, l.state, l.current_checkout, l.message});
+  return out;
+}
+
+std::vector<http::PluginInfo> ApiAdapter::plugins() {
+  std::vector<http::PluginInfo> out;
+  std::set<std::string> seen;
+  for (const auto& p : lanes_.plugins()) {
+    out.push_back({p.name, p.kind, p.version, p.file, p.loaded, p.error});
+    seen.insert(p.name);
+  }
+  // Plugins installed but not used by any lane, from their manifests.
+  for (const auto& m : host_.list())
+    if (!seen.count(m.name)) out.push_back({m.name, m.kind, m.version, m.library.string(), false, ""});
+  return out;
+}
+
+std::optional<http::Artifact> ApiAdapter::artifact(const std::string& id, const std::string& name) {
+  if (!safe_artifact_name(name) || !safe_artifact_name(id)) return std::nullopt;
+  std::ifstream in(artifacts_root_ / id / name, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return http::Artifact{"image/png", bytes.str()};
+}
+
+std::string ApiAdapter::metrics_text() {
+  std::ostringstream m;
+  m << "# HELP checkoutd_ledger_ok 1 when the ledger passes quick_check.\n# TYPE checkoutd_ledger_ok gauge\n"
+    << "checkoutd_ledger_ok " << (ledger_.healthy() ? 1 : 0) << "\n";
+  m << "# HELP checkoutd_lane_state Lanes by state (1 = the lane is in that state).\n"
+    << "# TYPE checkoutd_lane_state gauge\n";
+  for (const auto& l : lanes_.lanes())
+    for (const char* s : {"idle", "busy", "needs_attention", "fault"})
+      m << "checkoutd_lane_state{lane=\"" << l.name << "\",state=\"" << s << "\"} " << (l.state == s ? 1 : 0) << "\n";
+  return m.str();
+}
+
+namespace {
+class BusSubscription : public http::Subscription {
+ public:
+  explicit BusSubscription(std::unique_ptr<runner::EventBus::Subscription> s) : s_(std::move(s)) {}
+
+ private:
+  std::unique_ptr<runner::EventBus::Subscription> s_;
+};
+}  // namespace
+
+std::unique_ptr<http::Subscription> ApiAdapter::subscribe(const http::StreamTopic& topic,
+                                                          std::function<void(const http::Event&)> on_event) {
+  const bool lane = topic.kind == http::StreamTopic::Kind::lane;
+  auto cb = [on_event = std::move(on_event)](const ledger::Event& e) { on_event(to_http(e)); };
+  return std::make_unique<BusSubscription>(bus_.subscribe(lane ? "" : topic.id, lane ? topic.id : "", cb));
+}
+
+}  // namespace checkout::app

@@ -1,0 +1,53 @@
+// Adapts the ledger and the lane manager to the HTTP layer's ApiBackend.
+#ifndef CHECKOUT_SERVER_APP_API_ADAPTER_H_
+#define CHECKOUT_SERVER_APP_API_ADAPTER_H_
+
+#include <filesystem>
+#include <string>
+
+#include "checkout/event_bus.h"
+#include "checkout/lane_manager.h"
+#include "http/api_backend.h"
+#include "ledger/ledger.h"
+#include "plugin_host/plugin_host.h"
+
+namespace checkout::app {
+
+class ApiAdapter : public http::ApiBackend {
+ public:
+  /// @pre every reference outlives the adapter.
+  ApiAdapter(ledger::Ledger& ledger, runner::LaneManager& lanes, runner::EventBus& bus,
+             const host::PluginHost& host, std::filesystem::path artifacts_root, std::string version);
+
+  http::Health health() override;
+  http::StartResult start_checkout(const http::StartRequest& request) override;
+  std::optional<http::Checkout> get_checkout(const std::string& id) override;
+  http::CancelResult cancel_checkout(const std::string& id, const std::string& principal) override;
+  std::optional<std::vector<http::Event>> events(const std::string& id, std::int64_t after_seq,
+                                                 std::size_t limit) override;
+  std::vector<http::CheckoutSummary> list_checkouts(const http::QueryFilter& filter) override;
+  std::vector<http::LineItem> ledger_items(const http::QueryFilter& filter) override;
+  std::vector<http::Failure> ledger_failures(const http::QueryFilter& filter) override;
+  std::vector<http::TotalsRow> ledger_totals_by_day(const http::QueryFilter& filter) override;
+  std::vector<http::Lane> lanes() override;
+  std::vector<http::PluginInfo> plugins() override;
+  std::optional<http::Artifact> artifact(const std::string& id, const std::string& name) override;
+  std::string metrics_text() override;
+  std::unique_ptr<http::Subscription> subscribe(const http::StreamTopic& topic,
+                                                std::function<void(const http::Event&)> on_event) override;
+
+  /// Stable hash of a request body (FNV-1a of its canonical JSON), for Idempotency-Key.
+  static std::string request_hash(const nlohmann::json& body);
+
+ private:
+  ledger::Ledger& ledger_;
+  runner::LaneManager& lanes_;
+  runner::EventBus& bus_;
+  const host::PluginHost& host_;
+  std::filesystem::path artifacts_root_;
+  std::string version_;
+};
+
+}  // namespace checkout::app
+
+#endif  // CHECKOUT_SERVER_APP_API_ADAPTER_H_

@@ -1,0 +1,381 @@
+#include "app/config.h"
+
+#include <fstream>
+#include <set>
+
+
+namespace checkout::app {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Typed field readers that name the field on error: "<source>: <path>: expected ...".
+struct Reader {
+  const std::string& source;
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    throw ConfigError(source + ": " + path + ": " + what);
+  }
+  void only_keys(const json& j, const std::string& path, std::set<std::string> allowed) const {
+    if (!j.is_object()) fail(path.empty() ? "(top level)" : path, "expected an object");
+    for (const auto& [k, v] : j.items())
+      if (!allowed.count(k)) fail(path.empty() ? k : path + "." + k, "unknown field");
+  }
+  std::string str(const json& v, const std::string& path) const {
+    if (!v.is_string()) fail(path, "expected a string, got " + std::string(v.type_name()));
+    return v.get<std::string>();
+  }
+  int64_t integer(const json& v, const std::string& path, int64_t lo, int64_t hi) const {
+    if (!v.is_number_integer()) fail(path, "expected an integer, got " + std::string(v.type_name()));
+    const int64_t x = v.get<int64_t>();
+    if (x < lo || x > hi) fail(path, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));
+    return x;
+  }
+  double number(const json& v, const std::string& path) const {
+    if (!v.is_number()) fail(path, "expected a number, got " + std::string(v.type_name()));
+    return v.get<double>();
+  }
+  bool boolean(const json& v, const std::string& path) const {
+    if (!v.is_boolean()) fail(path, "expected true or false, got " + std::string(v.type_name()));
+    return v.get<bool>();
+  }
+  runner::PluginChoice plugin(const json& v, const std::string& path) const {
+    if (v.is_string()) return {v.get<std::string>(), json::object()};
+    only_keys(v, path, {"name", "config"});
+    if (!v.contains("name")) fail(path + ".name", "missing");
+    runner::PluginChoice c{str(v["name"], path + ".name"), json::object()};
+    if (v.contains("config")) {
+      if (!v["config"].is_object()) fail(path + ".config", "expected an object");
+      c.config = v["config"];
+    }
+    return c;
+  }
+};
+
+void parse_listen(Config& c, const std::string& value, const std::string& where) {
+  const auto colon = value.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == value.size())
+    throw ConfigError(where + ": expected HOST:PORT, got '" + value + "'");
+  const std::string port = value.substr(colon + 1);
+  if (port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5 || std::stoi(port) > 65535)
+    throw ConfigError(where + ": bad port '" + port + "' in '" + value + "'");
+  c.listen_host = value.substr(0, colon);
+  if (c.listen_host.size() > 2 && c.listen_host.front() == '[' && c.listen_host.back() == ']')
+    c.listen_host = c.listen_host.substr(1, c.listen_host.size() - 2);
+  c.listen_port = static_cast<uint16_t>(std::stoi(port));
+}
+
+http::Token parse_token(const std::string& spec, const std::string& where) {
+  // NAME:ROLE:SECRET (the secret may itself contain ':')
+  const auto a = spec.find(':');
+  const auto b = a == std::string::npos ? a : spec.find(':', a + 1);
+  if (b == std::string::npos) throw ConfigError(where + ": expected NAME:ROLE:SECRET");
+  try {
+    return http::Token{spec.substr(0, a), spec.substr(b + 1), http::parse_role(spec.substr(a + 1, b - a - 1))};
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(where + ": " + e.what());
+  }
+}
+
+std::vector<runner::LaneConfig> numbered_lanes(int n, const runner::LaneConfig& proto) {
+  std::vector<runner::LaneConfig> lanes;
+  for (int i = 1; i <= n; ++i) {
+    auto l = proto;
+    l.name = "lane-" + std::to_string(i);
+    lanes.push_back(l);
+  }
+  return lanes;
+}
+
+}  // namespace
+
+Config default_config(const fs::path& argv0) {
+  Config c;
+  std::error_code ec;
+  fs::path exe = fs::canonical("/proc/self/exe", ec);
+  if (ec) exe = fs::absolute(argv0);
+  const fs::path prefix = exe.parent_path().parent_path();
+  // Build tree: build/bin/checkoutd + build/plugins; install tree: PREFIX/bin +
+  // PREFIX/lib/checkoutd/plugins + PREFIX/share/checkoutd/web.
+  for (const fs::path& d : {prefix / "plugins", prefix / "lib" / "checkoutd" / "plugins"})
+    if (fs::is_directory(d, ec)) c.plugin_dirs.push_back(d);
+  if (fs::is_directory(prefix / "share" / "checkoutd" / "web", ec))
+    c.web_root = prefix / "share" / "checkoutd" / "web";
+  else if (fs::is_directory(fs::path(CHECKOUT_SOURCE_DIR) / "web", ec))
+    c.web_root = fs::path(CHECKOUT_SOURCE_DIR) / "web";
+  c.lanes = numbered_lanes(1, runner::LaneConfig{});
+  return c;
+}
+
+void apply_config_json(Config& c, const json& j, const std::string& source) {
+  Reader r{source};
+  r.only_keys(j, "", {"listen", "ledger", "catalogue", "currency", "plugin_dirs", "plugins", "lanes", "tokens",
+                      "web_root", "artifacts_dir", "limits", "runner", "log_level", "io_threads",
+                      "handler_threads"});
+  if (j.contains("listen")) parse_listen(c, r.str(j["listen"], "listen"), source + ": listen");
+  if (j.contains("ledger")) c.ledger = r.str(j["ledger"], "ledger");
+  if (j.contains("catalogue")) c.catalogue = fs::path(r.str(j["catalogue"], "catalogue"));
+  if (j.contains("currency")) {
+    c.currency = r.str(j["currency"], "currency");
+    if (c.currency.size() != 3) r.fail("currency", "expected a 3-letter ISO 4217 code");
+  }
+  if (j.contains("web_root")) c.web_root = r.str(j["web_root"], "web_root");
+  if (j.contains("artifacts_dir")) c.artifacts_dir = r.str(j["artifacts_dir"], "artifacts_dir");
+  if (j.contains("log_level")) {
+    c.log_level = r.str(j["log_level"], "log_level");
+    if (c.log_level != "debug" && c.log_level != "info" && c.log_level != "warning" && c.log_level != "error")
+      r.fail("log_level", "expected debug, info, warning or error");
+  }
+  if (j.contains("io_threads")) c.io_threads = r.integer(j["io_threads"], "io_threads", 1, 64);
+  if (j.contains("handler_threads")) c.handler_threads = r.integer(j["handler_threads"], "handler_threads", 1, 64);
+  if (j.contains("plugin_dirs")) {
+    if (!j["plugin_dirs"].is_array()) r.fail("plugin_dirs", "expected an array of folders");
+    c.plugin_dirs.clear();
+    for (size_t i = 0; i < j["plugin_dirs"].size(); ++i)
+      c.plugin_dirs.push_back(r.str(j["plugin_dirs"][i], "plugin_dirs[" + std::to_string(i) + "]"));
+  }
+  runner::LaneConfig proto = c.lanes.empty() ? runner::LaneConfig{} : c.lanes.front();
+  if (j.contains("plugins")) {
+    const json& p = j["plugins"];
+    r.only_keys(p, "plugins", {"robot_driver", "grasp_planner", "barcode_reader"});
+    if (p.contains("robot_driver")) proto.robot_driver = r.plugin(p["robot_driver"], "plugins.robot_driver");
+    if (p.contains("grasp_planner")) proto.grasp_planner = r.plugin(p["grasp_planner"], "plugins.grasp_planner");
+    if (p.contains("barcode_reader")) proto.barcode_reader = r.plugin(p["barcode_reader"], "plugins.barcode_reader");
+    for (auto& l : c.lanes) {
+      l.robot_driver = proto.robot_driver;
+      l.grasp_planner = proto.grasp_planner;
+      l.barcode_reader = proto.barcode_reader;
+    }
+  }
+  if (j.contains("lanes")) {
+    const json& lanes = j["lanes"];
+    if (lanes.is_number()) {
+      c.lanes = numbered_lanes(static_cast<int>(r.integer(lanes, "lanes", 1, 16)), proto);
+    } else if (lanes.is_array()) {
+      c.lanes.clear();
+      std::set<std::string> names;
+      for (size_t i = 0; i < lanes.size(); ++i) {
+        const std::string path = "lanes[" + std::to_string(i) + "]";
+        r.only_keys(lanes[i], path, {"name", "robot_driver", "grasp_planner", "barcode_reader"});
+        auto l = proto;
+        if (!lanes[i].contains("name")) r.fail(path + ".name", "missing");
+        l.name = r.str(lanes[i]["name"], path + ".name");
+        if (l.name.empty() || l.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-_") != std::string::npos)
+          r.fail(path + ".name", "use lower-case letters, digits, '-' and '_'");
+        if (!names.insert(l.name).second) r.fail(path + ".name", "lane '" + l.name + "' given twice");
+        if (lanes[i].contains("robot_driver")) l.robot_driver = r.plugin(lanes[i]["robot_driver"], path + ".robot_driver");
+        if (lanes[i].contains("grasp_planner")) l.grasp_planner = r.plugin(lanes[i]["grasp_planner"], path + ".grasp_planner");
+        if (lanes[i].contains("barcode_reader"))
+          l.barcode_reader = r.plugin(lanes[i]["barcode_reader"], path + ".barcode_reader");
+        c.lanes.push_back(l);
+      }
+      if (c.lanes.empty()) r.fail("lanes", "at least one lane");
+    } else {
+      r.fail("lanes", "expected a number of lanes or an array of lanes");
+    }
+  }
+  if (j.contains("tokens")) {
+    if (!j["tokens"].is_array()) r.fail("tokens", "expected an array");
+    c.tokens.clear();
+    for (size_t i = 0; i < j["tokens"].size(); ++i) {
+      const std::string path = "tokens[" + std::to_string(i) + "]";
+      const json& t = j["tokens"][i];
+      r.only_keys(t, path, {"name", "role", "secret"});
+      for (const char* k : {"name", "role", "secret"})
+        if (!t.contains(k)) r.fail(path + "." + k, "missing");
+      try {
+        c.tokens.push_back({r.str(t["name"], path + ".name"), r.str(t["secret"], path + ".secret"),
+                            http::parse_role(r.str(t["role"], path + ".role"))});
+      } catch (const std::invalid_argument& e) {
+        r.fail(path + ".role", e.what());
+      }
+    }
+  }
+  if (j.contains("limits")) {
+    const json& l = j["limits"];
+    r.only_keys(l, "limits", {"body_bytes", "header_bytes", "websocket_message_bytes", "websocket_queue_events",
+                              "max_connections", "idle_timeout_ms"});
+    auto& L = c.limits;
+    if (l.contains("body_bytes")) L.body_bytes = r.integer(l["body_bytes"], "limits.body_bytes", 1, 1 << 26);
+    if (l.contains("header_bytes")) L.header_bytes = r.integer(l["header_bytes"], "limits.header_bytes", 256, 1 << 20);
+    if (l.contains("websocket_message_bytes"))
+      L.websocket_message_bytes = r.integer(l["websocket_message_bytes"], "limits.websocket_message_bytes", 16, 1 << 24);
+    if (l.contains("websocket_queue_events"))
+      L.websocket_queue_events = r.integer(l["websocket_queue_events"], "limits.websocket_queue_events", 1, 1 << 20);
+    if (l.contains("max_connections"))
+      L.max_connections = r.integer(l["max_connections"], "limits.max_connections", 1, 100000);
+    if (l.contains("idle_timeout_ms"))
+      L.idle_timeout = std::chrono::milliseconds(r.integer(l["idle_timeout_ms"], "limits.idle_timeout_ms", 10, 3600000));
+  }
+  if (j.contains("runner")) {
+    const json& x = j["runner"];
+    r.only_keys(x, "runner", {"max_grasp_failures", "max_regrasps", "max_empty_plans", "max_driver_faults",
+                              "max_items", "wrist_step_deg", "flip", "plan_top_n", "tabu_radius_m"});
+    auto& R = c.runner;
+    if (x.contains("max_grasp_failures")) R.max_grasp_failures = r.integer(x["max_grasp_failures"], "runner.max_grasp_failures", 1, 100);
+    if (x.contains("max_regrasps")) R.max_regrasps = r.integer(x["max_regrasps"], "runner.max_regrasps", 0, 100);
+    if (x.contains("max_empty_plans")) R.max_empty_plans = r.integer(x["max_empty_plans"], "runner.max_empty_plans", 0, 100);
+    if (x.contains("max_driver_faults")) R.max_driver_faults = r.integer(x["max_driver_faults"], "runner.max_driver_faults", 0, 100);
+    if (x.contains("max_items")) R.max_items = r.integer(x["max_items"], "runner.max_items", 1, 10000);
+    if (x.contains("wrist_step_deg")) R.wrist_step_deg = r.integer(x["wrist_step_deg"], "runner.wrist_step_deg", 1, 360);
+    if (x.contains("flip")) R.flip = r.boolean(x["flip"], "runner.flip");
+    if (x.contains("plan_top_n")) R.plan_top_n = r.integer(x["plan_top_n"], "runner.plan_top_n", 1, 256);
+    if (x.contains("tabu_radius_m")) R.tabu_radius_m = r.number(x["tabu_radius_m"], "runner.tabu_radius_m");
+  }
+}
+
+namespace {
+
+const char* kHelp = R"(checkoutd: the autonomous checkout robot server.
+
+Usage: checkoutd [--config FILE] [options]
+
+With no options it listens on 127.0.0.1:8080, keeps its ledger in var/ledger.db
+(relative to the working directory) and runs one lane, "lane-1", with the
+robot_sim, grasp_klingbeil and barcode_retail plugins found next to the binary.
+Flags override the config file, whatever their order.
+
+Options:
+  --config FILE          JSON config file (fields below). Unknown fields are errors.
+  --listen HOST:PORT     address to serve HTTP and WebSocket on   [127.0.0.1:8080]
+  --ledger PATH          SQLite ledger file, created if missing   [var/ledger.db]
+  --catalogue FILE       product catalogue (JSON) to load into the ledger at start
+  --currency CODE        ISO 4217 currency of prices              [EUR]
+  --plugin-dir DIR       folder to search for plugins; repeatable, searched first
+  --robot-driver NAME    robot-driver plugin for every lane       [robot_sim]
+  --grasp-planner NAME   grasp-planner plugin for every lane      [grasp_klingbeil]
+  --barcode-reader NAME  barcode-reader plugin for every lane     [barcode_retail]
+  --lanes N              run N lanes named lane-1 .. lane-N       [1]
+  --token NAME:ROLE:SECRET
+                         a bearer token; ROLE is pos, operator or read-only;
+                         SECRET at least 16 characters; repeatable. Without any
+                         token, every route that needs one answers 401.
+  --web-root DIR         folder of the operator page served at /
+  --artifacts DIR        where grasp overlays and barcode crops go [var/artifacts]
+  --log-level LEVEL      debug, info, warning or error             [info]
+  --check-config         validate the configuration, print it as JSON, exit
+  --help                 this text
+  --version              print the version
+
+Config file fields (all optional):
+  listen, ledger, catalogue, currency, web_root, artifacts_dir, log_level,
+  io_threads, handler_threads      as the flags above
+  plugin_dirs: ["DIR", ...]
+  plugins: {"robot_driver": NAME | {"name": NAME, "config": {...}},
+            "grasp_planner": ..., "barcode_reader": ...}    defaults for every lane
+  lanes: N | [{"name": "lane-1", "robot_driver": ..., ...}, ...]
+  tokens: [{"name": "pos-1", "role": "pos", "secret": "..."}]
+  limits: {body_bytes, header_bytes, websocket_message_bytes,
+           websocket_queue_events, max_connections, idle_timeout_ms}
+  runner: {max_grasp_failures, max_regrasps, max_empty_plans, max_driver_faults,
+           max_items, wrist_step_deg, flip, plan_top_n, tabu_radius_m}
+
+Signals: SIGINT or SIGTERM stop accepting requests, let running checkouts reach
+a safe point (they end "aborted"), finish the ledger write in progress and exit 0.
+Exit codes: 0 clean stop, 1 cannot start (ledger, port), 2 bad configuration.
+)";
+
+}  // namespace
+
+std::string help_text() { return kHelp; }
+
+Invocation parse_command_line(int argc, const char* const* argv) {
+  Invocation inv;
+  inv.config = default_config(argc > 0 ? argv[0] : "checkoutd");
+  Config& c = inv.config;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  auto value = [&](size_t& i) -> std::string {
+    if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0)
+      throw ConfigError("option " + args[i] + " needs a value (see --help)");
+    return args[++i];
+  };
+  // The config file first, so that flags override it wherever they stand.
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] != "--config") continue;
+    const std::string file = value(i);
+    std::ifstream in(file);
+    if (!in) throw ConfigError("config " + file + ": cannot read");
+    json j;
+    try {
+      j = json::parse(in);
+    } catch (const json::parse_error& e) {
+      throw ConfigError("config " + file + ": not valid JSON: " + e.what());
+    }
+    apply_config_json(c, j, "config " + file);
+  }
+  std::vector<fs::path> extra_dirs;
+  std::vector<http::Token> tokens;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") inv.action = Invocation::Action::help;
+    else if (a == "--version") inv.action = Invocation::Action::version;
+    else if (a == "--config") value(i);
+    else if (a == "--listen") parse_listen(c, value(i), "--listen");
+    else if (a == "--ledger") c.ledger = value(i);
+    else if (a == "--catalogue") c.catalogue = fs::path(value(i));
+    else if (a == "--currency") {
+      c.currency = value(i);
+      if (c.currency.size() != 3) throw ConfigError("--currency: expected a 3-letter ISO 4217 code");
+    } else if (a == "--plugin-dir") extra_dirs.push_back(value(i));
+    else if (a == "--robot-driver") { const auto v = value(i); for (auto& l : c.lanes) l.robot_driver = {v, json::object()}; }
+    else if (a == "--grasp-planner") { const auto v = value(i); for (auto& l : c.lanes) l.grasp_planner = {v, json::object()}; }
+    else if (a == "--barcode-reader") { const auto v = value(i); for (auto& l : c.lanes) l.barcode_reader = {v, json::object()}; }
+    else if (a == "--lanes") {
+      const std::string v = value(i);
+      if (v.empty() || v.find_first_not_of("0123456789") != std::string::npos || std::stoi(v) < 1 || std::stoi(v) > 16)
+        throw ConfigError("--lanes: expected a number from 1 to 16, got '" + v + "'");
+      c.lanes = numbered_lanes(std::stoi(v), c.lanes.front());
+    } else if (a == "--token") tokens.push_back(parse_token(value(i), "--token"));
+    else if (a == "--web-root") c.web_root = value(i);
+    else if (a == "--artifacts") c.artifacts_dir = value(i);
+    else if (a == "--log-level") {
+      c.log_level = value(i);
+      if (c.log_level != "debug" && c.log_level != "info" && c.log_level != "warning" && c.log_level != "error")
+        throw ConfigError("--log-level: expected debug, info, warning or error");
+    } else if (a == "--check-config") c.check_only = true;
+    else throw ConfigError("unknown option '" + a + "' (see --help)");
+  }
+  c.plugin_dirs.insert(c.plugin_dirs.begin(), extra_dirs.begin(), extra_dirs.end());
+  c.tokens.insert(c.tokens.end(), tokens.begin(), tokens.end());
+  c.runner.currency = c.currency;
+  c.runner.artifacts_root = c.artifacts_dir;
+  return inv;
+}
+
+json describe(const Config& c) {
+  json lanes = json::array();
+  for (const auto& l : c.lanes)
+    lanes.push_back({{"name", l.name},
+                     {"robot_driver", {{"name", l.robot_driver.name}, {"config", l.robot_driver.config}}},
+                     {"grasp_planner", {{"name", l.grasp_planner.name}, {"config", l.grasp_planner.config}}},
+                     {"barcode_reader", {{"name", l.barcode_reader.name}, {"config", l.barcode_reader.config}}}});
+  json tokens = json::array();
+  for (const auto& t : c.tokens)
+    tokens.push_back({{"name", t.name}, {"role", std::string(http::role_name(t.role))}, {"secret", "***"}});
+  json dirs = json::array();
+  for (const auto& d : c.plugin_dirs) dirs.push_back(d.string());
+  return {{"version", CHECKOUT_VERSION},
+          {"listen", c.listen_host + ":" + std::to_string(c.listen_port)},
+          {"ledger", c.ledger.string()},
+          {"catalogue", c.catalogue ? json(c.catalogue->string()) : json(nullptr)},
+          {"currency", c.currency},
+          {"plugin_dirs", dirs},
+          {"web_root", c.web_root.string()},
+          {"artifacts_dir", c.artifacts_dir.string()},
+          {"lanes", lanes},
+          {"tokens", tokens},
+          {"log_level", c.log_level},
+          {"runner",
+           {{"max_grasp_failures", c.runner.max_grasp_failures},
+            {"max_regrasps", c.runner.max_regrasps},
+            {"max_empty_plans", c.runner.max_empty_plans},
+            {"max_driver_faults", c.runner.max_driver_faults},
+            {"max_items", c.runner.max_items},
+            {"wrist_step_deg", c.runner.wrist_step_deg},
+            {"flip", c.runner.flip},
+            {"plan_top_n", c.runner.plan_top_n},
+            {"tabu_radius_m", c.runner.tabu_radius_m}}}};
+}
+
+}  // namespace checkout::app
