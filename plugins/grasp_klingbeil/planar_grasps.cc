@@ -8,17 +8,46 @@ namespace checkout::grasp_klingbeil {
 namespace {
 
 // One line gathered into contiguous arrays: the inner loop runs over these.
+constexpr int kBlock = 8;  // pixels per skip block of the scan
+
 struct LineBuffer {
-  std::vector<float> x, y, z, bg;  // bg: background depth beside an occluding edge
-  std::vector<float> n_along;      // normal . e (e = walk direction, perpendicular to the axis)
+  std::vector<float> x, y, z;
+  // Least depth of the surface outside a contact, over the finger's width beyond
+  // it (toward the line's start for a first contact, its end for a second): a
+  // finger sliding down a hidden side must stop short of it.
+  std::vector<float> free_before, free_after;
+  // Per block of kBlock pixels: its least depth, and whether the scan must stop
+  // in it (a right contact or a hole).
+  std::vector<float> block_min;
+  std::vector<uint8_t> block_stop;
+  // Contact normal (x, y in the camera frame: only its part across the approach
+  // matters) and its component along the walk direction e.
+  std::vector<float> nx, ny, n_along;
   std::vector<uint8_t> left, right, occl_left, occl_right;
   std::vector<int32_t> px;
   void resize(int n) {
-    for (auto* v : {&x, &y, &z, &bg, &n_along}) v->assign(n, 0.f);
+    for (auto* v : {&x, &y, &z, &free_before, &free_after, &nx, &ny, &n_along}) v->assign(n, 0.f);
     for (auto* v : {&left, &right, &occl_left, &occl_right}) v->assign(n, 0);
     px.assign(n, 0);
+    block_min.assign((n + kBlock - 1) / kBlock, INFINITY);
+    block_stop.assign((n + kBlock - 1) / kBlock, 0);
   }
 };
+
+// Least depth over the pixels from k + dir outward while they lie within the
+// finger's reach of pixel k (perpendicular to the axis); +inf past the image,
+// the first pixel always counts, holes end the walk.
+float free_depth(const LineBuffer& b, int k, int dir, float reach2) {
+  float least = INFINITY;
+  const int n = static_cast<int>(b.z.size());
+  for (int t = k + dir; t >= 0 && t < n; t += dir) {
+    if (std::isnan(b.z[t])) break;
+    const float dx = b.x[t] - b.x[k] * b.z[t] / b.z[k], dy = b.y[t] - b.y[k] * b.z[t] / b.z[k];
+    if (t != k + dir && dx * dx + dy * dy > reach2) break;
+    least = std::min(least, b.z[t]);
+  }
+  return least;
+}
 
 float fit(float value, float desired) {
   if (!(value > 0)) return 0.f;
@@ -28,7 +57,8 @@ float fit(float value, float desired) {
 }  // namespace
 
 AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector<float>& normals,
-                                     const SearchLines& lines, const PlannerConfig& c) {
+                                     const std::vector<float>& edge_normals, const SearchLines& lines,
+                                     const PlannerConfig& c) {
   AnglePlanarGrasps out;
   out.lines = &lines;
   out.line_begin.reserve(lines.count() + 1);
@@ -48,6 +78,8 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
   const float sdes = static_cast<float>(c.desired_spread);
   const float scan_reach2 = (smax + 0.01f) * (smax + 0.01f);
   const float tip_room = static_cast<float>(c.tip_overshoot) + 0.002f;
+  const float finger_reach = static_cast<float>(c.finger_clearance + c.finger_thickness);
+  const float finger_reach2 = finger_reach * finger_reach;
   const float t0 = static_cast<float>(c.theta[0]), t1 = static_cast<float>(c.theta[1]),
               t2 = static_cast<float>(c.theta[2]);
 
@@ -64,34 +96,52 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
       b.x[k] = img.xyz[3 * p];
       b.y[k] = img.xyz[3 * p + 1];
       b.z[k] = img.xyz[3 * p + 2];
-      const float* nn = &normals[3 * p];
+      // At an occluding edge the surface normal is perpendicular to the view and
+      // to the silhouette: take it from the edge map, not from the smoothed normals.
+      const float* en = &edge_normals[2 * p];
+      const float* nn = std::isnan(en[0]) ? &normals[3 * p] : en;
+      b.nx[k] = nn[0];
+      b.ny[k] = nn[1];
       b.n_along[k] = std::isnan(nn[0]) ? NAN : nn[0] * ex + nn[1] * ey;
     }
     for (int k = 0; k < n; ++k) {
       const float z = b.z[k];
       if (std::isnan(z)) continue;
       const float jump = PlanningImage::edge_jump(c, z);
-      if (k > 0 && b.z[k - 1] - z > jump) {  // NaN compares false: a hole is no edge
-        b.occl_left[k] = 1;
-        b.bg[k] = b.z[k - 1];
-      }
-      if (k + 1 < n && b.z[k + 1] - z > jump) {
-        b.occl_right[k] = 1;
-        b.bg[k] = b.occl_left[k] ? std::min(b.bg[k], b.z[k + 1]) : b.z[k + 1];
-      }
+      // NaN compares false: a hole is neither an edge nor free space.
+      b.occl_left[k] = k > 0 && b.z[k - 1] - z > jump;
+      b.occl_right[k] = k + 1 < n && b.z[k + 1] - z > jump;
+      b.free_before[k] = free_depth(b, k, -1, finger_reach2);
+      b.free_after[k] = free_depth(b, k, +1, finger_reach2);
       const float a = b.n_along[k];
-      b.left[k] = b.occl_left[k] || (!std::isnan(a) && -a >= tau);
-      b.right[k] = b.occl_right[k] || (!std::isnan(a) && a >= tau);
+      b.left[k] = !std::isnan(a) && -a >= tau;
+      b.right[k] = !std::isnan(a) && a >= tau;
+    }
+    for (int k = 0; k < n; ++k) {
+      const int blk = k / kBlock;
+      if (std::isnan(b.z[k]) || b.right[k]) b.block_stop[blk] = 1;
+      else b.block_min[blk] = std::min(b.block_min[blk], b.z[k]);
     }
 
     for (int i = 0; i + 1 < n; ++i) {
       if (!b.left[i]) continue;
       const float zi = b.z[i];
-      const float* ni = &normals[3 * b.px[i]];
       float top = zi;
       PlanarGrasp best;
       best.score = -INFINITY;
       for (int k = i + 1; k < n; ++k) {
+        // Whole blocks without a contact or hole only lower the slice's top.
+        while (k % kBlock == 0 && k + kBlock <= n && !b.block_stop[k / kBlock]) {
+          top = std::min(top, b.block_min[k / kBlock]);
+          const int last = k + kBlock - 1;
+          const float rx = b.x[last] - b.x[i], ry = b.y[last] - b.y[i];
+          if (zi - top > dmax || rx * rx + ry * ry > scan_reach2) {
+            k = n;
+            break;
+          }
+          k += kBlock;
+        }
+        if (k >= n) break;
         const float zk = b.z[k];
         if (std::isnan(zk)) break;  // no grasp across unknown space
         top = std::min(top, zk);
@@ -100,27 +150,18 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
         if (rx * rx + ry * ry > scan_reach2) break;
         if (!b.right[k]) continue;
         ++out.pairs_evaluated;
-        const float zci = b.occl_left[i] ? std::max(zi, std::min(top + ddes, b.bg[i] - tip_room)) : zi;
-        const float zcj = b.occl_right[k] ? std::max(zk, std::min(top + ddes, b.bg[k] - tip_room)) : zk;
+        const float zci = b.occl_left[i] ? std::max(zi, std::min(top + ddes, b.free_before[i] - tip_room)) : zi;
+        const float zcj = b.occl_right[k] ? std::max(zk, std::min(top + ddes, b.free_after[k] - tip_room)) : zk;
         const float si = zci / zi, sj = zcj / zk;
         const float dx = b.x[k] * sj - b.x[i] * si, dy = b.y[k] * sj - b.y[i] * si;
         const float s = std::sqrt(dx * dx + dy * dy);
         if (s > smax || s < smin) continue;
         const float delta = std::max(zci, zcj) - top;
         if (delta > dmax) continue;
+        // c: the gripper's closing direction, the chord perpendicular to the approach.
         const float cx = dx / s, cy = dy / s;
-        float fi, fj;
-        if (b.occl_left[i]) {
-          fi = cx * ex + cy * ey;
-        } else {
-          fi = -(ni[0] * cx + ni[1] * cy);
-        }
-        if (b.occl_right[k]) {
-          fj = cx * ex + cy * ey;
-        } else {
-          const float* nk = &normals[3 * b.px[k]];
-          fj = nk[0] * cx + nk[1] * cy;
-        }
+        const float fi = -(b.nx[i] * cx + b.ny[i] * cy);
+        const float fj = b.nx[k] * cx + b.ny[k] * cy;
         const float f1 = std::min(fi, fj);
         if (f1 < tau) continue;
         const float score = t0 * f1 + t1 * fit(delta, ddes) + t2 * fit(s, sdes);

@@ -34,14 +34,16 @@ struct AnglePlanarGrasps {
   int64_t pairs_evaluated = 0;
 };
 
-/// Scans every line of `lines` for planar grasps. A contact is either a pixel
-/// whose normal faces away from the other contact (alignment >= min_normal_alignment),
-/// or an occluding edge: the last pixel of a surface before a depth jump to the
-/// background, whose true normal is perpendicular to the view and points outward.
-/// There the finger slides down the hidden side to desired_grasp_depth below the
-/// slice's top, never deeper than the background beside it.
+/// Scans every line of `lines` for planar grasps. A contact is a pixel whose
+/// normal faces away from the other contact (alignment >= min_normal_alignment).
+/// At an occluding edge (the last pixel of a surface before a depth jump to the
+/// background) the normal is the silhouette's (`edge_normals`, see
+/// occluding_edge_normals) and the finger slides down the hidden side to
+/// desired_grasp_depth below the slice's top, stopping short of the surface
+/// beside it.
 AnglePlanarGrasps find_planar_grasps(const PlanningImage& image, const std::vector<float>& normals,
-                                     const SearchLines& lines, const PlannerConfig& config);
+                                     const std::vector<float>& edge_normals, const SearchLines& lines,
+                                     const PlannerConfig& config);
 
 }  // namespace checkout::grasp_klingbeil
 

@@ -45,6 +45,28 @@ void parallel_for(int n, int threads, Job&& job) {
   for (auto& t : pool) t.join();
 }
 
+Grasp to_base_frame(const RobustGrasp& r, const DepthFrameView& frame, const PlannerConfig& c) {
+  const Eigen::Isometry3d& T = frame.camera_pose;
+  const Intrinsics& k = frame.intrinsics;
+  Grasp g;
+  const Eigen::Matrix3d R = T.linear() * r.rotation;
+  g.position = T * r.position;
+  g.orientation = Eigen::Quaterniond(R).normalized();
+  g.approach = R.col(0);
+  g.closing = R.col(1);
+  g.spread = r.spread;
+  g.grasp_depth = r.grasp_depth;
+  g.score = r.score;
+  for (int i = 0; i < 2; ++i) {
+    g.contact[i] = T * r.contact[i];
+    g.contact_px[i] = {k.fx * r.contact[i].x() / r.contact[i].z() + k.cx,
+                       k.fy * r.contact[i].y() / r.contact[i].z() + k.cy};
+  }
+  g.pregrasp = g.position - c.pregrasp_distance * g.approach;
+  g.search_angle_deg = c.search_angles_deg[r.angle];
+  return g;
+}
+
 }  // namespace
 
 Planner::Planner(PlannerConfig config) : config_(std::move(config)) { validate(config_); }
@@ -66,6 +88,7 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
 
   t = Clock::now();
   const std::vector<float> normals = estimate_normals(img, c);
+  const std::vector<float> edge_normals = occluding_edge_normals(img, c);
   report_.times.normals_ms = ms_since(t);
 
   t = Clock::now();
@@ -77,7 +100,7 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   }
   std::vector<AnglePlanarGrasps> planar(lines_.size());
   parallel_for(static_cast<int>(lines_.size()), c.threads,
-               [&](int a) { planar[a] = find_planar_grasps(img, normals, lines_[a], c); });
+               [&](int a) { planar[a] = find_planar_grasps(img, normals, edge_normals, lines_[a], c); });
   for (const auto& p : planar) {
     report_.planar_per_angle.push_back(static_cast<int64_t>(p.grasps.size()));
     report_.pairs_evaluated += p.pairs_evaluated;
@@ -86,7 +109,8 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
 
   t = Clock::now();
   SamplingStats st;
-  std::vector<RobustGrasp> robust = find_robust_grasps(img, planar, c, &st);
+  const int max_candidates = c.rank_collision_free_first ? c.candidate_factor * c.top_n : c.top_n;
+  std::vector<RobustGrasp> robust = find_robust_grasps(img, planar, c, max_candidates, &st);
   report_.samples = st.samples;
   report_.no_partner = st.no_partner;
   report_.infeasible = st.infeasible;
@@ -94,37 +118,34 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   report_.times.robust_ms = ms_since(t);
 
   t = Clock::now();
-  const SceneCloud scene{frame.xyz, frame.width, frame.height, frame.intrinsics};
-  const Eigen::Isometry3d& T = frame.camera_pose;
-  const Intrinsics& k = frame.intrinsics;
-  std::vector<Grasp> out;
-  out.reserve(robust.size());
-  for (const RobustGrasp& r : robust) {
-    Grasp g;
-    g.points_in_boxes = count_points_in_boxes(gripper_boxes(r, c), scene);
+  // Checked against the planning image's points: nearest point per block, so no
+  // thinner than the full frame, at a quarter of the cost.
+  const SceneCloud scene{img.xyz.data(), img.width, img.height, img.intrinsics};
+  std::vector<Grasp> free, colliding;
+  for (size_t r = 0; r < robust.size(); ++r) {
+    if (static_cast<int>(r) >= c.top_n && static_cast<int>(free.size()) >= c.top_n) break;
+    Grasp g = to_base_frame(robust[r], frame, c);
+    g.points_in_boxes = count_points_in_boxes(gripper_boxes(robust[r], c), scene);
+    ++report_.collision_checks;
     g.collision_free = true;
     for (int n : g.points_in_boxes) g.collision_free = g.collision_free && n < c.collision_min_points;
-    const Eigen::Matrix3d R = T.linear() * r.rotation;
-    g.position = T * r.position;
-    g.orientation = Eigen::Quaterniond(R).normalized();
-    g.approach = R.col(0);
-    g.closing = R.col(1);
-    g.spread = r.spread;
-    g.grasp_depth = r.grasp_depth;
-    g.score = r.score;
-    for (int i = 0; i < 2; ++i) {
-      g.contact[i] = T * r.contact[i];
-      g.contact_px[i] = {k.fx * r.contact[i].x() / r.contact[i].z() + k.cx,
-                         k.fy * r.contact[i].y() / r.contact[i].z() + k.cy};
+    if (static_cast<int>(r) < c.top_n) {
+      ++report_.claim_checked;
+      report_.claim_free += g.collision_free;
     }
-    g.pregrasp = g.position - c.pregrasp_distance * g.approach;
-    g.search_angle_deg = c.search_angles_deg[r.angle];
-    report_.colliding += !g.collision_free;
-    out.push_back(g);
+    (g.collision_free ? free : colliding).push_back(g);
   }
+  std::vector<Grasp> out;
   if (c.rank_collision_free_first) {
-    std::stable_partition(out.begin(), out.end(), [](const Grasp& g) { return g.collision_free; });
+    out = free;
+    for (const Grasp& g : colliding) out.push_back(g);
+  } else {
+    out = free;
+    out.insert(out.end(), colliding.begin(), colliding.end());
+    std::stable_sort(out.begin(), out.end(), [](const Grasp& a, const Grasp& b) { return a.score > b.score; });
   }
+  if (static_cast<int>(out.size()) > c.top_n) out.resize(c.top_n);
+  for (const Grasp& g : out) report_.colliding += !g.collision_free;
   report_.grasps = static_cast<int>(out.size());
   report_.times.collision_ms = ms_since(t);
   report_.times.total_ms = ms_since(t_start);
@@ -146,7 +167,10 @@ std::string Planner::last_report_json() const {
                  {"infeasible", report_.infeasible},
                  {"scored", report_.scored},
                  {"grasps", report_.grasps},
-                 {"colliding", report_.colliding}};
+                 {"colliding", report_.colliding},
+                 {"collision_checks", report_.collision_checks},
+                 {"claim_checked", report_.claim_checked},
+                 {"claim_collision_free", report_.claim_free}};
   return j.dump();
 }
 

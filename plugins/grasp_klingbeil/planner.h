@@ -60,6 +60,10 @@ struct PlanReport {
   int64_t pairs_evaluated = 0;
   int64_t samples = 0, no_partner = 0, infeasible = 0, scored = 0;
   int grasps = 0, colliding = 0;
+  /// The paper's claim, measured: of the top_n distinct grasps by J_G alone (before
+  /// any collision ranking), how many the gripper boxes find collision-free.
+  int claim_checked = 0, claim_free = 0;
+  int collision_checks = 0;
 };
 
 /// Plans grasps; holds its configuration and nothing of earlier frames.

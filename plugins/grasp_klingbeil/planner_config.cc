@@ -53,6 +53,7 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("check_approach_path", c.check_approach_path);
   v("collision_min_points", c.collision_min_points);
   v("rank_collision_free_first", c.rank_collision_free_first);
+  v("candidate_factor", c.candidate_factor);
 }
 
 void read_value(const json& j, const std::string& key, double& out) {
@@ -165,6 +166,7 @@ void validate(const PlannerConfig& c) {
   require(c.palm_width > 0 && c.palm_height > 0 && c.palm_depth > 0, "palm_width",
           "palm_width, palm_height and palm_depth must be > 0");
   require(c.pregrasp_distance >= 0, "pregrasp_distance", "must be >= 0");
+  require(c.candidate_factor >= 1 && c.candidate_factor <= 100, "candidate_factor", "must be in [1, 100]");
   require(c.collision_min_points >= 1, "collision_min_points", "must be >= 1");
 }
 

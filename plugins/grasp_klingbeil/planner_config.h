@@ -38,8 +38,10 @@ struct PlannerConfig {
   /// s_des: desired spread.
   double desired_spread = 0.050;
   /// Contacts whose normal-to-closing alignment (first feature) is below this are
-  /// not considered: cheap pruning, and the paper's "normals aligned" requirement.
-  double min_normal_alignment = 0.3;
+  /// not considered: the paper's "normals aligned" requirement as a friction
+  /// cone. 0.75 = 41 deg, the cone of pads with friction 0.9; it also rules out
+  /// pinching a box corner (45 deg).
+  double min_normal_alignment = 0.75;
 
   // ---- planar-grasp search ----
   /// Search angles: the image is scanned along lines at these angles (0 = down the
@@ -112,8 +114,11 @@ struct PlannerConfig {
   bool check_approach_path = true;
   /// A gripper box with at least this many scene points in it is in collision.
   int collision_min_points = 3;
-  /// Collision-free grasps are ranked before colliding ones (score order within).
+  /// Collision-free grasps are ranked before colliding ones (score order within):
+  /// up to candidate_factor * top_n distinct grasps are checked to find top_n
+  /// free ones.
   bool rank_collision_free_first = true;
+  int candidate_factor = 4;
 };
 
 /// Parses a JSON object of settings over the defaults ("{}" = defaults).

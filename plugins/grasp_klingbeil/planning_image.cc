@@ -103,4 +103,36 @@ int densify(PlanningImage& img, const PlannerConfig& c) {
   return filled;
 }
 
+std::vector<float> occluding_edge_normals(const PlanningImage& img, const PlannerConfig& c) {
+  const int w = img.width, h = img.height;
+  std::vector<float> out(2 * static_cast<size_t>(w) * h, kNaN);
+  for (int v = 1; v + 1 < h; ++v) {
+    for (int u = 1; u + 1 < w; ++u) {
+      const int i = v * w + u;
+      const float z = img.z(i);
+      if (std::isnan(z)) continue;
+      const float jump = PlanningImage::edge_jump(c, z);
+      float su = 0, sv = 0;
+      int n = 0;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          if (img.z(i + dv * w + du) - z > jump) {  // NaN neighbours compare false
+            const float len = (du != 0 && dv != 0) ? 1.41421356f : 1.f;
+            su += du / len;
+            sv += dv / len;
+            ++n;
+          }
+        }
+      if (n == 0) continue;
+      // Image direction -> camera direction perpendicular to the optical axis.
+      const float x = static_cast<float>(su / img.intrinsics.fx), y = static_cast<float>(sv / img.intrinsics.fy);
+      const float len = std::hypot(x, y);
+      if (len < 1e-12f) continue;
+      out[2 * i] = x / len;
+      out[2 * i + 1] = y / len;
+    }
+  }
+  return out;
+}
+
 }  // namespace checkout::grasp_klingbeil

@@ -48,6 +48,12 @@ PlanningImage make_planning_image(const float* xyz, int width, int height,
 /// @returns the number of filled pixels.
 int densify(PlanningImage& image, const PlannerConfig& config);
 
+/// Outward normals of occluding edges, 2 floats (x, y in the camera frame, unit,
+/// perpendicular to the optical axis) per pixel, NaN elsewhere. An occluding-edge
+/// pixel has a neighbour (of 8) deeper by more than the edge jump; its normal
+/// points toward the mean of those neighbours, i.e. across the silhouette.
+std::vector<float> occluding_edge_normals(const PlanningImage& image, const PlannerConfig& config);
+
 }  // namespace checkout::grasp_klingbeil
 
 #endif  // CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNING_IMAGE_H_

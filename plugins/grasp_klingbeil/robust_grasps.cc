@@ -88,22 +88,11 @@ class Sampler {
     return {lo, hi};
   }
 
-  void sample(int a, int32_t mu_index, int side, std::vector<Candidate>* out, SamplingStats* st) const {
-    const AnglePlanarGrasps& ag = angles_[a];
+  // The planar grasp on line l2 most like mu (similar grasp-depth and spread) near
+  // where mu's contacts land `shift` pixels over, perpendicular to the lines.
+  const PlanarGrasp* partner(const AnglePlanarGrasps& ag, const PlanarGrasp& mu, const Eigen::Vector3d& mci,
+                             const Eigen::Vector3d& mcj, int l2, double shift, int radius) const {
     const SearchLines& lines = *ag.lines;
-    const PlanarGrasp& mu = ag.grasps[mu_index];
-    const Eigen::Vector3d mci = vec(mu.ci), mcj = vec(mu.cj);
-    const double z = 0.5 * (mci.z() + mcj.z());
-    const double lines_per_m = px_per_m(z) / lines.spacing();
-    const int gap = std::max(1, static_cast<int>(std::lround((c_.pad_width + c_.pair_margin) * lines_per_m)));
-    const int l2 = mu.line + side * gap;
-    if (l2 < 0 || l2 >= lines.count()) {
-      ++st->no_partner;
-      return;
-    }
-    const int radius = std::max(2, static_cast<int>(std::lround(c_.match_radius * px_per_m(z))));
-    // Where mu's contacts land one gap over, perpendicular to the lines.
-    const double shift = side * gap * lines.spacing();
     auto shifted_index = [&](const Eigen::Vector3d& p) {
       double u, v;
       project(p, &u, &v);
@@ -113,7 +102,7 @@ class Sampler {
     };
     const int ti = shifted_index(mci), tj = shifted_index(mcj);
     const PlanarGrasp* eta = nullptr;
-    int best_offset = 1 << 30;
+    int best_offset = 2 * radius + 1;
     auto [lo, hi] = near(ag, l2, ti, radius);
     for (const PlanarGrasp* g = lo; g != hi; ++g) {
       if (std::abs(g->depth - mu.depth) > c_.similar_depth_tolerance) continue;
@@ -124,7 +113,28 @@ class Sampler {
         eta = g;
       }
     }
-    if (!eta || best_offset > 2 * radius) {
+    return eta;
+  }
+
+  void sample(int a, int32_t mu_index, int side, std::vector<Candidate>* out, SamplingStats* st) const {
+    const AnglePlanarGrasps& ag = angles_[a];
+    const SearchLines& lines = *ag.lines;
+    const PlanarGrasp& mu = ag.grasps[mu_index];
+    const Eigen::Vector3d mci = vec(mu.ci), mcj = vec(mu.cj);
+    const double z = 0.5 * (mci.z() + mcj.z());
+    const double lines_per_m = px_per_m(z) / lines.spacing();
+    const int gap = std::max(1, static_cast<int>(std::lround((c_.pad_width + c_.pair_margin) * lines_per_m)));
+    const int radius = std::max(2, static_cast<int>(std::lround(c_.match_radius * px_per_m(z))));
+    // The partner one gap over on the drawn side, else on the other side (mu may
+    // sit at an end of the object).
+    const PlanarGrasp* eta = nullptr;
+    int l2 = -1;
+    for (int attempt = 0; attempt < 2 && !eta; ++attempt, side = -side) {
+      l2 = mu.line + side * gap;
+      if (l2 < 0 || l2 >= lines.count()) continue;
+      eta = partner(ag, mu, mci, mcj, l2, side * gap * lines.spacing(), radius);
+    }
+    if (!eta) {
       ++st->no_partner;
       return;
     }
@@ -191,17 +201,18 @@ RobustGrasp make_grasp(const std::vector<AnglePlanarGrasps>& angles, const Candi
   g.contact[0] = 0.5 * (vec(mu.ci) + vec(eta.ci));
   g.contact[1] = 0.5 * (vec(mu.cj) + vec(eta.cj));
   g.position = 0.5 * (g.contact[0] + g.contact[1]);
-  const Eigen::Vector3d v = 0.5 * (vec(eta.ci) + vec(eta.cj)) - 0.5 * (vec(mu.ci) + vec(mu.cj));
-  const Eigen::Vector3d closing = g.contact[1] - g.contact[0];
-  Eigen::Vector3d u = closing.cross(v);
-  if (u.norm() < 1e-9) u = Eigen::Vector3d::UnitZ();
-  u.normalize();
-  if (u.dot(g.position) < 0) u = -u;  // approach away from the camera
-  Eigen::Vector3d y = closing - closing.dot(u) * u;
+  // Approach = the optical axis, along which the planar grasps measured their
+  // grasp-depth; closing = the contact chord perpendicular to it. (The paper's
+  // normal u of the contact plane tilts by tens of degrees when one contact is on
+  // a visible face and the other on a hidden edge; see README.)
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d y = g.contact[1] - g.contact[0];
+  y.z() = 0;
+  if (y.norm() < 1e-9) y = Eigen::Vector3d::UnitX();
   y.normalize();
-  g.rotation.col(0) = u;
+  g.rotation.col(0) = x;
   g.rotation.col(1) = y;
-  g.rotation.col(2) = u.cross(y);
+  g.rotation.col(2) = x.cross(y);
   g.spread = 0.5 * (mu.spread + eta.spread);
   g.grasp_depth = 0.5 * (mu.depth + eta.depth);
   g.score = cand.score;
@@ -221,7 +232,7 @@ bool distinct(const RobustGrasp& a, const RobustGrasp& b, const PlannerConfig& c
 
 std::vector<RobustGrasp> find_robust_grasps(const PlanningImage& img,
                                             const std::vector<AnglePlanarGrasps>& angles,
-                                            const PlannerConfig& c, SamplingStats* stats) {
+                                            const PlannerConfig& c, int max_count, SamplingStats* stats) {
   SamplingStats total;
   std::vector<RobustGrasp> result;
   Sampler sampler(img, angles, c);
@@ -260,7 +271,7 @@ std::vector<RobustGrasp> find_robust_grasps(const PlanningImage& img,
     for (const RobustGrasp& r : result) keep = keep && distinct(g, r, c);
     if (!keep) continue;
     result.push_back(g);
-    if (static_cast<int>(result.size()) >= c.top_n) break;
+    if (static_cast<int>(result.size()) >= max_count) break;
   }
   if (stats) *stats = total;
   return result;

@@ -37,12 +37,13 @@ struct SamplingStats {
 };
 
 /// Samples config.iterations pairs (seeded; the result does not depend on
-/// config.threads) and returns the top config.top_n distinct grasps, best first.
+/// config.threads) and returns the best `max_count` distinct grasps, best first.
 /// Distinct: centres at least distinct_distance apart, or closing axes at least
 /// distinct_angle_deg apart.
 std::vector<RobustGrasp> find_robust_grasps(const PlanningImage& image,
                                             const std::vector<AnglePlanarGrasps>& angles,
-                                            const PlannerConfig& config, SamplingStats* stats);
+                                            const PlannerConfig& config, int max_count,
+                                            SamplingStats* stats);
 
 }  // namespace checkout::grasp_klingbeil
 

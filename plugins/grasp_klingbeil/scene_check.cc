@@ -38,12 +38,12 @@ SceneTruth scene_truth(const LoadedFrame& f) {
   seg.setMethodType(pcl::SAC_RANSAC);
   seg.setDistanceThreshold(0.015);
   seg.setMaxIterations(500);
-  for (int plane = 0; plane < 4 && cloud->size() > total / 20; ++plane) {
+  for (int plane = 0; plane < 4 && cloud->size() > total / 10; ++plane) {
     seg.setInputCloud(cloud);
     pcl::PointIndices inliers;
     pcl::ModelCoefficients coeff;
     seg.segment(inliers, coeff);
-    if (inliers.indices.size() < total / 20) break;
+    if (inliers.indices.size() < total / 10) break;
     std::vector<char> is_in(cloud->size(), 0);
     for (int i : inliers.indices) is_in[i] = 1;
     auto rest = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();

@@ -19,7 +19,7 @@ struct SceneTruth {
   bool from_labels = false;
 };
 
-/// Labels when the frame has them, else planes holding at least 5 % of the points
+/// Labels when the frame has them, else planes holding at least 10 % of the points
 /// (up to four, 1.5 cm threshold, PCL RANSAC) are support and the rest object.
 SceneTruth scene_truth(const LoadedFrame& frame);
 

@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
     gk::Planner planner(gk::config_from_json(config_json));
     int labelled = 0, labelled_top1 = 0, top1_on_object = 0, top5_total = 0, top5_on = 0;
     int labelled_top5_total = 0, labelled_top5_same = 0, grasps_total = 0, grasps_free = 0;
-    int top1_free = 0;
+    int top1_free = 0, claim_checked = 0, claim_free = 0;
     std::printf("| scene | truth | grasps | top-1 contacts (object ids) | top-1 on object | top-1 same object | top-5 on object | collision-free | total ms |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|\n");
     for (const fs::path& p : files) {
@@ -44,6 +44,8 @@ int main(int argc, char** argv) {
       const gk::SceneTruth truth = gk::scene_truth(frame);
       const std::vector<gk::Grasp> grasps = planner.plan(frame.view());
       const double ms = planner.last_report().times.total_ms;
+      claim_checked += planner.last_report().claim_checked;
+      claim_free += planner.last_report().claim_free;
       int on5 = 0, n5 = 0, same5 = 0, free_n = 0;
       for (size_t r = 0; r < grasps.size(); ++r) {
         free_n += grasps[r].collision_free;
@@ -87,8 +89,10 @@ int main(int argc, char** argv) {
                 files.size(), top1_on_object, files.size(), labelled_top1, labelled, top5_on, top5_total,
                 top5_total ? 100.0 * top5_on / top5_total : 0.0, labelled_top5_same, labelled_top5_total,
                 labelled_top5_total ? 100.0 * labelled_top5_same / labelled_top5_total : 0.0);
-    std::printf("collision-free (region shape claim): %d/%d returned grasps (%.1f %%), top-1 %d/%zu\n", grasps_free,
-                grasps_total, grasps_total ? 100.0 * grasps_free / grasps_total : 0.0, top1_free, files.size());
+    std::printf("region-shape claim: %d/%d of the top-n grasps by J_G alone are collision-free (%.1f %%)\n",
+                claim_free, claim_checked, claim_checked ? 100.0 * claim_free / claim_checked : 0.0);
+    std::printf("returned (collision-free ranked first): %d/%d collision-free, top-1 %d/%zu\n", grasps_free,
+                grasps_total, top1_free, files.size());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "checkout-grasp-eval: %s\n", e.what());
