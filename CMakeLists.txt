@@ -37,6 +37,8 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 
 add_subdirectory(server)
 add_subdirectory(plugins)
+install(DIRECTORY web/ DESTINATION share/checkoutd/web)
+install(FILES README.md DESTINATION share/doc/checkoutd)
 
 if(CHECKOUT_BUILD_TESTS)
   enable_testing()

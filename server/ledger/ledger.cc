@@ -286,7 +286,8 @@ int Ledger::seed_catalogue(const std::filesystem::path& file, const std::string&
       std::string g = e.contains("gtin14") ? e.at("gtin14").get<std::string>() : e.at("gtin").get<std::string>();
       if (g.size() < 14) g.insert(0, 14 - g.size(), '0');
       p.gtin14 = g;
-      p.name = e.at("name").get<std::string>();
+      // A display name reads better on a receipt than a short key, when both exist.
+      p.name = e.contains("display_name") ? e.at("display_name").get<std::string>() : e.at("name").get<std::string>();
       p.price_cents = e.at("price_cents").get<int64_t>();
       p.currency = e.value("currency", default_currency);
       if (!is_gtin14_text(p.gtin14)) throw LedgerError("gtin '" + g + "' is not 8-14 digits");

@@ -136,7 +136,7 @@ class Ledger {
                        const std::string& message, bool needs_attention,
                        const nlohmann::json& details = nlohmann::json::object());
   /// Inserts or updates catalogue rows; returns how many. Accepts a JSON array, or
-  /// an object with an "items" array, of {gtin|gtin14, name, price_cents[, currency]}.
+  /// an object with an "items" array, of {gtin|gtin14, name|display_name, price_cents[, currency]}.
   /// @throws LedgerError naming the file and the entry that is wrong.
   int seed_catalogue(const std::filesystem::path& file, const std::string& default_currency);
   void upsert_product(const Product& p);

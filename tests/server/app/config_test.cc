@@ -1,0 +1,104 @@
+#include "app/config.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "server/ledger/ledger_test_util.h"
+
+namespace checkout::app {
+namespace {
+
+using ::testing::HasSubstr;
+
+Invocation parse(std::vector<std::string> args) {
+  args.insert(args.begin(), "checkoutd");
+  std::vector<const char*> argv;
+  for (const auto& a : args) argv.push_back(a.c_str());
+  return parse_command_line(static_cast<int>(argv.size()), argv.data());
+}
+
+std::string error_of(std::vector<std::string> args) {
+  try {
+    parse(std::move(args));
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, DefaultsRunWithNoConfig) {
+  const auto inv = parse({});
+  EXPECT_EQ(inv.action, Invocation::Action::run);
+  EXPECT_EQ(inv.config.listen_host, "127.0.0.1");
+  EXPECT_EQ(inv.config.listen_port, 8080);
+  EXPECT_EQ(inv.config.ledger, "var/ledger.db");
+  ASSERT_EQ(inv.config.lanes.size(), 1u);
+  EXPECT_EQ(inv.config.lanes[0].name, "lane-1");
+  EXPECT_EQ(inv.config.lanes[0].robot_driver.name, "robot_sim");
+  EXPECT_EQ(inv.config.lanes[0].grasp_planner.name, "grasp_klingbeil");
+  EXPECT_EQ(inv.config.lanes[0].barcode_reader.name, "barcode_retail");
+}
+
+TEST(Config, FlagsOverrideTheFileWhateverTheirOrder) {
+  ledger::testing::TempDir dir;
+  std::ofstream(dir / "c.json") << R"({"listen": "0.0.0.0:9000", "ledger": "/tmp/a.db", "lanes": 2,
+    "plugins": {"robot_driver": {"name": "fake_robot", "config": {"delay_ms": 5}}}})";
+  const auto inv = parse({"--ledger", "/tmp/b.db", "--config", (dir / "c.json").string()});
+  EXPECT_EQ(inv.config.listen_host, "0.0.0.0");
+  EXPECT_EQ(inv.config.listen_port, 9000);
+  EXPECT_EQ(inv.config.ledger, "/tmp/b.db");
+  ASSERT_EQ(inv.config.lanes.size(), 2u);
+  EXPECT_EQ(inv.config.lanes[1].name, "lane-2");
+  EXPECT_EQ(inv.config.lanes[1].robot_driver.name, "fake_robot");
+  EXPECT_EQ(inv.config.lanes[1].robot_driver.config["delay_ms"], 5);
+}
+
+TEST(Config, ABadFieldIsNamed) {
+  ledger::testing::TempDir dir;
+  std::ofstream(dir / "typo.json") << R"({"listn": "0.0.0.0:9000"})";
+  EXPECT_THAT(error_of({"--config", (dir / "typo.json").string()}), HasSubstr("listn: unknown field"));
+  std::ofstream(dir / "type.json") << R"({"runner": {"max_regrasps": "two"}})";
+  EXPECT_THAT(error_of({"--config", (dir / "type.json").string()}),
+              HasSubstr("runner.max_regrasps: expected an integer"));
+  std::ofstream(dir / "tok.json") << R"({"tokens": [{"name": "a", "role": "boss", "secret": "0123456789abcdef"}]})";
+  EXPECT_THAT(error_of({"--config", (dir / "tok.json").string()}), HasSubstr("tokens[0].role"));
+  std::ofstream(dir / "lane.json") << R"({"lanes": [{"name": "a"}, {"name": "a"}]})";
+  EXPECT_THAT(error_of({"--config", (dir / "lane.json").string()}), HasSubstr("lanes[1].name"));
+  std::ofstream(dir / "broken.json") << R"({"listen": )";
+  EXPECT_THAT(error_of({"--config", (dir / "broken.json").string()}), HasSubstr("not valid JSON"));
+  EXPECT_THAT(error_of({"--config", (dir / "missing.json").string()}), HasSubstr("cannot read"));
+}
+
+TEST(Config, BadFlagsAreNamed) {
+  EXPECT_THAT(error_of({"--listen", "8080"}), HasSubstr("expected HOST:PORT"));
+  EXPECT_THAT(error_of({"--listen", "localhost:99999"}), HasSubstr("bad port"));
+  EXPECT_THAT(error_of({"--lanes", "zero"}), HasSubstr("--lanes"));
+  EXPECT_THAT(error_of({"--frobnicate"}), HasSubstr("unknown option '--frobnicate'"));
+  EXPECT_THAT(error_of({"--ledger"}), HasSubstr("--ledger needs a value"));
+  EXPECT_THAT(error_of({"--token", "pos-1:boss:0123456789abcdef"}), HasSubstr("--token"));
+}
+
+TEST(Config, TokensFromFlagsKeepColonsInTheSecret) {
+  const auto inv = parse({"--token", "pos-1:pos:abc:def:0123456789abcdef"});
+  ASSERT_EQ(inv.config.tokens.size(), 1u);
+  EXPECT_EQ(inv.config.tokens[0].name, "pos-1");
+  EXPECT_EQ(inv.config.tokens[0].role, http::Role::pos);
+  EXPECT_EQ(inv.config.tokens[0].secret, "abc:def:0123456789abcdef");
+  EXPECT_EQ(describe(inv.config)["tokens"][0]["secret"], "***");
+}
+
+TEST(Config, HelpDocumentsEveryFlag) {
+  const std::string help = help_text();
+  for (const char* flag : {"--config", "--listen", "--ledger", "--catalogue", "--currency", "--plugin-dir",
+                           "--robot-driver", "--grasp-planner", "--barcode-reader", "--lanes", "--token",
+                           "--web-root", "--artifacts", "--log-level", "--check-config", "--help", "--version"}) {
+    EXPECT_THAT(help, HasSubstr(flag));
+    // and every documented flag is accepted by the parser
+    EXPECT_THAT(error_of({flag}), ::testing::Not(HasSubstr("unknown option")));
+  }
+}
+
+}  // namespace
+}  // namespace checkout::app
