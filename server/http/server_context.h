@@ -1,0 +1,86 @@
+#pragma once
+
+/// @file
+/// State shared by the listener and every session (internal to checkout_http).
+
+#include <atomic>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/thread_pool.hpp>
+
+#include "http/api_backend.h"
+#include "http/auth.h"
+#include "http/metrics.h"
+#include "http/problem.h"
+#include "http/router.h"
+#include "http/server.h"
+#include "http/static_files.h"
+
+namespace checkout::http {
+
+/// A connection the server can ask to close.
+class SessionBase {
+ public:
+  virtual ~SessionBase() = default;
+  /// Finish what is in flight, then close. Any thread.
+  virtual void shutdown() = 0;
+  /// Close the socket now. Any thread.
+  virtual void force_close() = 0;
+};
+
+/// Where a WebSocket upgrade request goes, decided on a handler thread.
+struct UpgradeDecision {
+  std::optional<Response> refusal;  ///< set: answer this and close
+  StreamTopic topic;
+  /// The checkout to replay first: the topic's checkout, or a lane's active one.
+  std::string initial_checkout;
+  /// Replay starts after this seq of initial_checkout.
+  std::int64_t after_seq = 0;
+};
+
+/// Everything sessions need; owned by shared_ptr so in-flight work keeps it alive.
+class ServerContext {
+ public:
+  ServerContext(boost::asio::io_context& ioc, ServerConfig config, std::shared_ptr<ApiBackend> backend);
+
+  /// Routes, authenticates and runs one request; never throws. Called on a
+  /// handler thread.
+  Response handle(const Request& request);
+
+  /// Checks a WebSocket upgrade request (route, token, that the checkout or lane
+  /// exists). Called on a handler thread; never throws.
+  UpgradeDecision decide_upgrade(const Request& request);
+
+  /// Adds Server / keep-alive headers and the content length.
+  void finish(Response& res, const Request& request) const;
+
+  void log(LogLevel level, const std::string& message) const;
+
+  void register_session(SessionBase* s, std::weak_ptr<SessionBase> weak);
+  void unregister_session(SessionBase* s);
+  std::size_t session_count() const;
+  /// Calls shutdown() (or force_close()) on every registered session.
+  void for_each_session(bool force);
+
+  boost::asio::io_context& ioc;
+  const ServerConfig config;
+  const std::shared_ptr<ApiBackend> backend;
+  const Authenticator auth;
+  Metrics metrics;
+  Router router;
+  boost::asio::thread_pool pool;
+  std::atomic<bool> stopping{false};
+
+ private:
+  Response dispatch(const Request& request, std::string* route_label);
+
+  std::optional<StaticFiles> static_files_;
+  mutable std::mutex sessions_mutex_;
+  std::map<SessionBase*, std::weak_ptr<SessionBase>> sessions_;
+};
+
+}  // namespace checkout::http

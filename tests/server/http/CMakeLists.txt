@@ -1,0 +1,6 @@
+checkout_add_test(http_server_test
+  SOURCES server_test.cc
+  LIBS checkout_http)
+checkout_add_test(http_router_test
+  SOURCES router_test.cc
+  LIBS checkout_http)
