@@ -36,6 +36,9 @@ Loser resolve(const Judged& a, const Judged& b) {
   // A lone read against one that both decoders made in several views is
   // outvoted: it is reported as a conflict and does not veto the other.
   auto strong = [](const Judged& j) { return j.confirmations >= kOutvoteMin && j.decoders >= 2; };
+  // Without a check digit a single read carries no evidence of its own.
+  if (!b.read.has_check && b.confirmations == 1 && a.confirmations >= 2) return Loser::kSecond;
+  if (!a.read.has_check && a.confirmations == 1 && b.confirmations >= 2) return Loser::kFirst;
   if (strong(a) && b.confirmations == 1) return Loser::kSecond;
   if (strong(b) && a.confirmations == 1) return Loser::kFirst;
   return Loser::kBoth;

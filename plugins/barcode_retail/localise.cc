@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace checkout::barcode_retail {
 namespace {
@@ -25,86 +26,150 @@ cv::Matx23d invert(const cv::Matx23d& m) {
   return inv;
 }
 
+// Two regions of one symbol split at a wide bar or space: same direction,
+// side by side along the scan line. Returns the union when they are.
+std::optional<Candidate> merge_collinear(const Candidate& x, const Candidate& y) {
+  double d = std::fmod(std::fabs(x.box.angle - y.box.angle), 180.0);
+  d = std::min(d, 180.0 - d);
+  if (d > 10) return std::nullopt;
+  const double t = x.box.angle * CV_PI / 180, ct = std::cos(t), st = std::sin(t);
+  auto along = [&](cv::Point2f p) { return p.x * ct + p.y * st; };
+  auto across = [&](cv::Point2f p) { return -p.x * st + p.y * ct; };
+  const double h = std::max(x.box.size.height, y.box.size.height);
+  if (std::fabs(across(x.box.center) - across(y.box.center)) > 0.5 * h) return std::nullopt;
+  const double xa0 = along(x.box.center) - x.box.size.width / 2, xa1 = xa0 + x.box.size.width;
+  const double ya0 = along(y.box.center) - y.box.size.width / 2, ya1 = ya0 + y.box.size.width;
+  const double gap = std::max(xa0, ya0) - std::min(xa1, ya1);
+  if (gap > 0.5 * h) return std::nullopt;
+  const double a0 = std::min(xa0, ya0), a1 = std::max(xa1, ya1);
+  const double wx = x.score, wy = y.score;
+  const double b = (across(x.box.center) * wx + across(y.box.center) * wy) / (wx + wy);
+  const double am = 0.5 * (a0 + a1);
+  Candidate m;
+  m.box = cv::RotatedRect(cv::Point2f(static_cast<float>(am * ct - b * st), static_cast<float>(am * st + b * ct)),
+                          cv::Size2f(static_cast<float>(a1 - a0), static_cast<float>(h)), x.box.angle);
+  m.coherence = (x.coherence * wx + y.coherence * wy) / (wx + wy);
+  m.score = wx + wy;
+  return m;
+}
+
 }  // namespace
 
 std::vector<Candidate> localise_barcodes(const cv::Mat& gray, const LocaliserOptions& opt) {
   CV_Assert(gray.type() == CV_8UC1 && !gray.empty());
   const double scale = std::min(1.0, static_cast<double>(opt.work_size) / std::max(gray.cols, gray.rows));
+  // Buffers live per thread: fresh multi-MB Mats each call cost more in page
+  // faults than the arithmetic.
+  thread_local struct {
+    cv::Mat small, f, gx, gy, jxx, jyy, jxy, bxx, byy, bxy, energy, diff, aniso, coherence, two_xy;
+    cv::Mat mask, labels, stats, centroids, angle2;
+    std::vector<float> e;
+  } b;
   cv::Mat small;
-  if (scale < 1.0)
-    cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
-  else
+  if (scale < 1.0) {
+    cv::resize(gray, b.small, cv::Size(), scale, scale, cv::INTER_AREA);
+    small = b.small;
+  } else {
     small = gray;
+  }
   if (small.rows < 3 || small.cols < 3) return {};
-  cv::Mat f, gx, gy;
-  small.convertTo(f, CV_32F, 1.0 / 255);
-  cv::Scharr(f, gx, CV_32F, 1, 0);
-  cv::Scharr(f, gy, CV_32F, 0, 1);
-  cv::Mat jxx = gx.mul(gx), jyy = gy.mul(gy), jxy = gx.mul(gy);
+  small.convertTo(b.f, CV_32F, 1.0 / 255);
+  cv::Scharr(b.f, b.gx, CV_32F, 1, 0);
+  cv::Scharr(b.f, b.gy, CV_32F, 0, 1);
+  cv::multiply(b.gx, b.gx, b.jxx);
+  cv::multiply(b.gy, b.gy, b.jyy);
+  cv::multiply(b.gx, b.gy, b.jxy);
   // The window must span a few bars so it sees their common direction.
   const int win = std::max(5, static_cast<int>(std::lround(std::max(small.cols, small.rows) / 40.0)) | 1);
-  cv::boxFilter(jxx, jxx, -1, {win, win});
-  cv::boxFilter(jyy, jyy, -1, {win, win});
-  cv::boxFilter(jxy, jxy, -1, {win, win});
-  cv::Mat energy = jxx + jyy;
-  cv::Mat diff = jxx - jyy, aniso;
-  cv::magnitude(diff, 2 * jxy, aniso);
-  cv::Mat coherence = aniso / (energy + 1e-6f);
+  cv::boxFilter(b.jxx, b.bxx, -1, {win, win});
+  cv::boxFilter(b.jyy, b.byy, -1, {win, win});
+  cv::boxFilter(b.jxy, b.bxy, -1, {win, win});
+  const cv::Mat &jxy = b.bxy;
+  cv::add(b.bxx, b.byy, b.energy);
+  cv::subtract(b.bxx, b.byy, b.diff);
+  cv::multiply(b.bxy, 2.0, b.two_xy);
+  cv::magnitude(b.diff, b.two_xy, b.aniso);
+  cv::add(b.energy, 1e-6, b.f);
+  cv::divide(b.aniso, b.f, b.coherence);
+  const cv::Mat &energy = b.energy, &diff = b.diff, &coherence = b.coherence;
 
   // Energy threshold relative to a high percentile, so contrast does not matter.
-  std::vector<float> e(energy.begin<float>(), energy.end<float>());
+  b.e.assign(energy.begin<float>(), energy.end<float>());
+  std::vector<float>& e = b.e;
   const size_t k = static_cast<size_t>(0.99 * (e.size() - 1));
   std::nth_element(e.begin(), e.begin() + static_cast<long>(k), e.end());
   const float e_ref = std::max(e[k], 1e-6f);
-  cv::Mat mask = (coherence > opt.min_coherence) & (energy > opt.min_energy_frac * e_ref);
+  cv::Mat& mask = b.mask;
+  mask = (coherence > opt.min_coherence) & (energy > opt.min_energy_frac * e_ref);
   cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
   // Wide bars and spaces have no gradient inside; close gaps up to a window.
   cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {win, win}));
 
-  cv::Mat labels, stats, centroids;
+  cv::Mat &labels = b.labels, &stats = b.stats, &centroids = b.centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
   const double min_area = std::max(30.0, 0.002 * small.total());
-  std::vector<Candidate> out;
+  // One pass per statistic over the label image (components can be many and
+  // their bounding boxes large, so never loop per component over its box).
+  constexpr int kBins = 36;
+  std::vector<char> big(n, 0);
+  for (int l = 1; l < n; ++l) big[l] = stats.at<int>(l, cv::CC_STAT_AREA) >= min_area;
+  cv::Mat& angle2 = b.angle2;  // doubled gradient angle, (-pi, pi]
+  angle2.create(small.size(), CV_32F);
+  std::vector<double> hist(static_cast<size_t>(n) * kBins, 0.0);
+  for (int y = 0; y < small.rows; ++y) {
+    const int* lab = labels.ptr<int>(y);
+    const float *d = diff.ptr<float>(y), *xy = jxy.ptr<float>(y), *en = energy.ptr<float>(y);
+    float* an = angle2.ptr<float>(y);
+    for (int x = 0; x < small.cols; ++x) {
+      if (!big[lab[x]]) continue;
+      an[x] = std::atan2(2 * xy[x], d[x]);
+      const int bin = std::clamp(static_cast<int>((an[x] + CV_PI) / (2 * CV_PI) * kBins), 0, kBins - 1);
+      hist[static_cast<size_t>(lab[x]) * kBins + bin] += en[x];
+    }
+  }
+  std::vector<double> dominant(n, 0.0);
   for (int l = 1; l < n; ++l) {
-    if (stats.at<int>(l, cv::CC_STAT_AREA) < min_area) continue;
-    const cv::Rect r(stats.at<int>(l, 0), stats.at<int>(l, 1), stats.at<int>(l, 2), stats.at<int>(l, 3));
-    // Dominant doubled-angle direction, weighted by energy (opposite gradient signs agree).
-    constexpr int kBins = 36;
-    double hist[kBins] = {};
-    for (int y = r.y; y < r.y + r.height; ++y)
-      for (int x = r.x; x < r.x + r.width; ++x) {
-        if (labels.at<int>(y, x) != l) continue;
-        const double a = std::atan2(2 * jxy.at<float>(y, x), diff.at<float>(y, x));  // (-pi, pi]
-        const int b = std::clamp(static_cast<int>((a + CV_PI) / (2 * CV_PI) * kBins), 0, kBins - 1);
-        hist[b] += energy.at<float>(y, x);
-      }
-    int best = 0;
-    for (int b = 1; b < kBins; ++b)
-      if (hist[b] > hist[best]) best = b;
-    const double dominant = (best + 0.5) / kBins * 2 * CV_PI - CV_PI;
-    // Keep the pixels that agree with it (within 15 deg of bar direction): a
-    // region that touched other texture (a card edge, text) sheds it here.
+    if (!big[l]) continue;
+    const double* h = &hist[static_cast<size_t>(l) * kBins];
+    const int best = static_cast<int>(std::max_element(h, h + kBins) - h);
+    dominant[l] = (best + 0.5) / kBins * 2 * CV_PI - CV_PI;
+  }
+  // Keep the pixels that agree with their region's direction (within 15 deg of
+  // the bars): a region that touched other texture (a card edge, text) sheds
+  // it here. Gap pixels filled by the closing have little energy and stay.
+  struct Acc {
     std::vector<cv::Point> pts;
     double c2 = 0, s2 = 0, coh = 0;
-    for (int y = r.y; y < r.y + r.height; ++y)
-      for (int x = r.x; x < r.x + r.width; ++x) {
-        if (labels.at<int>(y, x) != l) continue;
-        const double a = std::atan2(2 * jxy.at<float>(y, x), diff.at<float>(y, x));
-        double d = std::fabs(a - dominant);
-        d = std::min(d, 2 * CV_PI - d);
-        if (d > 2 * 15 * CV_PI / 180 && !(energy.at<float>(y, x) < opt.min_energy_frac * e_ref)) continue;
-        pts.emplace_back(x, y);
-        c2 += diff.at<float>(y, x);
-        s2 += 2 * jxy.at<float>(y, x);
-        coh += coherence.at<float>(y, x);
-      }
-    if (pts.size() < min_area) continue;
-    const double theta = 0.5 * std::atan2(s2, c2);  // scan direction (across the bars)
+  };
+  std::vector<Acc> acc(n);
+  const float e_keep = static_cast<float>(opt.min_energy_frac * e_ref);
+  for (int y = 0; y < small.rows; ++y) {
+    const int* lab = labels.ptr<int>(y);
+    const float *d = diff.ptr<float>(y), *xy = jxy.ptr<float>(y), *en = energy.ptr<float>(y);
+    const float *an = angle2.ptr<float>(y), *co = coherence.ptr<float>(y);
+    for (int x = 0; x < small.cols; ++x) {
+      const int l = lab[x];
+      if (!big[l]) continue;
+      double dd = std::fabs(an[x] - dominant[l]);
+      dd = std::min(dd, 2 * CV_PI - dd);
+      if (dd > 2 * 15 * CV_PI / 180 && en[x] >= e_keep) continue;
+      Acc& a = acc[l];
+      a.pts.emplace_back(x, y);
+      a.c2 += d[x];
+      a.s2 += 2 * xy[x];
+      a.coh += co[x];
+    }
+  }
+  std::vector<Candidate> out;
+  for (int l = 1; l < n; ++l) {
+    Acc& a = acc[l];
+    if (!big[l] || a.pts.size() < min_area) continue;
+    const double theta = 0.5 * std::atan2(a.s2, a.c2);  // scan direction (across the bars)
     const double ct = std::cos(theta), st = std::sin(theta);
     // Extent along and across the scan direction, robust to stray pixels.
     std::vector<double> as, bs;
-    as.reserve(pts.size()), bs.reserve(pts.size());
-    for (const auto& p : pts) as.push_back(p.x * ct + p.y * st), bs.push_back(-p.x * st + p.y * ct);
+    as.reserve(a.pts.size()), bs.reserve(a.pts.size());
+    for (const auto& p : a.pts) as.push_back(p.x * ct + p.y * st), bs.push_back(-p.x * st + p.y * ct);
     auto quantile = [](std::vector<double>& v, double q) {
       auto it = v.begin() + static_cast<long>(q * (v.size() - 1));
       std::nth_element(v.begin(), it, v.end());
@@ -117,9 +182,19 @@ std::vector<Candidate> localise_barcodes(const cv::Mat& gray, const LocaliserOpt
     Candidate c;
     c.box = cv::RotatedRect(centre, cv::Size2f(static_cast<float>((a1 - a0 + 1) / scale), static_cast<float>((b1 - b0 + 1) / scale)),
                             static_cast<float>(theta * 180.0 / CV_PI));
-    c.coherence = coh / pts.size();
-    c.score = pts.size() * c.coherence;
+    c.coherence = a.coh / a.pts.size();
+    c.score = a.pts.size() * c.coherence;
     out.push_back(c);
+  }
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (size_t i = 0; i < out.size() && !merged; ++i)
+      for (size_t j = i + 1; j < out.size() && !merged; ++j)
+        if (auto m = merge_collinear(out[i], out[j])) {
+          out[i] = *m;
+          out.erase(out.begin() + static_cast<long>(j));
+          merged = true;
+        }
   }
   std::sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
   // A weaker region centred inside a stronger one of the same direction is the

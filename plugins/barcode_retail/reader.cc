@@ -188,7 +188,30 @@ ReadResult Reader::read(const cv::Mat& gray) {
     const auto t1 = Clock::now();
     const std::vector<Candidate> found = localise_barcodes(gray);
     candidates = static_cast<int>(found.size());
-    if (gray.total() <= kFullFrameMaxPixels || found.empty()) views.push_back(full_view(gray));
+    const bool small_frame = gray.total() <= kFullFrameMaxPixels;
+    if (small_frame || found.empty()) views.push_back(full_view(gray));
+    // A small frame is also decoded whole, turned so the strongest regions'
+    // bars stand upright: context and quiet zones survive, one interpolation.
+    std::vector<double> turned;
+    for (size_t i = 0; small_frame && i < found.size() && i < 2; ++i) {
+      const double a = found[i].box.angle;
+      auto off_axis = [](double x, double y) {
+        const double d = std::fmod(std::fabs(x - y), 180.0);
+        return std::min(d, 180.0 - d);
+      };
+      if (off_axis(a, 0) < 5) continue;
+      bool seen = false;
+      for (double t : turned) seen = seen || off_axis(a, t) < 10;
+      if (seen) continue;
+      turned.push_back(a);
+      View v;
+      v.image = rotate_expand(views.front().image, a, v.to_image);
+      const cv::Matx23d& f = views.front().to_image;
+      v.to_image = cv::Matx23d(f(0, 0) * v.to_image(0, 0), f(0, 0) * v.to_image(0, 1), f(0, 0) * v.to_image(0, 2),
+                               f(1, 1) * v.to_image(1, 0), f(1, 1) * v.to_image(1, 1), f(1, 1) * v.to_image(1, 2));
+      v.name = "turned" + std::to_string(static_cast<int>(std::lround(a)));
+      views.push_back(std::move(v));
+    }
     for (size_t i = 0; i < found.size(); ++i)
       views.push_back(crop_view(gray, found[i].box, 0.25, 640, "crop" + std::to_string(i)));
     localise_ms = ms_since(t1);

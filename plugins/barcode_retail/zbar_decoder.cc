@@ -24,9 +24,6 @@ std::unique_ptr<zbar_image_scanner_t, ScannerDeleter> make_scanner() {
                                ZBAR_I25, ZBAR_DATABAR, ZBAR_DATABAR_EXP, ZBAR_CODE128}) {
     zbar_image_scanner_set_config(s.get(), t, ZBAR_CFG_ENABLE, 1);
   }
-  // ITF-14 and shorter retail ITF (even lengths from 4) must be reachable; the
-  // acceptance rule, not the decoder, filters short misreads.
-  zbar_image_scanner_set_config(s.get(), ZBAR_I25, ZBAR_CFG_MIN_LEN, 4);
   // Code 128 text is ISO-8859-1: take the bytes, normalise() converts them.
   zbar_image_scanner_set_config(s.get(), ZBAR_CODE128, ZBAR_CFG_BINARY, 1);
   zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_POSITION, 1);
