@@ -14,18 +14,20 @@ struct GrayView {
 };
 
 /// Decodes the retail symbologies in `image` with ZXing-cpp 1.4 (linear formats
-/// only, one symbol, tryHarder). May abort the process on some inputs (a known
+/// only, one symbol, tryHarder; also turned 90 deg unless `aligned`, i.e. the
+/// caller already turned the bars upright). May abort the process on some inputs (a known
 /// assertion in ZXing 1.4): call it only inside a worker process.
 /// @pre image.data != nullptr, width, height > 0.
-RawReads decode_zxing(const GrayView& image);
+RawReads decode_zxing(const GrayView& image, bool aligned);
 
 /// Decodes the retail symbologies in `image` with zbar 0.23 (EAN/UPC with
-/// add-ons, DataBar, DataBar Expanded, ITF, Code 128). Thread-compatible.
+/// add-ons, DataBar, DataBar Expanded, ITF, Code 128). Scans rows and columns,
+/// or rows only when `aligned`. Thread-compatible.
 /// @pre image.data != nullptr, width, height > 0.
-RawReads decode_zbar(const GrayView& image);
+RawReads decode_zbar(const GrayView& image, bool aligned);
 
 /// Dispatches to decode_zxing or decode_zbar.
-RawReads decode_with(Decoder decoder, const GrayView& image);
+RawReads decode_with(Decoder decoder, const GrayView& image, bool aligned);
 
 }  // namespace checkout::barcode_retail
 

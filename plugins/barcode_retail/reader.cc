@@ -26,6 +26,7 @@ struct View {
   cv::Mat image;
   cv::Matx23d to_image;  // view pixels -> original pixels
   std::string name;
+  bool aligned = false;  // turned so the bars stand upright
 };
 
 Point map_point(const cv::Matx23d& m, Point p) {
@@ -45,10 +46,21 @@ View full_view(const cv::Mat& gray) {
   return v;
 }
 
+View padded_view(const View& full) {
+  const int pad = std::max(16, std::max(full.image.cols, full.image.rows) / 10);
+  View v;
+  cv::copyMakeBorder(full.image, v.image, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(cv::mean(full.image.row(0))[0]));
+  const cv::Matx23d& f = full.to_image;
+  v.to_image = cv::Matx23d(f(0, 0), 0, f(0, 2) - f(0, 0) * pad, 0, f(1, 1), f(1, 2) - f(1, 1) * pad);
+  v.name = "padded";
+  return v;
+}
+
 View crop_view(const cv::Mat& gray, const cv::RotatedRect& box, double margin, double target_len, std::string name) {
   View v;
   v.image = aligned_crop(gray, box, margin, kMinRows, target_len, v.to_image);
   v.name = std::move(name);
+  v.aligned = true;
   return v;
 }
 
@@ -96,7 +108,7 @@ void decode_views(WorkerPool& pool, const std::vector<View>& views, size_t first
   for (size_t i = first; i < views.size(); ++i)
     for (Decoder d : {Decoder::kZxing, Decoder::kZbar}) {
       const cv::Mat& m = views[i].image;
-      jobs.push_back({GrayView{m.data, m.cols, m.rows, static_cast<int>(m.step)}, d, {}, DecodeOutcome::kOk});
+      jobs.push_back({GrayView{m.data, m.cols, m.rows, static_cast<int>(m.step)}, d, views[i].aligned, {}, DecodeOutcome::kOk});
       job_view.push_back(i);
     }
   pool.run(jobs, counts);
@@ -199,7 +211,8 @@ ReadResult Reader::read(const cv::Mat& gray) {
         const double d = std::fmod(std::fabs(x - y), 180.0);
         return std::min(d, 180.0 - d);
       };
-      if (off_axis(a, 0) < 5) continue;
+      // Near 0 or 90 deg a turned copy is the same pixels transposed: not a new view.
+      if (off_axis(a, 0) < 5 || off_axis(a, 90) < 5) continue;
       bool seen = false;
       for (double t : turned) seen = seen || off_axis(a, t) < 10;
       if (seen) continue;
@@ -210,6 +223,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
       v.to_image = cv::Matx23d(f(0, 0) * v.to_image(0, 0), f(0, 0) * v.to_image(0, 1), f(0, 0) * v.to_image(0, 2),
                                f(1, 1) * v.to_image(1, 0), f(1, 1) * v.to_image(1, 1), f(1, 1) * v.to_image(1, 2));
       v.name = "turned" + std::to_string(static_cast<int>(std::lround(a)));
+      v.aligned = true;
       views.push_back(std::move(v));
     }
     for (size_t i = 0; i < found.size(); ++i)
@@ -232,6 +246,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
     const auto t3 = Clock::now();
     const std::vector<Judged> first = judge(obs, config_.catalogue);
     const size_t before = views.size();
+    bool padded = false;
     for (const Judged& j : first) {
       // An add-on seen by one source only also asks for a second look.
       int addon_reads = 0;
@@ -242,6 +257,12 @@ ReadResult Reader::read(const cv::Mat& gray) {
       for (int i : j.observations)
         if (!obs[i].read.addon.empty()) pick = i;
       const Observation& o = obs[pick];
+      // A read of the whole frame is also retried on the frame with a quiet
+      // zone added (renders cut tight to the symbol trip the decoders).
+      if (unconfirmed && views[o.view].name == "full" && !padded) {
+        padded = true;
+        views.push_back(padded_view(views[o.view]));
+      }
       // Wider margins when the add-on (right of the main symbol) must be inside.
       views.push_back(crop_view(gray, box_of_read(o, views[o.view]), addon_reads ? 0.6 : 0.35, 400,
                                 "recrop" + std::to_string(views.size())));

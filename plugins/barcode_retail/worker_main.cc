@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   while (auto req = receive_request(kFd)) {
     RawReads reads;
     try {
-      reads = decode_with(req->decoder, req->view());
+      reads = decode_with(req->decoder, req->view(), req->aligned);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "checkout-barcode-worker: decoder threw: %s\n", e.what());
     }

@@ -71,10 +71,10 @@ std::string WorkerProcess::reap(bool kill_first) {
   return "ended";
 }
 
-DecodeOutcome WorkerProcess::decode(Decoder decoder, const GrayView& image, int timeout_ms, RawReads& out,
+DecodeOutcome WorkerProcess::decode(Decoder decoder, bool aligned, const GrayView& image, int timeout_ms, RawReads& out,
                                     std::string& detail) {
   out.clear();
-  if (send_request(fd_, decoder, image)) {
+  if (send_request(fd_, decoder, aligned, image)) {
     if (auto reply = receive_reply(fd_, timeout_ms)) {
       out = std::move(*reply);
       return DecodeOutcome::kOk;
@@ -119,7 +119,7 @@ void WorkerPool::run(std::vector<DecodeJob>& jobs, CrashCounts& counts) {
     for (size_t i = next++; i < jobs.size(); i = next++) {
       DecodeJob& job = jobs[i];
       std::string detail;
-      job.outcome = workers_[w]->decode(job.decoder, job.image, timeout_ms_, job.reads, detail);
+      job.outcome = workers_[w]->decode(job.decoder, job.aligned, job.image, timeout_ms_, job.reads, detail);
       if (job.outcome == DecodeOutcome::kOk) continue;
       std::lock_guard lock(mu);
       (job.outcome == DecodeOutcome::kCrashed ? counts.crashes : counts.timeouts)++;

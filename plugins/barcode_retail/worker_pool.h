@@ -40,7 +40,7 @@ class WorkerProcess {
   /// Sends `image` to `decoder` and waits up to `timeout_ms` for the reply.
   /// On kCrashed / kTimedOut the process is gone (reaped) and `detail` says why;
   /// the object must then be replaced.
-  DecodeOutcome decode(Decoder decoder, const GrayView& image, int timeout_ms, RawReads& out,
+  DecodeOutcome decode(Decoder decoder, bool aligned, const GrayView& image, int timeout_ms, RawReads& out,
                        std::string& detail);
 
  private:
@@ -53,6 +53,7 @@ class WorkerProcess {
 struct DecodeJob {
   GrayView image;
   Decoder decoder = Decoder::kZxing;
+  bool aligned = false;                  ///< bars already upright in `image`
   RawReads reads;                        ///< filled by run()
   DecodeOutcome outcome = DecodeOutcome::kOk;
 };

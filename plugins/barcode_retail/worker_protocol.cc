@@ -53,8 +53,8 @@ bool recv_string(int fd, std::string& s, int timeout_ms) {
 
 }  // namespace
 
-bool send_request(int fd, Decoder decoder, const GrayView& image) {
-  if (!send_u32(fd, kRequestMagic) || !send_u32(fd, static_cast<uint32_t>(decoder)) ||
+bool send_request(int fd, Decoder decoder, bool aligned, const GrayView& image) {
+  if (!send_u32(fd, kRequestMagic) || !send_u32(fd, static_cast<uint32_t>(decoder)) || !send_u32(fd, aligned ? 1u : 0u) ||
       !send_u32(fd, static_cast<uint32_t>(image.width)) || !send_u32(fd, static_cast<uint32_t>(image.height)))
     return false;
   for (int y = 0; y < image.height; ++y)
@@ -64,12 +64,14 @@ bool send_request(int fd, Decoder decoder, const GrayView& image) {
 }
 
 std::optional<ReceivedRequest> receive_request(int fd) {
-  uint32_t magic = 0, decoder = 0, w = 0, h = 0;
+  uint32_t magic = 0, decoder = 0, aligned = 0, w = 0, h = 0;
   if (!recv_u32(fd, magic, -1) || magic != kRequestMagic || !recv_u32(fd, decoder, -1) || decoder > 1 ||
+      !recv_u32(fd, aligned, -1) || aligned > 1 ||
       !recv_u32(fd, w, -1) || !recv_u32(fd, h, -1) || w == 0 || h == 0 || static_cast<uint64_t>(w) * h > kMaxPixels)
     return std::nullopt;
   ReceivedRequest req;
   req.decoder = static_cast<Decoder>(decoder);
+  req.aligned = aligned != 0;
   req.width = static_cast<int>(w);
   req.height = static_cast<int>(h);
   req.pixels.resize(static_cast<size_t>(w) * h);

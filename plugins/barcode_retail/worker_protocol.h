@@ -9,7 +9,7 @@
 namespace checkout::barcode_retail {
 
 /// Framing between the host and checkout-barcode-worker over a stream socket.
-/// Request: magic, decoder, width, height, then width*height grey bytes.
+/// Request: magic, decoder, aligned flag, width, height, then width*height grey bytes.
 /// Reply: magic, count, then per read: decoder, gs1, format, text, 8 floats.
 /// All integers are host-endian uint32 (both ends are the same build).
 /// Every function returns false / nullopt when the peer is gone or the frame is
@@ -20,11 +20,12 @@ inline constexpr uint32_t kReplyMagic = 0x42524550;    // "BREP"
 inline constexpr uint32_t kMaxPixels = 8u << 20;
 
 /// Sends one decode request.
-bool send_request(int fd, Decoder decoder, const GrayView& image);
+bool send_request(int fd, Decoder decoder, bool aligned, const GrayView& image);
 
 /// A request as received by the worker; owns its pixels.
 struct ReceivedRequest {
   Decoder decoder = Decoder::kZxing;
+  bool aligned = false;
   int width = 0, height = 0;
   std::string pixels;
   GrayView view() const {

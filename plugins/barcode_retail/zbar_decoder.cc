@@ -17,7 +17,7 @@ struct ImageDeleter {
   void operator()(zbar_image_t* i) const { zbar_image_destroy(i); }
 };
 
-std::unique_ptr<zbar_image_scanner_t, ScannerDeleter> make_scanner() {
+std::unique_ptr<zbar_image_scanner_t, ScannerDeleter> make_scanner(bool aligned) {
   std::unique_ptr<zbar_image_scanner_t, ScannerDeleter> s(zbar_image_scanner_create());
   zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_ENABLE, 0);
   for (zbar_symbol_type_t t : {ZBAR_EAN13, ZBAR_EAN8, ZBAR_UPCA, ZBAR_UPCE, ZBAR_EAN2, ZBAR_EAN5,
@@ -27,7 +27,8 @@ std::unique_ptr<zbar_image_scanner_t, ScannerDeleter> make_scanner() {
   // Code 128 text is ISO-8859-1: take the bytes, normalise() converts them.
   zbar_image_scanner_set_config(s.get(), ZBAR_CODE128, ZBAR_CFG_BINARY, 1);
   zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_POSITION, 1);
-  zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_X_DENSITY, 1);
+  // X density = vertical scan lines: useless when the bars already stand upright.
+  zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_X_DENSITY, aligned ? 0 : 1);
   zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_Y_DENSITY, 1);
   return s;
 }
@@ -54,8 +55,8 @@ void append_symbol(const zbar_symbol_t* sym, RawReads& out) {
 
 }  // namespace
 
-RawReads decode_zbar(const GrayView& image) {
-  auto scanner = make_scanner();
+RawReads decode_zbar(const GrayView& image, bool aligned) {
+  auto scanner = make_scanner(aligned);
   std::unique_ptr<zbar_image_t, ImageDeleter> img(zbar_image_create());
   zbar_image_set_format(img.get(), zbar_fourcc('Y', '8', '0', '0'));
   zbar_image_set_size(img.get(), static_cast<unsigned>(image.width), static_cast<unsigned>(image.height));
@@ -84,8 +85,8 @@ RawReads decode_zbar(const GrayView& image) {
   return out;
 }
 
-RawReads decode_with(Decoder decoder, const GrayView& image) {
-  return decoder == Decoder::kZxing ? decode_zxing(image) : decode_zbar(image);
+RawReads decode_with(Decoder decoder, const GrayView& image, bool aligned) {
+  return decoder == Decoder::kZxing ? decode_zxing(image, aligned) : decode_zbar(image, aligned);
 }
 
 }  // namespace checkout::barcode_retail

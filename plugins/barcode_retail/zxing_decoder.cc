@@ -7,14 +7,14 @@
 
 namespace checkout::barcode_retail {
 
-RawReads decode_zxing(const GrayView& image) {
+RawReads decode_zxing(const GrayView& image, bool aligned) {
   ZXing::DecodeHints hints;
   hints.setFormats(ZXing::BarcodeFormat::EAN13 | ZXing::BarcodeFormat::EAN8 |
                    ZXing::BarcodeFormat::UPCA | ZXing::BarcodeFormat::UPCE |
                    ZXing::BarcodeFormat::DataBar | ZXing::BarcodeFormat::DataBarExpanded |
                    ZXing::BarcodeFormat::ITF | ZXing::BarcodeFormat::Code128);
   hints.setTryHarder(true);
-  hints.setTryRotate(true);
+  hints.setTryRotate(!aligned);
   // Downscaling plus the multi-symbol merge is where 1.4's lineCount() assertion
   // fires; one symbol per call and no downscale makes it rare (not impossible).
   hints.setTryDownscale(false);
