@@ -77,7 +77,8 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
   const float smin = static_cast<float>(c.min_spread);
   const float sdes = static_cast<float>(c.desired_spread);
   const float scan_reach2 = (smax + 0.01f) * (smax + 0.01f);
-  const float tip_room = static_cast<float>(c.tip_overshoot) + 0.002f;
+  const float tip = static_cast<float>(c.tip_overshoot);
+  const float tip_room = tip + 0.002f;
   const float finger_reach = static_cast<float>(c.finger_clearance + c.finger_thickness);
   const float finger_reach2 = finger_reach * finger_reach;
   const float t0 = static_cast<float>(c.theta[0]), t1 = static_cast<float>(c.theta[1]),
@@ -114,8 +115,12 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
       b.free_before[k] = free_depth(b, k, -1, finger_reach2);
       b.free_after[k] = free_depth(b, k, +1, finger_reach2);
       const float a = b.n_along[k];
-      b.left[k] = !std::isnan(a) && -a >= tau;
-      b.right[k] = !std::isnan(a) && a >= tau;
+      // A finger needs room outside its contact: the surface there must lie
+      // beyond the fingertip. (At an occluding edge the depth jump is that room.)
+      const bool room_before = !c.require_finger_room || b.occl_left[k] || b.free_before[k] >= z + tip;
+      const bool room_after = !c.require_finger_room || b.occl_right[k] || b.free_after[k] >= z + tip;
+      b.left[k] = room_before && !std::isnan(a) && -a >= tau;
+      b.right[k] = room_after && !std::isnan(a) && a >= tau;
     }
     for (int k = 0; k < n; ++k) {
       const int blk = k / kBlock;

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <thread>
 
@@ -67,6 +68,24 @@ Grasp to_base_frame(const RobustGrasp& r, const DepthFrameView& frame, const Pla
   return g;
 }
 
+// PCL's smoothing window straddles an occluding edge within half its size of
+// it; those normals lean toward the edge and fake side walls on top faces.
+void drop_normals_near_edges(const PlanningImage& img, const std::vector<float>& edge_normals,
+                             const PlannerConfig& c, std::vector<float>* normals) {
+  const int r = static_cast<int>(std::ceil(0.5 * c.normal_smoothing_size));
+  const int w = img.width, h = img.height;
+  std::vector<uint8_t> near(static_cast<size_t>(w) * h, 0);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      if (std::isnan(edge_normals[2 * (v * w + u)])) continue;
+      for (int dv = std::max(0, v - r); dv <= std::min(h - 1, v + r); ++dv)
+        for (int du = std::max(0, u - r); du <= std::min(w - 1, u + r); ++du) near[dv * w + du] = 1;
+    }
+  for (size_t i = 0; i < near.size(); ++i)
+    if (near[i] && std::isnan(edge_normals[2 * i]))
+      for (int a = 0; a < 3; ++a) (*normals)[3 * i + a] = std::numeric_limits<float>::quiet_NaN();
+}
+
 }  // namespace
 
 Planner::Planner(PlannerConfig config) : config_(std::move(config)) { validate(config_); }
@@ -87,8 +106,9 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   for (int i = 0; i < img.width * img.height; ++i) report_.valid_pixels += img.valid(i);
 
   t = Clock::now();
-  const std::vector<float> normals = estimate_normals(img, c);
+  std::vector<float> normals = estimate_normals(img, c);
   const std::vector<float> edge_normals = occluding_edge_normals(img, c);
+  if (c.distrust_normals_near_edges) drop_normals_near_edges(img, edge_normals, c, &normals);
   report_.times.normals_ms = ms_since(t);
 
   t = Clock::now();

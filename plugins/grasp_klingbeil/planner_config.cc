@@ -23,6 +23,7 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("desired_grasp_depth", c.desired_grasp_depth);
   v("desired_spread", c.desired_spread);
   v("min_normal_alignment", c.min_normal_alignment);
+  v("require_finger_room", c.require_finger_room);
   v("search_angles_deg", c.search_angles_deg);
   v("planar_top_k", c.planar_top_k);
   v("min_planar_score", c.min_planar_score);
@@ -43,6 +44,7 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("max_range", c.max_range);
   v("normal_smoothing_size", c.normal_smoothing_size);
   v("normal_max_depth_change", c.normal_max_depth_change);
+  v("distrust_normals_near_edges", c.distrust_normals_near_edges);
   v("tip_overshoot", c.tip_overshoot);
   v("finger_clearance", c.finger_clearance);
   v("finger_thickness", c.finger_thickness);

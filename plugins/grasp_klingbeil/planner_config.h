@@ -44,6 +44,9 @@ struct PlannerConfig {
   double min_normal_alignment = 0.75;
 
   // ---- planar-grasp search ----
+  /// A contact needs room for its finger: over the finger's thickness beyond the
+  /// contact along the search line, the surface must lie deeper than the fingertip.
+  bool require_finger_room = false;
   /// Search angles: the image is scanned along lines at these angles (0 = down the
   /// columns, 90 = along the rows).
   std::vector<double> search_angles_deg = {0.0, 45.0, 90.0, 135.0};
@@ -96,6 +99,9 @@ struct PlannerConfig {
   double normal_smoothing_size = 6.0;
   /// PCL's max depth change factor: stops normal smoothing across depth edges.
   double normal_max_depth_change = 0.02;
+  /// Ignore PCL normals within half a smoothing window of an occluding edge
+  /// (the edge pixels themselves take the silhouette normal).
+  bool distrust_normals_near_edges = true;
 
   // ---- gripper boxes for the collision check (gripper frame, origin = contact midpoint) ----
   /// The fingertips reach this far past the contacts along the approach.
@@ -117,7 +123,7 @@ struct PlannerConfig {
   /// Collision-free grasps are ranked before colliding ones (score order within):
   /// up to candidate_factor * top_n distinct grasps are checked to find top_n
   /// free ones.
-  bool rank_collision_free_first = true;
+  bool rank_collision_free_first = false;
   int candidate_factor = 4;
 };
 

@@ -1,7 +1,6 @@
 #include "scene_check.h"
 
 #include <cmath>
-#include <map>
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
@@ -65,27 +64,22 @@ SceneTruth scene_truth(const LoadedFrame& f) {
 GraspCheck check_grasp(const SceneTruth& t, const LoadedFrame& f, const Grasp& g) {
   GraspCheck r;
   for (int c = 0; c < 2; ++c) {
-    const int u = static_cast<int>(std::lround(g.contact_px[c][0]));
-    const int v = static_cast<int>(std::lround(g.contact_px[c][1]));
-    if (u < 0 || v < 0 || u >= f.width || v >= f.height) continue;
-    int id = t.object[static_cast<size_t>(v) * f.width + u];
-    if (id < 0) {
-      std::map<int, int> votes;
-      for (int dv = -1; dv <= 1; ++dv)
-        for (int du = -1; du <= 1; ++du) {
-          const int uu = u + du, vv = v + dv;
-          if (uu < 0 || vv < 0 || uu >= f.width || vv >= f.height) continue;
-          const int o = t.object[static_cast<size_t>(vv) * f.width + uu];
-          if (o >= 0) ++votes[o];
-        }
-      int best = 0;
-      for (auto [o, n] : votes)
-        if (n > best) {
-          best = n;
-          id = o;
-        }
+    // A contact on a ragged silhouette may fall on a pixel without depth: walk
+    // from it toward the other contact, as the closing finger would, to the first
+    // pixel with depth (at most 12 px).
+    const double u0 = g.contact_px[c][0], v0 = g.contact_px[c][1];
+    const double du = g.contact_px[1 - c][0] - u0, dv = g.contact_px[1 - c][1] - v0;
+    const double len = std::max(1e-9, std::hypot(du, dv));
+    for (int step = 0; step <= 12 && step <= len; ++step) {
+      const int u = static_cast<int>(std::lround(u0 + step * du / len));
+      const int v = static_cast<int>(std::lround(v0 + step * dv / len));
+      if (u < 0 || v < 0 || u >= f.width || v >= f.height) break;
+      const int id = t.object[static_cast<size_t>(v) * f.width + u];
+      if (id >= 0) {
+        r.object[c] = id;
+        break;
+      }
     }
-    r.object[c] = id;
   }
   r.on_object = r.object[0] > 0 && r.object[1] > 0;
   r.same_object = r.on_object && r.object[0] == r.object[1];

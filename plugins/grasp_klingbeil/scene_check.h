@@ -30,8 +30,8 @@ struct GraspCheck {
   bool same_object = false;  ///< both on the same object
 };
 
-/// Looks up each contact pixel (rounded; when that pixel has no depth, the most
-/// common label among its 3x3 neighbours with depth).
+/// Looks up each contact pixel (rounded; when that pixel has no depth, the first
+/// pixel with depth on the way toward the other contact, within 12 px).
 GraspCheck check_grasp(const SceneTruth& truth, const LoadedFrame& frame, const Grasp& grasp);
 
 }  // namespace checkout::grasp_klingbeil

@@ -1,0 +1,60 @@
+// The whole planner on a 640x480 DEV scene, 1 and 2 threads, with each stage's
+// time as a counter (ms per frame). Run from the repo root:
+//   build/bench/grasp_klingbeil_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+
+#include <benchmark/benchmark.h>
+
+#include "frame_io.h"
+#include "planner.h"
+
+namespace gk = checkout::grasp_klingbeil;
+
+namespace {
+
+const gk::LoadedFrame* scene() {
+  static std::optional<gk::LoadedFrame> frame = [] () -> std::optional<gk::LoadedFrame> {
+    const char* path = "../shared/data/scenes/mosd_learn36.pcd";
+    if (!std::filesystem::exists(path)) return std::nullopt;
+    return gk::load_frame(path, std::nullopt);
+  }();
+  return frame ? &*frame : nullptr;
+}
+
+void BM_Plan(benchmark::State& state, int downsample) {
+  const gk::LoadedFrame* frame = scene();
+  if (!frame) {
+    state.SkipWithError("no ../shared/data/scenes/mosd_learn36.pcd (run from the repo root)");
+    return;
+  }
+  gk::PlannerConfig config;
+  config.threads = static_cast<int>(state.range(0));
+  config.downsample = downsample;
+  gk::Planner planner(config);
+  gk::StageTimes sum;
+  for (auto _ : state) {
+    auto grasps = planner.plan(frame->view());
+    benchmark::DoNotOptimize(grasps);
+    const gk::StageTimes& t = planner.last_report().times;
+    sum.prepare_ms += t.prepare_ms + t.densify_ms;
+    sum.normals_ms += t.normals_ms;
+    sum.planar_ms += t.planar_ms;
+    sum.robust_ms += t.robust_ms;
+    sum.collision_ms += t.collision_ms;
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["prepare_densify_ms"] = sum.prepare_ms / n;
+  state.counters["normals_ms"] = sum.normals_ms / n;
+  state.counters["planar_ms"] = sum.planar_ms / n;
+  state.counters["robust_ms"] = sum.robust_ms / n;
+  state.counters["collision_ms"] = sum.collision_ms / n;
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_Plan, downsample2, 2)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Plan, full_resolution, 1)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+BENCHMARK_MAIN();

@@ -1,0 +1,15 @@
+checkout_add_test(grasp_klingbeil_planner_test
+  SOURCES planner_test.cc synthetic_frames.cc
+  LIBS grasp_klingbeil_core)
+
+checkout_add_test(grasp_klingbeil_scenes_test
+  SOURCES scenes_test.cc
+  LIBS grasp_klingbeil_io)
+
+# Loads the built .so through the server's plugin host.
+if(TARGET checkout_plugin_host)
+  checkout_add_test(grasp_klingbeil_plugin_host_test
+    SOURCES plugin_host_test.cc synthetic_frames.cc
+    LIBS checkout_plugin_host grasp_klingbeil_core)
+  add_dependencies(grasp_klingbeil_plugin_host_test grasp_klingbeil)
+endif()

@@ -1,0 +1,107 @@
+#include "synthetic_frames.h"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace checkout::grasp_klingbeil::testing {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double hit_box(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const SceneBox& b) {
+  const Eigen::Vector3d lo(b.centre_xy_h.x() - b.size_xy.x() / 2, b.centre_xy_h.y() - b.size_xy.y() / 2, 0);
+  const Eigen::Vector3d hi(b.centre_xy_h.x() + b.size_xy.x() / 2, b.centre_xy_h.y() + b.size_xy.y() / 2,
+                           b.centre_xy_h.z());
+  double t0 = 0, t1 = kInf;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-12) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return kInf;
+      continue;
+    }
+    double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return kInf;
+  }
+  return t0;
+}
+
+double hit_cylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const SceneCylinder& c) {
+  double best = kInf;
+  const double ox = o.x() - c.axis_xy.x(), oy = o.y() - c.axis_xy.y();
+  const double a = d.x() * d.x() + d.y() * d.y(), b = 2 * (ox * d.x() + oy * d.y()),
+               cc = ox * ox + oy * oy - c.radius * c.radius;
+  const double disc = b * b - 4 * a * cc;
+  if (a > 1e-12 && disc >= 0) {
+    const double t = (-b - std::sqrt(disc)) / (2 * a);
+    const double z = o.z() + t * d.z();
+    if (t > 0 && z >= 0 && z <= c.height) best = t;
+  }
+  if (std::abs(d.z()) > 1e-12) {  // the top cap
+    const double t = (c.height - o.z()) / d.z();
+    const double x = ox + t * d.x(), y = oy + t * d.y();
+    if (t > 0 && x * x + y * y <= c.radius * c.radius) best = std::min(best, t);
+  }
+  return best;
+}
+
+}  // namespace
+
+int SyntheticFrame::label_at(double u, double v) const {
+  const int iu = static_cast<int>(std::lround(u)), iv = static_cast<int>(std::lround(v));
+  if (iu < 0 || iv < 0 || iu >= width || iv >= height) return -1;
+  return label[static_cast<size_t>(iv) * width + iu];
+}
+
+SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneBox>& box,
+                      const std::optional<SceneCylinder>& cylinder) {
+  SyntheticFrame f;
+  f.width = 640;
+  f.height = 480;
+  f.intrinsics = {525, 525, 319.5, 239.5};
+  // Camera axes in the world: straight down has x = world x, y = -world y, z = -world z.
+  Eigen::Matrix3d down;
+  down.col(0) = Eigen::Vector3d::UnitX();
+  down.col(1) = -Eigen::Vector3d::UnitY();
+  down.col(2) = -Eigen::Vector3d::UnitZ();
+  const double tilt = tilt_deg * std::numbers::pi / 180.0;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).toRotationMatrix() * down;
+  // Keep the world origin at the image centre.
+  const Eigen::Vector3d C = -R.col(2) * (height / std::cos(tilt));
+  f.world_from_camera.linear() = R;
+  f.world_from_camera.translation() = C;
+  const size_t n = static_cast<size_t>(f.width) * f.height;
+  f.xyz.assign(3 * n, std::numeric_limits<float>::quiet_NaN());
+  f.label.assign(n, -1);
+  for (int v = 0; v < f.height; ++v) {
+    for (int u = 0; u < f.width; ++u) {
+      const Eigen::Vector3d dc((u - f.intrinsics.cx) / f.intrinsics.fx, (v - f.intrinsics.cy) / f.intrinsics.fy, 1);
+      const Eigen::Vector3d dw = R * dc;
+      double t = dw.z() < -1e-9 ? -C.z() / dw.z() : kInf;
+      int label = t < kInf ? 0 : -1;
+      if (box) {
+        const double tb = hit_box(C, dw, *box);
+        if (tb < t) {
+          t = tb;
+          label = 1;
+        }
+      }
+      if (cylinder) {
+        const double tc = hit_cylinder(C, dw, *cylinder);
+        if (tc < t) {
+          t = tc;
+          label = 1;
+        }
+      }
+      if (!(t < kInf) || t > 4.0) continue;
+      const size_t i = static_cast<size_t>(v) * f.width + u;
+      for (int a = 0; a < 3; ++a) f.xyz[3 * i + a] = static_cast<float>(t * dc[a]);
+      f.label[i] = label;
+    }
+  }
+  return f;
+}
+
+}  // namespace checkout::grasp_klingbeil::testing

@@ -1,0 +1,45 @@
+// Depth frames rendered analytically (ray casting) for tests with known answers:
+// a table plane with an optional box or upright cylinder on it.
+#ifndef CHECKOUT_TESTS_PLUGINS_GRASP_KLINGBEIL_SYNTHETIC_FRAMES_H_
+#define CHECKOUT_TESTS_PLUGINS_GRASP_KLINGBEIL_SYNTHETIC_FRAMES_H_
+
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "planner.h"
+
+namespace checkout::grasp_klingbeil::testing {
+
+/// World: z up, table z = 0. Boxes are axis-aligned on the table.
+struct SceneBox {
+  Eigen::Vector3d centre_xy_h;  ///< (x, y) of the centre, height
+  Eigen::Vector2d size_xy;      ///< extent along x and y
+};
+struct SceneCylinder {
+  Eigen::Vector2d axis_xy;
+  double radius, height;
+};
+
+/// The rendered frame; pixel labels 0 = table, 1 = object, -1 = nothing.
+struct SyntheticFrame {
+  int width = 0, height = 0;
+  std::vector<float> xyz;
+  std::vector<int> label;
+  Intrinsics intrinsics;
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+
+  DepthFrameView view() const { return {width, height, xyz.data(), intrinsics, Eigen::Isometry3d::Identity()}; }
+  int label_at(double u, double v) const;
+};
+
+/// A 640x480 Kinect camera (f = 525) at `height` above the world origin, looking
+/// down and tilted by `tilt_deg` about world x (0 = straight down).
+SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneBox>& box,
+                      const std::optional<SceneCylinder>& cylinder);
+
+}  // namespace checkout::grasp_klingbeil::testing
+
+#endif  // CHECKOUT_TESTS_PLUGINS_GRASP_KLINGBEIL_SYNTHETIC_FRAMES_H_
