@@ -39,8 +39,13 @@ Loser resolve(const Judged& a, const Judged& b) {
   // Without a check digit a single read carries no evidence of its own.
   if (!b.read.has_check && b.confirmations == 1 && a.confirmations >= 2) return Loser::kSecond;
   if (!a.read.has_check && a.confirmations == 1 && b.confirmations >= 2) return Loser::kFirst;
-  if (strong(a) && b.confirmations == 1) return Loser::kSecond;
-  if (strong(b) && a.confirmations == 1) return Loser::kFirst;
+  // Both decoders agreeing beats one decoder repeating itself: a decoder's
+  // misread of a label tends to recur in every view of it.
+  auto outvotes = [&](const Judged& x, const Judged& y) {
+    return strong(x) && (y.confirmations == 1 || (y.decoders == 1 && y.confirmations < x.confirmations));
+  };
+  if (outvotes(a, b)) return Loser::kSecond;
+  if (outvotes(b, a)) return Loser::kFirst;
   return Loser::kBoth;
 }
 

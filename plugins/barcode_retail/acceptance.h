@@ -40,8 +40,9 @@ struct Judged {
 ///  - Two different symbols whose outlines overlap are a CONFLICT, both of them:
 ///    the rule does not pick between readings of one label. Two exceptions,
 ///    where the minority is marked CONFLICT and the other keeps its verdict:
-///    a plain ITF read contained in a checked read (a short scan), and a single
-///    read against one made by both decoders in >= kOutvoteMin views.
+///    a plain ITF read contained in a checked read (a short scan), and a
+///    reading made by both decoders in >= kOutvoteMin views against a single
+///    read or against fewer reads all from one decoder.
 ///  - Otherwise a symbol is ACCEPTED with >= 2 agreeing (decoder, view) reads,
 ///    or one read of a GTIN in `catalogue`; symbols without a check digit
 ///    (plain ITF) need both decoders. Anything else is UNCONFIRMED.

@@ -27,6 +27,7 @@ struct View {
   cv::Matx23d to_image;  // view pixels -> original pixels
   std::string name;
   bool aligned = false;  // turned so the bars stand upright
+  int candidate = -1;    // localiser region it was cut from, or -1
 };
 
 Point map_point(const cv::Matx23d& m, Point p) {
@@ -227,7 +228,10 @@ ReadResult Reader::read(const cv::Mat& gray) {
       views.push_back(std::move(v));
     }
     for (size_t i = 0; i < found.size(); ++i)
+    {
       views.push_back(crop_view(gray, found[i].box, 0.25, 640, "crop" + std::to_string(i)));
+      views.back().candidate = static_cast<int>(i);
+    }
     localise_ms = ms_since(t1);
     const auto t2 = Clock::now();
     decode_views(pool_, views, 0, obs, result.crashes);
@@ -266,6 +270,11 @@ ReadResult Reader::read(const cv::Mat& gray) {
       // Wider margins when the add-on (right of the main symbol) must be inside.
       views.push_back(crop_view(gray, box_of_read(o, views[o.view]), addon_reads ? 0.6 : 0.35, 400,
                                 "recrop" + std::to_string(views.size())));
+      // A read from a region crop is also retried on that region cut wider and
+      // sampled finer: other pixels, same symbol.
+      if (unconfirmed && views[o.view].candidate >= 0)
+        views.push_back(crop_view(gray, found[views[o.view].candidate].box, 0.4, 900,
+                                  "wide" + std::to_string(views[o.view].candidate)));
     }
     if (views.size() > before) decode_views(pool_, views, before, obs, result.crashes);
     confirm_ms = ms_since(t3);

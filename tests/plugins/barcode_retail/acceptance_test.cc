@@ -75,6 +75,25 @@ TEST(BarcodeRetailAcceptance, LoneReadIsOutvotedByBothDecodersInManyViews) {
   EXPECT_EQ(j[1].verdict, CHECKOUT_READ_CONFLICT);
 }
 
+TEST(BarcodeRetailAcceptance, OneDecoderRepeatingItselfIsOutvotedByBoth) {
+  const auto j = judge({ean("4006381333931", Decoder::kZxing, 0), ean("4006381333931", Decoder::kZbar, 0),
+                        ean("4006381333931", Decoder::kZbar, 1), ean("5449000039231", Decoder::kZbar, 2),
+                        ean("5449000039231", Decoder::kZbar, 3)},
+                       {});
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0].verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(j[1].verdict, CHECKOUT_READ_CONFLICT);
+}
+
+TEST(BarcodeRetailAcceptance, EqualSingleDecoderReadingsStayInConflict) {
+  const auto j = judge({ean("4006381333931", Decoder::kZbar, 0), ean("4006381333931", Decoder::kZbar, 1),
+                        ean("5449000039231", Decoder::kZxing, 0), ean("5449000039231", Decoder::kZxing, 1)},
+                       {});
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0].verdict, CHECKOUT_READ_CONFLICT);
+  EXPECT_EQ(j[1].verdict, CHECKOUT_READ_CONFLICT);
+}
+
 TEST(BarcodeRetailAcceptance, SeparateSymbolsDoNotConflict) {
   const auto j = judge({ean("4006381333931", Decoder::kZxing, 0), ean("4006381333931", Decoder::kZbar, 0),
                         ean("5449000039231", Decoder::kZxing, 0, 600, 400), ean("5449000039231", Decoder::kZbar, 0, 600, 400)},
