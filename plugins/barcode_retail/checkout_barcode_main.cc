@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
                       {"sources", s.sources}, {"corners", corners}});
       if (!opt.crops.empty() && j.verdict == CHECKOUT_READ_ACCEPTED) {
         cv::Matx23d unused;
-        const cv::Mat crop = aligned_crop(gray, s.region, 0.15, 32, 0, unused);
+        const cv::Mat crop = aligned_crop(gray, s.region, 0.3, 32, 0, unused);
         const std::string name = (set.empty() ? "" : set + "_") + path.stem().string() + "_" + std::to_string(k++) + ".png";
         cv::imwrite((fs::path(opt.crops) / name).string(), crop);
       }

@@ -67,12 +67,12 @@ View crop_view(const cv::Mat& gray, const cv::RotatedRect& box, double margin, d
 
 // A box around what a decoder claimed, in original pixels, oriented along the
 // scan direction of the view it was read in.
-cv::RotatedRect box_of_read(const Observation& o, const View& v) {
+cv::RotatedRect box_along_scan(const std::vector<Point>& pts, const View& v) {
   const double dx = v.to_image(0, 0), dy = v.to_image(1, 0);
   const double t = std::atan2(dy, dx), ct = std::cos(t), st = std::sin(t);
   double a0 = 1e18, a1 = -1e18, b0 = 1e18, b1 = -1e18, cu = 0, cv_ = 0;
-  for (const Point& p : o.corners) cu += p.u / 4, cv_ += p.v / 4;
-  for (const Point& p : o.corners) {
+  for (const Point& p : pts) cu += p.u / pts.size(), cv_ += p.v / pts.size();
+  for (const Point& p : pts) {
     const double a = (p.u - cu) * ct + (p.v - cv_) * st, b = -(p.u - cu) * st + (p.v - cv_) * ct;
     a0 = std::min(a0, a), a1 = std::max(a1, a), b0 = std::min(b0, b), b1 = std::max(b1, b);
   }
@@ -81,6 +81,10 @@ cv::RotatedRect box_of_read(const Observation& o, const View& v) {
   return cv::RotatedRect(cv::Point2f(static_cast<float>(cu + 0.5 * (a0 + a1) * ct - 0.5 * (b0 + b1) * st),
                                      static_cast<float>(cv_ + 0.5 * (a0 + a1) * st + 0.5 * (b0 + b1) * ct)),
                          cv::Size2f(static_cast<float>(len), static_cast<float>(across)), static_cast<float>(t * 180 / CV_PI));
+}
+
+cv::RotatedRect box_of_read(const Observation& o, const View& v) {
+  return box_along_scan({o.corners.begin(), o.corners.end()}, v);
 }
 
 // Normalises one job's reads; zbar reports an add-on as its own symbol, so it
@@ -282,12 +286,19 @@ ReadResult Reader::read(const cv::Mat& gray) {
 
   for (Judged& j : judge(obs, config_.catalogue)) {
     Symbol s;
-    std::vector<cv::Point2f> pts;
+    std::vector<Point> pts;
     for (int i : j.observations) {
-      for (const Point& p : obs[i].corners) pts.emplace_back(p.u, p.v);
+      pts.insert(pts.end(), obs[i].corners.begin(), obs[i].corners.end());
       s.sources.push_back(std::string(decoder_name(obs[i].decoder)) + "@" + views[obs[i].view].name);
     }
-    s.region = cv::minAreaRect(pts);
+    // Width along the scan direction of a view that had the bars upright.
+    int along = obs[j.observations.front()].view;
+    for (int i : j.observations)
+      if (views[obs[i].view].aligned) {
+        along = obs[i].view;
+        break;
+      }
+    s.region = box_along_scan(pts, views[along]);
     s.corners = corners_of(s.region);
     s.judged = std::move(j);
     result.symbols.push_back(std::move(s));
