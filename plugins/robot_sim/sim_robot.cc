@@ -107,6 +107,8 @@ void SimRobot::reset_scene(const SceneSpec& spec) {
   held_ = -1;
   grasped_mask_ = 0;
   bagged_ = lost_ = 0;
+  bagged_names_.clear();
+  lost_names_.clear();
   fault_.reset();
   noise_rng_.seed(config_.noise_seed ^ (spec.seed * 0xD1B54A32D192ED03ull));
   go_home();
@@ -147,11 +149,16 @@ void SimRobot::move_hand(const Eigen::Isometry3d& target, double speed, double m
     world_->step();
     if (max_force_n <= 0) continue;
     bool palm = false;
-    const double f = world_->hand_contact_force(&palm);
+    std::string what;
+    const double f = world_->hand_contact_force(&palm, &what);
     const double lag = (world_->hand_pose().translation() - now.translation()).norm();
     hits = (f > max_force_n || lag > 0.008) ? hits + 1 : 0;
     if (hits >= 5) {
       *blocked = true;
+      std::ostringstream s;
+      s.precision(3);
+      s << what << ", hand " << lag * 1000 << " mm behind its target";
+      block_reason_ = s.str();
       world_->set_hand_target(world_->hand_pose());
       return;
     }
@@ -169,9 +176,10 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
   const Eigen::Vector3d a = R.col(0);
   grasped_mask_ = 0;
   if (a.z() > 0.2) return {GraspResult::kCollision, "approach from below the table surface is unreachable"};
-  const double gap_open = std::clamp(g.spread + 0.025, 0.03, kMaxOpening);
-  const double depth_in = std::clamp(g.grasp_depth + 0.008, 0.012, kPadLength - 0.004);
-  Eigen::Isometry3d hand = make_pose(g.pose.translation() - depth_in * a, Eigen::Quaterniond(R));
+  // The planner's hand model (grasp_klingbeil's tip_overshoot, finger_clearance):
+  // fingertips 5 mm past the contacts, fingers opened past the spread.
+  const double gap_open = std::clamp(g.spread + 0.02, 0.03, kMaxOpening);
+  Eigen::Isometry3d hand = make_pose(g.pose.translation() - (kPadLength - 0.005) * a, Eigen::Quaterniond(R));
   // Keep the fingertips 3 mm above the table: back off along the approach.
   const double low = lowest_z(hand, gap_open);
   if (low < 0.003) {
@@ -202,7 +210,7 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
     move_hand(pre, 0.2, 0, &blocked);
     go_home();
     settle(*world_, 1.0);
-    return {GraspResult::kCollision, palm ? "palm hit the scene on approach" : "fingers blocked on approach"};
+    return {GraspResult::kCollision, "blocked on approach: " + block_reason_};
   }
   world_->set_grip(0, config_.grip_force_n);
   double last = world_->gap();
@@ -214,6 +222,10 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
   unsigned left = 0, right = 0;
   world_->pad_contacts(0.3, &left, &right);
   const double gap = world_->gap();
+  if (world_->unstable()) {
+    fault_ = "physics went unstable during the grasp (MuJoCo reset the state)";
+    throw sdk::Fault(*fault_);
+  }
   std::ostringstream msg;
   msg.precision(3);
   if (gap < 0.003 || (left | right) == 0) {
@@ -260,9 +272,14 @@ Outcome SimRobot::lift() {
   // 20 cm in 1.5 s (peak 0.53 m/s^2, a PR2-like pace), then hold 1 s.
   move_hand(up, 0.2 / 1.5, 0, &blocked);
   world_->step(500);
+  // Up with the hand: pinched by both pads, or risen with it (a long item may pivot
+  // between the pads and hang, so its centre rises less than the hand).
+  unsigned pinched = 0;
+  const int between = find_held(&pinched);
   std::vector<int> lifted;
   for (int i = 0; i < n; ++i)
-    if (!world_->parked(i) && world_->item_pose(i).translation().z() - z0[i] > 0.10) lifted.push_back(i);
+    if (!world_->parked(i) && (i == between || world_->item_pose(i).translation().z() - z0[i] > 0.05))
+      lifted.push_back(i);
   std::ostringstream msg;
   msg.precision(3);
   if (lifted.empty()) {
@@ -271,15 +288,19 @@ Outcome SimRobot::lift() {
     msg << world_->item(main_item).name << " slipped out during the lift";
     return {GraspResult::kSlipped, msg.str()};
   }
-  unsigned mask = 0;
-  held_ = find_held(&mask);
-  if (held_ < 0) held_ = lifted.front();
+  held_ = between >= 0 ? between : lifted.front();
   if (lifted.size() >= 2) {
     msg << "lifted " << lifted.size() << " items:";
     for (int i : lifted) msg << ' ' << world_->item(i).name;
     return {GraspResult::kTwoItems, msg.str()};
   }
-  held_ = lifted.front();
+  if (between < 0) {
+    // Risen but no longer pinched: it rests on something the hand carries (a finger).
+    held_ = -1;
+    msg << world_->item(lifted.front()).name << " lost the grip during the lift";
+    settle(*world_, 1.5);
+    return {GraspResult::kSlipped, msg.str()};
+  }
   const Eigen::Isometry3d rel1 = world_->hand_pose().inverse() * world_->item_pose(held_);
   msg << "holding " << world_->item(held_).name << ", slip "
       << (rel1.translation() - rel0.translation()).norm() * 1000 << " mm";
@@ -309,7 +330,10 @@ Outcome SimRobot::present(double wrist_angle, bool flipped, ColorImage* image) {
       held_ = -1;
       settle(*world_, 2.0);
       const bool lost = world_->parked(dropped);
-      if (lost) ++lost_;
+      if (lost) {
+        ++lost_;
+        lost_names_.push_back(name);
+      }
       out = {GraspResult::kSlipped, name + (lost ? " slipped during rotation and fell off the table"
                                                  : " slipped during rotation onto the table")};
     }
@@ -354,6 +378,7 @@ Outcome SimRobot::place_back() {
   settle(*world_, 2.0);
   if (world_->parked(it)) {
     ++lost_;
+    lost_names_.push_back(world_->item(it).name);
     return {GraspResult::kSlipped, world_->item(it).name + " fell off the table while placed back"};
   }
   return {GraspResult::kHeld, "placed " + world_->item(it).name + " back turned 90 deg"};
@@ -379,6 +404,7 @@ void SimRobot::drop_in_bag() {
     if (std::abs(p.x() - b.x()) < 0.17 && std::abs(p.y() - b.y()) < 0.14 && p.z() < b.z() + 0.28) {
       world_->park_item(i);
       ++bagged_;
+      bagged_names_.push_back(world_->item(i).name);
     }
   }
   go_home();
@@ -403,6 +429,8 @@ std::string SimRobot::status_json() const {
     if (!world_->parked(i) && i != held_) j["on_table"].push_back(nlohmann::json::parse(item_json_name(*world_, i)));
   j["bagged"] = bagged_;
   j["lost"] = lost_;
+  j["bagged_items"] = bagged_names_;
+  j["lost_items"] = lost_names_;
   return j.dump();
 }
 

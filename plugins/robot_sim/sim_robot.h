@@ -97,7 +97,9 @@ class SimRobot {
   Eigen::Vector3d grasp_approach_ = -Eigen::Vector3d::UnitZ();
   double sim_time_ = 0;
   int bagged_ = 0, lost_ = 0;
+  std::vector<std::string> bagged_names_, lost_names_;
   std::optional<std::string> fault_;
+  std::string block_reason_;
 };
 
 }  // namespace checkout::robot_sim

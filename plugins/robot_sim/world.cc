@@ -316,8 +316,8 @@ void World::pad_contacts(double min_force, unsigned* left, unsigned* right) cons
   }
 }
 
-double World::hand_contact_force(bool* palm_hit) const {
-  double total = 0;
+double World::hand_contact_force(bool* palm_hit, std::string* what) const {
+  double total = 0, strongest = 0;
   *palm_hit = false;
   for (int c = 0; c < d_->ncon; ++c) {
     const mjContact& con = d_->contact[c];
@@ -329,6 +329,18 @@ double World::hand_contact_force(bool* palm_hit) const {
     mj_contactForce(m_, d_, c, f);
     total += f[0];
     if ((a == Part::kPalm || b == Part::kPalm) && f[0] > 1.0) *palm_hit = true;
+    if (what && f[0] > strongest) {
+      strongest = f[0];
+      const int hg = hand_a ? con.geom1 : con.geom2, og = hand_a ? con.geom2 : con.geom1;
+      int it = -1;
+      const Part op = part_of_geom(og, &it);
+      const char* hn = mj_id2name(m_, mjOBJ_GEOM, hg);
+      std::ostringstream s;
+      s.precision(3);
+      s << (hn ? hn : "hand") << " on " << (op == Part::kItem ? items_[it]->name : op == Part::kTable ? "table" : "bag")
+        << ", " << f[0] << " N";
+      *what = s.str();
+    }
   }
   return total;
 }

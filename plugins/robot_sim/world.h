@@ -80,8 +80,11 @@ class World {
   Part part_of_geom(int geom, int* item = nullptr) const;
   /// Items touching the inner face of each pad with at least `min_force` N (bit i = item i).
   void pad_contacts(double min_force, unsigned* left, unsigned* right) const;
-  /// Total contact normal force on palm and pads from items or table (N).
-  double hand_contact_force(bool* palm_hit) const;
+  /// Total contact normal force on palm and pads from items or table (N); `what`
+  /// (optional) names the strongest contact, e.g. "palm on cotton_rounds, 31 N".
+  double hand_contact_force(bool* palm_hit, std::string* what = nullptr) const;
+  /// True once MuJoCo flagged the simulation unstable (it then resets the state).
+  bool unstable() const { return d_->warning[mjWARN_BADQACC].number > 0; }
   /// Largest linear speed of an unparked item.
   double max_item_speed() const;
 

@@ -1,0 +1,91 @@
+#include "checkout_experiment.h"
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "experiment_report.h"
+
+namespace checkout::robot_sim {
+
+int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger, runner::CheckoutRunner& runner,
+                            host::RobotDriver& driver) {
+  std::map<std::string, Tally> tallies;
+  std::vector<std::string> rows;
+  nlohmann::json records = nlohmann::json::array();
+  ProgressBar bar(e.trials);
+  int good_items = 0, total_items = 0, good_trials = 0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (int trial = 0; trial < e.trials; ++trial) {
+    bar.update(trial, e.scenario + " #" + std::to_string(trial));
+    const uint64_t scene_seed = e.seed * 100003 + trial;
+    const nlohmann::json scene{{"scenario", e.scenario}, {"seed", scene_seed}};
+    driver.reset_scene(scene.dump());
+    const nlohmann::json before = nlohmann::json::parse(driver.status_json());
+    const std::string id = ledger.create_checkout("sim", scene, "USD", std::nullopt, "");
+    runner::RunControl control;
+    const runner::RunResult rr = runner.run(id, control);
+    const nlohmann::json after = nlohmann::json::parse(driver.status_json());
+    std::multiset<std::string> scanned;
+    for (const auto& l : ledger.line_items(id))
+      if (!l.voids_line) scanned.insert(l.gtin14);
+    std::multiset<std::string> bagged(after["bagged_items"].begin(), after["bagged_items"].end());
+    nlohmann::json items = nlohmann::json::array();
+    int ok = 0;
+    std::set<std::string> scene_gtins;
+    for (const auto& it : before["on_table"]) {
+      const std::string name = it["name"], gtin = it["gtin"];
+      scene_gtins.insert(gtin);
+      const bool in_bag = bagged.count(name) > 0, read = scanned.count(gtin) > 0;
+      if (in_bag) bagged.erase(bagged.find(name));
+      if (read) scanned.erase(scanned.find(gtin));
+      const bool success = in_bag && read;
+      ok += success;
+      items.push_back({{"name", name}, {"gtin", gtin}, {"bagged", in_bag}, {"scanned", read}, {"success", success}});
+      if (e.scenario == "single") {
+        Tally& t = tallies[name];
+        if (t.trials == 0) rows.push_back(name);
+        ++t.trials;
+        t.successes += success;
+        if (!success) ++t.failures[!in_bag ? (rr.state == "completed" ? "NOT_BAGGED" : rr.state) : "NOT_SCANNED"];
+      }
+    }
+    nlohmann::json failures = nlohmann::json::array();
+    for (const auto& f : ledger.failures(id)) failures.push_back({{"kind", f.kind}, {"message", f.message}});
+    const int n_items = static_cast<int>(before["on_table"].size());
+    if (e.scenario != "single") {
+      const std::string row = "scene " + std::to_string(trial + 1) + " (" + std::to_string(n_items) + ")";
+      rows.push_back(row);
+      Tally& t = tallies[row];
+      t.trials = n_items;
+      t.successes = ok;
+      for (const auto& f : failures) ++t.failures[f["kind"].get<std::string>()];
+    }
+    good_items += ok;
+    total_items += n_items;
+    good_trials += ok == n_items && scanned.empty();
+    records.push_back({{"trial", trial}, {"seed", scene_seed}, {"scenario", e.scenario}, {"checkout_id", id},
+                       {"state", rr.state}, {"reason", rr.reason}, {"grasp_attempts", rr.grasp_attempts},
+                       {"regrasps", rr.regrasps}, {"items", items}, {"failures", failures},
+                       {"extra_scans", std::vector<std::string>(scanned.begin(), scanned.end())},
+                       {"sim_time_s", after["sim_time_s"]}});
+  }
+  bar.update(e.trials, "done");
+  bar.finish();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  print_table(stdout, "Checkout success (" + e.scenario + "): grasped, barcode read, in the bag", rows, tallies);
+  std::printf("items %d/%d, trials fully right %d/%d\n", good_items, total_items, good_trials, e.trials);
+  std::printf("paper: 49/50 single-item checkouts (Table II), 46/50 items in cluttered scenes (Table III)\n");
+  std::printf("wall time %.1f s\n", wall);
+  if (!e.json_path.empty()) {
+    std::ofstream out(e.json_path);
+    if (!out) throw std::runtime_error("cannot write " + e.json_path);
+    out << records.dump(1) << '\n';
+  }
+  return good_items;
+}
+
+}  // namespace checkout::robot_sim

@@ -1,0 +1,145 @@
+// checkout-sim: experiments on the simulated cell with the real plugins, loaded
+// through the server's plugin host.
+//   checkout-sim grasp --item NAME|all --trials N --seed S [--json F] [--png-dir D]
+//   checkout-sim checkout --scenario single|cluttered|very-cluttered --trials N --seed S
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "catalogue.h"
+#include "grasp_experiment.h"
+#include "plugin_host/plugin_host.h"
+#ifdef CHECKOUT_SIM_HAS_RUNNER
+#include <filesystem>
+#include <unistd.h>
+
+#include "checkout/checkout_runner.h"
+#include "checkout/journal.h"
+#include "checkout_experiment.h"
+#include "ledger/ledger.h"
+#endif
+
+namespace {
+
+void usage() {
+  std::fprintf(stderr,
+               "usage: checkout-sim grasp --item NAME|all [--trials N] [--seed S] [--attempts K]\n"
+               "                          [--json FILE] [--png-dir DIR]\n"
+               "       checkout-sim checkout --scenario single|cluttered|very-cluttered [--trials N]\n"
+               "                          [--seed S] [--json FILE] [--png-dir DIR] [--ledger FILE]\n"
+               "                          [--reader NAME] [--reader-config JSON]\n"
+               "       common: [--plugins DIR] [--planner NAME] [--planner-config JSON]\n"
+               "               [--driver-config JSON]\n");
+}
+
+struct Args {
+  std::string command;
+  std::map<std::string, std::string> opt;
+};
+
+Args parse(int argc, char** argv) {
+  Args a;
+  if (argc < 2) throw std::invalid_argument("missing subcommand");
+  a.command = argv[1];
+  for (int i = 2; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (k.rfind("--", 0) != 0 || i + 1 >= argc) throw std::invalid_argument("bad argument '" + k + "'");
+    a.opt[k.substr(2)] = argv[++i];
+  }
+  return a;
+}
+
+int to_int(const std::map<std::string, std::string>& o, const std::string& k, int def) {
+  const auto it = o.find(k);
+  if (it == o.end()) return def;
+  try {
+    size_t used = 0;
+    const int v = std::stoi(it->second, &used);
+    if (used != it->second.size() || v < 0) throw std::invalid_argument("");
+    return v;
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--" + k + " needs a non-negative integer, got '" + it->second + "'");
+  }
+}
+
+std::string get(const std::map<std::string, std::string>& o, const std::string& k, const std::string& def) {
+  const auto it = o.find(k);
+  return it == o.end() ? def : it->second;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace checkout;
+  try {
+    const Args a = parse(argc, argv);
+    static const std::vector<std::string> known = {"item", "trials", "seed", "attempts", "json", "png-dir",
+                                                   "plugins", "planner", "planner-config", "driver-config",
+                                                   "scenario", "ledger", "reader", "reader-config"};
+    for (const auto& [k, v] : a.opt)
+      if (std::find(known.begin(), known.end(), k) == known.end()) throw std::invalid_argument("unknown option --" + k);
+    if (a.command != "grasp" && a.command != "checkout")
+      throw std::invalid_argument("unknown subcommand '" + a.command + "'");
+    host::PluginHost host({get(a.opt, "plugins", CHECKOUT_PLUGIN_DIR)});
+    const uint64_t seed = static_cast<uint64_t>(to_int(a.opt, "seed", 1));
+    const std::string driver_cfg = get(a.opt, "driver-config", "{\"noise_seed\": " + std::to_string(seed) + "}");
+    host::RobotDriver driver(host.load("robot_sim", CHECKOUT_KIND_ROBOT_DRIVER), driver_cfg);
+    host::GraspPlanner planner(host.load(get(a.opt, "planner", "grasp_klingbeil"), CHECKOUT_KIND_GRASP_PLANNER),
+                               get(a.opt, "planner-config", "{}"));
+    if (a.command == "checkout") {
+#ifdef CHECKOUT_SIM_HAS_RUNNER
+      robot_sim::CheckoutExperiment ce;
+      ce.scenario = get(a.opt, "scenario", "single");
+      ce.trials = to_int(a.opt, "trials", 50);
+      ce.seed = seed;
+      ce.json_path = get(a.opt, "json", "");
+      ce.png_dir = get(a.opt, "png-dir", "");
+      ce.ledger_path = get(a.opt, "ledger", (std::filesystem::temp_directory_path() /
+                                             ("checkout-sim-" + std::to_string(getpid()) + ".sqlite")).string());
+      host::BarcodeReader reader(host.load(get(a.opt, "reader", "barcode_retail"), CHECKOUT_KIND_BARCODE_READER),
+                                 get(a.opt, "reader-config", "{}"));
+      ledger::Ledger ledger(ce.ledger_path);
+      const robot_sim::Catalogue cat = robot_sim::Catalogue::load(robot_sim::Catalogue::default_path());
+      for (const auto& it : cat.items()) ledger.upsert_product({it.gtin14, it.display_name, it.price_cents, "USD"});
+      runner::Journal journal(ledger, nullptr);
+      runner::RunnerConfig rc;
+      rc.wait_on_needs_attention = false;
+      rc.currency = "USD";
+      rc.artifacts_root = ce.png_dir;
+      runner::CheckoutRunner run(journal, runner::RunnerPlugins{driver, planner, reader}, rc);
+      robot_sim::run_checkout_experiment(ce, ledger, run, driver);
+      std::fprintf(stderr, "ledger: %s\n", ce.ledger_path.c_str());
+      return 0;
+#else
+      throw std::invalid_argument("checkout: built without the server's checkout runner");
+#endif
+    }
+    robot_sim::GraspExperiment e;
+    const std::string item = get(a.opt, "item", "all");
+    const robot_sim::Catalogue cat = robot_sim::Catalogue::load(robot_sim::Catalogue::default_path());
+    if (item == "all") {
+      for (const auto& it : cat.items()) e.items.push_back(it.name);
+    } else {
+      cat.find(item);
+      e.items.push_back(item);
+    }
+    e.trials = to_int(a.opt, "trials", 20);
+    e.seed = seed;
+    e.attempts = std::max(1, to_int(a.opt, "attempts", 1));
+    e.json_path = get(a.opt, "json", "");
+    e.png_dir = get(a.opt, "png-dir", "");
+    robot_sim::run_grasp_experiment(e, driver, planner);
+    return 0;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "checkout-sim: %s\n", e.what());
+    usage();
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "checkout-sim: %s\n", e.what());
+    return 1;
+  }
+}

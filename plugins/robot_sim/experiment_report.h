@@ -1,0 +1,48 @@
+#ifndef CHECKOUT_ROBOT_SIM_EXPERIMENT_REPORT_H_
+#define CHECKOUT_ROBOT_SIM_EXPERIMENT_REPORT_H_
+
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "checkout/plugin.h"
+
+namespace checkout::robot_sim {
+
+/// Wilson score interval for k successes in n trials at 95 % (z = 1.96).
+struct Interval {
+  double lo = 0, hi = 0;
+};
+Interval wilson95(int k, int n);
+
+/// A one-line progress bar on stderr ("[#####.....] 45/200 label").
+class ProgressBar {
+ public:
+  explicit ProgressBar(int total) : total_(total) {}
+  void update(int done, const std::string& label);
+  void finish();
+
+ private:
+  int total_;
+};
+
+/// Per-row tallies of one experiment table (rows = items or scenarios).
+struct Tally {
+  int trials = 0, successes = 0;
+  std::map<std::string, int> failures;  ///< failure class -> count
+};
+
+/// Prints a table like the paper's: row, successes/trials, rate, 95 % interval, failure
+/// classes; then the total and the mean/std of the per-row rates.
+void print_table(std::FILE* out, const std::string& title, const std::vector<std::string>& rows,
+                 const std::map<std::string, Tally>& tallies);
+
+/// Writes the depth frame as a colour-mapped PNG with the grasp's contacts and
+/// closing line drawn and a caption. @throws std::runtime_error when writing fails.
+void write_grasp_png(const std::string& path, const checkout_depth_frame& frame,
+                     const checkout_grasp* grasp, const std::string& caption);
+
+}  // namespace checkout::robot_sim
+
+#endif  // CHECKOUT_ROBOT_SIM_EXPERIMENT_REPORT_H_

@@ -1,0 +1,124 @@
+#include "grasp_experiment.h"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "experiment_report.h"
+
+namespace checkout::robot_sim {
+namespace {
+
+const char* result_name(int32_t r) {
+  switch (r) {
+    case CHECKOUT_GRASP_HELD: return "HELD";
+    case CHECKOUT_GRASP_MISSED: return "MISSED";
+    case CHECKOUT_GRASP_SLIPPED: return "SLIPPED";
+    case CHECKOUT_GRASP_TWO_ITEMS: return "TWO_ITEMS";
+    case CHECKOUT_GRASP_COLLISION: return "COLLISION";
+  }
+  return "UNKNOWN";
+}
+
+nlohmann::json grasp_json(const checkout_grasp& g) {
+  auto v3 = [](const double* p) { return nlohmann::json::array({p[0], p[1], p[2]}); };
+  return {{"position", v3(g.pose.position)},
+          {"orientation_wxyz", {g.pose.orientation[0], g.pose.orientation[1], g.pose.orientation[2], g.pose.orientation[3]}},
+          {"approach", v3(g.approach)},
+          {"closing", v3(g.closing)},
+          {"spread", g.spread},
+          {"grasp_depth", g.grasp_depth},
+          {"score", g.score},
+          {"collision_free", g.collision_free}};
+}
+
+}  // namespace
+
+int run_grasp_experiment(const GraspExperiment& e, host::RobotDriver& driver, host::GraspPlanner& planner) {
+  std::map<std::string, Tally> tallies;
+  nlohmann::json records = nlohmann::json::array();
+  if (!e.png_dir.empty()) std::filesystem::create_directories(e.png_dir);
+  ProgressBar bar(static_cast<int>(e.items.size()) * e.trials);
+  int done = 0, total_success = 0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (size_t ii = 0; ii < e.items.size(); ++ii) {
+    const std::string& item = e.items[ii];
+    Tally& tally = tallies[item];
+    for (int trial = 0; trial < e.trials; ++trial) {
+      bar.update(done, item + " #" + std::to_string(trial));
+      const uint64_t scene_seed = e.seed * 100003 + ii * 1000 + trial;
+      driver.reset_scene(nlohmann::json{{"scenario", "single"}, {"seed", scene_seed}, {"items", {item}}}.dump());
+      const checkout_depth_frame frame = driver.capture_scene();
+      const std::vector<checkout_grasp> grasps = planner.plan(frame, e.top_n);
+      nlohmann::json rec{{"item", item}, {"trial", trial}, {"seed", scene_seed}, {"grasps_planned", grasps.size()}};
+      nlohmann::json attempts = nlohmann::json::array();
+      std::string failure = grasps.empty() ? "NO_GRASP" : "";
+      bool success = false;
+      for (int a = 0; a < e.attempts && a < static_cast<int>(grasps.size()) && !success; ++a) {
+        if (a > 0) {
+          // A retry starts from what is on the table now, with a fresh frame.
+          driver.capture_scene();
+        }
+        const checkout_grasp& g = grasps[a];
+        nlohmann::json at{{"grasp", grasp_json(g)}};
+        const checkout_grasp_outcome o = driver.execute_grasp(g);
+        at["execute"] = {{"result", result_name(o.result)}, {"message", o.message}};
+        std::string final_result = result_name(o.result);
+        if (o.result == CHECKOUT_GRASP_HELD) {
+          const checkout_grasp_outcome l = driver.lift();
+          at["lift"] = {{"result", result_name(l.result)}, {"message", l.message}};
+          final_result = result_name(l.result);
+        }
+        const nlohmann::json status = nlohmann::json::parse(driver.status_json());
+        at["status"] = status;
+        success = final_result == "HELD" && status["held"].is_object() && status["held"]["name"] == item;
+        failure = success ? "" : final_result;
+        if (!e.png_dir.empty() && a == 0) {
+          char name[512];
+          std::snprintf(name, sizeof(name), "%s/%s_%03d.png", e.png_dir.c_str(), item.c_str(), trial);
+          write_grasp_png(name, frame, &g, item + " #" + std::to_string(trial) + ": " + final_result);
+        }
+        attempts.push_back(at);
+        if (!success && a + 1 < e.attempts) {
+          // Put down whatever came up before the next attempt.
+          if (status["held"].is_object()) driver.place_back();
+        }
+      }
+      if (grasps.empty() && !e.png_dir.empty()) {
+        char name[512];
+        std::snprintf(name, sizeof(name), "%s/%s_%03d.png", e.png_dir.c_str(), item.c_str(), trial);
+        write_grasp_png(name, frame, nullptr, item + " #" + std::to_string(trial) + ": no grasp");
+      }
+      rec["attempts"] = attempts;
+      rec["success"] = success;
+      rec["failure"] = failure;
+      rec["sim_time_s"] = nlohmann::json::parse(driver.status_json())["sim_time_s"];
+      records.push_back(rec);
+      ++tally.trials;
+      if (success) {
+        ++tally.successes;
+        ++total_success;
+      } else {
+        ++tally.failures[failure];
+      }
+      ++done;
+    }
+  }
+  bar.update(done, "done");
+  bar.finish();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  print_table(stdout, "Grasp success (Table I protocol: single item, random pose, best grasp, lift 20 cm, hold 1 s)",
+              e.items, tallies);
+  std::printf("paper (Klingbeil et al. 2011, Table I): 91.6 +- 4.1 %% on 6 novel objects, 20 trials each\n");
+  std::printf("wall time %.1f s for %d trials\n", wall, done);
+  if (!e.json_path.empty()) {
+    std::ofstream out(e.json_path);
+    if (!out) throw std::runtime_error("cannot write " + e.json_path);
+    out << records.dump(1) << '\n';
+  }
+  return total_success;
+}
+
+}  // namespace checkout::robot_sim

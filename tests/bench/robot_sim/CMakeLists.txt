@@ -1,0 +1,1 @@
+checkout_add_benchmark(robot_sim_bench SOURCES robot_sim_bench.cc LIBS robot_sim_core)
