@@ -12,6 +12,7 @@ namespace {
 StartResult ApiBackend::start_checkout(const StartRequest&) { unavailable("starting checkouts"); }
 std::optional<Checkout> ApiBackend::get_checkout(const std::string&) { unavailable("the checkout store"); }
 CancelResult ApiBackend::cancel_checkout(const std::string&, const std::string&) { unavailable("cancelling"); }
+ResumeResult ApiBackend::resume_checkout(const std::string&, const std::string&) { unavailable("resuming"); }
 std::optional<std::vector<Event>> ApiBackend::events(const std::string&, std::int64_t, std::size_t) {
   unavailable("the event log");
 }

@@ -154,6 +154,17 @@ struct CancelResult {
   std::optional<Checkout> checkout;
 };
 
+/// What came of a resume request (a person fixed what needed attention).
+struct ResumeResult {
+  enum class Outcome {
+    accepted,        ///< the runner goes on -> 202
+    not_waiting,     ///< the checkout is not in needs_attention -> 409
+    not_found,       ///< no such checkout -> 404
+  };
+  Outcome outcome = Outcome::accepted;
+  std::optional<Checkout> checkout;
+};
+
 /// A summary row of GET /v1/checkouts.
 struct CheckoutSummary {
   std::string id;
@@ -246,6 +257,9 @@ class ApiBackend {
 
   /// Requests a cancel, honoured by the runner at its next safe point.
   virtual CancelResult cancel_checkout(const std::string& id, const std::string& principal);
+
+  /// Resumes a checkout waiting in needs_attention (operator role only).
+  virtual ResumeResult resume_checkout(const std::string& id, const std::string& principal);
 
   /// Up to `limit` durable events of a checkout with seq > after_seq, in seq
   /// order; nullopt if there is no such checkout.

@@ -174,6 +174,24 @@ Response cancel_checkout(ServerContext& s, RequestContext& ctx) {
   throw std::logic_error("unhandled cancel outcome");
 }
 
+Response resume_checkout(ServerContext& s, RequestContext& ctx) {
+  const std::string& id = ctx.param("id");
+  ResumeResult r = s.backend->resume_checkout(id, ctx.principal->name);
+  switch (r.outcome) {
+    case ResumeResult::Outcome::accepted: {
+      if (!r.checkout) throw std::runtime_error("backend returned no checkout for an accepted resume");
+      return json_response(status::accepted, to_json(*r.checkout), ctx.request);
+    }
+    case ResumeResult::Outcome::not_waiting: {
+      Problem p{ProblemType::checkout_not_waiting, "checkout " + id + " is not in needs_attention", json::object()};
+      if (r.checkout) p.extra["state"] = r.checkout->state;
+      throw ProblemError(std::move(p));
+    }
+    case ResumeResult::Outcome::not_found: not_found("no checkout " + id);
+  }
+  throw std::logic_error("unhandled resume outcome");
+}
+
 Response list_events(ServerContext& s, RequestContext& ctx) {
   const std::string& id = ctx.param("id");
   const std::int64_t after = ctx.query("after_seq") ? parse_count("after_seq", *ctx.query("after_seq")) : 0;
@@ -286,6 +304,8 @@ void add_api_routes(Router& r, ServerContext& s) {
   });
   r.add(verb::post, "/v1/checkouts/{id}:cancel", Access::write,
         [&s](RequestContext& ctx) { return cancel_checkout(s, ctx); });
+  r.add(verb::post, "/v1/checkouts/{id}:resume", Access::operate,
+        [&s](RequestContext& ctx) { return resume_checkout(s, ctx); });
   r.add(verb::get, "/v1/checkouts/{id}/events", Access::read,
         [&s](RequestContext& ctx) { return list_events(s, ctx); });
   r.add(verb::get, "/v1/checkouts/{id}/receipt", Access::read, [&s](RequestContext& ctx) { return receipt(s, ctx); });

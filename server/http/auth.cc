@@ -87,6 +87,7 @@ bool Authenticator::allows(Role role, Access access) {
     case Access::open:
     case Access::read: return true;
     case Access::write: return role == Role::pos || role == Role::operator_role;
+    case Access::operate: return role == Role::operator_role;
   }
   return false;
 }

@@ -10,8 +10,8 @@
 
 namespace checkout::http {
 
-/// What a token may do. pos: run checkouts and read; operator: the same (the
-/// operator page); read_only: read only.
+/// What a token may do. pos: start, cancel and read; operator: the same, plus
+/// resume a checkout that needed a person; read_only: read only.
 enum class Role { pos, operator_role, read_only };
 
 /// The role's configuration name: "pos", "operator", "read-only".
@@ -33,6 +33,7 @@ enum class Access {
   open,   ///< no token (health, metrics, openapi, the web page)
   read,   ///< any valid token
   write,  ///< pos or operator
+  operate,  ///< operator only (resume after needs_attention)
 };
 
 /// An authenticated caller.

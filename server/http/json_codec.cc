@@ -94,7 +94,8 @@ json to_json(const Checkout& c) {
            {{"events", checkout_url(c.id) + "/events"},
             {"stream", checkout_url(c.id) + "/stream"},
             {"receipt", checkout_url(c.id) + "/receipt"},
-            {"cancel", checkout_url(c.id) + ":cancel"}}}};
+            {"cancel", checkout_url(c.id) + ":cancel"},
+            {"resume", checkout_url(c.id) + ":resume"}}}};
 }
 
 json to_json(const CheckoutSummary& c) {

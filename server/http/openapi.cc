@@ -226,6 +226,11 @@ std::map<Key, json> operations() {
       {{"202", ok("Cancel requested.", ref("Checkout"))},
        {"404", not_found},
        {"409", problem("Already finished.", {ProblemType::checkout_final})}});
+  ops[{"post", "/v1/checkouts/{id}:resume"}] = read_op(
+      "Resume a checkout that needed a person (operator role)", json::array({path_param("id")}),
+      {{"202", ok("Resumed.", ref("Checkout"))},
+       {"404", not_found},
+       {"409", problem("Not in needs_attention.", {ProblemType::checkout_not_waiting})}});
   ops[{"get", "/v1/checkouts/{id}/events"}] =
       read_op("Durable events after a seq", json::array({path_param("id"), query("after_seq", "default 0", integer()),
                                                          query("limit", "1..1000, default 100", integer())}),

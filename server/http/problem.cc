@@ -26,6 +26,8 @@ TypeInfo info(ProblemType type) {
     case ProblemType::idempotency_key_in_flight:
       return {"idempotency-key-in-flight", "Request with this Idempotency-Key still in progress", S::conflict};
     case ProblemType::checkout_final: return {"checkout-final", "Checkout already finished", S::conflict};
+    case ProblemType::checkout_not_waiting:
+      return {"checkout-not-waiting", "Checkout is not waiting for a person", S::conflict};
     case ProblemType::body_too_large: return {"body-too-large", "Request body too large", S::payload_too_large};
     case ProblemType::unsupported_media_type:
       return {"unsupported-media-type", "Unsupported media type", S::unsupported_media_type};

@@ -35,6 +35,7 @@ enum class ProblemType {
   lane_busy,                ///< 409
   idempotency_key_in_flight,///< 409
   checkout_final,           ///< 409: cancel of a finished checkout
+  checkout_not_waiting,     ///< 409: resume of a checkout not in needs_attention
   body_too_large,           ///< 413
   unsupported_media_type,   ///< 415
   idempotency_key_mismatch, ///< 422

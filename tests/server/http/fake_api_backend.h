@@ -74,6 +74,17 @@ class FakeApiBackend : public ApiBackend {
     return {CancelResult::Outcome::accepted, get_checkout(id)};
   }
 
+  ResumeResult resume_checkout(const std::string& id, const std::string&) override {
+    tick();
+    std::unique_lock lock(mutex_);
+    auto it = checkouts_.find(id);
+    if (it == checkouts_.end()) return {ResumeResult::Outcome::not_found, std::nullopt};
+    if (it->second.state != "needs_attention") return {ResumeResult::Outcome::not_waiting, it->second};
+    lock.unlock();
+    append(id, "checkout.state", {{"state", "executing"}});
+    return {ResumeResult::Outcome::accepted, get_checkout(id)};
+  }
+
   std::optional<std::vector<Event>> events(const std::string& id, std::int64_t after, std::size_t limit) override {
     tick();
     std::lock_guard lock(mutex_);

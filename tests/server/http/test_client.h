@@ -131,7 +131,10 @@ class WsClient {
     }
     websocket::response_type res;
     beast::error_code ec;
-    ws_.handshake(res, "127.0.0.1", target, ec);
+    // The async form: Beast 1.74's sync handshake leaves `res` empty on refusal.
+    ws_.async_handshake(res, "127.0.0.1", target, [&](beast::error_code e) { ec = e; });
+    ioc_.run();
+    ioc_.restart();
     handshake_status = res.result_int();
     if (ec) {
       refused = true;

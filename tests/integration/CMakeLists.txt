@@ -1,0 +1,5 @@
+# Integration tests: checkoutd started as a process, driven over loopback HTTP
+# and WebSocket with the scripted fake plugins; and the operator page in
+# headless Chromium.
+checkout_add_test(checkoutd_integration_test SOURCES checkout_api_test.cc LIBS checkout_http)
+add_dependencies(checkoutd_integration_test checkoutd fake_plugins)
