@@ -59,7 +59,7 @@ ledger::TimeFilter time_filter(const http::QueryFilter& f) {
 }
 
 bool safe_artifact_name(const std::string& n) {
-  return !n.empty() && n.size() < 128 && n.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-_.") == std::string::npos &&
+  return !n.empty() && n.size() < 128 && n.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.") == std::string::npos &&
          n.find("..") == std::string::npos;
 }
 

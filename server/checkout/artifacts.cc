@@ -48,11 +48,25 @@ cv::Mat depth_to_bgr(const checkout_depth_frame& f) {
   return out;
 }
 
+// The registered intensity image when there is one (items stand out from the
+// table far better than in a depth colour map), with holes in the depth marked.
+cv::Mat background(const checkout_depth_frame& f) {
+  if (f.intensity == nullptr) return depth_to_bgr(f);
+  const int w = static_cast<int>(f.width), h = static_cast<int>(f.height);
+  cv::Mat grey(h, w, CV_8U, const_cast<uint8_t*>(f.intensity));
+  cv::Mat out;
+  cv::cvtColor(grey, out, cv::COLOR_GRAY2BGR);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u)
+      if (!std::isfinite(f.xyz[(static_cast<size_t>(v) * w + u) * 3 + 2])) out.at<cv::Vec3b>(v, u) = {90, 0, 0};
+  return out;
+}
+
 }  // namespace
 
 std::string render_grasp_overlay(const checkout_depth_frame& frame, const std::vector<checkout_grasp>& grasps,
                                  int chosen) {
-  cv::Mat img = depth_to_bgr(frame);
+  cv::Mat img = background(frame);
   for (int i = static_cast<int>(grasps.size()) - 1; i >= 0; --i) {
     const auto& g = grasps[i];
     const cv::Point a(cvRound(g.contact_px[0][0]), cvRound(g.contact_px[0][1]));

@@ -11,7 +11,8 @@
 
 namespace checkout::runner {
 
-/// The depth image (near = warm colours, no depth = black) with every grasp's two
+/// The registered intensity image (or, without one, the depth image: near = warm
+/// colours, no depth = black) with every grasp's two
 /// contacts and closing line, numbered by rank; `chosen` (an index, or -1) is drawn
 /// thick. Returns PNG bytes.
 std::string render_grasp_overlay(const checkout_depth_frame& frame, const std::vector<checkout_grasp>& grasps,
