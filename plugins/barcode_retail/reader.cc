@@ -28,6 +28,8 @@ struct View {
   std::string name;
   bool aligned = false;  // turned so the bars stand upright
   int candidate = -1;    // localiser region it was cut from, or -1
+  bool sharpened = false;
+  bool fine = false;     // sampled finer than usual (enhancement round)
 };
 
 Point map_point(const cv::Matx23d& m, Point p) {
@@ -45,6 +47,14 @@ View full_view(const cv::Mat& gray) {
     v.to_image = cv::Matx23d(1 / sx, 0, 0, 0, 1 / sy, 0);
   }
   return v;
+}
+
+// Unsharp mask against defocus: the image plus 1.5 x its high-pass (sigma 2 px).
+cv::Mat unsharp(const cv::Mat& m) {
+  cv::Mat blurred, out;
+  cv::GaussianBlur(m, blurred, {0, 0}, 2.0);
+  cv::addWeighted(m, 2.5, blurred, -1.5, 0, out);
+  return out;
 }
 
 View padded_view(const View& full) {
@@ -183,7 +193,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
   ReadResult result;
   std::vector<View> views;
   std::vector<Observation> obs;
-  double localise_ms = 0, decode_ms = 0, confirm_ms = 0;
+  double localise_ms = 0, decode_ms = 0, confirm_ms = 0, enhance_ms = 0;
   int candidates = 0;
 
   if (config_.mode == Mode::kSweep) {
@@ -250,38 +260,83 @@ ReadResult Reader::read(const cv::Mat& gray) {
     }
 
     // Confirmation round: a read seen in one view only is re-read from a crop
-    // cut around what the decoder itself reported.
-    const auto t3 = Clock::now();
-    const std::vector<Judged> first = judge(obs, config_.catalogue);
-    const size_t before = views.size();
-    bool padded = false;
-    for (const Judged& j : first) {
-      // An add-on seen by one source only also asks for a second look.
-      int addon_reads = 0;
-      for (int i : j.observations) addon_reads += !obs[i].read.addon.empty();
-      const bool unconfirmed = j.verdict == CHECKOUT_READ_UNCONFIRMED && !j.in_catalogue;
-      if (!unconfirmed && !(j.verdict == CHECKOUT_READ_ACCEPTED && addon_reads == 1)) continue;
-      int pick = j.observations.front();
-      for (int i : j.observations)
-        if (!obs[i].read.addon.empty()) pick = i;
-      const Observation& o = obs[pick];
-      // A read of the whole frame is also retried on the frame with a quiet
-      // zone added (renders cut tight to the symbol trip the decoders).
-      if (unconfirmed && views[o.view].name == "full" && !padded) {
-        padded = true;
-        views.push_back(padded_view(views[o.view]));
+    // cut around what the decoder itself reported. Only reads from views at or
+    // after `from_view` ask (the second round serves the enhanced views).
+    auto confirm_round = [&](size_t from_view) {
+      const std::vector<Judged> judged = judge(obs, config_.catalogue);
+      const size_t before = views.size();
+      bool padded = false;
+      for (const Judged& j : judged) {
+        // An add-on seen by one source only also asks for a second look.
+        int addon_reads = 0;
+        for (int i : j.observations) addon_reads += !obs[i].read.addon.empty();
+        const bool unconfirmed = j.verdict == CHECKOUT_READ_UNCONFIRMED && !j.in_catalogue;
+        if (!unconfirmed && !(j.verdict == CHECKOUT_READ_ACCEPTED && addon_reads == 1)) continue;
+        int pick = j.observations.front();
+        for (int i : j.observations)
+          if (!obs[i].read.addon.empty()) pick = i;
+        const Observation& o = obs[pick];
+        if (static_cast<size_t>(o.view) < from_view) continue;
+        const View& src = views[o.view];
+        // A read of the whole frame is also retried on the frame with a quiet
+        // zone added (renders cut tight to the symbol trip the decoders).
+        if (unconfirmed && src.name == "full" && !padded) {
+          padded = true;
+          views.push_back(padded_view(src));
+        }
+        // Wider margins when the add-on (right of the main symbol) must be inside.
+        View re = crop_view(gray, box_of_read(o, src), addon_reads ? 0.6 : 0.35, src.fine ? 900 : 400,
+                            "recrop" + std::to_string(views.size()));
+        if (src.sharpened) re.image = unsharp(re.image), re.sharpened = true;
+        const int candidate = src.candidate;
+        views.push_back(std::move(re));
+        // A read from a region crop is also retried on that region cut wider and
+        // sampled finer: other pixels, same symbol.
+        if (unconfirmed && candidate >= 0 && from_view == 0)
+          views.push_back(crop_view(gray, found[candidate].box, 0.4, 900, "wide" + std::to_string(candidate)));
       }
-      // Wider margins when the add-on (right of the main symbol) must be inside.
-      views.push_back(crop_view(gray, box_of_read(o, views[o.view]), addon_reads ? 0.6 : 0.35, 400,
-                                "recrop" + std::to_string(views.size())));
-      // A read from a region crop is also retried on that region cut wider and
-      // sampled finer: other pixels, same symbol.
-      if (unconfirmed && views[o.view].candidate >= 0)
-        views.push_back(crop_view(gray, found[views[o.view].candidate].box, 0.4, 900,
-                                  "wide" + std::to_string(views[o.view].candidate)));
-    }
-    if (views.size() > before) decode_views(pool_, views, before, obs, result.crashes);
+      if (views.size() > before) decode_views(pool_, views, before, obs, result.crashes);
+    };
+    const auto t3 = Clock::now();
+    confirm_round(0);
     confirm_ms = ms_since(t3);
+
+    // Nothing accepted yet: small or blurred symbols. Try finer sampling and an
+    // unsharp mask, whole frame (small frames) and regions. Costs only on misses.
+    const auto t4 = Clock::now();
+    bool accepted = false;
+    for (const Judged& j : judge(obs, config_.catalogue)) accepted = accepted || j.verdict == CHECKOUT_READ_ACCEPTED;
+    if (!accepted) {
+      const size_t first_enhanced = views.size();
+      if (gray.total() <= kFullFrameMaxPixels / 2) {
+        View up;
+        cv::resize(views.front().image, up.image, cv::Size(), 2, 2, cv::INTER_CUBIC);
+        const cv::Matx23d& f = views.front().to_image;
+        up.to_image = cv::Matx23d(f(0, 0) / 2, 0, f(0, 2), 0, f(1, 1) / 2, f(1, 2));
+        up.name = "up2";
+        up.fine = true;
+        views.push_back(up);
+        View sharp = up;
+        sharp.image = unsharp(up.image);
+        sharp.name = "up2sharp";
+        sharp.sharpened = true;
+        views.push_back(std::move(sharp));
+      }
+      for (size_t i = 0; i < found.size(); ++i) {
+        views.push_back(crop_view(gray, found[i].box, 0.25, 1200, "fine" + std::to_string(i)));
+        views.back().fine = true;
+        View sharp = views.back();
+        sharp.image = unsharp(sharp.image);
+        sharp.sharpened = true;
+        sharp.name = "finesharp" + std::to_string(i);
+        views.push_back(std::move(sharp));
+      }
+      if (views.size() > first_enhanced) {
+        decode_views(pool_, views, first_enhanced, obs, result.crashes);
+        confirm_round(first_enhanced);
+      }
+    }
+    enhance_ms = ms_since(t4);
   }
 
   for (Judged& j : judge(obs, config_.catalogue)) {
@@ -317,7 +372,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
       {"views", views.size()},
       {"decodes", 2 * views.size()},
       {"candidates", candidates},
-      {"timing_ms", {{"localise", localise_ms}, {"decode", decode_ms}, {"confirm", confirm_ms}, {"total", result.total_ms}}},
+      {"timing_ms", {{"localise", localise_ms}, {"decode", decode_ms}, {"confirm", confirm_ms}, {"enhance", enhance_ms}, {"total", result.total_ms}}},
       {"crashes_contained", result.crashes.crashes},
       {"timeouts", result.crashes.timeouts},
       {"worker_restarts", result.crashes.restarts},

@@ -95,7 +95,7 @@ TEST_F(BarcodeRetailDataset, AllRetailImagesAtZeroDegrees) {
   RecordProperty("crashes_contained", s.crashes);
   std::printf("0 deg: %d/%d correct, %d wrong, %d crashes contained\n", s.correct, s.images, s.wrong, s.crashes);
   EXPECT_EQ(s.wrong, 0);
-  EXPECT_GE(s.correct, 187);  // measured 191 (target 195)
+  EXPECT_GE(s.correct, 189);  // measured 193 (target 195)
 }
 
 TEST_F(BarcodeRetailDataset, RotatedSampleKeepsMostReads) {
@@ -107,7 +107,7 @@ TEST_F(BarcodeRetailDataset, RotatedSampleKeepsMostReads) {
                 angle < 0 ? "random (seed 7)" : (std::to_string(angle) + " deg").c_str(), s.correct, s.images,
                 base.correct, s.wrong, s.crashes);
     EXPECT_EQ(s.wrong, 0);
-    EXPECT_GE(s.correct, 0.85 * base.correct);  // measured 0.95-0.97 on all 199 (target 0.95)
+    EXPECT_GE(s.correct, 0.85 * base.correct);  // measured 0.96-0.97 on all 199 (target 0.95)
   }
 }
 
