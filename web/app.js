@@ -61,6 +61,8 @@ async function showImage(img, url) {
     const blob = await res.blob();
     if (img.dataset.blob) URL.revokeObjectURL(img.dataset.blob);
     img.dataset.blob = URL.createObjectURL(blob);
+    // Tiny pictures (test fakes, small crops) are scaled up without blur.
+    img.onload = () => img.classList.toggle("small", img.naturalWidth < 160);
     img.src = img.dataset.blob;
   } catch (e) { /* the next artifact will try again */ }
 }
@@ -170,7 +172,7 @@ function showCheckout(co) {
     v.reason = co.reason || "";
     v.stateSeq = co.last_seq;
   }
-  v.currency = co.currency || v.currency;
+  v.currency = (co.totals && co.totals.currency) || v.currency;
   for (const it of co.items) v.items.set(it.line, it);
   for (const f of co.failures) v.failures.set(f.event_seq, f);
   render();

@@ -2,6 +2,8 @@
 // scripted fake plugins: whole checkouts, cancel, idempotency, busy lanes,
 // auth, bad requests, stream resume, crash recovery, graceful stop.
 
+#include <future>
+
 #include <gtest/gtest.h>
 
 #include "integration/checkoutd_process.h"
@@ -115,7 +117,9 @@ TEST(Checkoutd, WholeCheckoutWithARegraspASlipAndAnUnreadableItem) {
   EXPECT_EQ(c.request(bhttp::verb::post, "/v1/checkouts/" + id + ":cancel", kPosToken).status, 202u);
   while (auto m = ws.next(std::chrono::seconds(30))) {
     EXPECT_EQ((*m)["seq"], expect_seq++);
-    if ((*m)["terminal"] == true) EXPECT_EQ((*m)["payload"]["state"], "canceled");
+    if ((*m)["terminal"] == true) {
+      EXPECT_EQ((*m)["payload"]["state"], "canceled");
+    }
   }
   EXPECT_EQ(ws.close_code, 1000);
   co = c.get("/v1/checkouts/" + id, kReadToken).json();
@@ -321,9 +325,11 @@ TEST(Checkoutd, SigtermStopsCleanlyWithStreamsOpen) {
   WsClient ws(p.endpoint, "/v1/lanes/lane-1/stream", kReadToken);
   ASSERT_FALSE(ws.refused);
   ASSERT_EQ(c.get("/v1/health").status, 200u);
+  // The client keeps reading, as a real one would, so it answers the close.
+  auto reader = std::async(std::launch::async, [&] { return ws.next(std::chrono::seconds(20)); });
   EXPECT_EQ(p.stop(), 0) << p.log_text();
-  EXPECT_FALSE(ws.next(std::chrono::seconds(10)));
-  EXPECT_EQ(ws.close_code, 1001);
+  EXPECT_FALSE(reader.get());
+  EXPECT_EQ(ws.close_code, 1001) << ws.error;
 }
 
 }  // namespace

@@ -1,0 +1,113 @@
+// Load on a real checkoutd (started as a process with the scripted fake
+// plugins, loopback): requests/s and latency percentiles for GET of a checkout
+// and a ledger query, and 100 WebSocket clients on one lane stream.
+//
+//   build/bench/http_load_bench            (deploy/bench.sh http runs it 5 times)
+// Counters: req_per_s, p50_us, p99_us; for the stream: events_per_client_s,
+// msgs_per_s (all clients), delivery_p99_ms, complete (clients without gap).
+
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "integration/checkoutd_process.h"
+#include "load_client.h"
+#include "server/http/test_client.h"
+
+namespace checkout::http::bench {
+namespace {
+
+using integration::CheckoutdProcess;
+using integration::TempDir;
+using nlohmann::json;
+namespace bhttp = boost::beast::http;
+
+json scene(int items, int delay_ms) {
+  json list = json::array();
+  const char* gtins[] = {"05012345678900", "04006381333931", "08712345678906"};
+  for (int i = 0; i < items; ++i) list.push_back({{"gtin", gtins[i % 3]}});
+  return {{"delay_ms", delay_ms}, {"items", list}};
+}
+
+// One server for the whole binary, with a ledger of finished checkouts.
+struct Fixture {
+  Fixture() : proc(dir.path, integration::fake_config(dir.path)) {
+    testing::Client c(proc.endpoint);
+    for (int i = 0; i < 20; ++i) {
+      const auto r = c.request(bhttp::verb::post, "/v1/checkouts", integration::kPosToken,
+                               json{{"lane", "lane-1"}, {"scene", scene(10, 0)}}.dump(),
+                               {{"Idempotency-Key", "bench-seed-" + std::to_string(i)}});
+      checkout_id = r.json()["id"];
+      for (int k = 0; k < 400 && c.get("/v1/checkouts/" + checkout_id, integration::kReadToken).json()["state"] !=
+                                    "completed";
+           ++k) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(25));
+      }
+    }
+  }
+  TempDir dir;
+  CheckoutdProcess proc;
+  std::string checkout_id;
+  int started = 0;
+};
+
+Fixture& fixture() {
+  static auto* f = new Fixture();  // lives until exit; the process is stopped by the OS
+  return *f;
+}
+
+void report(benchmark::State& state, const HttpLoadResult& r) {
+  state.counters["req_per_s"] = r.requests_per_second();
+  state.counters["p50_us"] = r.latency_us.p50;
+  state.counters["p99_us"] = r.latency_us.p99;
+  state.counters["errors"] = static_cast<double>(r.errors);
+  state.SetIterationTime(r.seconds);
+}
+
+void BM_GetCheckout(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) {
+    report(state, run_http_load(f.proc.endpoint, "/v1/checkouts/" + f.checkout_id, integration::kReadToken,
+                                static_cast<int>(state.range(0)), std::chrono::milliseconds(2000)));
+  }
+}
+BENCHMARK(BM_GetCheckout)->ArgName("connections")->Arg(1)->Arg(8)->Arg(32)->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+void BM_LedgerItems(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) {
+    report(state, run_http_load(f.proc.endpoint, "/v1/ledger/items?lane=lane-1&limit=100", integration::kReadToken,
+                                static_cast<int>(state.range(0)), std::chrono::milliseconds(2000)));
+  }
+}
+BENCHMARK(BM_LedgerItems)->ArgName("connections")->Arg(1)->Arg(8)->Arg(32)->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+void BM_StreamFanout(benchmark::State& state) {
+  Fixture& f = fixture();
+  const int clients = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    const StreamLoadResult r = run_stream_load(
+        f.proc.endpoint, "/v1/lanes/lane-1/stream", integration::kReadToken, clients,
+        [&] {
+          testing::Client c(f.proc.endpoint);
+          const auto res = c.request(bhttp::verb::post, "/v1/checkouts", integration::kPosToken,
+                                     json{{"lane", "lane-1"}, {"scene", scene(30, 0)}}.dump(),
+                                     {{"Idempotency-Key", "bench-stream-" + std::to_string(++f.started)}});
+          if (res.status != 202) state.SkipWithError(("start failed: " + res.body).c_str());
+        },
+        std::chrono::seconds(60));
+    if (!r.problem.empty()) state.SkipWithError(r.problem.c_str());
+    state.SetIterationTime(r.seconds);
+    state.counters["complete"] = r.clients_complete;
+    state.counters["msgs_per_s"] = r.seconds > 0 ? r.messages / r.seconds : 0;
+    state.counters["events_per_client"] = static_cast<double>(r.messages) / clients;
+    state.counters["delivery_p50_ms"] = r.delivery_ms.p50;
+    state.counters["delivery_p99_ms"] = r.delivery_ms.p99;
+  }
+}
+BENCHMARK(BM_StreamFanout)->ArgName("clients")->Arg(100)->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace checkout::http::bench
+
+BENCHMARK_MAIN();
