@@ -113,6 +113,23 @@ void SimRobot::reset_scene(const SceneSpec& spec) {
   noise_rng_.seed(config_.noise_seed ^ (spec.seed * 0xD1B54A32D192ED03ull));
   go_home();
   build_scene(*world_, spec, rng);
+  // MuJoCo resets a diverged state to qpos0; rebuild rather than hand out a broken scene.
+  for (int retry = 1; world_->unstable() && retry <= 3; ++retry) {
+    sim_time_ += world_->time();
+    world_ = std::make_unique<World>(*catalogue_, items);
+    go_home();
+    build_scene(*world_, spec, rng);
+  }
+  if (world_->unstable()) {
+    fault_ = "physics went unstable while building the scene";
+    throw sdk::Fault(*fault_);
+  }
+}
+
+void SimRobot::check_stable(const char* op) {
+  if (!world_->unstable()) return;
+  fault_ = std::string("physics went unstable during ") + op + " (MuJoCo reset the state)";
+  throw sdk::Fault(*fault_);
 }
 
 void SimRobot::open_gripper(double gap) {
@@ -222,10 +239,7 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
   unsigned left = 0, right = 0;
   world_->pad_contacts(0.3, &left, &right);
   const double gap = world_->gap();
-  if (world_->unstable()) {
-    fault_ = "physics went unstable during the grasp (MuJoCo reset the state)";
-    throw sdk::Fault(*fault_);
-  }
+  check_stable("execute_grasp");
   std::ostringstream msg;
   msg.precision(3);
   if (gap < 0.003 || (left | right) == 0) {
@@ -276,6 +290,7 @@ Outcome SimRobot::lift() {
   // between the pads and hang, so its centre rises less than the hand).
   unsigned pinched = 0;
   const int between = find_held(&pinched);
+  check_stable("lift");
   std::vector<int> lifted;
   for (int i = 0; i < n; ++i)
     if (!world_->parked(i) && (i == between || world_->item_pose(i).translation().z() - z0[i] > 0.05))
@@ -322,6 +337,7 @@ Outcome SimRobot::present(double wrist_angle, bool flipped, ColorImage* image) {
     bool blocked = false;
     move_hand(target, 0.3, 0, &blocked);
     world_->step(150);
+    check_stable("present");
     unsigned mask = 0;
     const int now = find_held(&mask);
     if (now != held_) {
@@ -376,6 +392,7 @@ Outcome SimRobot::place_back() {
   move_hand(back, 0.2, 0, &blocked);
   go_home();
   settle(*world_, 2.0);
+  check_stable("place_back");
   if (world_->parked(it)) {
     ++lost_;
     lost_names_.push_back(world_->item(it).name);
@@ -396,6 +413,7 @@ void SimRobot::drop_in_bag() {
   move_hand(t, 0.3, 0, &blocked);
   open_gripper(layout::kMaxOpening);
   world_->step(400);
+  check_stable("drop_in_bag");
   held_ = -1;
   const Eigen::Vector3d& b = layout::kBagCentre;
   for (int i = 0; i < world_->num_items(); ++i) {

@@ -81,6 +81,8 @@ class SimRobot {
  private:
   void move_hand(const Eigen::Isometry3d& target, double speed, double max_force_n, bool* blocked);
   void go_home();
+  /// @throws sdk::Fault (and records it) once MuJoCo flagged the state unstable.
+  void check_stable(const char* op);
   void open_gripper(double gap);
   int find_held(unsigned* in_hand) const;
 

@@ -14,6 +14,9 @@ constexpr double kFingerKp = 5000.0;        // N/m; saturates at the force limit
 constexpr double kFingerSpeed = 0.06;       // m/s per finger, about a PR2 gripper's closing rate
 constexpr double kFingerTravel = 0.0445;    // per finger, stops 1 mm short of the other pad
 constexpr double kOvershoot = 0.02;         // servo target beyond contact, like an effort-limited close
+// Stiff pad contacts that dominate the mix (solmix), so a 40 N squeeze of a light item
+// sinks about 1 mm, not 5 mm; items and table keep MuJoCo's defaults, which stay stable.
+constexpr const char* kPadContact = " solref=\"0.004 1\" solimp=\"0.95 0.99 0.001\" solmix=\"100\"";
 
 std::string vec(double a, double b, double c) {
   std::ostringstream s;
@@ -58,7 +61,7 @@ std::string World::mjcf(const Catalogue& catalogue, const std::vector<int>& item
     << "  <option timestep=\"0.002\" cone=\"elliptic\" impratio=\"10\" gravity=\"0 0 -9.81\">\n"
     << "    <flag multiccd=\"enable\"/>\n  </option>\n"
     << "  <size njmax=\"3000\" nconmax=\"800\"/>\n"
-    << "  <default><geom condim=\"4\" friction=\"0.1 0.004 0.0001\" solref=\"0.004 1\" solimp=\"0.95 0.99 0.001\"/></default>\n"
+    << "  <default><geom condim=\"4\" friction=\"0.1 0.004 0.0001\"/></default>\n"
     << "  <worldbody>\n"
     << "    <geom name=\"table\" type=\"box\" pos=\"" << vec(tcx, tcy, -0.025) << "\" size=\""
     << vec(thx, thy, 0.025) << "\" rgba=\"0.55 0.42 0.3 1\"/>\n"
@@ -85,14 +88,14 @@ std::string World::mjcf(const Catalogue& catalogue, const std::vector<int>& item
     << kFingerTravel << "\" damping=\"30\" armature=\"0.01\"/>\n"
     << "        <geom name=\"pad_l\" type=\"box\" pos=\"" << vec(kPadLength / 2, 0, 0) << "\" size=\""
     << vec(kPadLength / 2, kPadThickness / 2, kPadWidth / 2)
-    << "\" mass=\"0.1\" friction=\"0.1 0.004 0.0001\" rgba=\"0.12 0.12 0.12 1\"/>\n"
+    << "\" mass=\"0.1\" friction=\"0.1 0.004 0.0001\"" << kPadContact << " rgba=\"0.12 0.12 0.12 1\"/>\n"
     << "      </body>\n"
     << "      <body name=\"finger_r\" pos=\"" << vec(0, -o, 0) << "\">\n"
     << "        <joint name=\"finger_r\" type=\"slide\" axis=\"0 1 0\" limited=\"true\" range=\"0 "
     << kFingerTravel << "\" damping=\"30\" armature=\"0.01\"/>\n"
     << "        <geom name=\"pad_r\" type=\"box\" pos=\"" << vec(kPadLength / 2, 0, 0) << "\" size=\""
     << vec(kPadLength / 2, kPadThickness / 2, kPadWidth / 2)
-    << "\" mass=\"0.1\" friction=\"0.1 0.004 0.0001\" rgba=\"0.12 0.12 0.12 1\"/>\n"
+    << "\" mass=\"0.1\" friction=\"0.1 0.004 0.0001\"" << kPadContact << " rgba=\"0.12 0.12 0.12 1\"/>\n"
     << "      </body>\n"
     << "    </body>\n";
   for (size_t i = 0; i < items.size(); ++i) item_geom_xml(x, catalogue.items().at(items[i]), static_cast<int>(i));

@@ -2,8 +2,11 @@
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "checkout/plugin.h"
 
@@ -57,6 +60,17 @@ TEST_F(PluginTest, CapturesAFrameOfTheSceneWithCameraPose) {
   int valid = 0;
   for (uint32_t i = 0; i < f.width * f.height; ++i) valid += !std::isnan(f.xyz[3 * i + 2]);
   EXPECT_GT(valid, 200000);
+  // Through camera_pose the table (most of the frame) lies at base z = 0, items above.
+  const Eigen::Quaterniond q(f.camera_pose.orientation[0], f.camera_pose.orientation[1],
+                             f.camera_pose.orientation[2], f.camera_pose.orientation[3]);
+  const Eigen::Vector3d t(f.camera_pose.position[0], f.camera_pose.position[1], f.camera_pose.position[2]);
+  std::vector<double> z;
+  for (uint32_t i = 0; i < f.width * f.height; ++i)
+    if (!std::isnan(f.xyz[3 * i + 2]))
+      z.push_back((q * Eigen::Vector3d(f.xyz[3 * i], f.xyz[3 * i + 1], f.xyz[3 * i + 2]) + t).z());
+  std::sort(z.begin(), z.end());
+  EXPECT_NEAR(z[z.size() / 2], 0.0, 0.004);
+  EXPECT_GT(z[z.size() - 1 - z.size() / 200], 0.02);  // the items stand out
   int32_t empty = 1;
   ASSERT_EQ(ops->table_empty(self_, &empty), CHECKOUT_OK);
   EXPECT_EQ(empty, 0);
