@@ -112,15 +112,22 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
       // NaN compares false: a hole is neither an edge nor free space.
       b.occl_left[k] = k > 0 && b.z[k - 1] - z > jump;
       b.occl_right[k] = k + 1 < n && b.z[k + 1] - z > jump;
-      b.free_before[k] = free_depth(b, k, -1, finger_reach2);
-      b.free_after[k] = free_depth(b, k, +1, finger_reach2);
       const float a = b.n_along[k];
-      // A finger needs room outside its contact: the surface there must lie
-      // beyond the fingertip. (At an occluding edge the depth jump is that room.)
-      const bool room_before = !c.require_finger_room || b.occl_left[k] || b.free_before[k] >= z + tip;
-      const bool room_after = !c.require_finger_room || b.occl_right[k] || b.free_after[k] >= z + tip;
-      b.left[k] = room_before && !std::isnan(a) && -a >= tau;
-      b.right[k] = room_after && !std::isnan(a) && a >= tau;
+      b.left[k] = !std::isnan(a) && -a >= tau;
+      b.right[k] = !std::isnan(a) && a >= tau;
+      // The space outside a contact: where a finger slides down a hidden side, and
+      // where it needs room beside a visible one. Only walked where it is used.
+      const bool room = c.require_finger_room;
+      if (b.left[k] && (room || b.occl_left[k])) {
+        b.free_before[k] = free_depth(b, k, -1, finger_reach2);
+        // A finger needs room outside its contact: the surface there must lie
+        // beyond the fingertip. (At an occluding edge the depth jump is that room.)
+        if (room && !b.occl_left[k] && b.free_before[k] < z + tip) b.left[k] = 0;
+      }
+      if (b.right[k] && (room || b.occl_right[k])) {
+        b.free_after[k] = free_depth(b, k, +1, finger_reach2);
+        if (room && !b.occl_right[k] && b.free_after[k] < z + tip) b.right[k] = 0;
+      }
     }
     for (int k = 0; k < n; ++k) {
       const int blk = k / kBlock;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -95,6 +96,7 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   report_ = PlanReport{};
   const PlannerConfig& c = config_;
   const auto t_start = Clock::now();
+  const std::clock_t cpu_start = std::clock();
 
   auto t = Clock::now();
   PlanningImage img = make_planning_image(frame.xyz, frame.width, frame.height, frame.intrinsics, c);
@@ -169,6 +171,7 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   report_.grasps = static_cast<int>(out.size());
   report_.times.collision_ms = ms_since(t);
   report_.times.total_ms = ms_since(t_start);
+  report_.times.cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   return out;
 }
 
@@ -177,7 +180,7 @@ std::string Planner::last_report_json() const {
   nlohmann::json j;
   j["timings_ms"] = {{"prepare", s.prepare_ms},   {"densify", s.densify_ms}, {"normals", s.normals_ms},
                      {"planar", s.planar_ms},     {"robust", s.robust_ms},   {"collision", s.collision_ms},
-                     {"total", s.total_ms}};
+                     {"total", s.total_ms},       {"cpu", s.cpu_ms}};
   j["counts"] = {{"valid_pixels", report_.valid_pixels},
                  {"filled_pixels", report_.filled_pixels},
                  {"planar_per_angle", report_.planar_per_angle},

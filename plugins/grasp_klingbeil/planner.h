@@ -49,6 +49,9 @@ struct StageTimes {
   double robust_ms = 0;
   double collision_ms = 0;
   double total_ms = 0;
+  /// Process CPU time of the whole plan: equals total_ms on an idle machine with
+  /// one thread; on a busy one it is the work the plan itself did.
+  double cpu_ms = 0;
 };
 
 /// What the last plan did besides its grasps.

@@ -43,6 +43,7 @@ void BM_Plan(benchmark::State& state, int downsample) {
     sum.planar_ms += t.planar_ms;
     sum.robust_ms += t.robust_ms;
     sum.collision_ms += t.collision_ms;
+    sum.cpu_ms += t.cpu_ms;
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["prepare_densify_ms"] = sum.prepare_ms / n;
@@ -50,6 +51,7 @@ void BM_Plan(benchmark::State& state, int downsample) {
   state.counters["planar_ms"] = sum.planar_ms / n;
   state.counters["robust_ms"] = sum.robust_ms / n;
   state.counters["collision_ms"] = sum.collision_ms / n;
+  state.counters["process_cpu_ms"] = sum.cpu_ms / n;
 }
 
 }  // namespace

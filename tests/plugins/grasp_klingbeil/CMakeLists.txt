@@ -2,6 +2,12 @@ checkout_add_test(grasp_klingbeil_planner_test
   SOURCES planner_test.cc synthetic_frames.cc
   LIBS grasp_klingbeil_core)
 
+find_package(PCL 1.13 REQUIRED COMPONENTS common io)
+checkout_add_test(grasp_klingbeil_frame_io_test
+  SOURCES frame_io_test.cc synthetic_frames.cc
+  LIBS grasp_klingbeil_io pcl_common pcl_io opencv_imgcodecs)
+target_include_directories(grasp_klingbeil_frame_io_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
 checkout_add_test(grasp_klingbeil_scenes_test
   SOURCES scenes_test.cc
   LIBS grasp_klingbeil_io)
