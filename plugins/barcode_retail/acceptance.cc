@@ -19,6 +19,42 @@ Box padded_box(const std::array<Point, 4>& c) {
   return {b.u0 - pad, b.v0 - pad, b.u1 + pad, b.v1 + pad};
 }
 
+// zbar 0.23 ignores Code 128's FNC4 (shift to Latin-1 upper half): it returns
+// each such character minus 0x80. This is ZXing's UTF-8 text folded that way, or
+// "" when the text has no such characters.
+std::string fnc4_folded(const std::string& utf8) {
+  std::string out;
+  bool folded = false;
+  for (size_t i = 0; i < utf8.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(utf8[i]);
+    if ((c == 0xC2 || c == 0xC3) && i + 1 < utf8.size()) {
+      const unsigned code = ((c & 0x1Fu) << 6) | (static_cast<unsigned char>(utf8[++i]) & 0x3Fu);
+      out += static_cast<char>(code - 0x80);
+      folded = true;
+    } else if (c >= 0x80) {
+      return "";  // beyond Latin-1: not a Code 128 FNC4 text
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return folded ? out : "";
+}
+
+// A zbar Code 128 read that equals an overlapping ZXing read with FNC4 folded
+// supports that ZXing read (the difference is zbar's known defect, not a misread).
+std::vector<Observation> reconcile_fnc4(std::vector<Observation> obs) {
+  for (const Observation& z : obs) {
+    if (z.decoder != Decoder::kZxing || z.read.symbology != "Code128") continue;
+    const std::string folded = fnc4_folded(z.read.text);
+    if (folded.empty()) continue;
+    for (Observation& o : obs)
+      if (o.decoder == Decoder::kZbar && o.read.symbology == "Code128" && o.read.text == folded &&
+          outlines_overlap(o.corners, z.corners))
+        o.read.text = o.read.main_text = z.read.text;
+  }
+  return obs;
+}
+
 enum class Loser { kFirst, kSecond, kBoth };
 
 // Which of two overlapping, different readings is marked CONFLICT.
@@ -56,7 +92,8 @@ bool outlines_overlap(const std::array<Point, 4>& a, const std::array<Point, 4>&
   return x.u0 <= y.u1 && y.u0 <= x.u1 && x.v0 <= y.v1 && y.v0 <= x.v1;
 }
 
-std::vector<Judged> judge(const std::vector<Observation>& obs, const std::set<std::string>& catalogue) {
+std::vector<Judged> judge(const std::vector<Observation>& observations, const std::set<std::string>& catalogue) {
+  const std::vector<Observation> obs = reconcile_fnc4(observations);
   std::vector<Judged> out;
   std::map<std::string, size_t> group_of;  // main text -> index in out
   std::map<std::string, size_t> bad_of;

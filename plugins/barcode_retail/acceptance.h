@@ -46,6 +46,8 @@ struct Judged {
 ///  - Otherwise a symbol is ACCEPTED with >= 2 agreeing (decoder, view) reads,
 ///    or one read of a GTIN in `catalogue`; symbols without a check digit
 ///    (plain ITF) need both decoders. Anything else is UNCONFIRMED.
+///  - zbar drops Code 128 FNC4: its read equal to an overlapping ZXing read with
+///    the Latin-1 upper half folded down counts as agreeing with ZXing's text.
 /// `catalogue` holds GTIN-14 strings.
 std::vector<Judged> judge(const std::vector<Observation>& observations, const std::set<std::string>& catalogue);
 

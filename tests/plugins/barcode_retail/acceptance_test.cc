@@ -103,6 +103,31 @@ TEST(BarcodeRetailAcceptance, SeparateSymbolsDoNotConflict) {
   EXPECT_EQ(j[1].verdict, CHECKOUT_READ_ACCEPTED);
 }
 
+Observation code128(const std::string& text, Decoder d, int view) {
+  RawRead r;
+  r.decoder = d;
+  r.format = d == Decoder::kZxing ? "Code128" : "CODE-128";
+  r.text = text;
+  Observation o;
+  o.read = *normalise(r);
+  o.decoder = d;
+  o.view = view;
+  o.corners = {Point{0, 0}, Point{100, 0}, Point{100, 40}, Point{0, 40}};
+  return o;
+}
+
+TEST(BarcodeRetailAcceptance, ZbarWithoutFnc4SupportsZxingLatin1Text) {
+  // "\xc3\xb3" is U+00F3; zbar returns 0xF3 - 0x80 = 's'.
+  const auto j = judge({code128("\xc3\xb3\xc3\xb3" "12ab", Decoder::kZxing, 0), code128("ss12ab", Decoder::kZbar, 0)}, {});
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_EQ(j[0].verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(j[0].read.text, "\xc3\xb3\xc3\xb3" "12ab");
+  // Any other difference is still a conflict.
+  const auto k = judge({code128("\xc3\xb3" "12ab", Decoder::kZxing, 0), code128("t12ab", Decoder::kZbar, 0)}, {});
+  ASSERT_EQ(k.size(), 2u);
+  EXPECT_EQ(k[0].verdict, CHECKOUT_READ_CONFLICT);
+}
+
 TEST(BarcodeRetailAcceptance, AddOnNeedsTwoSources) {
   auto a = ean("9780735200449", Decoder::kZxing, 0);
   auto b = ean("9780735200449", Decoder::kZbar, 0);
