@@ -32,6 +32,13 @@ struct View {
   bool fine = false;     // sampled finer than usual (enhancement round)
 };
 
+// `m` followed by the axis scaling `f` of a full view (which has no rotation):
+// rotated pixels -> stretched full view -> original.
+cv::Matx23d then_scale(const cv::Matx23d& m, const cv::Matx23d& f) {
+  return cv::Matx23d(f(0, 0) * m(0, 0), f(0, 0) * m(0, 1), f(0, 0) * m(0, 2) + f(0, 2),
+                     f(1, 1) * m(1, 0), f(1, 1) * m(1, 1), f(1, 1) * m(1, 2) + f(1, 2));
+}
+
 Point map_point(const cv::Matx23d& m, Point p) {
   return {static_cast<float>(m(0, 0) * p.u + m(0, 1) * p.v + m(0, 2)),
           static_cast<float>(m(1, 0) * p.u + m(1, 1) * p.v + m(1, 2))};
@@ -201,10 +208,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
     for (int k = 1; k < 8; ++k) {
       View v;
       v.image = rotate_expand(views[0].image, 45.0 * k, v.to_image);
-      // compose: rotated -> stretched full view -> original
-      const cv::Matx23d& f = views[0].to_image;
-      v.to_image = cv::Matx23d(f(0, 0) * v.to_image(0, 0), f(0, 0) * v.to_image(0, 1), f(0, 0) * v.to_image(0, 2),
-                               f(1, 1) * v.to_image(1, 0), f(1, 1) * v.to_image(1, 1), f(1, 1) * v.to_image(1, 2));
+      v.to_image = then_scale(v.to_image, views[0].to_image);
       v.name = "rot" + std::to_string(45 * k);
       views.push_back(std::move(v));
     }
@@ -234,15 +238,12 @@ ReadResult Reader::read(const cv::Mat& gray) {
       turned.push_back(a);
       View v;
       v.image = rotate_expand(views.front().image, a, v.to_image);
-      const cv::Matx23d& f = views.front().to_image;
-      v.to_image = cv::Matx23d(f(0, 0) * v.to_image(0, 0), f(0, 0) * v.to_image(0, 1), f(0, 0) * v.to_image(0, 2),
-                               f(1, 1) * v.to_image(1, 0), f(1, 1) * v.to_image(1, 1), f(1, 1) * v.to_image(1, 2));
+      v.to_image = then_scale(v.to_image, views.front().to_image);
       v.name = "turned" + std::to_string(static_cast<int>(std::lround(a)));
       v.aligned = true;
       views.push_back(std::move(v));
     }
-    for (size_t i = 0; i < found.size(); ++i)
-    {
+    for (size_t i = 0; i < found.size(); ++i) {
       views.push_back(crop_view(gray, found[i].box, 0.25, 640, "crop" + std::to_string(i)));
       views.back().candidate = static_cast<int>(i);
     }
@@ -277,7 +278,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
           if (!obs[i].read.addon.empty()) pick = i;
         const Observation& o = obs[pick];
         if (static_cast<size_t>(o.view) < from_view) continue;
-        const View& src = views[o.view];
+        const View src = views[o.view];  // a copy: views grows below
         // A read of the whole frame is also retried on the frame with a quiet
         // zone added (renders cut tight to the symbol trip the decoders).
         if (unconfirmed && src.name == "full" && !padded) {
