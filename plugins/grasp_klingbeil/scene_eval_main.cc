@@ -36,19 +36,23 @@ int main(int argc, char** argv) {
     gk::Planner planner(gk::config_from_json(config_json));
     int labelled = 0, labelled_top1 = 0, top1_on_object = 0, top5_total = 0, top5_on = 0;
     int labelled_top5_total = 0, labelled_top5_same = 0, grasps_total = 0, grasps_free = 0;
-    int top1_free = 0, claim_checked = 0, claim_free = 0;
-    std::printf("| scene | truth | grasps | top-1 contacts (object ids) | top-1 on object | top-1 same object | top-5 on object | collision-free | total ms |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+    int top1_free = 0, claim_checked = 0, claim_free = 0, finger_hits = 0, palm_hits = 0;
+    std::printf("| scene | truth | grasps | top-1 contacts (object ids) | top-1 on object | top-1 same object | top-5 on object | collision-free | wall ms | cpu ms |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     for (const fs::path& p : files) {
       const gk::LoadedFrame frame = gk::load_frame(p.string(), std::nullopt);
       const gk::SceneTruth truth = gk::scene_truth(frame);
       const std::vector<gk::Grasp> grasps = planner.plan(frame.view());
       const double ms = planner.last_report().times.total_ms;
+      const double cpu_ms = planner.last_report().times.cpu_ms;
       claim_checked += planner.last_report().claim_checked;
       claim_free += planner.last_report().claim_free;
       int on5 = 0, n5 = 0, same5 = 0, free_n = 0;
       for (size_t r = 0; r < grasps.size(); ++r) {
         free_n += grasps[r].collision_free;
+        const int min_points = planner.config().collision_min_points;
+        finger_hits += grasps[r].points_in_boxes[0] >= min_points || grasps[r].points_in_boxes[1] >= min_points;
+        palm_hits += grasps[r].points_in_boxes[2] >= min_points;
         if (r >= 5) continue;
         const gk::GraspCheck c = gk::check_grasp(truth, frame, grasps[r]);
         ++n5;
@@ -76,9 +80,9 @@ int main(int argc, char** argv) {
         labelled_top5_total += n5;
         labelled_top5_same += same5;
       }
-      std::printf("| %s | %s | %zu | %s | %s | %s | %d/%d | %d/%zu | %.1f |\n", p.filename().c_str(),
+      std::printf("| %s | %s | %zu | %s | %s | %s | %d/%d | %d/%zu | %.1f | %.1f |\n", p.filename().c_str(),
                   truth.from_labels ? "labels" : "planes", grasps.size(), ids.c_str(), on.c_str(), same.c_str(), on5,
-                  n5, free_n, grasps.size(), ms);
+                  n5, free_n, grasps.size(), ms, cpu_ms);
       if (!out_dir.empty()) {
         gk::write_overlay_png((fs::path(out_dir) / (p.stem().string() + ".png")).string(), frame, grasps,
                               p.filename().string());
@@ -91,8 +95,8 @@ int main(int argc, char** argv) {
                 labelled_top5_total ? 100.0 * labelled_top5_same / labelled_top5_total : 0.0);
     std::printf("region-shape claim: %d/%d of the top-n grasps by J_G alone are collision-free (%.1f %%)\n",
                 claim_free, claim_checked, claim_checked ? 100.0 * claim_free / claim_checked : 0.0);
-    std::printf("returned (collision-free ranked first): %d/%d collision-free, top-1 %d/%zu\n", grasps_free,
-                grasps_total, top1_free, files.size());
+    std::printf("returned grasps collision-free: %d/%d, top-1 %d/%zu; a finger box hit in %d, the palm box in %d\n",
+                grasps_free, grasps_total, top1_free, files.size(), finger_hits, palm_hits);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "checkout-grasp-eval: %s\n", e.what());
