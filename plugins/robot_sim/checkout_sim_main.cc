@@ -3,6 +3,7 @@
 //   checkout-sim grasp --item NAME|all --trials N --seed S [--json F] [--png-dir D]
 //   checkout-sim checkout --scenario single|cluttered|very-cluttered --trials N --seed S
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -10,11 +11,16 @@
 #include <string>
 #include <vector>
 
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "catalogue.h"
+#include "experiment_report.h"
 #include "grasp_experiment.h"
 #include "plugin_host/plugin_host.h"
 #ifdef CHECKOUT_SIM_HAS_RUNNER
-#include <filesystem>
 #include <unistd.h>
 
 #include "checkout/checkout_runner.h"
@@ -32,6 +38,7 @@ void usage() {
                "       checkout-sim checkout --scenario single|cluttered|very-cluttered [--trials N]\n"
                "                          [--seed S] [--json FILE] [--png-dir DIR] [--ledger FILE]\n"
                "                          [--reader NAME] [--reader-config JSON]\n"
+               "       checkout-sim snapshot --item NAME [--seed S] --png-dir DIR   (depth + colour views)\n"
                "       common: [--plugins DIR] [--planner NAME] [--planner-config JSON]\n"
                "               [--driver-config JSON]\n");
 }
@@ -71,6 +78,39 @@ std::string get(const std::map<std::string, std::string>& o, const std::string& 
   return it == o.end() ? def : it->second;
 }
 
+void write_rgb(const std::string& path, const checkout_color_image& img) {
+  const cv::Mat rgb(static_cast<int>(img.height), static_cast<int>(img.width), CV_8UC3,
+                    const_cast<uint8_t*>(img.data), img.stride);
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  if (!cv::imwrite(path, bgr)) throw std::runtime_error("cannot write " + path);
+}
+
+// One item: the depth frame with the planner's best grasp, then the colour camera's
+// views at wrist 0, 90, 180 deg and flipped, as PNGs.
+void snapshot(const std::string& item, uint64_t seed, const std::string& dir, checkout::host::RobotDriver& driver,
+              checkout::host::GraspPlanner& planner) {
+  std::filesystem::create_directories(dir);
+  driver.reset_scene(nlohmann::json{{"scenario", "single"}, {"seed", seed}, {"items", {item}}}.dump());
+  const checkout_depth_frame frame = driver.capture_scene();
+  const auto grasps = planner.plan(frame, 4);
+  if (grasps.empty()) throw std::runtime_error("snapshot: the planner found no grasp");
+  const checkout_grasp_outcome o = driver.execute_grasp(grasps[0]);
+  const checkout_grasp_outcome l = o.result == CHECKOUT_GRASP_HELD ? driver.lift() : o;
+  checkout::robot_sim::write_grasp_png(dir + "/" + item + "_depth.png", frame, &grasps[0], item + ": " + l.message);
+  std::printf("grasp: %s / %s\n", o.message, l.message);
+  if (l.result != CHECKOUT_GRASP_HELD) return;
+  const std::pair<double, bool> views[] = {{0, false}, {1.5708, false}, {3.1416, false}, {0, true}};
+  for (const auto& [angle, flip] : views) {
+    checkout_grasp_outcome held{};
+    const checkout_color_image img = driver.present(angle, flip, &held);
+    char name[64];
+    std::snprintf(name, sizeof(name), "_wrist%03d%s.png", static_cast<int>(std::lround(angle * 57.2958)), flip ? "_flipped" : "");
+    write_rgb(dir + "/" + item + name, img);
+    std::printf("%s: %s\n", name + 1, held.message);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -82,7 +122,7 @@ int main(int argc, char** argv) {
                                                    "scenario", "ledger", "reader", "reader-config"};
     for (const auto& [k, v] : a.opt)
       if (std::find(known.begin(), known.end(), k) == known.end()) throw std::invalid_argument("unknown option --" + k);
-    if (a.command != "grasp" && a.command != "checkout")
+    if (a.command != "grasp" && a.command != "checkout" && a.command != "snapshot")
       throw std::invalid_argument("unknown subcommand '" + a.command + "'");
     host::PluginHost host({get(a.opt, "plugins", CHECKOUT_PLUGIN_DIR)});
     const uint64_t seed = static_cast<uint64_t>(to_int(a.opt, "seed", 1));
@@ -90,6 +130,11 @@ int main(int argc, char** argv) {
     host::RobotDriver driver(host.load("robot_sim", CHECKOUT_KIND_ROBOT_DRIVER), driver_cfg);
     host::GraspPlanner planner(host.load(get(a.opt, "planner", "grasp_klingbeil"), CHECKOUT_KIND_GRASP_PLANNER),
                                get(a.opt, "planner-config", "{}"));
+    if (a.command == "snapshot") {
+      if (!a.opt.count("item") || !a.opt.count("png-dir")) throw std::invalid_argument("snapshot needs --item and --png-dir");
+      snapshot(a.opt.at("item"), seed, a.opt.at("png-dir"), driver, planner);
+      return 0;
+    }
     if (a.command == "checkout") {
 #ifdef CHECKOUT_SIM_HAS_RUNNER
       robot_sim::CheckoutExperiment ce;

@@ -186,7 +186,7 @@ std::vector<Primitive> primitives_of(const World& world) {
   for (int g = 0; g < m->ngeom; ++g) {
     int item = -1;
     const Part part = world.part_of_geom(g, &item);
-    if (part == Part::kNone || part == Part::kBag) continue;
+    if (part == Part::kNone || part == Part::kBag || part == Part::kTable) continue;
     if (part == Part::kItem && world.parked(item)) continue;
     Primitive p;
     p.part = part;

@@ -110,11 +110,20 @@ double support(const Item& it, const Eigen::Matrix3d& rot, const Eigen::Vector3d
   return 0;
 }
 
-double settle(World& world, double max_s) {
+double settle(World& world, double max_s, bool damped) {
   const double t0 = world.time();
   int calm = 0;
+  mjData* d = world.data();
+  const int first_item_dof = world.model()->nv - 6 * world.num_items();
   while (world.time() - t0 < max_s) {
-    world.step(10);
+    if (damped) {
+      for (int k = 0; k < 10; ++k) {
+        world.step();
+        for (int j = first_item_dof; j < world.model()->nv; ++j) d->qvel[j] *= 0.98;
+      }
+    } else {
+      world.step(10);
+    }
     calm = world.max_item_speed() < 0.003 ? calm + 10 : 0;
     if (calm >= 50 && world.time() - t0 > 0.2) break;
   }
@@ -178,10 +187,10 @@ double build_scene(World& world, const SceneSpec& spec, std::mt19937_64& rng) {
       world.park_item(i);  // no room: the item stays out of the scene
       continue;
     }
-    if (clutter) t += settle(world, 1.0);
+    if (clutter) t += settle(world, 1.0, true);
     placed.push_back(i);
   }
-  return t + settle(world, 3.0);
+  return t + settle(world, 3.0, true);
 }
 
 }  // namespace checkout::robot_sim

@@ -34,8 +34,11 @@ double support(const Item& item, const Eigen::Matrix3d& rot, const Eigen::Vector
 double build_scene(World& world, const SceneSpec& spec, std::mt19937_64& rng);
 
 /// Steps until every item rests (speed < 3 mm/s for 0.1 s) or `max_s` passes;
-/// parks items that left the table. Returns the simulated time spent.
-double settle(World& world, double max_s = 3.0);
+/// parks items that left the table. `damped` bleeds 2 % of the items' velocity per
+/// step, as a hand setting items down would (MuJoCo's condim 4 has no rolling
+/// friction, so a dropped lying cylinder would otherwise roll off the table).
+/// Returns the simulated time spent.
+double settle(World& world, double max_s = 3.0, bool damped = false);
 
 }  // namespace checkout::robot_sim
 

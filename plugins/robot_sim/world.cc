@@ -63,8 +63,11 @@ std::string World::mjcf(const Catalogue& catalogue, const std::vector<int>& item
     << "  <size njmax=\"3000\" nconmax=\"800\"/>\n"
     << "  <default><geom condim=\"4\" friction=\"0.1 0.004 0.0001\"/></default>\n"
     << "  <worldbody>\n"
-    << "    <geom name=\"table\" type=\"box\" pos=\"" << vec(tcx, tcy, -0.025) << "\" size=\""
-    << vec(thx, thy, 0.025) << "\" rgba=\"0.55 0.42 0.3 1\"/>\n"
+    // The table top collides as a plane (MuJoCo 2.2.2's analytic plane colliders; its
+    // convex box-cylinder path launched dropped short cylinders), and is seen as a box.
+    << "    <geom name=\"table\" type=\"plane\" size=\"0 0 1\" rgba=\"0.55 0.42 0.3 1\"/>\n"
+    << "    <geom name=\"table_top\" type=\"box\" pos=\"" << vec(tcx, tcy, -0.025) << "\" size=\""
+    << vec(thx, thy, 0.025) << "\" contype=\"0\" conaffinity=\"0\" rgba=\"0.55 0.42 0.3 1\"/>\n"
     << "    <geom name=\"bag_floor\" type=\"box\" pos=\"" << vec(b.x(), b.y(), b.z() - 0.005)
     << "\" size=\"0.16 0.13 0.005\" rgba=\"0.7 0.55 0.35 1\"/>\n"
     << "    <geom name=\"bag_wall0\" type=\"box\" pos=\"" << vec(b.x() - 0.165, b.y(), b.z() + 0.13)
@@ -145,6 +148,7 @@ World::World(const Catalogue& catalogue, const std::vector<int>& items) : item_i
   }
   palm_geom_ = id(mjOBJ_GEOM, "palm");
   table_geom_ = id(mjOBJ_GEOM, "table");
+  table_view_geom_ = id(mjOBJ_GEOM, "table_top");
   geom_bag_lo_ = id(mjOBJ_GEOM, "bag_floor");
   geom_bag_hi_ = id(mjOBJ_GEOM, "bag_wall3");
   mocap_ = m_->body_mocapid[id(mjOBJ_BODY, "wrist_target")];
@@ -284,6 +288,7 @@ void World::park_item(int i) {
 
 Part World::part_of_geom(int geom, int* item) const {
   if (geom == table_geom_) return Part::kTable;
+  if (geom == table_view_geom_) return Part::kTableView;
   if (geom >= geom_bag_lo_ && geom <= geom_bag_hi_) return Part::kBag;
   if (geom == pad_geom_[0]) return Part::kPadLeft;
   if (geom == pad_geom_[1]) return Part::kPadRight;

@@ -24,13 +24,14 @@ inline constexpr double kWorkX[2] = {0.45, 0.75};  ///< where scenes put items
 inline constexpr double kWorkY[2] = {-0.16, 0.16};
 inline const Eigen::Vector3d kHeadCamera{0.05, 0.0, 0.62};
 inline const Eigen::Vector3d kHeadLookAt{0.62, 0.0, 0.0};
-inline const Eigen::Vector3d kBagCentre{0.40, 0.72, -0.30};  ///< bag floor centre
+inline const Eigen::Vector3d kBagCentre{0.40, 0.72, 0.0};  ///< bag floor centre, beside the workspace, out of the head camera's view
 inline const Eigen::Vector3d kPresentPoint{0.40, -0.40, 0.40};
 inline constexpr double kPresentDistance = 0.22;  ///< colour camera to item centre
 }  // namespace layout
 
 /// Body and geom classes of the simulated cell.
-enum class Part { kNone, kTable, kBag, kPalm, kPadLeft, kPadRight, kItem };
+/// kTable collides (a plane), kTableView is the finite table top the cameras see.
+enum class Part { kNone, kTable, kTableView, kBag, kPalm, kPadLeft, kPadRight, kItem };
 
 /// The MuJoCo model and state of one scene: table, bag, a free wrist (mocap + weld)
 /// carrying a parallel gripper with force-limited fingers, and the scene's items.
@@ -106,7 +107,7 @@ class World {
   std::vector<bool> parked_;
   std::vector<Eigen::Isometry3d> park_pose_;
   int hand_body_ = -1, hand_qpos_ = -1, hand_dof_ = -1, finger_body_[2]{}, finger_qpos_[2]{},
-      finger_dof_[2]{}, palm_geom_ = -1, pad_geom_[2]{}, table_geom_ = -1, mocap_ = -1;
+      finger_dof_[2]{}, palm_geom_ = -1, pad_geom_[2]{}, table_geom_ = -1, table_view_geom_ = -1, mocap_ = -1;
   int geom_bag_lo_ = -1, geom_bag_hi_ = -1;
   double gap_target_ = layout::kMaxOpening, max_force_ = 40.0, ramp_q_[2]{};
 };
