@@ -208,7 +208,6 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
   world_->teleport_hand(pre);
   world_->set_grip(gap_open, config_.grip_force_n);
   world_->set_gap_now(gap_open);
-  bool palm = false;
   mj_forward(world_->model(), world_->data());
   for (int c = 0; c < world_->data()->ncon; ++c) {
     const mjContact& con = world_->data()->contact[c];
@@ -223,7 +222,6 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
   bool blocked = false;
   move_hand(hand, 0.15, 25.0, &blocked);
   if (blocked) {
-    world_->hand_contact_force(&palm);
     move_hand(pre, 0.2, 0, &blocked);
     go_home();
     settle(*world_, 1.0);

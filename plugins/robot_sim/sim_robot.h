@@ -62,7 +62,7 @@ class SimRobot {
   Outcome present(double wrist_angle, bool flipped, ColorImage* image);
   /// Puts the held item back on the table turned 90 deg, opens and retracts.
   Outcome place_back();
-  /// Drops the held item into the bag. @throws sdk-style std::logic_error if empty hand.
+  /// Drops the held item into the bag. @throws sdk::Fault when the hand is empty.
   void drop_in_bag();
   /// No item left on the table (held items count as not on the table).
   bool table_empty() const;

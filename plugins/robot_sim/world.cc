@@ -27,8 +27,7 @@ std::string vec(double a, double b, double c) {
 
 void item_geom_xml(std::ostringstream& x, const Item& it, int i) {
   const char* type = it.shape == Shape::kBox ? "box" : it.shape == Shape::kCylinder ? "cylinder" : "capsule";
-  const std::string size = it.shape == Shape::kBox ? vec(it.half[0], it.half[1], it.half[2])
-                                                   : vec(it.half[0], it.half[1], 0).substr(0);
+  const std::string size = vec(it.half[0], it.half[1], it.shape == Shape::kBox ? it.half[2] : 0);
   x << "    <body name=\"item" << i << "\" pos=\"" << vec(10 + 0.5 * i, 10, 1) << "\">\n"
     << "      <freejoint name=\"item" << i << "\"/>\n"
     << "      <geom name=\"item" << i << "\" type=\"" << type << "\" size=\"" << size
