@@ -138,11 +138,22 @@ std::optional<http::Checkout> ApiAdapter::get_checkout(const std::string& id) {
 
 http::CancelResult ApiAdapter::cancel_checkout(const std::string& id, const std::string& principal) {
   http::CancelResult r;
-  switch (lanes_.cancel(id)) {
+  switch (lanes_.cancel(id, principal)) {
     case runner::CancelOutcome::accepted: r.outcome = http::CancelResult::Outcome::accepted; break;
     case runner::CancelOutcome::already_final: r.outcome = http::CancelResult::Outcome::already_final; break;
     case runner::CancelOutcome::not_found: r.outcome = http::CancelResult::Outcome::not_found; return r;
   }
+  r.checkout = get_checkout(id);
+  return r;
+}
+
+http::ResumeResult ApiAdapter::resume_checkout(const std::string& id, const std::string& principal) {
+  http::ResumeResult r;
+  if (!ledger_.checkout(id)) {
+    r.outcome = http::ResumeResult::Outcome::not_found;
+    return r;
+  }
+  r.outcome = lanes_.resume(id, principal) ? http::ResumeResult::Outcome::accepted : http::ResumeResult::Outcome::not_waiting;
   r.checkout = get_checkout(id);
   return r;
 }

@@ -23,6 +23,7 @@ class ApiAdapter : public http::ApiBackend {
   http::StartResult start_checkout(const http::StartRequest& request) override;
   std::optional<http::Checkout> get_checkout(const std::string& id) override;
   http::CancelResult cancel_checkout(const std::string& id, const std::string& principal) override;
+  http::ResumeResult resume_checkout(const std::string& id, const std::string& principal) override;
   std::optional<std::vector<http::Event>> events(const std::string& id, std::int64_t after_seq,
                                                  std::size_t limit) override;
   std::vector<http::CheckoutSummary> list_checkouts(const http::QueryFilter& filter) override;

@@ -169,7 +169,7 @@ StartOutcome LaneManager::start(const std::string& lane_name, const nlohmann::js
   return {StartOutcome::Kind::created, id, ""};
 }
 
-CancelOutcome LaneManager::cancel(const std::string& id) {
+CancelOutcome LaneManager::cancel(const std::string& id, const std::string& by) {
   const auto c = ledger_.checkout(id);
   if (!c) return CancelOutcome::not_found;
   if (ledger::is_terminal_state(c->state)) return CancelOutcome::already_final;
@@ -177,7 +177,7 @@ CancelOutcome LaneManager::cancel(const std::string& id) {
     std::lock_guard g(l->mu);
     if (l->current == id && l->control) {
       if (!l->control->cancel_requested()) {
-        journal_.event(id, "cancel.requested", nlohmann::json::object());
+        journal_.event(id, "cancel.requested", {{"by", by}});
         if (c->state != "needs_attention") journal_.state(id, "canceling");
       }
       l->control->request_cancel();
@@ -189,12 +189,13 @@ CancelOutcome LaneManager::cancel(const std::string& id) {
   return CancelOutcome::accepted;
 }
 
-bool LaneManager::resume(const std::string& id) {
+bool LaneManager::resume(const std::string& id, const std::string& by) {
   for (auto& l : lanes_) {
     std::lock_guard g(l->mu);
     if (l->current == id && l->control) {
       const auto c = ledger_.checkout(id);
       if (!c || c->state != "needs_attention") return false;
+      journal_.event(id, "resume.requested", {{"by", by}});
       l->control->resume();
       return true;
     }

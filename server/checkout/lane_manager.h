@@ -71,9 +71,10 @@ class LaneManager {
   /// the lane must exist, be in service and be idle.
   StartOutcome start(const std::string& lane, const nlohmann::json& request, const std::string& idempotency_key,
                      const std::string& request_hash);
-  CancelOutcome cancel(const std::string& checkout_id);
-  /// A person fixed what needed attention; false if that checkout is not waiting.
-  bool resume(const std::string& checkout_id);
+  /// `by` (the token's name) goes into the ledger with the request.
+  CancelOutcome cancel(const std::string& checkout_id, const std::string& by = "");
+  /// A person (`by`) fixed what needed attention; false if that checkout is not waiting.
+  bool resume(const std::string& checkout_id, const std::string& by = "");
 
   std::vector<LaneStatus> lanes() const;
   std::vector<LoadedPlugin> plugins() const;

@@ -99,6 +99,26 @@ TEST(LaneManager, NeedsAttentionWaitsForAPersonThenResumesOrCancels) {
   EXPECT_EQ(t.manager->cancel("co_nope"), CancelOutcome::not_found);
 }
 
+TEST(LaneManager, AResumedCheckoutGoesOnWithTheNextItem) {
+  Lanes t;
+  // The item only reads after one place-back: with max_regrasps 0 the first
+  // place-back needs a person, who resumes, and the next attempt reads.
+  const json req{{"lane", "lane-1"},
+                 {"scene", scene({{{"gtin", "05012345678900"}, {"readable_after_regrasps", 1}}})}};
+  const auto s = t.manager->start("lane-1", req, "k1", "h1");
+  ASSERT_EQ(wait_state(t.ledger, s.checkout_id, "needs_attention"), "needs_attention");
+  EXPECT_FALSE(t.manager->resume("co_nope", "pharmacist"));
+  EXPECT_TRUE(t.manager->resume(s.checkout_id, "pharmacist"));
+  t.manager->wait_idle("lane-1");
+  const auto c = t.ledger.checkout(s.checkout_id);
+  EXPECT_EQ(c->state, "completed");
+  EXPECT_EQ(c->item_count, 1);
+  bool recorded = false;
+  for (const auto& e : t.ledger.events(s.checkout_id, 0))
+    recorded = recorded || (e.type == "resume.requested" && e.payload["by"] == "pharmacist");
+  EXPECT_TRUE(recorded);
+}
+
 TEST(LaneManager, CancelMidRunStopsAtASafePoint) {
   Lanes t;
   std::vector<json> items(5, json{{"gtin", "05012345678900"}});
