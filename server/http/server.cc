@@ -64,12 +64,15 @@ asio::ip::tcp::endpoint Server::local_endpoint() const {
 
 void Server::stop() {
   if (impl_->ctx->stopping.exchange(true)) return;
-  impl_->ctx->log(LogLevel::info, "stopping: " + std::to_string(impl_->ctx->session_count()) + " connections open");
-  if (impl_->listener) impl_->listener->stop();
-  impl_->ctx->for_each_session(false);
+  // One handler does it all: it arms the watch timer before it returns, so the
+  // io_context never sees a moment without work (run() would return early and
+  // strand the responses still being computed).
   asio::post(impl_->stop_timer.get_executor(), [self = impl_] {
+    self->ctx->log(LogLevel::info, "stopping: " + std::to_string(self->ctx->session_count()) + " connections open");
     self->stop_started = std::chrono::steady_clock::now();
     Impl::watch_stop(self);
+    if (self->listener) self->listener->stop();
+    self->ctx->for_each_session(false);
   });
 }
 

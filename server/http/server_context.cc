@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "http/api_routes.h"
+#include "http/json_codec.h"
 
 namespace checkout::http {
 namespace {
@@ -50,6 +51,27 @@ void ServerContext::log(LogLevel level, const std::string& message) const {
   if (level == LogLevel::warning || level == LogLevel::error) {
     std::cerr << (level == LogLevel::error ? "error" : "warning") << " http: " << message << '\n';
   }
+}
+
+std::shared_ptr<const std::string> ServerContext::event_text(const Event& e) {
+  constexpr std::size_t kCached = 512;
+  std::pair<std::string, std::int64_t> key{e.checkout_id, e.seq};
+  {
+    std::lock_guard lock(texts_mutex_);
+    auto it = texts_.find(key);
+    if (it != texts_.end()) return it->second;
+  }
+  auto text = std::make_shared<const std::string>(event_message(e));
+  std::lock_guard lock(texts_mutex_);
+  auto [it, inserted] = texts_.emplace(key, text);
+  if (inserted) {
+    texts_order_.push_back(std::move(key));
+    if (texts_order_.size() > kCached) {
+      texts_.erase(texts_order_.front());
+      texts_order_.pop_front();
+    }
+  }
+  return it->second;
 }
 
 void ServerContext::finish(Response& res, const Request& request) const {

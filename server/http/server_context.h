@@ -4,6 +4,7 @@
 /// State shared by the listener and every session (internal to checkout_http).
 
 #include <atomic>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -60,6 +61,10 @@ class ServerContext {
 
   void log(LogLevel level, const std::string& message) const;
 
+  /// The WebSocket text of an event, serialised once however many streams send
+  /// it (a small cache of the newest events). Any thread.
+  std::shared_ptr<const std::string> event_text(const Event& e);
+
   void register_session(SessionBase* s, std::weak_ptr<SessionBase> weak);
   void unregister_session(SessionBase* s);
   std::size_t session_count() const;
@@ -79,6 +84,9 @@ class ServerContext {
   Response dispatch(const Request& request, std::string* route_label);
 
   std::optional<StaticFiles> static_files_;
+  std::mutex texts_mutex_;
+  std::map<std::pair<std::string, std::int64_t>, std::shared_ptr<const std::string>> texts_;
+  std::deque<std::pair<std::string, std::int64_t>> texts_order_;
   mutable std::mutex sessions_mutex_;
   std::map<SessionBase*, std::weak_ptr<SessionBase>> sessions_;
 };

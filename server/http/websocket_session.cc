@@ -77,7 +77,8 @@ void WebsocketSession::deliver(const Event& event) {
     }
     return;
   }
-  asio::post(ws_.get_executor(), [self = shared_from_this(), event]() mutable { self->on_live(std::move(event)); });
+  asio::post(ws_.get_executor(),
+             [self = shared_from_this(), o = outgoing(event)]() mutable { self->on_live(std::move(o)); });
 }
 
 void WebsocketSession::on_accept(beast::error_code ec) {
@@ -149,7 +150,11 @@ void WebsocketSession::on_read(beast::error_code ec, std::size_t) {
   do_read();
 }
 
-void WebsocketSession::on_live(Event event) {
+OutgoingEvent WebsocketSession::outgoing(const Event& e) const {
+  return {e.checkout_id, e.seq, e.terminal, ctx_->event_text(e)};
+}
+
+void WebsocketSession::on_live(OutgoingEvent event) {
   --pending_;
   if (ended_ || closing_) return;
   if (queue_.size() + held_.size() >= ctx_->config.limits.websocket_queue_events) {
@@ -160,7 +165,7 @@ void WebsocketSession::on_live(Event event) {
   else accept_event(std::move(event));
 }
 
-void WebsocketSession::accept_event(Event event) {
+void WebsocketSession::accept_event(OutgoingEvent event) {
   std::int64_t& last = last_sent_[event.checkout_id];
   if (event.seq <= last) return;  // already sent (replay and live overlap)
   if (event.seq > last + 1) {
@@ -211,7 +216,7 @@ void WebsocketSession::on_page(std::string checkout, std::vector<Event> events, 
       if (e.seq <= last) continue;
       last = e.seq;
       found = true;
-      enqueue(e);
+      enqueue(outgoing(e));
     }
   }
   if (full) {
@@ -221,18 +226,18 @@ void WebsocketSession::on_page(std::string checkout, std::vector<Event> events, 
   }
   filling_ = false;
   fill_found_nothing_ = !found;
-  std::vector<Event> held = std::move(held_);
+  std::vector<OutgoingEvent> held = std::move(held_);
   held_.clear();
-  for (Event& e : held) {
+  for (OutgoingEvent& e : held) {
     if (filling_) held_.push_back(std::move(e));
     else accept_event(std::move(e));
   }
   if (!filling_) fill_found_nothing_ = false;
 }
 
-void WebsocketSession::enqueue(const Event& event) {
+void WebsocketSession::enqueue(const OutgoingEvent& event) {
   if (closing_ || ended_) return;
-  queue_.push_back(event_message(event));
+  queue_.push_back(event.text);
   if (decision_.topic.kind == StreamTopic::Kind::checkout && event.terminal) close_after_drain_ = true;
   if (!writing_) do_write();
 }
@@ -240,7 +245,7 @@ void WebsocketSession::enqueue(const Event& event) {
 void WebsocketSession::do_write() {
   writing_ = true;
   ws_.text(true);
-  ws_.async_write(asio::buffer(queue_.front()),
+  ws_.async_write(asio::buffer(*queue_.front()),
                   beast::bind_front_handler(&WebsocketSession::on_write, shared_from_this()));
 }
 

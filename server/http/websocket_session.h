@@ -27,6 +27,15 @@
 
 namespace checkout::http {
 
+/// An event ready to send: its identity and its JSON text, the text shared by
+/// every stream that sends it.
+struct OutgoingEvent {
+  std::string checkout_id;
+  std::int64_t seq = 0;
+  bool terminal = false;
+  std::shared_ptr<const std::string> text;
+};
+
 class WebsocketSession : public SessionBase, public std::enable_shared_from_this<WebsocketSession> {
  public:
   /// @pre `socket` runs on its own strand.
@@ -49,12 +58,13 @@ class WebsocketSession : public SessionBase, public std::enable_shared_from_this
                   bool full, bool finished);
   void do_read();
   void on_read(boost::beast::error_code ec, std::size_t bytes);
-  void on_live(Event event);
-  void accept_event(Event event);
+  void on_live(OutgoingEvent event);
+  void accept_event(OutgoingEvent event);
   void start_fill(const std::string& checkout);
   void fetch_page();
   void on_page(std::string checkout, std::vector<Event> events, bool full);
-  void enqueue(const Event& event);
+  void enqueue(const OutgoingEvent& event);
+  OutgoingEvent outgoing(const Event& e) const;
   void do_write();
   void on_write(boost::beast::error_code ec, std::size_t bytes);
   void close_with(boost::beast::websocket::close_code code, const std::string& reason);
@@ -68,9 +78,9 @@ class WebsocketSession : public SessionBase, public std::enable_shared_from_this
   boost::beast::flat_buffer read_buffer_;
   boost::asio::steady_timer drop_timer_;
 
-  std::deque<std::string> queue_;          // front is being written while writing_
+  std::deque<std::shared_ptr<const std::string>> queue_;          // front is being written while writing_
   std::map<std::string, std::int64_t> last_sent_;  // seq per checkout id
-  std::vector<Event> held_;                // live events waiting for a replay
+  std::vector<OutgoingEvent> held_;                // live events waiting for a replay
   std::string fill_checkout_;              // replay in progress for this checkout
   bool filling_ = false;
   bool fill_waits_for_drain_ = false;

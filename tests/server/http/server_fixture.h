@@ -2,6 +2,8 @@
 
 // Runs a real Server on a loopback port with a FakeApiBackend, on two I/O threads.
 
+#include <cstdio>
+#include <cstdlib>
 #include <future>
 #include <thread>
 #include <vector>
@@ -26,7 +28,10 @@ inline ServerConfig test_config() {
                 {"reader-1", kReadToken, Role::read_only}};
   cfg.limits.idle_timeout = std::chrono::seconds(5);
   cfg.limits.shutdown_grace = std::chrono::seconds(2);
-  cfg.log = [](LogLevel, const std::string&) {};
+  // HTTP_TEST_LOG=1 shows the server's log lines while debugging a test.
+  cfg.log = [](LogLevel, const std::string& line) {
+    if (std::getenv("HTTP_TEST_LOG")) std::fprintf(stderr, "server: %s\n", line.c_str());
+  };
   return cfg;
 }
 

@@ -8,6 +8,9 @@
 #include <optional>
 #include <string>
 
+#include <sys/socket.h>
+#include <sys/time.h>
+
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
@@ -22,6 +25,14 @@ namespace beast = boost::beast;
 namespace bhttp = beast::http;
 namespace websocket = beast::websocket;
 using tcp = asio::ip::tcp;
+
+/// Beast's stream timeouts apply to async operations only: a synchronous read
+/// needs the kernel's receive timeout, or a test could block forever.
+inline void set_socket_timeout(tcp::socket& s, std::chrono::milliseconds t) {
+  timeval tv{static_cast<time_t>(t.count() / 1000), static_cast<suseconds_t>((t.count() % 1000) * 1000)};
+  ::setsockopt(s.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  ::setsockopt(s.native_handle(), SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+}
 
 /// A received response.
 struct Reply {
@@ -47,8 +58,8 @@ class Client {
  public:
   explicit Client(tcp::endpoint ep, std::chrono::milliseconds timeout = std::chrono::seconds(10))
       : stream_(ioc_), timeout_(timeout), ep_(ep) {
-    stream_.expires_after(timeout_);
     stream_.connect(ep);
+    set_socket_timeout(stream_.socket(), timeout_);
   }
 
   Reply request(bhttp::verb method, const std::string& target, const std::string& token = "",
@@ -62,7 +73,6 @@ class Client {
       req.body() = body;
     }
     req.prepare_payload();
-    stream_.expires_after(timeout_);
     bhttp::write(stream_, req);
     return read();
   }
@@ -73,7 +83,6 @@ class Client {
 
   /// Sends raw bytes (for malformed requests).
   void send_raw(const std::string& bytes) {
-    stream_.expires_after(timeout_);
     asio::write(stream_.socket(), asio::buffer(bytes));
   }
 
@@ -81,7 +90,6 @@ class Client {
   Reply read() {
     bhttp::response_parser<bhttp::string_body> parser;
     parser.body_limit(64 * 1024 * 1024);
-    stream_.expires_after(timeout_);
     bhttp::read(stream_, buffer_, parser);
     auto res = parser.release();
     Reply r;
@@ -96,7 +104,6 @@ class Client {
   bool closed_by_server() {
     beast::error_code ec;
     char c;
-    stream_.expires_after(timeout_);
     stream_.socket().read_some(asio::buffer(&c, 1), ec);
     return ec == asio::error::eof || ec == asio::error::connection_reset;
   }
@@ -142,6 +149,7 @@ class WsClient {
       return;
     }
     beast::get_lowest_layer(ws_).expires_never();
+    set_socket_timeout(beast::get_lowest_layer(ws_).socket(), std::chrono::seconds(10));
   }
 
   /// The next message as JSON, or nullopt when the server closed the stream
@@ -149,9 +157,8 @@ class WsClient {
   std::optional<nlohmann::json> next(std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
     beast::flat_buffer buf;
     beast::error_code ec;
-    beast::get_lowest_layer(ws_).expires_after(timeout);
+    set_socket_timeout(beast::get_lowest_layer(ws_).socket(), timeout);
     ws_.read(buf, ec);
-    beast::get_lowest_layer(ws_).expires_never();
     if (ec) {
       if (ec == websocket::error::closed) close_code = static_cast<int>(ws_.reason().code);
       else error = ec.message();
