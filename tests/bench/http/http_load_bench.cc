@@ -12,6 +12,8 @@
 
 #include "integration/checkoutd_process.h"
 #include "load_client.h"
+#include "http/server.h"
+#include "server/http/fake_api_backend.h"
 #include "server/http/test_client.h"
 
 namespace checkout::http::bench {
@@ -20,6 +22,7 @@ namespace {
 using integration::CheckoutdProcess;
 using integration::TempDir;
 using nlohmann::json;
+namespace asio = boost::asio;
 namespace bhttp = boost::beast::http;
 
 json scene(int items, int delay_ms) {
@@ -106,6 +109,32 @@ void BM_StreamFanout(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_StreamFanout)->ArgName("clients")->Arg(100)->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+// The HTTP layer alone: the same GET against the in-memory backend, in process
+// (two I/O threads), to separate Beast + routing + JSON from SQLite.
+void BM_InProcessGetCheckout(benchmark::State& state) {
+  asio::io_context ioc;
+  auto backend = std::make_shared<testing::FakeApiBackend>();
+  ServerConfig cfg;
+  cfg.endpoint = {asio::ip::make_address("127.0.0.1"), 0};
+  cfg.tokens = {{"reader", integration::kReadToken, Role::read_only}};
+  cfg.log = [](LogLevel, const std::string&) {};
+  Server server(ioc, cfg, backend);
+  server.start();
+  const auto started = backend->start_checkout({"lane-1", {{"lane", "lane-1"}}, "k", "bench"});
+  const std::string id = started.checkout->id;
+  for (int i = 0; i < 10; ++i)
+    backend->append(id, "item.added", {{"gtin14", "05012345678900"}, {"name", "Tea 80 bags"}, {"price_cents", 349}});
+  std::vector<std::thread> io;
+  for (int i = 0; i < 2; ++i) io.emplace_back([&] { ioc.run(); });
+  for (auto _ : state) {
+    report(state, run_http_load(server.local_endpoint(), "/v1/checkouts/" + id, integration::kReadToken,
+                                static_cast<int>(state.range(0)), std::chrono::milliseconds(2000)));
+  }
+  server.stop();
+  for (auto& t : io) t.join();
+}
+BENCHMARK(BM_InProcessGetCheckout)->ArgName("connections")->Arg(8)->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace checkout::http::bench
