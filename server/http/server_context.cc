@@ -200,6 +200,16 @@ void ServerContext::for_each_session(bool force) {
 namespace checkout::http {
 
 UpgradeDecision ServerContext::decide_upgrade(const Request& request) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string route = "unmatched";
+  UpgradeDecision d = decide_upgrade(request, &route);
+  // 101 stands for "handed to a stream"; the stream's own life is in the websocket metrics.
+  metrics.record_request("GET", route, d.refusal ? d.refusal->result_int() : 101u,
+                         std::chrono::steady_clock::now() - t0);
+  return d;
+}
+
+UpgradeDecision ServerContext::decide_upgrade(const Request& request, std::string* route_label) {
   UpgradeDecision d;
   auto refuse = [&](const Problem& p) {
     d.refusal = make_problem_response(p, request.version(), false);
@@ -212,6 +222,7 @@ UpgradeDecision ServerContext::decide_upgrade(const Request& request) {
     const bool checkout_stream = m.route && m.route->pattern == "/v1/checkouts/{id}/stream";
     const bool lane_stream = m.route && m.route->pattern == "/v1/lanes/{lane}/stream";
     if (!checkout_stream && !lane_stream) return refuse({ProblemType::not_found, "no stream at " + target.path, {}});
+    *route_label = m.route->pattern;
     // Browsers cannot set headers on a WebSocket: the token may come as access_token.
     std::optional<Principal> who = auth.authenticate_header(to_std(request[beast_http::field::authorization]));
     auto token = target.query.find("access_token");

@@ -82,6 +82,7 @@ class ServerContext {
 
  private:
   Response dispatch(const Request& request, std::string* route_label);
+  UpgradeDecision decide_upgrade(const Request& request, std::string* route_label);
 
   std::optional<StaticFiles> static_files_;
   std::mutex texts_mutex_;

@@ -162,7 +162,11 @@ TEST(WebSocket, UpgradeNeedsATokenAndAnExistingTarget) {
   EXPECT_EQ(elsewhere.handshake_status, 404u);
   WsClient bad_seq(f.endpoint, "/v1/checkouts/" + id + "/stream?after_seq=x", kReadToken);
   EXPECT_EQ(bad_seq.handshake_status, 400u);
-  EXPECT_EQ(f.client().get("/v1/health").status, 200u);
+  WsClient good(f.endpoint, "/v1/checkouts/" + id + "/stream", kReadToken);
+  EXPECT_FALSE(good.refused);
+  const std::string m = f.client().get("/metrics").body;
+  EXPECT_NE(m.find("route=\"/v1/checkouts/{id}/stream\",status=\"401\"} 2"), std::string::npos) << m;
+  EXPECT_NE(m.find("route=\"/v1/checkouts/{id}/stream\",status=\"101\"} 1"), std::string::npos) << m;
 }
 
 TEST(WebSocket, ASlowClientIsDroppedAndTheWriterNeverWaits) {
