@@ -30,6 +30,13 @@ function el(tag, attrs = {}, ...children) {
   return e;
 }
 
+// crypto.randomUUID exists only in secure contexts (https, localhost); a lane
+// terminal reached over plain http on the store network still needs a key.
+function newKey() {
+  if (crypto.randomUUID) return crypto.randomUUID();
+  return [...crypto.getRandomValues(new Uint8Array(16))].map((b) => b.toString(16).padStart(2, "0")).join("");
+}
+
 function say(text) { $("message").textContent = text || ""; }
 
 function badge(node, text) {
@@ -136,7 +143,7 @@ async function startCheckout(lane) {
   try {
     const co = await api("/v1/checkouts", {
       method: "POST",
-      headers: { "Content-Type": "application/json", "Idempotency-Key": crypto.randomUUID() },
+      headers: { "Content-Type": "application/json", "Idempotency-Key": newKey() },
       body: JSON.stringify(body),
     });
     if (lane !== state.watchedLane) watchLane(lane);
