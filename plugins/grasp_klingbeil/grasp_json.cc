@@ -27,7 +27,8 @@ std::string plan_to_json(const std::vector<Grasp>& grasps, const std::string& re
                     {"pregrasp", v3(g.pregrasp)},
                     {"collision_free", g.collision_free},
                     {"points_in_boxes", g.points_in_boxes},
-                    {"search_angle_deg", g.search_angle_deg}});
+                    {"search_angle_deg", g.search_angle_deg},
+                    {"closing_level", g.closing_level}});
   }
   out["grasps"] = list;
   return out.dump(2);

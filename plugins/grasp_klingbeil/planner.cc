@@ -66,6 +66,7 @@ Grasp to_base_frame(const RobustGrasp& r, const DepthFrameView& frame, const Pla
   }
   g.pregrasp = g.position - c.pregrasp_distance * g.approach;
   g.search_angle_deg = c.search_angles_deg[r.angle];
+  g.closing_level = r.closing_level;
   return g;
 }
 
@@ -132,7 +133,12 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   t = Clock::now();
   SamplingStats st;
   const int max_candidates = c.rank_collision_free_first ? c.candidate_factor * c.top_n : c.top_n;
-  std::vector<RobustGrasp> robust = find_robust_grasps(img, planar, c, max_candidates, &st);
+  // The base frame's up axis (the table normal) seen from the camera; an identity
+  // pose is a frame from a file, whose base frame is unknown.
+  const bool pose_known = !frame.camera_pose.matrix().isIdentity(1e-12);
+  const Eigen::Vector3d table_normal = frame.camera_pose.linear().transpose() * Eigen::Vector3d::UnitZ();
+  std::vector<RobustGrasp> robust =
+      find_robust_grasps(img, planar, c, max_candidates, &st, pose_known ? &table_normal : nullptr);
   report_.samples = st.samples;
   report_.no_partner = st.no_partner;
   report_.infeasible = st.infeasible;
@@ -164,7 +170,10 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   } else {
     out = free;
     out.insert(out.end(), colliding.begin(), colliding.end());
-    std::stable_sort(out.begin(), out.end(), [](const Grasp& a, const Grasp& b) { return a.score > b.score; });
+    std::stable_sort(out.begin(), out.end(), [](const Grasp& a, const Grasp& b) {
+      if (a.closing_level != b.closing_level) return a.closing_level;
+      return a.score > b.score;
+    });
   }
   if (static_cast<int>(out.size()) > c.top_n) out.resize(c.top_n);
   for (const Grasp& g : out) report_.colliding += !g.collision_free;

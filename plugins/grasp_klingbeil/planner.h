@@ -22,7 +22,8 @@ struct DepthFrameView {
   int width = 0, height = 0;
   const float* xyz = nullptr;  ///< width*height*3, camera optical frame, NaN = no depth
   Intrinsics intrinsics;
-  /// Camera optical frame in the robot base frame (identity for files).
+  /// Camera optical frame in the robot base frame (z up = table normal); identity
+  /// for files, which means "unknown": no table-plane preference is applied.
   Eigen::Isometry3d camera_pose = Eigen::Isometry3d::Identity();
 };
 
@@ -38,6 +39,9 @@ struct Grasp {
   bool collision_free = false;
   std::array<int, 3> points_in_boxes{};  ///< scene points in finger 0, finger 1, palm
   double search_angle_deg = 0;
+  /// Closing axis within max_closing_tilt_deg of the table plane (always true
+  /// when the camera pose is unknown, i.e. identity).
+  bool closing_level = true;
 };
 
 /// Wall time of each stage of the last plan, milliseconds.

@@ -56,6 +56,7 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("collision_min_points", c.collision_min_points);
   v("rank_collision_free_first", c.rank_collision_free_first);
   v("candidate_factor", c.candidate_factor);
+  v("max_closing_tilt_deg", c.max_closing_tilt_deg);
 }
 
 void read_value(const json& j, const std::string& key, double& out) {
@@ -169,6 +170,8 @@ void validate(const PlannerConfig& c) {
           "palm_width, palm_height and palm_depth must be > 0");
   require(c.pregrasp_distance >= 0, "pregrasp_distance", "must be >= 0");
   require(c.candidate_factor >= 1 && c.candidate_factor <= 100, "candidate_factor", "must be in [1, 100]");
+  require(c.max_closing_tilt_deg >= 0 && c.max_closing_tilt_deg <= 90, "max_closing_tilt_deg",
+          "must be in [0, 90]");
   require(c.collision_min_points >= 1, "collision_min_points", "must be >= 1");
 }
 

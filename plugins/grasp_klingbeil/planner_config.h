@@ -125,6 +125,17 @@ struct PlannerConfig {
   /// free ones.
   bool rank_collision_free_first = false;
   int candidate_factor = 4;
+
+  // ---- robot geometry (used only when the frame's camera_pose is known, not identity) ----
+  /// Largest tilt (degrees) of the closing axis out of the table plane (the base
+  /// frame's xy plane, normal +z) for a grasp to rank first. Grasps within it are
+  /// ranked before the others, by J_G within each group. From an oblique head
+  /// camera a closing axis along the image's vertical squeezes an item between the
+  /// bottom of its near face and its far top edge, ~45 deg off the face normals and
+  /// outside the pads' friction cone (robot_sim: 5 % held, vs 74 % diagonal, 80 %
+  /// horizontal; issue 5). 35 keeps horizontal and diagonal closings from a 47 deg
+  /// head camera (0 and ~29 deg tilt) and demotes vertical ones (~43 deg); 90 = off.
+  double max_closing_tilt_deg = 35;
 };
 
 /// Parses a JSON object of settings over the defaults ("{}" = defaults).

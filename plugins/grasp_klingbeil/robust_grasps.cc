@@ -232,7 +232,8 @@ bool distinct(const RobustGrasp& a, const RobustGrasp& b, const PlannerConfig& c
 
 std::vector<RobustGrasp> find_robust_grasps(const PlanningImage& img,
                                             const std::vector<AnglePlanarGrasps>& angles,
-                                            const PlannerConfig& c, int max_count, SamplingStats* stats) {
+                                            const PlannerConfig& c, int max_count, SamplingStats* stats,
+                                            const Eigen::Vector3d* table_normal) {
   SamplingStats total;
   std::vector<RobustGrasp> result;
   Sampler sampler(img, angles, c);
@@ -265,8 +266,16 @@ std::vector<RobustGrasp> find_robust_grasps(const PlanningImage& img,
     total.scored += block_stats[b].scored;
   }
   std::stable_sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
-  for (const Candidate& cand : all) {
-    RobustGrasp g = make_grasp(angles, cand);
+  std::vector<RobustGrasp> ordered;
+  ordered.reserve(all.size());
+  for (const Candidate& cand : all) ordered.push_back(make_grasp(angles, cand));
+  if (table_normal) {
+    // |closing . n| = sin(tilt out of the table plane).
+    const double max_sin = std::sin(c.max_closing_tilt_deg * std::numbers::pi / 180.0);
+    for (RobustGrasp& g : ordered) g.closing_level = std::abs(g.rotation.col(1).dot(*table_normal)) <= max_sin + 1e-12;
+    std::stable_partition(ordered.begin(), ordered.end(), [](const RobustGrasp& g) { return g.closing_level; });
+  }
+  for (const RobustGrasp& g : ordered) {
     bool keep = true;
     for (const RobustGrasp& r : result) keep = keep && distinct(g, r, c);
     if (!keep) continue;

@@ -26,6 +26,9 @@ struct RobustGrasp {
   double score = 0;        ///< J_G
   int angle = 0;           ///< index into the search angles
   int int_count = 0, ext_count = 0;  ///< planar grasps found in S_int, S_ext
+  /// Closing axis within max_closing_tilt_deg of the table plane (true when the
+  /// table normal is unknown).
+  bool closing_level = true;
 };
 
 /// Counters of one sampling run.
@@ -39,11 +42,14 @@ struct SamplingStats {
 /// Samples config.iterations pairs (seeded; the result does not depend on
 /// config.threads) and returns the best `max_count` distinct grasps, best first.
 /// Distinct: centres at least distinct_distance apart, or closing axes at least
-/// distinct_angle_deg apart.
+/// distinct_angle_deg apart. With `table_normal` (unit, camera frame; nullptr =
+/// unknown) grasps whose closing axis is within max_closing_tilt_deg of the table
+/// plane come first, J_G order within each group.
 std::vector<RobustGrasp> find_robust_grasps(const PlanningImage& image,
                                             const std::vector<AnglePlanarGrasps>& angles,
                                             const PlannerConfig& config, int max_count,
-                                            SamplingStats* stats);
+                                            SamplingStats* stats,
+                                            const Eigen::Vector3d* table_normal = nullptr);
 
 }  // namespace checkout::grasp_klingbeil
 

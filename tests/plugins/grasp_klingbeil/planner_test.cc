@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -61,6 +62,54 @@ void expect_narrow_side_grasp(double tilt_deg) {
 
 TEST(GraspKlingbeilPlanner, BoxFromAboveClosesAcrossNarrowSide) { expect_narrow_side_grasp(0.0); }
 TEST(GraspKlingbeilPlanner, BoxFromObliqueCameraClosesAcrossNarrowSide) { expect_narrow_side_grasp(30.0); }
+
+// A 7 x 5 x 10 cm box seen by a head camera 47 deg below the horizon (43 deg from
+// straight down, tilted about world x). Closing across the 5 cm side (world y) lies
+// in the camera's vertical plane, tilted ~45 deg out of the table plane: the
+// planner prefers it on J_G alone (spread nearer s_des). With the pose known the
+// closing axis must instead be level: across the 7 cm side, along world x.
+TEST(GraspKlingbeilPlanner, TiltedCameraPoseMakesTheClosingAxisHorizontal) {
+  const SyntheticFrame f = render(0.9, 43.0, SceneBox{{0, 0, 0.10}, {0.07, 0.05}}, std::nullopt);
+  const double max_sin = std::sin(PlannerConfig{}.max_closing_tilt_deg * std::numbers::pi / 180.0);
+
+  PlannerConfig off;
+  off.max_closing_tilt_deg = 90;
+  const std::vector<Grasp> unconstrained = plan_in_world(f, off);
+  ASSERT_FALSE(unconstrained.empty());
+  EXPECT_GT(std::abs(unconstrained.front().closing.z()), max_sin)
+      << "without the preference the best grasp should close in the camera's vertical plane; closing "
+      << unconstrained.front().closing.transpose();
+
+  const std::vector<Grasp> grasps = plan_in_world(f);
+  ASSERT_FALSE(grasps.empty());
+  const Grasp& g = grasps.front();
+  EXPECT_TRUE(g.closing_level);
+  EXPECT_TRUE(on_object(f, g));
+  EXPECT_LT(std::abs(g.closing.z()), max_sin) << "closing " << g.closing.transpose();
+  EXPECT_GT(std::abs(g.closing.x()), 0.95) << "closing " << g.closing.transpose();
+  EXPECT_NEAR(g.spread, 0.07, 0.012);
+  // Level grasps come first, whatever their J_G.
+  bool seen_tilted = false;
+  for (const Grasp& h : grasps) {
+    EXPECT_EQ(h.closing_level, std::abs(h.closing.z()) <= max_sin + 1e-9);
+    if (!h.closing_level) seen_tilted = true;
+    EXPECT_FALSE(seen_tilted && h.closing_level) << "a level grasp ranked after a tilted one";
+  }
+
+  // An identity pose (a frame from a file) means the table is unknown: no preference.
+  Planner planner{PlannerConfig{}};
+  const std::vector<Grasp> from_file = planner.plan(f.view());
+  ASSERT_EQ(from_file.size(), unconstrained.size());
+  for (size_t i = 0; i < from_file.size(); ++i) {
+    EXPECT_TRUE(from_file[i].closing_level);
+    EXPECT_DOUBLE_EQ(from_file[i].score, unconstrained[i].score);
+  }
+}
+
+TEST(GraspKlingbeilConfig, MaxClosingTiltIsAConfigKey) {
+  EXPECT_DOUBLE_EQ(config_from_json(R"({"max_closing_tilt_deg": 20})").max_closing_tilt_deg, 20.0);
+  EXPECT_THROW(config_from_json(R"({"max_closing_tilt_deg": 95})"), std::invalid_argument);
+}
 
 TEST(GraspKlingbeilPlanner, CylinderIsGraspedAcrossItsAxis) {
   const SyntheticFrame f = render(0.9, 20.0, std::nullopt, SceneCylinder{{0.05, 0.02}, 0.03, 0.12});
