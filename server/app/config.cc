@@ -195,7 +195,8 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
   if (j.contains("limits")) {
     const json& l = j["limits"];
     r.only_keys(l, "limits", {"body_bytes", "header_bytes", "websocket_message_bytes", "websocket_queue_events",
-                              "max_connections", "idle_timeout_ms"});
+                              "max_connections", "pipeline_depth", "idle_timeout_ms", "write_timeout_ms",
+                              "websocket_idle_timeout_ms", "shutdown_grace_ms"});
     auto& L = c.limits;
     if (l.contains("body_bytes")) L.body_bytes = r.integer(l["body_bytes"], "limits.body_bytes", 1, 1 << 26);
     if (l.contains("header_bytes")) L.header_bytes = r.integer(l["header_bytes"], "limits.header_bytes", 256, 1 << 20);
@@ -205,8 +206,14 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
       L.websocket_queue_events = r.integer(l["websocket_queue_events"], "limits.websocket_queue_events", 1, 1 << 20);
     if (l.contains("max_connections"))
       L.max_connections = r.integer(l["max_connections"], "limits.max_connections", 1, 100000);
-    if (l.contains("idle_timeout_ms"))
-      L.idle_timeout = std::chrono::milliseconds(r.integer(l["idle_timeout_ms"], "limits.idle_timeout_ms", 10, 3600000));
+    if (l.contains("pipeline_depth")) L.pipeline_depth = r.integer(l["pipeline_depth"], "limits.pipeline_depth", 1, 256);
+    auto ms = [&](const char* key, std::chrono::milliseconds& out) {
+      if (l.contains(key)) out = std::chrono::milliseconds(r.integer(l[key], std::string("limits.") + key, 10, 3600000));
+    };
+    ms("idle_timeout_ms", L.idle_timeout);
+    ms("write_timeout_ms", L.write_timeout);
+    ms("websocket_idle_timeout_ms", L.websocket_idle_timeout);
+    ms("shutdown_grace_ms", L.shutdown_grace);
   }
   if (j.contains("runner")) {
     const json& x = j["runner"];
@@ -266,8 +273,9 @@ Config file fields (all optional):
             "grasp_planner": ..., "barcode_reader": ...}    defaults for every lane
   lanes: N | [{"name": "lane-1", "robot_driver": ..., ...}, ...]
   tokens: [{"name": "pos-1", "role": "pos", "secret": "..."}]
-  limits: {body_bytes, header_bytes, websocket_message_bytes,
-           websocket_queue_events, max_connections, idle_timeout_ms}
+  limits: {body_bytes, header_bytes, websocket_message_bytes, websocket_queue_events,
+           max_connections, pipeline_depth, idle_timeout_ms, write_timeout_ms,
+           websocket_idle_timeout_ms, shutdown_grace_ms}
   runner: {max_grasp_failures, max_regrasps, max_empty_plans, max_driver_faults,
            max_items, wrist_step_deg, flip, plan_top_n, tabu_radius_m}
 
