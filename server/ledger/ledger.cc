@@ -38,6 +38,12 @@ bool is_gtin14_text(const std::string& g) {
   return g.size() == 14 && g.find_first_not_of("0123456789") == std::string::npos;
 }
 
+// The catalogue is reference data: a known GTIN gets the new name and price.
+constexpr const char* kUpsertProduct =
+    "INSERT INTO products (gtin14, name, price_cents, currency) VALUES (?,?,?,?) "
+    "ON CONFLICT (gtin14) DO UPDATE SET name = excluded.name, price_cents = excluded.price_cents, "
+    "currency = excluded.currency";
+
 constexpr const char* kSummarySelect = R"sql(
   SELECT c.id, c.lane, c.created_at, c.currency, c.request_json, s.state, s.state_at,
     (SELECT count(*) FILTER (WHERE voids_line IS NULL) - count(*) FILTER (WHERE voids_line IS NOT NULL)
@@ -259,9 +265,7 @@ Event Ledger::append_failure(const std::string& checkout_id, const std::string& 
 void Ledger::upsert_product(const Product& p) {
   if (!is_gtin14_text(p.gtin14)) throw LedgerError("product: gtin14 must be 14 digits, got '" + p.gtin14 + "'");
   std::lock_guard lock(write_mu_);
-  writer_->prepare("INSERT INTO products (gtin14, name, price_cents, currency) VALUES (?,?,?,?) "
-                   "ON CONFLICT (gtin14) DO UPDATE SET name = excluded.name, "
-                   "price_cents = excluded.price_cents, currency = excluded.currency")
+  writer_->prepare(kUpsertProduct)
       .bind(1, std::string_view(p.gtin14)).bind(2, std::string_view(p.name)).bind(3, p.price_cents)
       .bind(4, std::string_view(p.currency)).run();
 }
@@ -299,9 +303,7 @@ int Ledger::seed_catalogue(const std::filesystem::path& file, const std::string&
   std::lock_guard lock(write_mu_);
   Transaction tx(*writer_);
   for (const auto& p : products) {
-    writer_->prepare("INSERT INTO products (gtin14, name, price_cents, currency) VALUES (?,?,?,?) "
-                     "ON CONFLICT (gtin14) DO UPDATE SET name = excluded.name, "
-                     "price_cents = excluded.price_cents, currency = excluded.currency")
+    writer_->prepare(kUpsertProduct)
         .bind(1, std::string_view(p.gtin14)).bind(2, std::string_view(p.name)).bind(3, p.price_cents)
         .bind(4, std::string_view(p.currency)).run();
   }

@@ -138,7 +138,10 @@ TEST(LaneManager, InterruptedCheckoutsAreClosedAsAbortedKeepingItems) {
     ledger::Ledger l(dir / "ledger.db");
     id = l.create_checkout("lane-1", {{"lane", "lane-1"}}, "EUR", std::nullopt, "");
     l.append_event(id, "checkout.state", {{"state", "executing"}});
-    ledger::LineItemInput li{"05012345678900", "EAN-13", "5012345678900"};
+    ledger::LineItemInput li;
+    li.gtin14 = "05012345678900";
+    li.symbology = "EAN-13";
+    li.raw_text = "5012345678900";
     l.append_line_item(id, li);
   }
   host::PluginHost host({CHECKOUT_FAKE_PLUGIN_DIR});
