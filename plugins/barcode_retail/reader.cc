@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "enhance.h"
 #include "gtin.h"
 #include "localise.h"
 
@@ -28,7 +29,7 @@ struct View {
   std::string name;
   bool aligned = false;  // turned so the bars stand upright
   int candidate = -1;    // localiser region it was cut from, or -1
-  bool sharpened = false;
+  Filter filter = Filter::kNone;  // enhancement filter applied after sampling
   bool fine = false;     // sampled finer than usual (enhancement round)
 };
 
@@ -56,11 +57,12 @@ View full_view(const cv::Mat& gray) {
   return v;
 }
 
-// Unsharp mask against defocus: the image plus 1.5 x its high-pass (sigma 2 px).
-cv::Mat unsharp(const cv::Mat& m) {
-  cv::Mat blurred, out;
-  cv::GaussianBlur(m, blurred, {0, 0}, 2.0);
-  cv::addWeighted(m, 2.5, blurred, -1.5, 0, out);
+// `v` through `f`, named after both.
+View filtered(const View& v, Filter f) {
+  View out = v;
+  out.image = apply_filter(f, v.image);
+  out.filter = f;
+  out.name = v.name + filter_name(f);
   return out;
 }
 
@@ -288,7 +290,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
         // Wider margins when the add-on (right of the main symbol) must be inside.
         View re = crop_view(gray, box_of_read(o, src), addon_reads ? 0.6 : 0.35, src.fine ? 900 : 400,
                             "recrop" + std::to_string(views.size()));
-        if (src.sharpened) re.image = unsharp(re.image), re.sharpened = true;
+        if (src.filter != Filter::kNone) re = filtered(re, src.filter);
         const int candidate = src.candidate;
         views.push_back(std::move(re));
         // A read from a region crop is also retried on that region cut wider and
@@ -309,6 +311,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
     for (const Judged& j : judge(obs, config_.catalogue)) accepted = accepted || j.verdict == CHECKOUT_READ_ACCEPTED;
     if (!accepted) {
       const size_t first_enhanced = views.size();
+      const Filter filters[] = {Filter::kUnsharp, Filter::kLocalContrast};
       if (gray.total() <= kFullFrameMaxPixels / 2) {
         View up;
         cv::resize(views.front().image, up.image, cv::Size(), 2, 2, cv::INTER_CUBIC);
@@ -317,20 +320,14 @@ ReadResult Reader::read(const cv::Mat& gray) {
         up.name = "up2";
         up.fine = true;
         views.push_back(up);
-        View sharp = up;
-        sharp.image = unsharp(up.image);
-        sharp.name = "up2sharp";
-        sharp.sharpened = true;
-        views.push_back(std::move(sharp));
+        for (Filter f : filters) views.push_back(filtered(up, f));
       }
       for (size_t i = 0; i < found.size(); ++i) {
-        views.push_back(crop_view(gray, found[i].box, 0.25, 1200, "fine" + std::to_string(i)));
-        views.back().fine = true;
-        View sharp = views.back();
-        sharp.image = unsharp(sharp.image);
-        sharp.sharpened = true;
-        sharp.name = "finesharp" + std::to_string(i);
-        views.push_back(std::move(sharp));
+        View fine = crop_view(gray, found[i].box, 0.25, 1200, "fine" + std::to_string(i));
+        fine.fine = true;
+        fine.candidate = static_cast<int>(i);
+        views.push_back(fine);
+        for (Filter f : filters) views.push_back(filtered(fine, f));
       }
       if (views.size() > first_enhanced) {
         decode_views(pool_, views, first_enhanced, obs, result.crashes);
