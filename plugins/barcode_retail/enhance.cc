@@ -2,6 +2,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+
 namespace checkout::barcode_retail {
 
 cv::Mat unsharp_mask(const cv::Mat& m, double sigma, double amount) {
@@ -17,11 +19,28 @@ cv::Mat equalise_local_contrast(const cv::Mat& m) {
   return out;
 }
 
-cv::Mat apply_filter(Filter f, const cv::Mat& m) {
+cv::Mat deconvolve_gaussian(const cv::Mat& m, double sigma, int iterations) {
+  // Offset keeps the ratio finite on black pixels.
+  cv::Mat observed;
+  m.convertTo(observed, CV_32F, 1.0 / 255.0, 0.01);
+  cv::Mat estimate = observed.clone(), reblurred, ratio, correction;
+  for (int i = 0; i < iterations; ++i) {
+    cv::GaussianBlur(estimate, reblurred, {0, 0}, sigma);
+    cv::divide(observed, cv::max(reblurred, 1e-4), ratio);
+    cv::GaussianBlur(ratio, correction, {0, 0}, sigma);  // the Gaussian is its own mirror
+    estimate = estimate.mul(correction);
+  }
+  cv::Mat out;
+  estimate.convertTo(out, CV_8U, 255.0, -0.01 * 255.0);
+  return out;
+}
+
+cv::Mat apply_filter(Filter f, const cv::Mat& m, double scale) {
   switch (f) {
     case Filter::kUnsharp:
-      return unsharp_mask(m, 2.0, 1.5);
+      return unsharp_mask(m, std::max(1.0, scale), 1.5);
     case Filter::kLocalContrast:
+    case Filter::kDeblur:
       return equalise_local_contrast(m);
     case Filter::kNone:
       break;
@@ -35,6 +54,8 @@ const char* filter_name(Filter f) {
       return "sharp";
     case Filter::kLocalContrast:
       return "contrast";
+    case Filter::kDeblur:
+      return "deblur";
     case Filter::kNone:
       break;
   }

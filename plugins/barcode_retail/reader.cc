@@ -57,12 +57,32 @@ View full_view(const cv::Mat& gray) {
   return v;
 }
 
-// `v` through `f`, named after both.
+// `v` through `f`, named after both. For kDeblur, `v` must have been sampled
+// from the deconvolved photo.
 View filtered(const View& v, Filter f) {
+  if (f == Filter::kNone) return v;
   View out = v;
-  out.image = apply_filter(f, v.image);
+  // View pixels per photo pixel along the view's rows.
+  const double scale = 1.0 / std::max(1e-6, std::hypot(v.to_image(0, 0), v.to_image(1, 0)));
+  out.image = apply_filter(f, v.image, scale);
   out.filter = f;
   out.name = v.name + filter_name(f);
+  return out;
+}
+
+// The photo deconvolved where enhanced views are cut from it: all of a small
+// frame, each region's surroundings in a large one (deconvolution is the
+// expensive filter; at photo resolution its kernel is a few pixels wide).
+cv::Mat deblurred_photo(const cv::Mat& gray, const std::vector<Candidate>& found, bool whole) {
+  if (whole) return deconvolve_gaussian(gray, kDeblurSigma, kDeblurIterations);
+  cv::Mat out = gray.clone();
+  const cv::Rect frame(0, 0, gray.cols, gray.rows);
+  for (const Candidate& c : found) {
+    cv::RotatedRect grown = c.box;
+    grown.size.width *= 1.8f, grown.size.height = grown.size.height * 1.8f + 16;
+    const cv::Rect roi = grown.boundingRect() & frame;
+    if (roi.area() > 0) deconvolve_gaussian(gray(roi), kDeblurSigma, kDeblurIterations).copyTo(out(roi));
+  }
   return out;
 }
 
@@ -86,9 +106,8 @@ View crop_view(const cv::Mat& gray, const cv::RotatedRect& box, double margin, d
 
 // A box around what a decoder claimed, in original pixels, oriented along the
 // scan direction of the view it was read in.
-cv::RotatedRect box_along_scan(const std::vector<Point>& pts, const View& v) {
-  const double dx = v.to_image(0, 0), dy = v.to_image(1, 0);
-  const double t = std::atan2(dy, dx), ct = std::cos(t), st = std::sin(t);
+cv::RotatedRect box_along(const std::vector<Point>& pts, double t) {
+  const double ct = std::cos(t), st = std::sin(t);
   double a0 = 1e18, a1 = -1e18, b0 = 1e18, b1 = -1e18, cu = 0, cv_ = 0;
   for (const Point& p : pts) cu += p.u / pts.size(), cv_ += p.v / pts.size();
   for (const Point& p : pts) {
@@ -102,8 +121,26 @@ cv::RotatedRect box_along_scan(const std::vector<Point>& pts, const View& v) {
                          cv::Size2f(static_cast<float>(len), static_cast<float>(across)), static_cast<float>(t * 180 / CV_PI));
 }
 
-cv::RotatedRect box_of_read(const Observation& o, const View& v) {
-  return box_along_scan({o.corners.begin(), o.corners.end()}, v);
+cv::RotatedRect box_along_scan(const std::vector<Point>& pts, const View& v) {
+  return box_along(pts, std::atan2(v.to_image(1, 0), v.to_image(0, 0)));
+}
+
+// The box to re-read `o` from. A view that was not turned upright scans its rows
+// whatever the bars' angle, so there the direction comes from the localiser
+// region the read lies in, if any.
+cv::RotatedRect box_of_read(const Observation& o, const View& v, const std::vector<Candidate>& found) {
+  const std::vector<Point> pts(o.corners.begin(), o.corners.end());
+  if (!v.aligned) {
+    cv::Point2f centre(0, 0);
+    for (const Point& p : pts) centre += cv::Point2f(p.u / 4, p.v / 4);
+    for (const Candidate& c : found) {
+      cv::Point2f q[4];
+      c.box.points(q);
+      if (cv::pointPolygonTest(std::vector<cv::Point2f>(q, q + 4), centre, false) >= 0)
+        return box_along(pts, c.box.angle * CV_PI / 180.0);
+    }
+  }
+  return box_along_scan(pts, v);
 }
 
 // Normalises one job's reads; zbar reports an add-on as its own symbol, so it
@@ -262,6 +299,11 @@ ReadResult Reader::read(const cv::Mat& gray) {
       decode_views(pool_, views, views.size() - 1, obs, result.crashes);
     }
 
+    // Enhanced views of kDeblur are cut from the deconvolved photo (made on
+    // entry to the enhancement round), all others from the photo itself.
+    cv::Mat deblurred;
+    auto source = [&](Filter f) -> const cv::Mat& { return f == Filter::kDeblur ? deblurred : gray; };
+
     // Confirmation round: a read seen in one view only is re-read from a crop
     // cut around what the decoder itself reported. Only reads from views at or
     // after `from_view` ask (the second round serves the enhanced views).
@@ -288,10 +330,18 @@ ReadResult Reader::read(const cv::Mat& gray) {
           views.push_back(padded_view(src));
         }
         // Wider margins when the add-on (right of the main symbol) must be inside.
-        View re = crop_view(gray, box_of_read(o, src), addon_reads ? 0.6 : 0.35, src.fine ? 900 : 400,
+        View re = crop_view(source(src.filter), box_of_read(o, src, found), addon_reads ? 0.6 : 0.35, src.fine ? 900 : 400,
                             "recrop" + std::to_string(views.size()));
         if (src.filter != Filter::kNone) re = filtered(re, src.filter);
         const int candidate = src.candidate;
+        // A lone read from an enhanced view is also re-read through the other
+        // filters: an independent look at the same pixels.
+        if (unconfirmed && from_view > 0)
+          for (Filter f : {Filter::kNone, Filter::kUnsharp, Filter::kLocalContrast, Filter::kDeblur})
+            if (f != src.filter) {
+              const View other = crop_view(source(f), box_of_read(o, src, found), 0.35, 900, "reread" + std::to_string(views.size()));
+              views.push_back(filtered(other, f));
+            }
         views.push_back(std::move(re));
         // A read from a region crop is also retried on that region cut wider and
         // sampled finer: other pixels, same symbol.
@@ -304,30 +354,33 @@ ReadResult Reader::read(const cv::Mat& gray) {
     confirm_round(0);
     confirm_ms = ms_since(t3);
 
-    // Nothing accepted yet: small or blurred symbols. Try finer sampling and an
-    // unsharp mask, whole frame (small frames) and regions. Costs only on misses.
+    // Nothing accepted yet: small, blurred or badly lit symbols. Try finer
+    // sampling, each through every filter, of the whole frame (small frames)
+    // and of the regions. Costs only on misses.
     const auto t4 = Clock::now();
     bool accepted = false;
     for (const Judged& j : judge(obs, config_.catalogue)) accepted = accepted || j.verdict == CHECKOUT_READ_ACCEPTED;
     if (!accepted) {
       const size_t first_enhanced = views.size();
-      const Filter filters[] = {Filter::kUnsharp, Filter::kLocalContrast};
-      if (gray.total() <= kFullFrameMaxPixels / 2) {
-        View up;
-        cv::resize(views.front().image, up.image, cv::Size(), 2, 2, cv::INTER_CUBIC);
-        const cv::Matx23d& f = views.front().to_image;
-        up.to_image = cv::Matx23d(f(0, 0) / 2, 0, f(0, 2), 0, f(1, 1) / 2, f(1, 2));
-        up.name = "up2";
-        up.fine = true;
-        views.push_back(up);
-        for (Filter f : filters) views.push_back(filtered(up, f));
-      }
-      for (size_t i = 0; i < found.size(); ++i) {
-        View fine = crop_view(gray, found[i].box, 0.25, 1200, "fine" + std::to_string(i));
-        fine.fine = true;
-        fine.candidate = static_cast<int>(i);
-        views.push_back(fine);
-        for (Filter f : filters) views.push_back(filtered(fine, f));
+      const bool up2 = gray.total() <= kFullFrameMaxPixels / 2;
+      deblurred = deblurred_photo(gray, found, up2);
+      for (Filter f : {Filter::kNone, Filter::kUnsharp, Filter::kLocalContrast, Filter::kDeblur}) {
+        if (up2) {
+          const View whole = full_view(source(f));
+          View up;
+          cv::resize(whole.image, up.image, cv::Size(), 2, 2, cv::INTER_CUBIC);
+          const cv::Matx23d& m = whole.to_image;
+          up.to_image = cv::Matx23d(m(0, 0) / 2, 0, m(0, 2), 0, m(1, 1) / 2, m(1, 2));
+          up.name = "up2";
+          up.fine = true;
+          views.push_back(filtered(up, f));
+        }
+        for (size_t i = 0; i < found.size(); ++i) {
+          View fine = crop_view(source(f), found[i].box, 0.25, 1200, "fine" + std::to_string(i));
+          fine.fine = true;
+          fine.candidate = static_cast<int>(i);
+          views.push_back(filtered(fine, f));
+        }
       }
       if (views.size() > first_enhanced) {
         decode_views(pool_, views, first_enhanced, obs, result.crashes);

@@ -95,7 +95,7 @@ TEST_F(BarcodeRetailDataset, AllRetailImagesAtZeroDegrees) {
   RecordProperty("crashes_contained", s.crashes);
   std::printf("0 deg: %d/%d correct, %d wrong, %d crashes contained\n", s.correct, s.images, s.wrong, s.crashes);
   EXPECT_EQ(s.wrong, 0);
-  EXPECT_GE(s.correct, 192);  // measured 195 (target 195)
+  EXPECT_GE(s.correct, 193);  // measured 196 (target 195)
 }
 
 TEST_F(BarcodeRetailDataset, RotatedSampleKeepsMostReads) {

@@ -59,10 +59,36 @@ TEST(BarcodeRetailEnhance, UnsharpMaskSteepensABlurredEdge) {
 TEST(BarcodeRetailEnhance, ApplyFilterDispatches) {
   cv::Mat m(64, 64, CV_8UC1, cv::Scalar(0));
   paint_bars(m, {0, 0, 64, 64}, 40, 60);
-  EXPECT_EQ(cv::norm(apply_filter(Filter::kNone, m), m, cv::NORM_INF), 0);
-  EXPECT_EQ(cv::norm(apply_filter(Filter::kLocalContrast, m), equalise_local_contrast(m), cv::NORM_INF), 0);
-  EXPECT_EQ(cv::norm(apply_filter(Filter::kUnsharp, m), unsharp_mask(m, 2.0, 1.5), cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(apply_filter(Filter::kNone, m, 1.0), m, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(apply_filter(Filter::kLocalContrast, m, 1.0), equalise_local_contrast(m), cv::NORM_INF), 0);
+  // The deconvolution happens before resampling; the view gets the contrast step.
+  EXPECT_EQ(cv::norm(apply_filter(Filter::kDeblur, m, 1.0), equalise_local_contrast(m), cv::NORM_INF), 0);
   EXPECT_STREQ(filter_name(Filter::kLocalContrast), "contrast");
+  EXPECT_STREQ(filter_name(Filter::kDeblur), "deblur");
+}
+
+TEST(BarcodeRetailEnhance, UnsharpSigmaIsInPhotoPixels) {
+  cv::Mat m(64, 64, CV_8UC1, cv::Scalar(0));
+  paint_bars(m, {0, 0, 64, 64}, 40, 200);
+  // A view sampled 3x finer than the photo gets a 3x wider kernel.
+  EXPECT_EQ(cv::norm(apply_filter(Filter::kUnsharp, m, 3.0), unsharp_mask(m, 3.0, 1.5), cv::NORM_INF), 0);
+  EXPECT_GT(cv::norm(apply_filter(Filter::kUnsharp, m, 3.0), unsharp_mask(m, 1.0, 1.5), cv::NORM_INF), 0);
+  // Never narrower than one view pixel.
+  EXPECT_EQ(cv::norm(apply_filter(Filter::kUnsharp, m, 0.5), unsharp_mask(m, 1.0, 1.5), cv::NORM_INF), 0);
+}
+
+TEST(BarcodeRetailEnhance, DeconvolutionUndoesAGaussianBlur) {
+  // Bars three pixels wide, blurred by the point-spread function it assumes:
+  // the restored image is closer to the sharp one than the blurred image is.
+  cv::Mat sharp(48, 96, CV_8UC1, cv::Scalar(230));
+  for (int x = 12; x < 84; x += 6) sharp(cv::Rect(x, 0, 3, 48)).setTo(25);
+  cv::Mat blurred;
+  cv::GaussianBlur(sharp, blurred, {0, 0}, kDeblurSigma);
+  const cv::Mat restored = deconvolve_gaussian(blurred, kDeblurSigma, kDeblurIterations);
+  ASSERT_EQ(restored.size(), sharp.size());
+  ASSERT_EQ(restored.type(), CV_8UC1);
+  const cv::Rect inner(8, 8, 80, 32);
+  EXPECT_LT(cv::norm(restored(inner), sharp(inner), cv::NORM_L2), 0.7 * cv::norm(blurred(inner), sharp(inner), cv::NORM_L2));
 }
 
 }  // namespace
