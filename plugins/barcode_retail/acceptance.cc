@@ -127,7 +127,16 @@ std::vector<Judged> judge(const std::vector<Observation>& observations, const st
     for (const auto& [addon, srcs] : addon_sources)
       if (srcs.size() >= 2 && j.read.addon.empty()) attach_addon(j.read, addon);
     j.in_catalogue = !j.read.gtin14.empty() && catalogue.count(j.read.gtin14) > 0;
-    const bool confirmed = j.read.has_check ? (j.confirmations >= 2 || j.in_catalogue) : decoders.size() >= 2;
+    // zbar 0.23 drops Code 128's FNC4 without a trace, so its plain Code 128
+    // text can be another string than the symbol's, however often it repeats
+    // (code128-1/6.png scaled 1.5x: "ssss1234ssabszz" in two zbar views, ZXing
+    // silent). Such text counts only with ZXing among the sources. GS1-128
+    // cannot carry FNC4 characters.
+    const bool zbar_only_code128 =
+        j.read.symbology == "Code128" && decoders.count(static_cast<int>(Decoder::kZxing)) == 0;
+    const bool confirmed = zbar_only_code128 ? false
+                           : j.read.has_check ? (j.confirmations >= 2 || j.in_catalogue)
+                                              : decoders.size() >= 2;
     j.verdict = confirmed ? CHECKOUT_READ_ACCEPTED : CHECKOUT_READ_UNCONFIRMED;
   }
   // Different valid readings of overlapping outlines: one label read two ways.

@@ -321,8 +321,21 @@ ReadResult Reader::read(const cv::Mat& gray) {
         for (int i : j.observations)
           if (!obs[i].read.addon.empty()) pick = i;
         const Observation& o = obs[pick];
-        if (static_cast<size_t>(o.view) < from_view) continue;
+        // Reads from before `from_view` had their re-crops; a lone one among
+        // them still gets the filtered re-reads of the enhancement round.
+        const bool earlier = static_cast<size_t>(o.view) < from_view;
+        const bool reread_filtered = unconfirmed && from_view > 0;
+        if (earlier && !reread_filtered) continue;
         const View src = views[o.view];  // a copy: views grows below
+        // A lone read is also re-read through the other filters: an
+        // independent look at the same pixels.
+        if (reread_filtered)
+          for (Filter f : {Filter::kNone, Filter::kUnsharp, Filter::kLocalContrast, Filter::kDeblur})
+            if (f != src.filter) {
+              const View other = crop_view(source(f), box_of_read(o, src, found), 0.35, 900, "reread" + std::to_string(views.size()));
+              views.push_back(filtered(other, f));
+            }
+        if (earlier) continue;
         // A read of the whole frame is also retried on the frame with a quiet
         // zone added (renders cut tight to the symbol trip the decoders).
         if (unconfirmed && src.name == "full" && !padded) {
@@ -332,21 +345,11 @@ ReadResult Reader::read(const cv::Mat& gray) {
         // Wider margins when the add-on (right of the main symbol) must be inside.
         View re = crop_view(source(src.filter), box_of_read(o, src, found), addon_reads ? 0.6 : 0.35, src.fine ? 900 : 400,
                             "recrop" + std::to_string(views.size()));
-        if (src.filter != Filter::kNone) re = filtered(re, src.filter);
-        const int candidate = src.candidate;
-        // A lone read from an enhanced view is also re-read through the other
-        // filters: an independent look at the same pixels.
-        if (unconfirmed && from_view > 0)
-          for (Filter f : {Filter::kNone, Filter::kUnsharp, Filter::kLocalContrast, Filter::kDeblur})
-            if (f != src.filter) {
-              const View other = crop_view(source(f), box_of_read(o, src, found), 0.35, 900, "reread" + std::to_string(views.size()));
-              views.push_back(filtered(other, f));
-            }
-        views.push_back(std::move(re));
+        views.push_back(filtered(re, src.filter));
         // A read from a region crop is also retried on that region cut wider and
         // sampled finer: other pixels, same symbol.
-        if (unconfirmed && candidate >= 0 && from_view == 0)
-          views.push_back(crop_view(gray, found[candidate].box, 0.4, 900, "wide" + std::to_string(candidate)));
+        if (unconfirmed && src.candidate >= 0 && from_view == 0)
+          views.push_back(crop_view(gray, found[src.candidate].box, 0.4, 900, "wide" + std::to_string(src.candidate)));
       }
       if (views.size() > before) decode_views(pool_, views, before, obs, result.crashes);
     };

@@ -2,6 +2,8 @@
 // onto a textured 2 MP canvas. Fast mode (localised crops) vs the paper's sweep
 // (full frame at 8 rotations), 1 and 2 worker processes. Wall time (the work
 // runs in worker processes, so CPU time of this process means nothing).
+// BM_ReadNoBarcode is the same canvas without the photo: the fast mode's worst
+// case, every round (fallback, confirmation, enhancement) runs and finds nothing.
 #include <benchmark/benchmark.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -17,13 +19,18 @@ namespace {
 constexpr const char* kPhoto = CHECKOUT_SOURCE_DIR "/../shared/data/barcodes/ean13-1/1.png";
 constexpr const char* kExpected = "8413000065504";
 
-cv::Mat make_frame() {
-  const cv::Mat photo = cv::imread(kPhoto, cv::IMREAD_GRAYSCALE);
-  if (photo.empty()) return {};
+cv::Mat make_canvas() {
   cv::Mat canvas(1200, 1600, CV_8UC1);
   cv::RNG rng(4);
   rng.fill(canvas, cv::RNG::NORMAL, 140, 25);
   cv::GaussianBlur(canvas, canvas, {0, 0}, 3);  // a cloth-like background, not flat
+  return canvas;
+}
+
+cv::Mat make_frame() {
+  const cv::Mat photo = cv::imread(kPhoto, cv::IMREAD_GRAYSCALE);
+  if (photo.empty()) return {};
+  cv::Mat canvas = make_canvas();
   const cv::Point2f at(850, 560);
   cv::Mat r = cv::getRotationMatrix2D({photo.cols / 2.0f, photo.rows / 2.0f}, 30.0, 1.0);
   r.at<double>(0, 2) += at.x - photo.cols / 2.0;
@@ -57,6 +64,31 @@ void BM_Read(benchmark::State& state) {
   state.SetLabel(std::string(cfg.mode == Mode::kFast ? "fast" : "sweep") + ", " + std::to_string(cfg.threads) +
                  " worker(s)");
 }
+
+void BM_ReadNoBarcode(benchmark::State& state) {
+  const cv::Mat frame = make_canvas();
+  ReaderConfig cfg;
+  cfg.threads = static_cast<int>(state.range(0));
+  cfg.worker_path = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkout-barcode-worker";
+  Reader reader(cfg);
+  int accepted = 0, runs = 0;
+  for (auto _ : state) {
+    const ReadResult r = reader.read(frame);
+    ++runs;
+    for (const Symbol& s : r.symbols) accepted += s.judged.verdict == CHECKOUT_READ_ACCEPTED;
+  }
+  state.counters["accepted_reads"] = runs ? static_cast<double>(accepted) / runs : 0;
+  state.SetLabel("fast, " + std::to_string(cfg.threads) + " worker(s), no barcode");
+}
+
+BENCHMARK(BM_ReadNoBarcode)
+    ->ArgNames({"threads"})
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
 
 BENCHMARK(BM_Read)
     ->ArgNames({"sweep", "threads"})

@@ -128,6 +128,18 @@ TEST(BarcodeRetailAcceptance, ZbarWithoutFnc4SupportsZxingLatin1Text) {
   EXPECT_EQ(k[0].verdict, CHECKOUT_READ_CONFLICT);
 }
 
+TEST(BarcodeRetailAcceptance, PlainCode128FromZbarAloneIsNotAccepted) {
+  // zbar may have dropped FNC4 shifts: its text alone is not proof of the symbol's.
+  const auto zbar_only = judge({code128("ssss1234", Decoder::kZbar, 0), code128("ssss1234", Decoder::kZbar, 1)}, {});
+  ASSERT_EQ(zbar_only.size(), 1u);
+  EXPECT_EQ(zbar_only[0].confirmations, 2);
+  EXPECT_EQ(zbar_only[0].verdict, CHECKOUT_READ_UNCONFIRMED);
+  const auto with_zxing = judge({code128("ssss1234", Decoder::kZbar, 0), code128("ssss1234", Decoder::kZxing, 1)}, {});
+  EXPECT_EQ(with_zxing.at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  const auto zxing_only = judge({code128("ssss1234", Decoder::kZxing, 0), code128("ssss1234", Decoder::kZxing, 1)}, {});
+  EXPECT_EQ(zxing_only.at(0).verdict, CHECKOUT_READ_ACCEPTED);
+}
+
 TEST(BarcodeRetailAcceptance, AddOnNeedsTwoSources) {
   auto a = ean("9780735200449", Decoder::kZxing, 0);
   auto b = ean("9780735200449", Decoder::kZbar, 0);
