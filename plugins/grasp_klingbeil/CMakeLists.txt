@@ -11,7 +11,8 @@ add_library(grasp_klingbeil_core STATIC
   planar_grasps.cc
   robust_grasps.cc
   gripper_collision.cc
-  planner.cc)
+  planner.cc
+  top_down_view.cc)
 target_include_directories(grasp_klingbeil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(grasp_klingbeil_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(grasp_klingbeil_core

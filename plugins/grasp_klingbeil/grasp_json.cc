@@ -28,7 +28,9 @@ std::string plan_to_json(const std::vector<Grasp>& grasps, const std::string& re
                     {"collision_free", g.collision_free},
                     {"points_in_boxes", g.points_in_boxes},
                     {"search_angle_deg", g.search_angle_deg},
-                    {"closing_level", g.closing_level}});
+                    {"closing_level", g.closing_level},
+                    {"view", g.view == GraspView::kTopDown ? "top_down" : "camera"},
+                    {"centre_offset", g.centre_offset}});
   }
   out["grasps"] = list;
   return out.dump(2);

@@ -15,6 +15,7 @@
 #include "planar_grasps.h"
 #include "robust_grasps.h"
 #include "surface_normals.h"
+#include "top_down_view.h"
 
 namespace checkout::grasp_klingbeil {
 namespace {
@@ -47,8 +48,12 @@ void parallel_for(int n, int threads, Job&& job) {
   for (auto& t : pool) t.join();
 }
 
-Grasp to_base_frame(const RobustGrasp& r, const DepthFrameView& frame, const PlannerConfig& c) {
-  const Eigen::Isometry3d& T = frame.camera_pose;
+// `view_pose` is the planning view's optical frame in the base frame; contacts are
+// projected into the input camera for contact_px.
+Grasp to_base_frame(const RobustGrasp& r, const Eigen::Isometry3d& view_pose, const DepthFrameView& frame,
+                    const PlannerConfig& c) {
+  const Eigen::Isometry3d& T = view_pose;
+  const Eigen::Isometry3d to_input = frame.camera_pose.inverse();
   const Intrinsics& k = frame.intrinsics;
   Grasp g;
   const Eigen::Matrix3d R = T.linear() * r.rotation;
@@ -61,8 +66,8 @@ Grasp to_base_frame(const RobustGrasp& r, const DepthFrameView& frame, const Pla
   g.score = r.score;
   for (int i = 0; i < 2; ++i) {
     g.contact[i] = T * r.contact[i];
-    g.contact_px[i] = {k.fx * r.contact[i].x() / r.contact[i].z() + k.cx,
-                       k.fy * r.contact[i].y() / r.contact[i].z() + k.cy};
+    const Eigen::Vector3d p = to_input * g.contact[i];
+    g.contact_px[i] = {k.fx * p.x() / p.z() + k.cx, k.fy * p.y() / p.z() + k.cy};
   }
   g.pregrasp = g.position - c.pregrasp_distance * g.approach;
   g.search_angle_deg = c.search_angles_deg[r.angle];
@@ -99,60 +104,109 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   const auto t_start = Clock::now();
   const std::clock_t cpu_start = std::clock();
 
+  // An identity pose is a frame from a file, whose base frame is unknown: only the
+  // camera's own view can be planned in, with no table-plane preference.
+  const bool pose_known = !frame.camera_pose.matrix().isIdentity(1e-12);
+  const bool top_down = pose_known && c.approach_view != "camera";
+  const bool camera = !top_down || c.approach_view == "both";
+  std::vector<Grasp> candidates;
+  if (camera) {
+    const ViewInput in{frame.xyz, frame.width, frame.height, frame.intrinsics, frame.camera_pose, pose_known,
+                       c.max_hole_px, c.desired_grasp_depth, GraspView::kCamera};
+    plan_view(in, frame, &candidates);
+  }
+  if (top_down) {
+    const auto t = Clock::now();
+    const TopDownView v =
+        render_top_down(frame.xyz, frame.width, frame.height, frame.camera_pose, frame.intrinsics, c);
+    report_.times.prepare_ms += ms_since(t);
+    report_.top_down_pixels = v.seen_pixels;
+    const ViewInput in{v.xyz.data(), v.width, v.height, v.intrinsics, v.pose, true, c.top_down_max_hole_px,
+                       c.top_down_desired_grasp_depth, GraspView::kTopDown};
+    plan_view(in, frame, &candidates);
+  }
+
+  // Collision-free first (when asked), then the top-down view's grasps (robot_sim,
+  // issue 5: 80 % held against 55 % for the camera view's), then grasps near the
+  // item's middle, then level closings, then J_G. The camera view is the fallback for what cannot be grasped from
+  // above (a box wider than s_max both ways, lying flat).
+  std::stable_sort(candidates.begin(), candidates.end(), [&](const Grasp& a, const Grasp& b) {
+    if (c.rank_collision_free_first && a.collision_free != b.collision_free) return a.collision_free;
+    if (a.view != b.view) return a.view == GraspView::kTopDown;
+    const bool a_centred = a.centre_offset <= c.max_centre_offset, b_centred = b.centre_offset <= c.max_centre_offset;
+    if (a_centred != b_centred) return a_centred;
+    if (a.closing_level != b.closing_level) return a.closing_level;
+    return a.score > b.score;
+  });
+  if (static_cast<int>(candidates.size()) > c.top_n) candidates.resize(c.top_n);
+  for (const Grasp& g : candidates) report_.colliding += !g.collision_free;
+  report_.grasps = static_cast<int>(candidates.size());
+  report_.times.total_ms = ms_since(t_start);
+  report_.times.cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  return candidates;
+}
+
+void Planner::plan_view(const ViewInput& in, const DepthFrameView& frame, std::vector<Grasp>* out) {
+  PlannerConfig c = config_;
+  c.max_hole_px = in.max_hole_px;
+  c.desired_grasp_depth = in.desired_grasp_depth;
+
   auto t = Clock::now();
-  PlanningImage img = make_planning_image(frame.xyz, frame.width, frame.height, frame.intrinsics, c);
-  report_.times.prepare_ms = ms_since(t);
+  PlanningImage img = make_planning_image(in.xyz, in.width, in.height, in.intrinsics, c);
+  report_.times.prepare_ms += ms_since(t);
 
   t = Clock::now();
-  report_.filled_pixels = densify(img, c);
-  report_.times.densify_ms = ms_since(t);
+  report_.filled_pixels += densify(img, c);
+  report_.times.densify_ms += ms_since(t);
   for (int i = 0; i < img.width * img.height; ++i) report_.valid_pixels += img.valid(i);
 
   t = Clock::now();
   std::vector<float> normals = estimate_normals(img, c);
   const std::vector<float> edge_normals = occluding_edge_normals(img, c);
   if (c.distrust_normals_near_edges) drop_normals_near_edges(img, edge_normals, c, &normals);
-  report_.times.normals_ms = ms_since(t);
+  report_.times.normals_ms += ms_since(t);
 
   t = Clock::now();
-  if (lines_width_ != img.width || lines_height_ != img.height) {
-    lines_.clear();
-    for (double a : c.search_angles_deg) lines_.emplace_back(img.width, img.height, a);
-    lines_width_ = img.width;
-    lines_height_ = img.height;
+  const std::pair<int, int> size{img.width, img.height};
+  // Top-down views change size with the scene: keep the cache small.
+  if (!lines_.count(size) && lines_.size() >= 4) lines_.clear();
+  std::vector<SearchLines>& lines = lines_[size];
+  if (lines.empty())
+    for (double a : c.search_angles_deg) lines.emplace_back(img.width, img.height, a);
+  std::vector<AnglePlanarGrasps> planar(lines.size());
+  parallel_for(static_cast<int>(lines.size()), c.threads,
+               [&](int a) { planar[a] = find_planar_grasps(img, normals, edge_normals, lines[a], c); });
+  for (size_t a = 0; a < planar.size(); ++a) {
+    if (report_.planar_per_angle.size() <= a) report_.planar_per_angle.push_back(0);
+    report_.planar_per_angle[a] += static_cast<int64_t>(planar[a].grasps.size());
+    report_.pairs_evaluated += planar[a].pairs_evaluated;
   }
-  std::vector<AnglePlanarGrasps> planar(lines_.size());
-  parallel_for(static_cast<int>(lines_.size()), c.threads,
-               [&](int a) { planar[a] = find_planar_grasps(img, normals, edge_normals, lines_[a], c); });
-  for (const auto& p : planar) {
-    report_.planar_per_angle.push_back(static_cast<int64_t>(p.grasps.size()));
-    report_.pairs_evaluated += p.pairs_evaluated;
-  }
-  report_.times.planar_ms = ms_since(t);
+  report_.times.planar_ms += ms_since(t);
 
   t = Clock::now();
   SamplingStats st;
   const int max_candidates = c.rank_collision_free_first ? c.candidate_factor * c.top_n : c.top_n;
-  // The base frame's up axis (the table normal) seen from the camera; an identity
-  // pose is a frame from a file, whose base frame is unknown.
-  const bool pose_known = !frame.camera_pose.matrix().isIdentity(1e-12);
-  const Eigen::Vector3d table_normal = frame.camera_pose.linear().transpose() * Eigen::Vector3d::UnitZ();
+  // The base frame's up axis (the table normal) seen from this view.
+  const Eigen::Vector3d table_normal = in.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
   std::vector<RobustGrasp> robust =
-      find_robust_grasps(img, planar, c, max_candidates, &st, pose_known ? &table_normal : nullptr);
-  report_.samples = st.samples;
-  report_.no_partner = st.no_partner;
-  report_.infeasible = st.infeasible;
-  report_.scored = st.scored;
-  report_.times.robust_ms = ms_since(t);
+      find_robust_grasps(img, planar, c, max_candidates, &st, in.pose_known ? &table_normal : nullptr);
+  report_.samples += st.samples;
+  report_.no_partner += st.no_partner;
+  report_.infeasible += st.infeasible;
+  report_.scored += st.scored;
+  report_.times.robust_ms += ms_since(t);
 
   t = Clock::now();
   // Checked against the planning image's points: nearest point per block, so no
   // thinner than the full frame, at a quarter of the cost.
   const SceneCloud scene{img.xyz.data(), img.width, img.height, img.intrinsics};
-  std::vector<Grasp> free, colliding;
+  int free = 0;
   for (size_t r = 0; r < robust.size(); ++r) {
-    if (static_cast<int>(r) >= c.top_n && static_cast<int>(free.size()) >= c.top_n) break;
-    Grasp g = to_base_frame(robust[r], frame, c);
+    if (static_cast<int>(r) >= c.top_n && free >= c.top_n) break;
+    if (in.view == GraspView::kTopDown) widen_toward_unseen(img, c, &robust[r]);
+    Grasp g = to_base_frame(robust[r], in.pose, frame, c);
+    g.view = in.view;
+    if (in.view == GraspView::kTopDown) g.centre_offset = centre_offset(img, robust[r]);
     g.points_in_boxes = count_points_in_boxes(gripper_boxes(robust[r], c), scene);
     ++report_.collision_checks;
     g.collision_free = true;
@@ -161,27 +215,10 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
       ++report_.claim_checked;
       report_.claim_free += g.collision_free;
     }
-    (g.collision_free ? free : colliding).push_back(g);
+    free += g.collision_free;
+    out->push_back(g);
   }
-  std::vector<Grasp> out;
-  if (c.rank_collision_free_first) {
-    out = free;
-    for (const Grasp& g : colliding) out.push_back(g);
-  } else {
-    out = free;
-    out.insert(out.end(), colliding.begin(), colliding.end());
-    std::stable_sort(out.begin(), out.end(), [](const Grasp& a, const Grasp& b) {
-      if (a.closing_level != b.closing_level) return a.closing_level;
-      return a.score > b.score;
-    });
-  }
-  if (static_cast<int>(out.size()) > c.top_n) out.resize(c.top_n);
-  for (const Grasp& g : out) report_.colliding += !g.collision_free;
-  report_.grasps = static_cast<int>(out.size());
-  report_.times.collision_ms = ms_since(t);
-  report_.times.total_ms = ms_since(t_start);
-  report_.times.cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-  return out;
+  report_.times.collision_ms += ms_since(t);
 }
 
 std::string Planner::last_report_json() const {
@@ -191,6 +228,7 @@ std::string Planner::last_report_json() const {
                      {"planar", s.planar_ms},     {"robust", s.robust_ms},   {"collision", s.collision_ms},
                      {"total", s.total_ms},       {"cpu", s.cpu_ms}};
   j["counts"] = {{"valid_pixels", report_.valid_pixels},
+                 {"top_down_pixels", report_.top_down_pixels},
                  {"filled_pixels", report_.filled_pixels},
                  {"planar_per_angle", report_.planar_per_angle},
                  {"pairs_evaluated", report_.pairs_evaluated},

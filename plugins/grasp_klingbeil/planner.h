@@ -5,6 +5,8 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,12 @@ struct DepthFrameView {
   Eigen::Isometry3d camera_pose = Eigen::Isometry3d::Identity();
 };
 
+/// The depth image a grasp was planned in.
+enum class GraspView {
+  kCamera,   ///< the input frame: approach along the camera's optical axis (the paper)
+  kTopDown,  ///< a virtual downward camera rendered from it: approach along gravity
+};
+
 /// A returned grasp, in the robot base frame (gripper frame as in plugin.h).
 struct Grasp {
   Eigen::Vector3d position;          ///< midpoint of the contacts
@@ -42,6 +50,10 @@ struct Grasp {
   /// Closing axis within max_closing_tilt_deg of the table plane (always true
   /// when the camera pose is unknown, i.e. identity).
   bool closing_level = true;
+  GraspView view = GraspView::kCamera;
+  /// Top-down view only: distance from the grasp centre to the middle of the item
+  /// along the pads' width axis (centre_offset()); 0 in the camera view.
+  double centre_offset = 0;
 };
 
 /// Wall time of each stage of the last plan, milliseconds.
@@ -61,8 +73,9 @@ struct StageTimes {
 /// What the last plan did besides its grasps.
 struct PlanReport {
   StageTimes times;
-  int filled_pixels = 0;
+  int filled_pixels = 0;  ///< summed over the views planned in
   int valid_pixels = 0;
+  int top_down_pixels = 0;  ///< pixels of the top-down view that a real point reached
   std::vector<int64_t> planar_per_angle;
   int64_t pairs_evaluated = 0;
   int64_t samples = 0, no_partner = 0, infeasible = 0, scored = 0;
@@ -90,11 +103,25 @@ class Planner {
   std::string last_report_json() const;
 
  private:
+  /// One organized cloud to plan in, with its optical frame in the base frame.
+  struct ViewInput {
+    const float* xyz;
+    int width, height;
+    Intrinsics intrinsics;
+    Eigen::Isometry3d pose;
+    bool pose_known;
+    int max_hole_px;
+    double desired_grasp_depth;
+    GraspView view;
+  };
+  /// Appends the view's best distinct grasps (collision-checked, in the base
+  /// frame) to `out` and adds its counts and times to report_.
+  void plan_view(const ViewInput& in, const DepthFrameView& frame, std::vector<Grasp>* out);
+
   PlannerConfig config_;
   PlanReport report_;
   // Search lines depend only on the image size: kept across frames of one size.
-  std::vector<SearchLines> lines_;
-  int lines_width_ = 0, lines_height_ = 0;
+  std::map<std::pair<int, int>, std::vector<SearchLines>> lines_;
 };
 
 }  // namespace checkout::grasp_klingbeil

@@ -57,6 +57,11 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("rank_collision_free_first", c.rank_collision_free_first);
   v("candidate_factor", c.candidate_factor);
   v("max_closing_tilt_deg", c.max_closing_tilt_deg);
+  v("approach_view", c.approach_view);
+  v("top_down_max_hole_px", c.top_down_max_hole_px);
+  v("unseen_contact_margin", c.unseen_contact_margin);
+  v("top_down_desired_grasp_depth", c.top_down_desired_grasp_depth);
+  v("max_centre_offset", c.max_centre_offset);
 }
 
 void read_value(const json& j, const std::string& key, double& out) {
@@ -75,6 +80,10 @@ void read_value(const json& j, const std::string& key, uint64_t& out) {
 void read_value(const json& j, const std::string& key, bool& out) {
   if (!j.is_boolean()) throw std::invalid_argument("config: '" + key + "' must be true or false");
   out = j.get<bool>();
+}
+void read_value(const json& j, const std::string& key, std::string& out) {
+  if (!j.is_string()) throw std::invalid_argument("config: '" + key + "' must be a string");
+  out = j.get<std::string>();
 }
 void read_value(const json& j, const std::string& key, std::array<double, 3>& out) {
   if (!j.is_array() || j.size() != 3)
@@ -172,6 +181,15 @@ void validate(const PlannerConfig& c) {
   require(c.candidate_factor >= 1 && c.candidate_factor <= 100, "candidate_factor", "must be in [1, 100]");
   require(c.max_closing_tilt_deg >= 0 && c.max_closing_tilt_deg <= 90, "max_closing_tilt_deg",
           "must be in [0, 90]");
+  require(c.approach_view == "camera" || c.approach_view == "top_down" || c.approach_view == "both",
+          "approach_view", "must be \"camera\", \"top_down\" or \"both\"");
+  require(c.top_down_max_hole_px >= 0 && c.top_down_max_hole_px <= 200, "top_down_max_hole_px",
+          "must be in [0, 200]");
+  require(c.unseen_contact_margin >= 0 && c.unseen_contact_margin <= 0.05, "unseen_contact_margin",
+          "must be in [0, 0.05] m");
+  require(c.top_down_desired_grasp_depth > 0 && c.top_down_desired_grasp_depth <= c.max_grasp_depth,
+          "top_down_desired_grasp_depth", "must be in (0, max_grasp_depth]");
+  require(c.max_centre_offset >= 0, "max_centre_offset", "must be >= 0 m");
   require(c.collision_min_points >= 1, "collision_min_points", "must be >= 1");
 }
 

@@ -136,6 +136,30 @@ struct PlannerConfig {
   /// horizontal; issue 5). 35 keeps horizontal and diagonal closings from a 47 deg
   /// head camera (0 and ~29 deg tilt) and demotes vertical ones (~43 deg); 90 = off.
   double max_closing_tilt_deg = 35;
+  /// Which depth image grasps are planned in: "camera" (the input frame, approach
+  /// along its optical axis, as the paper), "top_down" (a virtual camera straight
+  /// above the table rendered from the frame's points: approach along gravity,
+  /// level closing) or "both" (candidates of both, ranked together). Frames
+  /// without a camera pose are planned in "camera" only.
+  std::string approach_view = "both";
+  /// max_hole_px for the top-down view: its holes are mostly the real camera's
+  /// shadow behind items, about as long as the item is tall.
+  int top_down_max_hole_px = 60;
+  /// In the top-down view, a contact with unmeasured pixels within this distance
+  /// outside it gets this much more room (see widen_toward_unseen): from a 47 deg
+  /// camera a lying cylinder's far flank hides 0.27 r past its last seen point.
+  double unseen_contact_margin = 0.008;
+  /// desired_grasp_depth for the top-down view. From above the fingers slide down
+  /// an item's flanks, and a convex item is widest halfway down: deeper contacts
+  /// sit nearer its equator (robot_sim soda bottle lying, 66 mm: 3/10 held at
+  /// 0.025, 9/10 at 0.032).
+  double top_down_desired_grasp_depth = 0.032;
+  /// Top-down grasps whose centre lies at most this far from the item's middle
+  /// along the pads (centre_offset()) rank first. J_G's S_ext looks only
+  /// ext_length past the pads, so on a long heavy item it cannot tell the middle
+  /// from near an end, where the weight's torque twists the item out of the pads
+  /// (robot_sim soda bottle, 0.62 kg: held at 13 mm, slipped at 39-67 mm).
+  double max_centre_offset = 0.025;
 };
 
 /// Parses a JSON object of settings over the defaults ("{}" = defaults).

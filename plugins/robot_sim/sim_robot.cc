@@ -259,7 +259,16 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
   const int it = std::countr_zero(both);
   grasp_xy_ = world_->item_pose(it).translation();
   grasp_approach_ = a;
-  msg << "closed on " << world_->item(it).name << " at " << gap * 1000 << " mm";
+  // How far the pads' centre line passes from the centre of mass: the lever of the
+  // gravity torque the pads' friction must hold on the lift.
+  Eigen::Vector3d com = world_->item_pose(it).translation() - g.pose.translation();
+  com.z() = 0;
+  Eigen::Vector3d closing = R.col(1);
+  closing.z() = 0;
+  if (closing.norm() > 1e-6) com -= com.dot(closing.normalized()) * closing.normalized();
+  const double lever = com.norm();
+  msg << "closed on " << world_->item(it).name << " at " << gap * 1000 << " mm, " << lever * 1000
+      << " mm from its centre";
   return {GraspResult::kHeld, msg.str()};
 }
 

@@ -1,6 +1,9 @@
 checkout_add_test(grasp_klingbeil_planner_test
   SOURCES planner_test.cc synthetic_frames.cc
   LIBS grasp_klingbeil_core)
+checkout_add_test(grasp_klingbeil_top_down_view_test
+  SOURCES top_down_view_test.cc synthetic_frames.cc
+  LIBS grasp_klingbeil_core)
 
 find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 checkout_add_test(grasp_klingbeil_frame_io_test

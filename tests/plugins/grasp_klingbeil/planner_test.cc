@@ -36,7 +36,9 @@ void expect_narrow_side_grasp(double tilt_deg) {
   const std::vector<Grasp> grasps = plan_in_world(f);
   ASSERT_FALSE(grasps.empty());
   const Grasp& g = grasps.front();
-  EXPECT_TRUE(on_object(f, g));
+  EXPECT_TRUE(on_object(f, g)) << "contacts " << g.contact[0].transpose() << " / " << g.contact[1].transpose()
+                               << " at px " << g.contact_px[0][0] << "," << g.contact_px[0][1] << " / "
+                               << g.contact_px[1][0] << "," << g.contact_px[1][1];
   EXPECT_GT(std::abs(g.closing.x()), 0.95) << "closing " << g.closing.transpose();
   EXPECT_LT(g.spread, PlannerConfig{}.max_spread);
   EXPECT_NEAR(g.spread, 0.06, 0.012);
@@ -72,7 +74,10 @@ TEST(GraspKlingbeilPlanner, TiltedCameraPoseMakesTheClosingAxisHorizontal) {
   const SyntheticFrame f = render(0.9, 43.0, SceneBox{{0, 0, 0.10}, {0.07, 0.05}}, std::nullopt);
   const double max_sin = std::sin(PlannerConfig{}.max_closing_tilt_deg * std::numbers::pi / 180.0);
 
-  PlannerConfig off;
+  // The camera view only: the top-down view's grasps are level by construction.
+  PlannerConfig camera;
+  camera.approach_view = "camera";
+  PlannerConfig off = camera;
   off.max_closing_tilt_deg = 90;
   const std::vector<Grasp> unconstrained = plan_in_world(f, off);
   ASSERT_FALSE(unconstrained.empty());
@@ -80,7 +85,7 @@ TEST(GraspKlingbeilPlanner, TiltedCameraPoseMakesTheClosingAxisHorizontal) {
       << "without the preference the best grasp should close in the camera's vertical plane; closing "
       << unconstrained.front().closing.transpose();
 
-  const std::vector<Grasp> grasps = plan_in_world(f);
+  const std::vector<Grasp> grasps = plan_in_world(f, camera);
   ASSERT_FALSE(grasps.empty());
   const Grasp& g = grasps.front();
   EXPECT_TRUE(g.closing_level);

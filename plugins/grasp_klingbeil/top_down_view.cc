@@ -1,0 +1,171 @@
+#include "top_down_view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace checkout::grasp_klingbeil {
+namespace {
+
+// The q-th quantile of v (v is reordered).
+float quantile(std::vector<float>& v, double q) {
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+// A window wider than this (pixels) is rendered coarser instead: the planner's
+// cost grows with the pixel count, and the real frame has no finer detail anyway.
+constexpr int kMaxSide = 1024;
+// Margin around the points' 1-99 % extent, metres.
+constexpr double kMargin = 0.02;
+
+}  // namespace
+
+TopDownView render_top_down(const float* xyz, int width, int height, const Eigen::Isometry3d& camera_pose,
+                            const Intrinsics& k, const PlannerConfig& c) {
+  Eigen::Vector3d x_axis = camera_pose.linear().col(0);
+  x_axis.z() = 0;
+  if (x_axis.norm() < 1e-6)
+    throw std::invalid_argument("top-down view: the camera's x axis is parallel to the table normal");
+  x_axis.normalize();
+  const Eigen::Vector3d z_axis = -Eigen::Vector3d::UnitZ();
+  Eigen::Matrix3d R;
+  R << x_axis, z_axis.cross(x_axis), z_axis;
+
+  // Points in a frame with the virtual camera's axes and the base origin.
+  const Eigen::Matrix3d to_q = R.transpose() * camera_pose.linear();
+  const Eigen::Vector3d to_q_t = R.transpose() * camera_pose.translation();
+  const float r2min = static_cast<float>(c.min_range * c.min_range);
+  const float r2max = static_cast<float>(c.max_range * c.max_range);
+  std::vector<Eigen::Vector3f> q;
+  std::vector<float> ranges;
+  const size_t n = static_cast<size_t>(width) * height;
+  q.reserve(n);
+  ranges.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    const float* p = xyz + 3 * i;
+    if (!(p[2] > 0)) continue;
+    const float r2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+    if (r2 < r2min || r2 > r2max) continue;
+    q.push_back((to_q * Eigen::Vector3d(p[0], p[1], p[2]) + to_q_t).cast<float>());
+    ranges.push_back(std::sqrt(r2));
+  }
+  if (q.size() < 100) throw std::invalid_argument("top-down view: fewer than 100 points in range");
+
+  std::vector<float> xs(q.size()), ys(q.size()), zs(q.size());
+  for (size_t i = 0; i < q.size(); ++i) {
+    xs[i] = q[i].x();
+    ys[i] = q[i].y();
+    zs[i] = q[i].z();
+  }
+  const double x0 = quantile(xs, 0.01) - kMargin, x1 = quantile(xs, 0.99) + kMargin;
+  const double y0 = quantile(ys, 0.01) - kMargin, y1 = quantile(ys, 0.99) + kMargin;
+  const double range = quantile(ranges, 0.5);
+  // q.z grows downward; the camera sits `range` above the median surface.
+  const double cam_z = quantile(zs, 0.5) - range;
+  const double pitch = std::max({range / k.fx, (x1 - x0) / kMaxSide, (y1 - y0) / kMaxSide});
+
+  TopDownView view;
+  view.width = std::max(16, static_cast<int>(std::ceil((x1 - x0) / pitch)));
+  view.height = std::max(16, static_cast<int>(std::ceil((y1 - y0) / pitch)));
+  const double f = range / pitch;
+  view.intrinsics = {f, f, 0.5 * (view.width - 1), 0.5 * (view.height - 1)};
+  const Eigen::Vector3d cam_q(0.5 * (x0 + x1), 0.5 * (y0 + y1), cam_z);
+  view.pose.linear() = R;
+  view.pose.translation() = R * cam_q;
+
+  const int w = view.width, h = view.height;
+  std::vector<float> depth(static_cast<size_t>(w) * h, std::numeric_limits<float>::infinity());
+  const Intrinsics& vk = view.intrinsics;
+  for (const Eigen::Vector3f& p : q) {
+    const double d = p.z() - cam_z;
+    if (d <= 0) continue;
+    const double u = vk.fx * (p.x() - cam_q.x()) / d + vk.cx;
+    const double v = vk.fy * (p.y() - cam_q.y()) / d + vk.cy;
+    const int uu = static_cast<int>(std::lround(u)), vv = static_cast<int>(std::lround(v));
+    if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+    float& z = depth[static_cast<size_t>(vv) * w + uu];
+    z = std::min(z, static_cast<float>(d));
+  }
+  view.xyz.assign(3 * depth.size(), std::numeric_limits<float>::quiet_NaN());
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      const float z = depth[i];
+      if (!std::isfinite(z)) continue;
+      view.xyz[3 * i] = static_cast<float>((u - vk.cx) / vk.fx) * z;
+      view.xyz[3 * i + 1] = static_cast<float>((v - vk.cy) / vk.fy) * z;
+      view.xyz[3 * i + 2] = z;
+      ++view.seen_pixels;
+    }
+  return view;
+}
+
+void widen_toward_unseen(const PlanningImage& img, const PlannerConfig& c, RobustGrasp* g) {
+  const Intrinsics& k = img.intrinsics;
+  const Eigen::Vector3d closing = g->rotation.col(1);
+  bool widened = false;
+  for (int side = 0; side < 2; ++side) {
+    const Eigen::Vector3d out = side == 0 ? -closing : closing;
+    const Eigen::Vector3d& p = g->contact[side];
+    // Unmeasured from within a planning pixel of the contact on, for the whole
+    // margin: a shadow, not the sliver a straight wall hides by perspective.
+    const double pixel = p.z() / k.fx;
+    bool unseen = false;
+    double run_start = -1;
+    for (double t = 0.5 * pixel; t <= 2 * pixel + c.unseen_contact_margin; t += 0.5 * pixel) {
+      const Eigen::Vector3d q = p + t * out;
+      const int u = static_cast<int>(std::lround(k.fx * q.x() / q.z() + k.cx));
+      const int v = static_cast<int>(std::lround(k.fy * q.y() / q.z() + k.cy));
+      if (u < 0 || v < 0 || u >= img.width || v >= img.height) break;
+      const bool measured = img.source[static_cast<size_t>(v) * img.width + u] >= 0;
+      if (run_start < 0) {
+        if (measured && t > 1.5 * pixel) break;
+        if (!measured) run_start = t;
+      } else if (measured) {
+        break;
+      }
+      if (run_start >= 0 && t - run_start >= c.unseen_contact_margin) {
+        unseen = true;
+        break;
+      }
+    }
+    if (!unseen) continue;
+    const double room = std::max(0.0, std::min(c.unseen_contact_margin, c.max_spread - g->spread));
+    g->contact[side] += room * out;
+    g->spread += room;
+    widened = widened || room > 0;
+  }
+  if (widened) g->position = 0.5 * (g->contact[0] + g->contact[1]);
+}
+
+double centre_offset(const PlanningImage& img, const RobustGrasp& g) {
+  const Intrinsics& k = img.intrinsics;
+  const Eigen::Vector3d w = g.rotation.col(2);
+  const double pixel = g.position.z() / k.fx;
+  double reach[2] = {0, 0};
+  for (int side = 0; side < 2; ++side) {
+    const Eigen::Vector3d dir = side == 0 ? w : -w;
+    int misses = 0;
+    for (double t = 0.5 * pixel; t <= 0.3; t += 0.5 * pixel) {
+      const Eigen::Vector3d q = g.position + t * dir;
+      const int u = static_cast<int>(std::lround(k.fx * q.x() / q.z() + k.cx));
+      const int v = static_cast<int>(std::lround(k.fy * q.y() / q.z() + k.cy));
+      if (u < 0 || v < 0 || u >= img.width || v >= img.height) break;
+      const float z = img.z(v * img.width + u);
+      // Depth grows downward: the item is there while its surface is above the contacts.
+      const bool on_item = !std::isnan(z) && z < g.position.z();
+      if (on_item) {
+        reach[side] = t;
+        misses = 0;
+      } else if (++misses > 4) {
+        break;
+      }
+    }
+  }
+  return 0.5 * std::abs(reach[0] - reach[1]);
+}
+
+}  // namespace checkout::grasp_klingbeil

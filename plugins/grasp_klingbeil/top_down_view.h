@@ -1,0 +1,63 @@
+// A virtual depth camera looking straight down at the table, rendered from the
+// real frame's points. Planning in it gives grasps that approach along gravity and
+// close level, which an oblique head camera's own optical axis cannot give.
+#ifndef CHECKOUT_PLUGINS_GRASP_KLINGBEIL_TOP_DOWN_VIEW_H_
+#define CHECKOUT_PLUGINS_GRASP_KLINGBEIL_TOP_DOWN_VIEW_H_
+
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "planner_config.h"
+#include "planning_image.h"
+#include "robust_grasps.h"
+
+namespace checkout::grasp_klingbeil {
+
+/// An organized cloud as a downward-looking pinhole camera would measure it.
+struct TopDownView {
+  int width = 0, height = 0;
+  Intrinsics intrinsics;
+  std::vector<float> xyz;  ///< width*height*3, virtual optical frame, NaN = not seen
+  /// Virtual optical frame in the robot base frame: z = -base z (down), x = the
+  /// real camera's x projected on the table plane.
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  int seen_pixels = 0;  ///< pixels that received a real point
+};
+
+/// Renders the real frame's points (those within [min_range, max_range] of the
+/// real camera) into a virtual camera above their median, at the real camera's
+/// median range so that a pixel covers about as much of the table as before.
+/// Each point lands on its nearest pixel, the nearest point winning: no pixel is
+/// dilated, so silhouettes stay where they were measured. An oblique camera samples
+/// the table more sparsely than a downward one; the planner's hole filling closes
+/// those one-pixel gaps. What the real camera could not see (the shadow behind an
+/// item) stays NaN: the planner's hole filling gives it the lower neighbour's depth.
+/// @pre xyz holds width*height*3 floats in the camera optical frame; camera_pose
+///   is the optical frame in the base frame (z up).
+/// @throws std::invalid_argument when fewer than 100 points are in range or the
+///   camera's x axis is parallel to the table normal.
+TopDownView render_top_down(const float* xyz, int width, int height, const Eigen::Isometry3d& camera_pose,
+                            const Intrinsics& intrinsics, const PlannerConfig& config);
+
+/// Gives a contact whose outside the real camera never saw more room: the hidden
+/// part of a convex item (a lying cylinder's far flank) bulges past the last seen
+/// point, which the hole filling made a vertical wall. If, outward of a contact
+/// along the closing axis, the pixels from within one planning pixel of it on
+/// were not measured for at least config.unseen_contact_margin, that contact
+/// moves outward by the margin, with spread and position following (spread at
+/// most max_spread).
+/// @pre `grasp` was planned in `image`, a top-down view.
+void widen_toward_unseen(const PlanningImage& image, const PlannerConfig& config, RobustGrasp* grasp);
+
+/// How far the grasp's centre lies from the middle of the item along the pads'
+/// width axis (the lever of the item's weight about the closing axis, which only
+/// the pads' friction holds): the item is followed both ways from the grasp for as
+/// long as the surface stays above the contacts, up to 0.3 m. Gaps of up to two
+/// pixels (dropouts) are crossed.
+/// @pre `grasp` was planned in `image`, a top-down view.
+double centre_offset(const PlanningImage& image, const RobustGrasp& grasp);
+
+}  // namespace checkout::grasp_klingbeil
+
+#endif  // CHECKOUT_PLUGINS_GRASP_KLINGBEIL_TOP_DOWN_VIEW_H_

@@ -1,0 +1,173 @@
+// The virtual top-down view, and planning in it, on analytic frames.
+#include "top_down_view.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "planner.h"
+#include "synthetic_frames.h"
+
+namespace checkout::grasp_klingbeil {
+namespace {
+
+using testing::render;
+using testing::SceneBox;
+using testing::SyntheticFrame;
+
+// The head-camera geometry of the simulator: 43 deg from straight down.
+constexpr double kTilt = 43.0;
+
+TopDownView top_down_of(const SyntheticFrame& f) {
+  return render_top_down(f.xyz.data(), f.width, f.height, f.world_from_camera, f.intrinsics, PlannerConfig{});
+}
+
+Eigen::Vector3d world_point(const TopDownView& v, int u, int row) {
+  const float* p = &v.xyz[3 * (static_cast<size_t>(row) * v.width + u)];
+  return v.pose * Eigen::Vector3d(p[0], p[1], p[2]);
+}
+
+// The pixel of the top-down view that looks at world (x, y).
+std::pair<int, int> pixel_of(const TopDownView& v, double x, double y) {
+  const Eigen::Vector3d c = v.pose.inverse() * Eigen::Vector3d(x, y, 0);
+  return {static_cast<int>(std::lround(v.intrinsics.fx * c.x() / c.z() + v.intrinsics.cx)),
+          static_cast<int>(std::lround(v.intrinsics.fy * c.y() / c.z() + v.intrinsics.cy))};
+}
+
+TEST(GraspKlingbeilTopDownView, LooksStraightDownAndSeesTheTableFlat) {
+  const SyntheticFrame f = render(0.9, kTilt, std::nullopt, std::nullopt);
+  const TopDownView v = top_down_of(f);
+  EXPECT_NEAR(v.pose.linear().col(2).z(), -1.0, 1e-12);
+  EXPECT_NEAR(v.pose.linear().determinant(), 1.0, 1e-9);
+  // The oblique camera's footprint is a trapezoid, sampled sparsely far away.
+  ASSERT_GT(v.seen_pixels, v.width * v.height / 3);
+  int checked = 0;
+  for (int row = 0; row < v.height; row += 7)
+    for (int u = 0; u < v.width; u += 7) {
+      if (std::isnan(v.xyz[3 * (static_cast<size_t>(row) * v.width + u) + 2])) continue;
+      EXPECT_NEAR(world_point(v, u, row).z(), 0.0, 1e-4) << "pixel " << u << "," << row;
+      ++checked;
+    }
+  EXPECT_GT(checked, 100);
+}
+
+TEST(GraspKlingbeilTopDownView, BoxTopIsSeenAndItsShadowIsLeftUnknown) {
+  // The camera sits at negative world y, so the box hides the table behind it (+y).
+  const SyntheticFrame f = render(0.9, kTilt, SceneBox{{0, 0, 0.10}, {0.07, 0.05}}, std::nullopt);
+  const TopDownView v = top_down_of(f);
+  const auto [u_top, v_top] = pixel_of(v, 0.0, 0.0);
+  ASSERT_FALSE(std::isnan(v.xyz[3 * (static_cast<size_t>(v_top) * v.width + u_top) + 2]));
+  EXPECT_NEAR(world_point(v, u_top, v_top).z(), 0.10, 2e-3);
+  // The shadow reaches 0.10 * tan(43 deg) = 9.3 cm past the far face.
+  const auto [u_sh, v_sh] = pixel_of(v, 0.0, 0.025 + 0.05);
+  EXPECT_TRUE(std::isnan(v.xyz[3 * (static_cast<size_t>(v_sh) * v.width + u_sh) + 2]));
+  const auto [u_far, v_far] = pixel_of(v, 0.0, 0.025 + 0.12);
+  ASSERT_FALSE(std::isnan(v.xyz[3 * (static_cast<size_t>(v_far) * v.width + u_far) + 2]));
+  EXPECT_NEAR(world_point(v, u_far, v_far).z(), 0.0, 2e-3);
+}
+
+TEST(GraspKlingbeilTopDownView, ThrowsWithoutEnoughPoints) {
+  SyntheticFrame f = render(0.9, kTilt, std::nullopt, std::nullopt);
+  for (float& x : f.xyz) x = std::nanf("");
+  EXPECT_THROW(top_down_of(f), std::invalid_argument);
+}
+
+// From the oblique camera the 5 cm side of this box can only be closed on in the
+// camera's vertical plane (5 % held in robot_sim); from above it is a level grasp
+// with the hand coming straight down, fingers beside the two long faces.
+TEST(GraspKlingbeilPlanner, TopDownViewGraspsComeStraightDownAndCloseLevel) {
+  const SyntheticFrame f = render(0.9, kTilt, SceneBox{{0, 0, 0.10}, {0.07, 0.05}}, std::nullopt);
+  PlannerConfig c;
+  c.approach_view = "top_down";
+  Planner planner(c);
+  DepthFrameView view = f.view();
+  view.camera_pose = f.world_from_camera;
+  const std::vector<Grasp> grasps = planner.plan(view);
+  ASSERT_FALSE(grasps.empty());
+  const Grasp& g = grasps.front();
+  EXPECT_EQ(g.view, GraspView::kTopDown);
+  EXPECT_LT(g.approach.z(), -0.99) << "approach " << g.approach.transpose();
+  EXPECT_GT(std::abs(g.closing.y()), 0.95) << "closing " << g.closing.transpose();
+  EXPECT_NEAR(g.spread, 0.05, 0.012);
+  EXPECT_LT(g.position.z(), 0.10);
+  EXPECT_GT(g.position.z(), 0.10 - c.max_grasp_depth);
+  EXPECT_TRUE(g.collision_free) << "points in finger, finger, palm: " << g.points_in_boxes[0] << " "
+                                << g.points_in_boxes[1] << " " << g.points_in_boxes[2];
+  // contact_px are pixels of the input frame, not of the virtual view.
+  for (const auto& px : g.contact_px) EXPECT_GE(f.label_at(px[0], px[1]), 0) << px[0] << "," << px[1];
+  EXPECT_GT(planner.last_report().top_down_pixels, 0);
+
+  // A frame without a pose has no table to look down on: the camera view only.
+  Planner from_file(c);
+  for (const Grasp& h : from_file.plan(f.view())) EXPECT_EQ(h.view, GraspView::kCamera);
+}
+
+// A flat planning image 1 m away, 1 cm per pixel; columns from `unseen_from` on,
+// `unseen_width` wide, were never measured.
+PlanningImage image_with_unseen_columns(int unseen_from, int unseen_width) {
+  PlanningImage img;
+  img.width = img.height = 60;
+  img.intrinsics = {100, 100, 29.5, 29.5};
+  img.xyz.assign(3 * 60 * 60, 0.f);
+  img.source.assign(60 * 60, 0);
+  for (int v = 0; v < 60; ++v)
+    for (int u = 0; u < 60; ++u) {
+      const size_t i = static_cast<size_t>(v) * 60 + u;
+      img.xyz[3 * i] = static_cast<float>((u - 29.5) / 100.0);
+      img.xyz[3 * i + 1] = static_cast<float>((v - 29.5) / 100.0);
+      img.xyz[3 * i + 2] = 1.f;
+      if (u >= unseen_from && u < unseen_from + unseen_width) img.source[i] = -1;
+    }
+  return img;
+}
+
+// Contacts on pixels 20 and 34 of row 30, closing along +x.
+RobustGrasp grasp_across_columns() {
+  RobustGrasp g;
+  g.contact[0] = {(20 - 29.5) / 100.0, 0.005, 1.0};
+  g.contact[1] = {(34 - 29.5) / 100.0, 0.005, 1.0};
+  g.position = 0.5 * (g.contact[0] + g.contact[1]);
+  g.spread = 0.14;
+  g.rotation.col(0) = Eigen::Vector3d::UnitZ();
+  g.rotation.col(1) = Eigen::Vector3d::UnitX();
+  g.rotation.col(2) = Eigen::Vector3d::UnitZ().cross(Eigen::Vector3d::UnitX());
+  return g;
+}
+
+TEST(GraspKlingbeilTopDownView, ContactBesideAShadowGetsMoreRoom) {
+  PlannerConfig c;
+  c.max_spread = 0.3;
+  c.unseen_contact_margin = 0.03;
+  RobustGrasp g = grasp_across_columns();
+  widen_toward_unseen(image_with_unseen_columns(35, 10), c, &g);
+  EXPECT_NEAR(g.contact[1].x(), (34 - 29.5) / 100.0 + 0.03, 1e-12);
+  EXPECT_NEAR(g.contact[0].x(), (20 - 29.5) / 100.0, 1e-12) << "the measured side stays";
+  EXPECT_NEAR(g.spread, 0.17, 1e-12);
+  EXPECT_NEAR(g.position.x(), 0.5 * (g.contact[0].x() + g.contact[1].x()), 1e-12);
+
+  // The margin never takes the spread past max_spread.
+  c.max_spread = 0.15;
+  RobustGrasp capped = grasp_across_columns();
+  widen_toward_unseen(image_with_unseen_columns(35, 10), c, &capped);
+  EXPECT_NEAR(capped.spread, 0.15, 1e-12);
+}
+
+TEST(GraspKlingbeilTopDownView, SliverOrFarShadowLeavesTheContact) {
+  PlannerConfig c;
+  c.max_spread = 0.3;
+  c.unseen_contact_margin = 0.03;
+  for (const auto& [from, width] : {std::pair{35, 1}, std::pair{38, 10}}) {
+    RobustGrasp g = grasp_across_columns();
+    widen_toward_unseen(image_with_unseen_columns(from, width), c, &g);
+    EXPECT_NEAR(g.spread, 0.14, 1e-12) << "unseen columns " << from << " + " << width;
+  }
+}
+
+TEST(GraspKlingbeilConfig, ApproachViewIsAConfigKey) {
+  EXPECT_EQ(config_from_json(R"({"approach_view": "camera"})").approach_view, "camera");
+  EXPECT_THROW(config_from_json(R"({"approach_view": "sideways"})"), std::invalid_argument);
+  EXPECT_THROW(config_from_json(R"({"approach_view": 1})"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace checkout::grasp_klingbeil
