@@ -218,6 +218,30 @@ std::vector<Candidate> localise_barcodes(const cv::Mat& gray, const LocaliserOpt
   return kept;
 }
 
+std::vector<Candidate> localise_within(const cv::Mat& gray, const Candidate& parent, const LocaliserOptions& opt) {
+  CV_Assert(gray.type() == CV_8UC1 && !gray.empty());
+  cv::Matx23d m;
+  const cv::Mat crop = aligned_crop(gray, parent.box, 0.1, 32, opt.work_size, m);
+  LocaliserOptions inner = opt;
+  inner.min_energy_frac = opt.inner_energy_frac;
+  std::vector<Candidate> out;
+  for (const Candidate& c : localise_barcodes(crop, inner)) {
+    if (c.box.size.area() > 0.5 * crop.total()) continue;
+    // Crop directions -> image directions; the crop may be scaled unevenly.
+    const double a = c.box.angle * CV_PI / 180.0, ca = std::cos(a), sa = std::sin(a);
+    const cv::Vec2d along(m(0, 0) * ca + m(0, 1) * sa, m(1, 0) * ca + m(1, 1) * sa);
+    const cv::Vec2d across(-m(0, 0) * sa + m(0, 1) * ca, -m(1, 0) * sa + m(1, 1) * ca);
+    const cv::Point2f p = c.box.center;
+    Candidate k = c;
+    k.box = cv::RotatedRect(
+        cv::Point2f(static_cast<float>(m(0, 0) * p.x + m(0, 1) * p.y + m(0, 2)), static_cast<float>(m(1, 0) * p.x + m(1, 1) * p.y + m(1, 2))),
+        cv::Size2f(static_cast<float>(c.box.size.width * cv::norm(along)), static_cast<float>(c.box.size.height * cv::norm(across))),
+        static_cast<float>(std::atan2(along[1], along[0]) * 180.0 / CV_PI));
+    out.push_back(k);
+  }
+  return out;
+}
+
 cv::Mat aligned_crop(const cv::Mat& gray, const cv::RotatedRect& box, double margin, int min_rows,
                      double target_len, cv::Matx23d& to_image) {
   const double len = box.size.width * (1 + 2 * margin);

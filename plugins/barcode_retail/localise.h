@@ -22,6 +22,9 @@ struct LocaliserOptions {
   double min_coherence = 0.55;   ///< structure-tensor coherence of bar texture
   double min_energy_frac = 0.1;  ///< gradient energy vs the 99th percentile
   int max_candidates = 3;
+  /// localise_within(): energy threshold inside a region already found bar-like;
+  /// only the densest bar texture, the symbol itself, stays above it.
+  double inner_energy_frac = 0.5;
 };
 
 /// Finds barcode-like regions and their orientation from the gradient structure
@@ -29,6 +32,14 @@ struct LocaliserOptions {
 /// Works at any in-plane angle. Returns at most max_candidates, best first.
 /// @pre gray is CV_8UC1 and non-empty.
 std::vector<Candidate> localise_barcodes(const cv::Mat& gray, const LocaliserOptions& options = {});
+
+/// Localisation again inside `parent`, on an upright crop of it sampled at
+/// about `options.work_size` px: a small symbol that the frame-wide pass merged
+/// with nearby text or edges into one large region comes out as a region of its
+/// own (the energy threshold is options.inner_energy_frac). Returns the regions
+/// found there that cover at most half of the parent, mapped back to `gray`.
+/// @pre gray is CV_8UC1 and non-empty.
+std::vector<Candidate> localise_within(const cv::Mat& gray, const Candidate& parent, const LocaliserOptions& options = {});
 
 /// An upright crop of `gray` around `box`, rotated so that the scan direction is
 /// horizontal, widened by quiet-zone margins and scaled so decoders get enough

@@ -256,7 +256,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
     decode_ms = ms_since(t1);
   } else {
     const auto t1 = Clock::now();
-    const std::vector<Candidate> found = localise_barcodes(gray);
+    std::vector<Candidate> found = localise_barcodes(gray);
     candidates = static_cast<int>(found.size());
     const bool small_frame = gray.total() <= kFullFrameMaxPixels;
     if (small_frame || found.empty()) views.push_back(full_view(gray));
@@ -365,6 +365,14 @@ ReadResult Reader::read(const cv::Mat& gray) {
     for (const Judged& j : judge(obs, config_.catalogue)) accepted = accepted || j.verdict == CHECKOUT_READ_ACCEPTED;
     if (!accepted) {
       const size_t first_enhanced = views.size();
+      // A small symbol can be merged with text or edges around it into one
+      // large region: look again inside each region, and take the strongest
+      // part that stands out as a region of its own.
+      const size_t parents = found.size();
+      for (size_t i = 0; i < parents; ++i) {
+        const std::vector<Candidate> inner = localise_within(gray, found[i]);
+        if (!inner.empty()) found.push_back(inner.front());
+      }
       const bool up2 = gray.total() <= kFullFrameMaxPixels / 2;
       deblurred = deblurred_photo(gray, found, up2);
       for (Filter f : {Filter::kNone, Filter::kUnsharp, Filter::kLocalContrast, Filter::kDeblur}) {

@@ -1,5 +1,5 @@
 checkout_add_test(barcode_retail_unit_test
-  SOURCES gtin_test.cc normalise_test.cc acceptance_test.cc enhance_test.cc
+  SOURCES gtin_test.cc normalise_test.cc acceptance_test.cc enhance_test.cc localise_test.cc
   LIBS barcode_retail_core)
 
 # A stand-in worker that dies on its first request (SIGFPE), to prove containment

@@ -1,0 +1,65 @@
+#include "localise.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace checkout::barcode_retail {
+namespace {
+
+double angle_gap(double a, double b) {
+  const double d = std::fmod(std::fabs(a - b), 180.0);
+  return std::min(d, 180.0 - d);
+}
+
+// A 150 x 80 px field of random bars (1-4 px) centred at `centre`, its scan
+// direction at `deg`, on a mid-grey noisy canvas.
+cv::Mat frame_with_bars(cv::Point2f centre, double deg) {
+  cv::Mat bars(80, 150, CV_8UC1, cv::Scalar(235));
+  cv::RNG rng(11);
+  for (int x = 0; x < bars.cols;) {
+    const int w = rng.uniform(1, 5);
+    if (rng.uniform(0, 2)) bars(cv::Rect(x, 0, std::min(w, bars.cols - x), bars.rows)).setTo(20);
+    x += w;
+  }
+  cv::Mat canvas(480, 640, CV_8UC1);
+  rng.fill(canvas, cv::RNG::NORMAL, 120, 12);
+  cv::Mat r = cv::getRotationMatrix2D({bars.cols / 2.0f, bars.rows / 2.0f}, -deg, 1.0);
+  r.at<double>(0, 2) += centre.x - bars.cols / 2.0;
+  r.at<double>(1, 2) += centre.y - bars.rows / 2.0;
+  cv::Mat mask(bars.size(), CV_8UC1, cv::Scalar(255)), warped, warped_mask;
+  cv::warpAffine(bars, warped, r, canvas.size());
+  cv::warpAffine(mask, warped_mask, r, canvas.size());
+  warped.copyTo(canvas, warped_mask);
+  return canvas;
+}
+
+TEST(BarcodeRetailLocalise, FindsRotatedBars) {
+  const cv::Mat frame = frame_with_bars({320, 240}, 20);
+  const auto found = localise_barcodes(frame);
+  ASSERT_FALSE(found.empty());
+  EXPECT_LT(cv::norm(found[0].box.center - cv::Point2f(320, 240)), 15);
+  EXPECT_LT(angle_gap(found[0].box.angle, 20), 5);
+}
+
+TEST(BarcodeRetailLocalise, WithinALargeRegionFindsTheSymbol) {
+  // A region far larger than the symbol, as when the frame-wide pass merges a
+  // label with the text around it.
+  const cv::Point2f centre(300, 250);
+  const cv::Mat frame = frame_with_bars(centre, 20);
+  Candidate parent;
+  parent.box = cv::RotatedRect({330, 230}, cv::Size2f(420, 320), 20);
+  const auto inner = localise_within(frame, parent);
+  ASSERT_FALSE(inner.empty());
+  const cv::RotatedRect& b = inner.front().box;
+  EXPECT_LT(cv::norm(b.center - centre), 15);
+  EXPECT_LT(angle_gap(b.angle, 20), 5);
+  EXPECT_GT(b.size.width, 0.7 * 150);
+  EXPECT_LT(b.size.width, 1.4 * 150);
+  EXPECT_LT(b.size.area(), 0.5 * parent.box.size.area());
+}
+
+}  // namespace
+}  // namespace checkout::barcode_retail
