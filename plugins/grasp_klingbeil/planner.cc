@@ -127,12 +127,17 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   }
 
   // Collision-free first (when asked), then the top-down view's grasps (robot_sim,
-  // issue 5: 80 % held against 55 % for the camera view's), then grasps near the
-  // item's middle, then level closings, then J_G. The camera view is the fallback for what cannot be grasped from
+  // issue 5: 80 % held against 55 % for the camera view's; collision-free ones
+  // first among them), then grasps near the item's middle, then level closings,
+  // then J_G. The camera view is the fallback for what cannot be grasped from
   // above (a box wider than s_max both ways, lying flat).
   std::stable_sort(candidates.begin(), candidates.end(), [&](const Grasp& a, const Grasp& b) {
     if (c.rank_collision_free_first && a.collision_free != b.collision_free) return a.collision_free;
     if (a.view != b.view) return a.view == GraspView::kTopDown;
+    // From above the gripper boxes are a faithful model (the hand moves along the
+    // view axis, beside what the view saw), so their verdict ranks: robot_sim, 9 of
+    // 13 failures in 200 trials were top-down grasps flagged colliding.
+    if (a.view == GraspView::kTopDown && a.collision_free != b.collision_free) return a.collision_free;
     const bool a_centred = a.centre_offset <= c.max_centre_offset, b_centred = b.centre_offset <= c.max_centre_offset;
     if (a_centred != b_centred) return a_centred;
     if (a.closing_level != b.closing_level) return a.closing_level;

@@ -1,5 +1,6 @@
 // The whole planner on a 640x480 DEV scene, 1 and 2 threads, with each stage's
-// time as a counter (ms per frame). Run from the repo root:
+// time as a counter (ms per frame); and on a rendered frame whose camera pose is
+// known, in the camera view, the top-down view and both. Run from the repo root:
 //   build/bench/grasp_klingbeil_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,7 @@
 
 #include "frame_io.h"
 #include "planner.h"
+#include "synthetic_frames.h"
 
 namespace gk = checkout::grasp_klingbeil;
 
@@ -54,8 +56,29 @@ void BM_Plan(benchmark::State& state, int downsample) {
   state.counters["process_cpu_ms"] = sum.cpu_ms / n;
 }
 
+// A 7 x 5 x 10 cm box from a head camera 43 deg off straight down (robot_sim's).
+void BM_PlanWithPose(benchmark::State& state, const char* approach_view) {
+  static const gk::testing::SyntheticFrame f =
+      gk::testing::render(0.9, 43.0, gk::testing::SceneBox{{0, 0, 0.10}, {0.07, 0.05}}, std::nullopt);
+  gk::PlannerConfig config;
+  config.approach_view = approach_view;
+  gk::Planner planner(config);
+  gk::DepthFrameView view = f.view();
+  view.camera_pose = f.world_from_camera;
+  double cpu = 0;
+  for (auto _ : state) {
+    auto grasps = planner.plan(view);
+    benchmark::DoNotOptimize(grasps);
+    cpu += planner.last_report().times.cpu_ms;
+  }
+  state.counters["process_cpu_ms"] = cpu / static_cast<double>(state.iterations());
+}
+
 }  // namespace
 
+BENCHMARK_CAPTURE(BM_PlanWithPose, camera, "camera")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_PlanWithPose, top_down, "top_down")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_PlanWithPose, both, "both")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_Plan, downsample2, 2)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_Plan, full_resolution, 1)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
