@@ -2,6 +2,7 @@
 // on folders with <image>.txt expected results it scores per set and image.
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -24,15 +25,17 @@ namespace {
 const char* kUsage =
     "usage: checkout-barcode --input FILE|DIR [--json out.json] [--mode fast|sweep] [--threads T]\n"
     "                        [--rotate DEG | --random-rotate SEED] [--crops DIR] [--worker PATH]\n"
-    "                        [--all-sets] [--quiet]\n"
+    "                        [--scale F] [--blur SIGMA] [--noise SIGMA] [--all-sets] [--quiet]\n"
     "  DIR: every .png/.jpg in DIR and its sub-folders (sets); sets named qrcode* are skipped\n"
-    "  unless --all-sets. <image>.txt beside an image is its expected text.\n";
+    "  unless --all-sets. <image>.txt beside an image is its expected text.\n"
+    "  --scale, --blur (Gaussian, px), --noise (Gaussian, grey levels; fixed seed) perturb each\n"
+    "  image before the rotation, to check robustness beyond the photos as they are.\n";
 
 struct Options {
   std::string input, json, crops, worker;
   Mode mode = Mode::kFast;
   int threads = 2;
-  double rotate = 0;
+  double rotate = 0, scale = 1, blur = 0, noise = 0;
   bool random_rotate = false, all_sets = false, quiet = false;
   unsigned seed = 0;
 };
@@ -64,7 +67,16 @@ Options parse_args(int argc, char** argv) {
         if (o.threads < 1 || o.threads > 16) fail("--threads must be 1..16");
       } else if (a == "--rotate") o.rotate = std::stod(value(i));
       else if (a == "--random-rotate") o.random_rotate = true, o.seed = static_cast<unsigned>(std::stoul(value(i)));
-      else if (a == "--all-sets") o.all_sets = true;
+      else if (a == "--scale") {
+        o.scale = std::stod(value(i));
+        if (!(o.scale > 0.05 && o.scale <= 8)) fail("--scale must be in (0.05, 8]");
+      } else if (a == "--blur") {
+        o.blur = std::stod(value(i));
+        if (!(o.blur >= 0 && o.blur <= 20)) fail("--blur must be 0..20 px");
+      } else if (a == "--noise") {
+        o.noise = std::stod(value(i));
+        if (!(o.noise >= 0 && o.noise <= 100)) fail("--noise must be 0..100 grey levels");
+      } else if (a == "--all-sets") o.all_sets = true;
       else if (a == "--quiet") o.quiet = true;
       else if (a == "--help" || a == "-h") std::fputs(kUsage, stdout), std::exit(0);
       else fail("unknown argument '" + a + "'\n" + kUsage);
@@ -133,6 +145,7 @@ int main(int argc, char** argv) {
   if (!opt.crops.empty()) fs::create_directories(opt.crops);
   std::mt19937 rng(opt.seed);
   std::uniform_real_distribution<double> angle_dist(0.0, 360.0);
+  cv::RNG noise_rng(1);  // --noise: the same noise on every run
   std::map<std::string, Tally> tallies;
   nlohmann::json report = nlohmann::json::array();
   int errors = 0;
@@ -146,6 +159,16 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "checkout-barcode: cannot read image '%s' (not an image or empty)\n", path.c_str());
       ++errors, ++tally.errors;
       continue;
+    }
+    if (opt.scale != 1)
+      cv::resize(gray, gray, cv::Size(), opt.scale, opt.scale, opt.scale < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
+    if (opt.blur > 0) cv::GaussianBlur(gray, gray, {0, 0}, opt.blur);
+    if (opt.noise > 0) {
+      cv::Mat n(gray.size(), CV_16S), wide;
+      noise_rng.fill(n, cv::RNG::NORMAL, 0, opt.noise);
+      gray.convertTo(wide, CV_16S);
+      wide += n;
+      wide.convertTo(gray, CV_8U);
     }
     if (angle != 0) {
       cv::Matx23d unused;
@@ -217,6 +240,7 @@ int main(int argc, char** argv) {
                     {"timeouts", t.timeouts}, {"errors", t.errors}, {"ms_per_image", t.images ? t.total_ms / t.images : 0}};
     std::ofstream(opt.json) << nlohmann::json{{"mode", opt.mode == Mode::kFast ? "fast" : "sweep"},
                                               {"threads", opt.threads}, {"rotate_deg", opt.rotate},
+                                              {"scale", opt.scale}, {"blur", opt.blur}, {"noise", opt.noise},
                                               {"random_rotate_seed", opt.random_rotate ? nlohmann::json(opt.seed) : nlohmann::json()},
                                               {"sets", sets}, {"images", report}}
                                    .dump(1);
