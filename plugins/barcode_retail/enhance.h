@@ -42,8 +42,9 @@ cv::Mat deconvolve_gaussian(const cv::Mat& m, double sigma, int iterations);
 /// @pre m is CV_8UC1 and non-empty, scale > 0.
 cv::Mat apply_filter(Filter f, const cv::Mat& m, double scale);
 
-/// Point-spread sigma (photo px) and rounds for kDeblur: on the DEV photos
-/// larger kernels (1.5-4 px) and more rounds read nothing more.
+/// Point-spread sigma (photo px) and rounds for kDeblur. On the DEV photos
+/// larger kernels read less (sigma 1.5: 195 instead of 196 at 0 deg, 177
+/// instead of 180 with an extra 1 px blur), and more rounds read nothing more.
 constexpr double kDeblurSigma = 1.0;
 constexpr int kDeblurIterations = 10;
 
