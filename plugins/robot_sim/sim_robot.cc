@@ -410,19 +410,27 @@ Outcome SimRobot::place_back() {
 
 void SimRobot::drop_in_bag() {
   if (held_ < 0) throw sdk::Fault("drop_in_bag: the gripper holds nothing");
-  const Eigen::Vector3d c_h = world_->hand_pose().inverse() * world_->item_pose(held_).translation();
+  const int it = held_;
+  const Eigen::Isometry3d rel = world_->hand_pose().inverse() * world_->item_pose(it);
   Eigen::Isometry3d t = world_->hand_target();
   t.translation().z() = std::max(t.translation().z(), 0.30);
   bool blocked = false;
   move_hand(t, 0.3, 0, &blocked);
   const Eigen::Matrix3d rot = t.linear();
-  t.translation() = layout::kBagCentre + Eigen::Vector3d(0, 0, 0.40) - rot * c_h;
+  t.translation() = layout::kBagCentre + Eigen::Vector3d(0, 0, 0.40) - rot * rel.translation();
   move_hand(t, 0.3, 0, &blocked);
+  // Lower the item into the bag, its bottom 2 cm above the floor, before letting
+  // go: dropped from above the rim, a bouncy item can land beside the bag.
+  const double ext = support(world_->item(it), rot * rel.linear(), Eigen::Vector3d::UnitZ());
+  Eigen::Isometry3d inside = t;
+  inside.translation().z() -= 0.40 - (ext + 0.02);
+  move_hand(inside, 0.2, 0, &blocked);
   open_gripper(layout::kMaxOpening);
   world_->step(400);
   check_stable("drop_in_bag");
   held_ = -1;
   const Eigen::Vector3d& b = layout::kBagCentre;
+  bool in_bag = false;
   for (int i = 0; i < world_->num_items(); ++i) {
     if (world_->parked(i)) continue;
     const Eigen::Vector3d p = world_->item_pose(i).translation();
@@ -430,9 +438,19 @@ void SimRobot::drop_in_bag() {
       world_->park_item(i);
       ++bagged_;
       bagged_names_.push_back(world_->item(i).name);
+      in_bag = in_bag || i == it;
     }
   }
+  move_hand(t, 0.3, 0, &blocked);
   go_home();
+  if (!in_bag) {
+    settle(*world_, 1.0);
+    if (world_->parked(it)) {
+      ++lost_;
+      lost_names_.push_back(world_->item(it).name);
+    }
+    throw sdk::Fault("drop_in_bag: " + world_->item(it).name + " missed the bag");
+  }
 }
 
 bool SimRobot::table_empty() const {
