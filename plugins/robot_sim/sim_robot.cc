@@ -425,6 +425,17 @@ void SimRobot::drop_in_bag() {
   Eigen::Isometry3d inside = t;
   inside.translation().z() -= 0.40 - (ext + 0.02);
   move_hand(inside, 0.2, 0, &blocked);
+  unsigned mask = 0;
+  if (find_held(&mask) != it) {
+    held_ = -1;
+    go_home();
+    settle(*world_, 2.0);
+    if (world_->parked(it)) {
+      ++lost_;
+      lost_names_.push_back(world_->item(it).name);
+    }
+    throw sdk::Fault("drop_in_bag: " + world_->item(it).name + " slipped out of the hand on the way to the bag");
+  }
   open_gripper(layout::kMaxOpening);
   world_->step(400);
   check_stable("drop_in_bag");

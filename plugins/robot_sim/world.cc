@@ -67,8 +67,10 @@ std::string World::mjcf(const Catalogue& catalogue, const std::vector<int>& item
     << "    <geom name=\"table\" type=\"plane\" size=\"0 0 1\" rgba=\"0.55 0.42 0.3 1\"/>\n"
     << "    <geom name=\"table_top\" type=\"box\" pos=\"" << vec(tcx, tcy, -0.025) << "\" size=\""
     << vec(thx, thy, 0.025) << "\" contype=\"0\" conaffinity=\"0\" rgba=\"0.55 0.42 0.3 1\"/>\n"
+    // The bag's floor is the table plane too (seen as a box): a cylinder let go on a
+    // box floor was launched out of the bag by the same box-cylinder path.
     << "    <geom name=\"bag_floor\" type=\"box\" pos=\"" << vec(b.x(), b.y(), b.z() - 0.005)
-    << "\" size=\"0.16 0.13 0.005\" rgba=\"0.7 0.55 0.35 1\"/>\n"
+    << "\" size=\"0.16 0.13 0.005\" contype=\"0\" conaffinity=\"0\" rgba=\"0.7 0.55 0.35 1\"/>\n"
     << "    <geom name=\"bag_wall0\" type=\"box\" pos=\"" << vec(b.x() - 0.165, b.y(), b.z() + 0.13)
     << "\" size=\"0.005 0.13 0.13\" rgba=\"0.7 0.55 0.35 1\"/>\n"
     << "    <geom name=\"bag_wall1\" type=\"box\" pos=\"" << vec(b.x() + 0.165, b.y(), b.z() + 0.13)
