@@ -23,12 +23,14 @@ constexpr double kMargin = 0.02;
 
 }  // namespace
 
-TopDownView render_top_down(const float* xyz, int width, int height, const Eigen::Isometry3d& camera_pose,
-                            const Intrinsics& k, const PlannerConfig& c) {
+TopDownView render_top_down(const float* xyz, int width, int height,
+                            const Eigen::Isometry3d& camera_pose, const Intrinsics& k,
+                            const PlannerConfig& c) {
   Eigen::Vector3d x_axis = camera_pose.linear().col(0);
   x_axis.z() = 0;
   if (x_axis.norm() < 1e-6)
-    throw std::invalid_argument("top-down view: the camera's x axis is parallel to the table normal");
+    throw std::invalid_argument(
+        "top-down view: the camera's x axis is parallel to the table normal");
   x_axis.normalize();
   const Eigen::Vector3d z_axis = -Eigen::Vector3d::UnitZ();
   Eigen::Matrix3d R;

@@ -37,8 +37,9 @@ struct TopDownView {
 ///   is the optical frame in the base frame (z up).
 /// @throws std::invalid_argument when fewer than 100 points are in range or the
 ///   camera's x axis is parallel to the table normal.
-TopDownView render_top_down(const float* xyz, int width, int height, const Eigen::Isometry3d& camera_pose,
-                            const Intrinsics& intrinsics, const PlannerConfig& config);
+TopDownView render_top_down(const float* xyz, int width, int height,
+                            const Eigen::Isometry3d& camera_pose, const Intrinsics& intrinsics,
+                            const PlannerConfig& config);
 
 /// Gives a contact whose outside the real camera never saw more room: the hidden
 /// part of a convex item (a lying cylinder's far flank) bulges past the last seen
@@ -48,7 +49,8 @@ TopDownView render_top_down(const float* xyz, int width, int height, const Eigen
 /// moves outward by the margin, with spread and position following (spread at
 /// most max_spread).
 /// @pre `grasp` was planned in `image`, a top-down view.
-void widen_toward_unseen(const PlanningImage& image, const PlannerConfig& config, RobustGrasp* grasp);
+void widen_toward_unseen(const PlanningImage& image, const PlannerConfig& config,
+                         RobustGrasp* grasp);
 
 /// How far the grasp's centre lies from the middle of the item along the pads'
 /// width axis (the lever of the item's weight about the closing axis, which only

@@ -19,7 +19,8 @@ using testing::SyntheticFrame;
 constexpr double kTilt = 43.0;
 
 TopDownView top_down_of(const SyntheticFrame& f) {
-  return render_top_down(f.xyz.data(), f.width, f.height, f.world_from_camera, f.intrinsics, PlannerConfig{});
+  return render_top_down(f.xyz.data(), f.width, f.height, f.world_from_camera, f.intrinsics,
+                         PlannerConfig{});
 }
 
 Eigen::Vector3d world_point(const TopDownView& v, int u, int row) {
@@ -94,7 +95,8 @@ TEST(GraspKlingbeilPlanner, TopDownViewGraspsComeStraightDownAndCloseLevel) {
   EXPECT_TRUE(g.collision_free) << "points in finger, finger, palm: " << g.points_in_boxes[0] << " "
                                 << g.points_in_boxes[1] << " " << g.points_in_boxes[2];
   // contact_px are pixels of the input frame, not of the virtual view.
-  for (const auto& px : g.contact_px) EXPECT_GE(f.label_at(px[0], px[1]), 0) << px[0] << "," << px[1];
+  for (const auto& px : g.contact_px)
+    EXPECT_GE(f.label_at(px[0], px[1]), 0) << px[0] << "," << px[1];
   EXPECT_GT(planner.last_report().top_down_pixels, 0);
 
   // A frame without a pose has no table to look down on: the camera view only.
