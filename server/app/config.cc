@@ -218,7 +218,8 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
   if (j.contains("runner")) {
     const json& x = j["runner"];
     r.only_keys(x, "runner", {"max_grasp_failures", "max_regrasps", "max_empty_plans", "max_driver_faults",
-                              "max_items", "wrist_step_deg", "flip", "plan_top_n", "tabu_radius_m"});
+                              "max_items", "wrist_step_deg", "flip", "plan_top_n", "tabu_radius_m",
+                              "same_item_radius_m", "max_attempts_without_progress"});
     auto& R = c.runner;
     if (x.contains("max_grasp_failures")) R.max_grasp_failures = r.integer(x["max_grasp_failures"], "runner.max_grasp_failures", 1, 100);
     if (x.contains("max_regrasps")) R.max_regrasps = r.integer(x["max_regrasps"], "runner.max_regrasps", 0, 100);
@@ -229,6 +230,11 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     if (x.contains("flip")) R.flip = r.boolean(x["flip"], "runner.flip");
     if (x.contains("plan_top_n")) R.plan_top_n = r.integer(x["plan_top_n"], "runner.plan_top_n", 1, 256);
     if (x.contains("tabu_radius_m")) R.tabu_radius_m = r.number(x["tabu_radius_m"], "runner.tabu_radius_m");
+    if (x.contains("same_item_radius_m"))
+      R.same_item_radius_m = r.number(x["same_item_radius_m"], "runner.same_item_radius_m");
+    if (x.contains("max_attempts_without_progress"))
+      R.max_attempts_without_progress =
+          r.integer(x["max_attempts_without_progress"], "runner.max_attempts_without_progress", 1, 1000);
   }
 }
 
@@ -277,7 +283,8 @@ Config file fields (all optional):
            max_connections, pipeline_depth, idle_timeout_ms, write_timeout_ms,
            websocket_idle_timeout_ms, shutdown_grace_ms}
   runner: {max_grasp_failures, max_regrasps, max_empty_plans, max_driver_faults,
-           max_items, wrist_step_deg, flip, plan_top_n, tabu_radius_m}
+           max_items, wrist_step_deg, flip, plan_top_n, tabu_radius_m,
+           same_item_radius_m, max_attempts_without_progress}
 
 Signals: SIGINT or SIGTERM stop accepting requests, let running checkouts reach
 a safe point (they end "aborted"), finish the ledger write in progress and exit 0.
@@ -383,7 +390,9 @@ json describe(const Config& c) {
             {"wrist_step_deg", c.runner.wrist_step_deg},
             {"flip", c.runner.flip},
             {"plan_top_n", c.runner.plan_top_n},
-            {"tabu_radius_m", c.runner.tabu_radius_m}}}};
+            {"tabu_radius_m", c.runner.tabu_radius_m},
+            {"same_item_radius_m", c.runner.same_item_radius_m},
+            {"max_attempts_without_progress", c.runner.max_attempts_without_progress}}}};
 }
 
 }  // namespace checkout::app

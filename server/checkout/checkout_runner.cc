@@ -130,6 +130,8 @@ class CheckoutRunner::Run {
     else if (empty_plans_ > cfg().max_empty_plans) why = "no grasp found on a table that is not empty";
     else if (regrasps_ > cfg().max_regrasps)
       why = "no barcode read after " + std::to_string(regrasps_ - 1) + " regrasps";
+    else if (attempts_since_bagged_ >= cfg().max_attempts_without_progress)
+      why = std::to_string(attempts_since_bagged_) + " grasp attempts without bagging an item";
     if (why.empty()) {
       j().failure(id_, t.kind, t.message, false);
       return std::nullopt;
@@ -188,6 +190,21 @@ class CheckoutRunner::Run {
     faults_ = 0;
     empty_plans_ = 0;
     tabu_.clear();
+    last_spot_.reset();
+    attempts_since_bagged_ = 0;
+  }
+
+  // Per-item bounds follow the item, as far as its place tells: a grasp away from
+  // the last attempt's spot is on another item.
+  void note_spot(const checkout_grasp& g) {
+    const std::array<double, 2> spot{g.pose.position[0], g.pose.position[1]};
+    if (last_spot_ &&
+        std::hypot(spot[0] - (*last_spot_)[0], spot[1] - (*last_spot_)[1]) > cfg().same_item_radius_m) {
+      grasp_failures_ = 0;
+      regrasps_ = 0;
+    }
+    last_spot_ = spot;
+    ++attempts_since_bagged_;
   }
 
   bool is_tabu(const checkout_grasp& g) const {
@@ -229,6 +246,7 @@ class CheckoutRunner::Run {
     }
     empty_plans_ = 0;
     const checkout_grasp& g = grasps[chosen];
+    note_spot(g);
 
     const checkout_grasp_outcome closed = driver().execute_grasp(g);
     j().event(id_, "grasp.executed", {{"result", result_name(closed.result)}, {"message", closed.message}});
@@ -336,6 +354,8 @@ class CheckoutRunner::Run {
   RunResult result_;
   int grasp_failures_ = 0, regrasps_ = 0, faults_ = 0, empty_plans_ = 0;
   std::vector<std::array<double, 3>> tabu_;
+  std::optional<std::array<double, 2>> last_spot_;
+  int attempts_since_bagged_ = 0;
 };
 
 CheckoutRunner::CheckoutRunner(Journal& journal, RunnerPlugins plugins, RunnerConfig config)

@@ -24,6 +24,15 @@ struct RunnerConfig {
   bool flip = true;            ///< after the wrist sweep, flip and sweep again
   uint32_t plan_top_n = 8;     ///< grasps asked of the planner per frame
   double tabu_radius_m = 0.02; ///< skip grasps this close to one that already failed on this item
+  /// The runner cannot tell items apart, only where it grasps: a grasp farther
+  /// than this (horizontally) from the last attempt is on another item, whose
+  /// per-item bounds start afresh. In clutter the planner's next choice after a
+  /// place-back is often another item (robot_sim very-cluttered: three unread
+  /// items in a row used up one item's max_regrasps).
+  double same_item_radius_m = 0.06;
+  /// Grasp attempts since the last bagged item, on whichever items: the bound of
+  /// a table where no item makes progress.
+  int max_attempts_without_progress = 16;
   /// true (checkoutd): needs_attention waits for a person (resume or cancel);
   /// false (experiments): the run ends in needs_attention.
   bool wait_on_needs_attention = true;

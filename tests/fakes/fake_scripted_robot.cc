@@ -8,7 +8,9 @@
 //       "lifts": ["slipped", "held"],   // lift outcomes in order, then "held"
 //       "read_views": [3],              // views (flipped * 12 + wrist/30deg) showing the code
 //       "readable_after_regrasps": 0,   // place-backs needed before it can read
-//       "fault_on_grasp": 1}]}          // that many execute_grasp calls fault first
+//       "fault_on_grasp": 1,            // that many execute_grasp calls fault first
+//       "spot": 0,                      // where it lies: patch column spot * 8 (8 cm apart)
+//       "next_after_place_back": false}]} // a place-back sends it behind the others
 // The colour image is 64x8 grey; a readable view carries "GTIN:<14 digits>" in row 0,
 // which fake_reader decodes.
 #include <algorithm>
@@ -55,6 +57,8 @@ struct Item {
   int readable_after_regrasps = 0;
   int regrasps = 0;
   int faults = 0;
+  int spot = 0;
+  bool next_after_place_back = false;
 };
 
 struct Robot : checkout::sdk::Instance {
@@ -71,6 +75,9 @@ struct Robot : checkout::sdk::Instance {
       it.read_views = e.value("read_views", std::vector<int>{0});
       it.readable_after_regrasps = e.value("readable_after_regrasps", 0);
       it.faults = e.value("fault_on_grasp", 0);
+      it.spot = e.value("spot", 0);
+      it.next_after_place_back = e.value("next_after_place_back", false);
+      if (it.spot < 0 || it.spot > 3) throw checkout::sdk::InvalidInput("fake_robot: spot must be 0..3");
       items.push_back(std::move(it));
     }
     held = false;
@@ -94,15 +101,18 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
     auto& r = self_as<Robot>(self);
     r.pause();
     r.xyz.assign(kW * kH * 3, std::nanf(""));
-    // One valid patch per item so the fake planner sees something to grasp.
-    for (size_t i = 0; i < r.items.size() && i < kW / 4; ++i)
+    // One valid patch, where the item the robot will handle next lies, so the
+    // fake planner grasps there.
+    if (!r.items.empty()) {
+      const uint32_t u0 = static_cast<uint32_t>(r.items.front().spot) * 8;
       for (uint32_t v = 8; v < 16; ++v)
-        for (uint32_t u = i * 4; u < i * 4 + 3; ++u) {
+        for (uint32_t u = u0; u < u0 + 3; ++u) {
           float* p = &r.xyz[(v * kW + u) * 3];
           p[0] = (u - 16.0f) * 0.01f;
           p[1] = (v - 12.0f) * 0.01f;
           p[2] = 1.0f;
         }
+    }
     *out = checkout_depth_frame{};
     out->width = kW;
     out->height = kH;
@@ -177,7 +187,13 @@ checkout_status place_back(void* self, checkout_grasp_outcome* out) {
   return guard(self, [&] {
     auto& r = self_as<Robot>(self);
     r.pause();
-    if (!r.items.empty()) ++r.items.front().regrasps;
+    if (!r.items.empty()) {
+      ++r.items.front().regrasps;
+      if (r.items.front().next_after_place_back) {
+        r.items.push_back(std::move(r.items.front()));
+        r.items.pop_front();
+      }
+    }
     r.held = false;
     fill_outcome(out, CHECKOUT_GRASP_HELD, "placed back, turned over");
     return CHECKOUT_OK;

@@ -119,6 +119,43 @@ TEST(CheckoutRunner, AnItemThatNeverReadsNeedsAPerson) {
   EXPECT_TRUE(f.back().needs_attention);
 }
 
+// Two items whose labels each need two place-backs, the robot turning to the
+// other item after every place-back: per item that is 2 regrasps, within a bound
+// of 2, although four happen in a row since the last bagged item.
+TEST(CheckoutRunner, RegraspBoundsFollowTheItemNotTheSequence) {
+  RunnerConfig cfg;
+  cfg.max_regrasps = 2;
+  const json a = item("05012345678900", {{"readable_after_regrasps", 2}, {"next_after_place_back", true}});
+  const json b = item("04006381333931",
+                      {{"readable_after_regrasps", 2}, {"next_after_place_back", true}, {"spot", 2}});
+  Rig rig(items_scene({a, b}), cfg);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed") << r.reason;
+  EXPECT_EQ(r.items, 2);
+  EXPECT_EQ(r.regrasps, 4);
+
+  // On one spot the same four place-backs are one item's, beyond the bound.
+  RunnerConfig one = cfg;
+  one.same_item_radius_m = 1.0;
+  Rig same(items_scene({a, b}), one);
+  const auto s = same.run();
+  EXPECT_EQ(s.state, "needs_attention");
+  EXPECT_THAT(s.reason, HasSubstr("no barcode read after 2 regrasps"));
+}
+
+TEST(CheckoutRunner, AttemptsWithoutProgressAreBoundedAcrossItems) {
+  RunnerConfig cfg;
+  cfg.max_attempts_without_progress = 5;
+  const json never = json{{"read_views", json::array()}, {"next_after_place_back", true}};
+  json b = never;
+  b["spot"] = 2;
+  Rig rig(items_scene({item("05012345678900", never), item("04006381333931", b)}), cfg);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("5 grasp attempts without bagging an item"));
+  EXPECT_EQ(r.grasp_attempts, 5);
+}
+
 TEST(CheckoutRunner, TwoItemsLiftedArePutBackAndRetried) {
   Rig rig(items_scene({item("05012345678900", {{"lifts", {"two_items"}}})}));
   const auto r = rig.run();
