@@ -318,14 +318,43 @@ class CheckoutRunner::Run {
       if (!conflicting.empty()) msg += " (conflicting reads seen)";
       return Trouble{"barcode_not_found", msg};
     }
-    record_item(*found);
-    driver().drop_in_bag();
-    j().event(id_, "item.bagged", {{"line_no", result_.items}});
+    const int64_t line = record_item(*found);
+    try {
+      driver().drop_in_bag();
+    } catch (const host::RobotDriver::DriverFault&) {
+      // Sold but not in the bag (it slipped on the way): take the line back, so
+      // that reading it again when it is picked up does not charge it twice.
+      void_item(*found, line);
+      throw;
+    }
+    j().event(id_, "item.bagged", {{"line_no", line}});
     reset_item_counters();
     return std::nullopt;
   }
 
-  void record_item(const Found& f) {
+  // @returns the line number the ledger gave the item.
+  int64_t record_item(const Found& f) {
+    ledger::LineItemInput li = line_of(f);
+    li.details = {{"view", f.view}, {"confirmations", f.read.confirmations}};
+    if (!cfg().artifacts_root.empty()) {
+      const std::string name = numbered("barcode", ++barcode_crops_);
+      write_artifact(artifact_folder(cfg().artifacts_root, id_), name, f.crop_png);
+      li.details["artifact"] = name;
+    }
+    const ledger::Event e = j().item(id_, li);
+    ++result_.items;
+    return e.payload.at("line_no").get<int64_t>();
+  }
+
+  void void_item(const Found& f, int64_t line) {
+    ledger::LineItemInput li = line_of(f);
+    li.voids_line = line;
+    li.details = {{"why", "not in the bag"}};
+    j().item(id_, li);
+    --result_.items;
+  }
+
+  ledger::LineItemInput line_of(const Found& f) {
     ledger::LineItemInput li;
     li.gtin14 = f.read.gtin14;
     li.symbology = f.read.symbology;
@@ -334,14 +363,7 @@ class CheckoutRunner::Run {
       li.name = p->name;
       li.price_cents = p->price_cents;
     }
-    li.details = {{"view", f.view}, {"confirmations", f.read.confirmations}};
-    if (!cfg().artifacts_root.empty()) {
-      const std::string name = numbered("barcode", result_.items + 1);
-      write_artifact(artifact_folder(cfg().artifacts_root, id_), name, f.crop_png);
-      li.details["artifact"] = name;
-    }
-    j().item(id_, li);
-    ++result_.items;
+    return li;
   }
 
  public:
@@ -355,6 +377,7 @@ class CheckoutRunner::Run {
   int grasp_failures_ = 0, regrasps_ = 0, faults_ = 0, empty_plans_ = 0;
   std::vector<std::array<double, 3>> tabu_;
   std::optional<std::array<double, 2>> last_spot_;
+  int barcode_crops_ = 0;
   int attempts_since_bagged_ = 0;
 };
 

@@ -10,6 +10,7 @@
 //       "readable_after_regrasps": 0,   // place-backs needed before it can read
 //       "fault_on_grasp": 1,            // that many execute_grasp calls fault first
 //       "spot": 0,                      // where it lies: patch column spot * 8 (8 cm apart)
+//       "drop_faults": 0,               // drops that fault, the item falling back on the table
 //       "next_after_place_back": false}]} // a place-back sends it behind the others
 // The colour image is 64x8 grey; a readable view carries "GTIN:<14 digits>" in row 0,
 // which fake_reader decodes.
@@ -58,6 +59,7 @@ struct Item {
   int regrasps = 0;
   int faults = 0;
   int spot = 0;
+  int drop_faults = 0;
   bool next_after_place_back = false;
 };
 
@@ -76,6 +78,7 @@ struct Robot : checkout::sdk::Instance {
       it.readable_after_regrasps = e.value("readable_after_regrasps", 0);
       it.faults = e.value("fault_on_grasp", 0);
       it.spot = e.value("spot", 0);
+      it.drop_faults = e.value("drop_faults", 0);
       it.next_after_place_back = e.value("next_after_place_back", false);
       if (it.spot < 0 || it.spot > 3) throw checkout::sdk::InvalidInput("fake_robot: spot must be 0..3");
       items.push_back(std::move(it));
@@ -205,6 +208,11 @@ checkout_status drop_in_bag(void* self) {
     auto& r = self_as<Robot>(self);
     r.pause();
     if (!r.held || r.items.empty()) throw checkout::sdk::InvalidInput("fake_robot: drop with nothing in the hand");
+    r.held = false;
+    if (r.items.front().drop_faults > 0) {
+      --r.items.front().drop_faults;
+      throw checkout::sdk::Fault("fake_robot: scripted slip on the way to the bag");
+    }
     r.items.pop_front();
     r.held = false;
     return CHECKOUT_OK;

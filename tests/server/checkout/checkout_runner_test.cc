@@ -156,6 +156,25 @@ TEST(CheckoutRunner, AttemptsWithoutProgressAreBoundedAcrossItems) {
   EXPECT_EQ(r.grasp_attempts, 5);
 }
 
+// Read and sold, then lost on the way to the bag and found on the table again:
+// the first sale is voided, so the item is charged once.
+TEST(CheckoutRunner, AnItemDroppedBeforeTheBagIsNotChargedTwice) {
+  Rig rig(items_scene({item("05012345678900", {{"drop_faults", 1}})}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed") << r.reason;
+  EXPECT_EQ(r.items, 1);
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("driver_fault"));
+  const auto lines = rig.ledger.line_items(rig.id);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_FALSE(lines[0].voids_line.has_value());
+  ASSERT_TRUE(lines[1].voids_line.has_value());
+  EXPECT_EQ(*lines[1].voids_line, lines[0].line_no);
+  EXPECT_FALSE(lines[2].voids_line.has_value());
+  const auto t = rig.event_types();
+  EXPECT_EQ(std::count(t.begin(), t.end(), "item.voided"), 1);
+  EXPECT_EQ(std::count(t.begin(), t.end(), "item.bagged"), 1);
+}
+
 TEST(CheckoutRunner, TwoItemsLiftedArePutBackAndRetried) {
   Rig rig(items_scene({item("05012345678900", {{"lifts", {"two_items"}}})}));
   const auto r = rig.run();
