@@ -42,43 +42,48 @@ cv::Mat make_frame() {
   return canvas;
 }
 
+Reader make_reader(Mode mode, int threads) {
+  ReaderConfig cfg;
+  cfg.mode = mode;
+  cfg.threads = threads;
+  cfg.worker_path = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkout-barcode-worker";
+  return Reader(cfg);
+}
+
+// Reads `frame` once per iteration; returns accepted reads per frame (of `expected`
+// text only, when given).
+double accepted_per_frame(benchmark::State& state, Reader& reader, const cv::Mat& frame,
+                          const char* expected) {
+  int accepted = 0, runs = 0;
+  for (auto _ : state) {
+    const ReadResult r = reader.read(frame);
+    ++runs;
+    for (const Symbol& s : r.symbols)
+      accepted += s.judged.verdict == CHECKOUT_READ_ACCEPTED && (!expected || s.judged.read.text == expected);
+  }
+  return runs ? static_cast<double>(accepted) / runs : 0;
+}
+
 void BM_Read(benchmark::State& state) {
   const cv::Mat frame = make_frame();
   if (frame.empty()) {
     state.SkipWithError("DEV photo missing: ../shared/data/barcodes");
     return;
   }
-  ReaderConfig cfg;
-  cfg.mode = state.range(0) == 0 ? Mode::kFast : Mode::kSweep;
-  cfg.threads = static_cast<int>(state.range(1));
-  cfg.worker_path = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkout-barcode-worker";
-  Reader reader(cfg);
-  int accepted = 0, runs = 0;
-  for (auto _ : state) {
-    const ReadResult r = reader.read(frame);
-    ++runs;
-    for (const Symbol& s : r.symbols)
-      accepted += s.judged.verdict == CHECKOUT_READ_ACCEPTED && s.judged.read.text == kExpected;
-  }
-  state.counters["correct_reads"] = runs ? static_cast<double>(accepted) / runs : 0;
-  state.SetLabel(std::string(cfg.mode == Mode::kFast ? "fast" : "sweep") + ", " + std::to_string(cfg.threads) +
+  const Mode mode = state.range(0) == 0 ? Mode::kFast : Mode::kSweep;
+  const int threads = static_cast<int>(state.range(1));
+  Reader reader = make_reader(mode, threads);
+  state.counters["correct_reads"] = accepted_per_frame(state, reader, frame, kExpected);
+  state.SetLabel(std::string(mode == Mode::kFast ? "fast" : "sweep") + ", " + std::to_string(threads) +
                  " worker(s)");
 }
 
 void BM_ReadNoBarcode(benchmark::State& state) {
   const cv::Mat frame = make_canvas();
-  ReaderConfig cfg;
-  cfg.threads = static_cast<int>(state.range(0));
-  cfg.worker_path = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkout-barcode-worker";
-  Reader reader(cfg);
-  int accepted = 0, runs = 0;
-  for (auto _ : state) {
-    const ReadResult r = reader.read(frame);
-    ++runs;
-    for (const Symbol& s : r.symbols) accepted += s.judged.verdict == CHECKOUT_READ_ACCEPTED;
-  }
-  state.counters["accepted_reads"] = runs ? static_cast<double>(accepted) / runs : 0;
-  state.SetLabel("fast, " + std::to_string(cfg.threads) + " worker(s), no barcode");
+  const int threads = static_cast<int>(state.range(0));
+  Reader reader = make_reader(Mode::kFast, threads);
+  state.counters["accepted_reads"] = accepted_per_frame(state, reader, frame, nullptr);
+  state.SetLabel("fast, " + std::to_string(threads) + " worker(s), no barcode");
 }
 
 BENCHMARK(BM_ReadNoBarcode)
