@@ -54,9 +54,14 @@ struct Fixture {
   int started = 0;
 };
 
+// One server for every benchmark that needs it, made on first use and stopped
+// (process and temporary folder) by main before it returns: a filtered run that
+// never uses it starts nothing.
+std::unique_ptr<Fixture> g_fixture;
+
 Fixture& fixture() {
-  static auto* f = new Fixture();  // lives until exit; the process is stopped by the OS
-  return *f;
+  if (!g_fixture) g_fixture = std::make_unique<Fixture>();
+  return *g_fixture;
 }
 
 void report(benchmark::State& state, const HttpLoadResult& r) {
@@ -139,4 +144,11 @@ BENCHMARK(BM_InProcessGetCheckout)->ArgName("connections")->Arg(8)->Iterations(1
 }  // namespace
 }  // namespace checkout::http::bench
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  checkout::http::bench::g_fixture.reset();
+  benchmark::Shutdown();
+  return 0;
+}
