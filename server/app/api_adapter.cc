@@ -1,5 +1,6 @@
 #include "app/api_adapter.h"
 
+#include <cctype>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -54,13 +55,29 @@ ledger::TimeFilter time_filter(const http::QueryFilter& f) {
   t.since = f.since;
   t.until = f.until;
   t.lane = f.lane;
+  t.checkout_id = f.checkout_id;
   t.limit = static_cast<int64_t>(f.limit);
   return t;
 }
 
+// A checkout id or artifact file name: starts with a letter or digit (so never
+// "." or ".."), then letters, digits, '-', '_' and '.'.
 bool safe_artifact_name(const std::string& n) {
-  return !n.empty() && n.size() < 128 && n.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.") == std::string::npos &&
+  return !n.empty() && n.size() < 128 && std::isalnum(static_cast<unsigned char>(n[0])) &&
+         n.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.") == std::string::npos &&
          n.find("..") == std::string::npos;
+}
+
+// A ledger that cannot be used now (full disk, read-only, I/O error) is the
+// server being unavailable (503, retry later), not a bug in the request (500).
+template <class F>
+auto ledger_call(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const ledger::LedgerError& e) {
+    if (e.storage_failure()) throw http::BackendUnavailable(std::string("the ledger cannot be used now: ") + e.what());
+    throw;
+  }
 }
 
 }  // namespace
@@ -84,16 +101,30 @@ std::string ApiAdapter::request_hash(const json& body) {
 http::Health ApiAdapter::health() {
   http::Health h;
   h.version = version_;
-  h.ledger_ok = ledger_.healthy();
-  h.ledger_message = h.ledger_ok ? "ok" : "quick_check failed on " + ledger_.file().string();
+  const ledger::LedgerHealth lh = ledger_.health();
+  h.ledger_ok = lh.readable && lh.integrity_ok;
+  h.ledger_writable = lh.writable;
+  h.ledger_message = lh.message;
+  if (!h.ledger_ok) h.problems.push_back("ledger: " + lh.message);
+  else if (!lh.writable) h.problems.push_back("the ledger cannot be written (disk full or read-only?): " + lh.message);
   for (const auto& p : lanes_.plugins())
     if (p.loaded) h.plugins_loaded.push_back(p.name);
+  if (h.plugins_loaded.empty()) h.problems.push_back("no plugin is loaded");
+  for (const auto& l : lanes_.lanes()) {
+    ++h.lanes;
+    if (l.state != "fault") ++h.lanes_in_service;
+  }
+  if (h.lanes_in_service == 0) h.problems.push_back("every lane is out of service");
   return h;
 }
 
 http::StartResult ApiAdapter::start_checkout(const http::StartRequest& req) {
+  return ledger_call([&] { return start_checkout_unguarded(req); });
+}
+
+http::StartResult ApiAdapter::start_checkout_unguarded(const http::StartRequest& req) {
   json stored = req.body;
-  const auto out = lanes_.start(req.lane, stored, req.idempotency_key, request_hash(req.body));
+  const auto out = lanes_.start(req.lane, stored, req.idempotency_key, request_hash(req.body), req.principal);
   http::StartResult r;
   using K = runner::StartOutcome::Kind;
   using O = http::StartResult::Outcome;
@@ -111,11 +142,16 @@ http::StartResult ApiAdapter::start_checkout(const http::StartRequest& req) {
 }
 
 std::optional<http::Checkout> ApiAdapter::get_checkout(const std::string& id) {
+  return ledger_call([&] { return get_checkout_unguarded(id); });
+}
+
+std::optional<http::Checkout> ApiAdapter::get_checkout_unguarded(const std::string& id) {
   const auto c = ledger_.checkout(id);
   if (!c) return std::nullopt;
   http::Checkout h;
   h.id = c->id;
   h.lane = c->lane;
+  h.started_by = c->started_by;
   h.state = c->state;
   h.reason = c->reason;
   h.created_at = c->created_at;
@@ -138,7 +174,7 @@ std::optional<http::Checkout> ApiAdapter::get_checkout(const std::string& id) {
 
 http::CancelResult ApiAdapter::cancel_checkout(const std::string& id, const std::string& principal) {
   http::CancelResult r;
-  switch (lanes_.cancel(id, principal)) {
+  switch (ledger_call([&] { return lanes_.cancel(id, principal); })) {
     case runner::CancelOutcome::accepted: r.outcome = http::CancelResult::Outcome::accepted; break;
     case runner::CancelOutcome::already_final: r.outcome = http::CancelResult::Outcome::already_final; break;
     case runner::CancelOutcome::not_found: r.outcome = http::CancelResult::Outcome::not_found; return r;
@@ -153,7 +189,8 @@ http::ResumeResult ApiAdapter::resume_checkout(const std::string& id, const std:
     r.outcome = http::ResumeResult::Outcome::not_found;
     return r;
   }
-  r.outcome = lanes_.resume(id, principal) ? http::ResumeResult::Outcome::accepted : http::ResumeResult::Outcome::not_waiting;
+  r.outcome = ledger_call([&] { return lanes_.resume(id, principal); }) ? http::ResumeResult::Outcome::accepted
+                                                                          : http::ResumeResult::Outcome::not_waiting;
   r.checkout = get_checkout(id);
   return r;
 }
@@ -180,12 +217,11 @@ std::vector<http::CheckoutSummary> ApiAdapter::list_checkouts(const http::QueryF
 }
 
 std::vector<http::LineItem> ApiAdapter::ledger_items(const http::QueryFilter& f) {
-  if (f.checkout_id) return to_http(ledger_.line_items(*f.checkout_id));
-  return to_http(ledger_.line_items(time_filter(f)));
+  return ledger_call([&] { return to_http(ledger_.line_items(time_filter(f))); });
 }
 
 std::vector<http::Failure> ApiAdapter::ledger_failures(const http::QueryFilter& f) {
-  const auto rows = f.checkout_id ? ledger_.failures(*f.checkout_id) : ledger_.failures(time_filter(f));
+  const auto rows = ledger_call([&] { return ledger_.failures(time_filter(f)); });
   std::vector<http::Failure> out;
   for (const auto& r : rows)
     if (!f.needs_person || *f.needs_person == r.needs_attention) out.push_back(to_http(r));
@@ -220,6 +256,8 @@ std::vector<http::PluginInfo> ApiAdapter::plugins() {
 
 std::optional<http::Artifact> ApiAdapter::artifact(const std::string& id, const std::string& name) {
   if (!safe_artifact_name(name) || !safe_artifact_name(id)) return std::nullopt;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(artifacts_root_ / id / name, ec)) return std::nullopt;
   std::ifstream in(artifacts_root_ / id / name, std::ios::binary);
   if (!in) return std::nullopt;
   std::ostringstream bytes;
@@ -228,9 +266,12 @@ std::optional<http::Artifact> ApiAdapter::artifact(const std::string& id, const 
 }
 
 std::string ApiAdapter::metrics_text() {
+  const ledger::LedgerHealth lh = ledger_.health();
   std::ostringstream m;
   m << "# HELP checkoutd_ledger_ok 1 when the ledger passes quick_check.\n# TYPE checkoutd_ledger_ok gauge\n"
-    << "checkoutd_ledger_ok " << (ledger_.healthy() ? 1 : 0) << "\n";
+    << "checkoutd_ledger_ok " << (lh.readable && lh.integrity_ok ? 1 : 0) << "\n"
+    << "# HELP checkoutd_ledger_writable 0 while writes to the ledger fail.\n# TYPE checkoutd_ledger_writable gauge\n"
+    << "checkoutd_ledger_writable " << (lh.writable ? 1 : 0) << "\n";
   m << "# HELP checkoutd_lane_state Lanes by state (1 = the lane is in that state).\n"
     << "# TYPE checkoutd_lane_state gauge\n";
   for (const auto& l : lanes_.lanes())

@@ -41,6 +41,9 @@ class ApiAdapter : public http::ApiBackend {
   static std::string request_hash(const nlohmann::json& body);
 
  private:
+  http::StartResult start_checkout_unguarded(const http::StartRequest& request);
+  std::optional<http::Checkout> get_checkout_unguarded(const std::string& id);
+
   ledger::Ledger& ledger_;
   runner::LaneManager& lanes_;
   runner::EventBus& bus_;

@@ -32,9 +32,11 @@ struct Reader {
     if (x < lo || x > hi) fail(path, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));
     return x;
   }
-  double number(const json& v, const std::string& path) const {
+  double number(const json& v, const std::string& path, double lo, double hi) const {
     if (!v.is_number()) fail(path, "expected a number, got " + std::string(v.type_name()));
-    return v.get<double>();
+    const double x = v.get<double>();
+    if (!(x >= lo && x <= hi)) fail(path, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));
+    return x;
   }
   bool boolean(const json& v, const std::string& path) const {
     if (!v.is_boolean()) fail(path, "expected true or false, got " + std::string(v.type_name()));
@@ -195,8 +197,9 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
   if (j.contains("limits")) {
     const json& l = j["limits"];
     r.only_keys(l, "limits", {"body_bytes", "header_bytes", "websocket_message_bytes", "websocket_queue_events",
-                              "max_connections", "pipeline_depth", "idle_timeout_ms", "write_timeout_ms",
-                              "websocket_idle_timeout_ms", "shutdown_grace_ms"});
+                              "max_connections", "max_connections_per_client", "pipeline_depth", "json_depth",
+                              "idle_timeout_ms", "write_timeout_ms", "websocket_idle_timeout_ms",
+                              "shutdown_grace_ms", "cancel_grace_ms"});
     auto& L = c.limits;
     if (l.contains("body_bytes")) L.body_bytes = r.integer(l["body_bytes"], "limits.body_bytes", 1, 1 << 26);
     if (l.contains("header_bytes")) L.header_bytes = r.integer(l["header_bytes"], "limits.header_bytes", 256, 1 << 20);
@@ -207,6 +210,10 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     if (l.contains("max_connections"))
       L.max_connections = r.integer(l["max_connections"], "limits.max_connections", 1, 100000);
     if (l.contains("pipeline_depth")) L.pipeline_depth = r.integer(l["pipeline_depth"], "limits.pipeline_depth", 1, 256);
+    if (l.contains("max_connections_per_client"))
+      L.max_connections_per_client =
+          r.integer(l["max_connections_per_client"], "limits.max_connections_per_client", 1, 100000);
+    if (l.contains("json_depth")) L.json_depth = r.integer(l["json_depth"], "limits.json_depth", 1, 256);
     auto ms = [&](const char* key, std::chrono::milliseconds& out) {
       if (l.contains(key)) out = std::chrono::milliseconds(r.integer(l[key], std::string("limits.") + key, 10, 3600000));
     };
@@ -214,6 +221,7 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     ms("write_timeout_ms", L.write_timeout);
     ms("websocket_idle_timeout_ms", L.websocket_idle_timeout);
     ms("shutdown_grace_ms", L.shutdown_grace);
+    ms("cancel_grace_ms", c.cancel_grace);
   }
   if (j.contains("runner")) {
     const json& x = j["runner"];
@@ -229,9 +237,9 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     if (x.contains("wrist_step_deg")) R.wrist_step_deg = r.integer(x["wrist_step_deg"], "runner.wrist_step_deg", 1, 360);
     if (x.contains("flip")) R.flip = r.boolean(x["flip"], "runner.flip");
     if (x.contains("plan_top_n")) R.plan_top_n = r.integer(x["plan_top_n"], "runner.plan_top_n", 1, 256);
-    if (x.contains("tabu_radius_m")) R.tabu_radius_m = r.number(x["tabu_radius_m"], "runner.tabu_radius_m");
+    if (x.contains("tabu_radius_m")) R.tabu_radius_m = r.number(x["tabu_radius_m"], "runner.tabu_radius_m", 0, 1);
     if (x.contains("same_item_radius_m"))
-      R.same_item_radius_m = r.number(x["same_item_radius_m"], "runner.same_item_radius_m");
+      R.same_item_radius_m = r.number(x["same_item_radius_m"], "runner.same_item_radius_m", 0, 1);
     if (x.contains("max_attempts_without_progress"))
       R.max_attempts_without_progress =
           r.integer(x["max_attempts_without_progress"], "runner.max_attempts_without_progress", 1, 1000);
@@ -280,15 +288,25 @@ Config file fields (all optional):
   lanes: N | [{"name": "lane-1", "robot_driver": ..., ...}, ...]
   tokens: [{"name": "pos-1", "role": "pos", "secret": "..."}]
   limits: {body_bytes, header_bytes, websocket_message_bytes, websocket_queue_events,
-           max_connections, pipeline_depth, idle_timeout_ms, write_timeout_ms,
-           websocket_idle_timeout_ms, shutdown_grace_ms}
+           max_connections, max_connections_per_client, pipeline_depth, json_depth,
+           idle_timeout_ms, write_timeout_ms, websocket_idle_timeout_ms,
+           shutdown_grace_ms, cancel_grace_ms}
+           cancel_grace_ms [10000]: a cancel or SIGTERM waits this long for a
+           checkout's safe point; then the plugin call it is in is abandoned as
+           hung (checkout aborted, needs a person; lane out of service).
   runner: {max_grasp_failures, max_regrasps, max_empty_plans, max_driver_faults,
            max_items, wrist_step_deg, flip, plan_top_n, tabu_radius_m,
            same_item_radius_m, max_attempts_without_progress}
 
+Token secrets that are placeholders ("REPLACE-with-...", "changeme", ...) are
+refused. checkoutd speaks plain HTTP: off loopback, put a TLS proxy in front of
+it (nginx, Caddy, stunnel) listening on the LAN and forwarding to 127.0.0.1.
+
 Signals: SIGINT or SIGTERM stop accepting requests, let running checkouts reach
-a safe point (they end "aborted"), finish the ledger write in progress and exit 0.
-Exit codes: 0 clean stop, 1 cannot start (ledger, port), 2 bad configuration.
+a safe point (they end "aborted") within cancel_grace_ms, finish the ledger
+write in progress and exit 0.
+Exit codes: 0 clean stop, 1 cannot listen, 2 bad configuration, 3 the ledger
+cannot be opened for writing (a restart does not help: fix the file first).
 )";
 
 }  // namespace
@@ -338,7 +356,9 @@ Invocation parse_command_line(int argc, const char* const* argv) {
     else if (a == "--barcode-reader") { const auto v = value(i); for (auto& l : c.lanes) l.barcode_reader = {v, json::object()}; }
     else if (a == "--lanes") {
       const std::string v = value(i);
-      if (v.empty() || v.find_first_not_of("0123456789") != std::string::npos || std::stoi(v) < 1 || std::stoi(v) > 16)
+      // At most two digits before stoi: "99999999999" would throw std::out_of_range.
+      if (v.empty() || v.size() > 2 || v.find_first_not_of("0123456789") != std::string::npos || std::stoi(v) < 1 ||
+          std::stoi(v) > 16)
         throw ConfigError("--lanes: expected a number from 1 to 16, got '" + v + "'");
       c.lanes = numbered_lanes(std::stoi(v), c.lanes.front());
     } else if (a == "--token") tokens.push_back(parse_token(value(i), "--token"));
@@ -355,7 +375,16 @@ Invocation parse_command_line(int argc, const char* const* argv) {
   c.tokens.insert(c.tokens.end(), tokens.begin(), tokens.end());
   c.runner.currency = c.currency;
   c.runner.artifacts_root = c.artifacts_dir;
+  if (inv.action == Invocation::Action::run) validate(c);
   return inv;
+}
+
+void validate(const Config& c) {
+  try {
+    http::Authenticator check(c.tokens);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(std::string("tokens: ") + e.what());
+  }
 }
 
 json describe(const Config& c) {

@@ -32,6 +32,9 @@ struct Config {
   std::vector<runner::LaneConfig> lanes;
   std::vector<http::Token> tokens;
   http::Limits limits;
+  /// limits.cancel_grace_ms: how long a cancel or SIGTERM waits for a checkout's
+  /// safe point before the plugin call it is in is abandoned (LaneOptions::stop_grace).
+  std::chrono::milliseconds cancel_grace{10000};
   runner::RunnerConfig runner;
   std::string log_level = "info";  ///< debug | info | warning | error
   size_t io_threads = 1;
@@ -54,7 +57,12 @@ Config default_config(const std::filesystem::path& argv0);
 /// silently fall back to a default). @throws ConfigError naming `source` and the field.
 void apply_config_json(Config& c, const nlohmann::json& j, const std::string& source);
 
-/// Reads --config FILE first, then every other flag over it.
+/// What a real start would refuse that the field readers cannot see alone: the
+/// token set (short, repeated or placeholder secrets). --check-config runs it too.
+/// @throws ConfigError naming the field.
+void validate(const Config& c);
+
+/// Reads --config FILE first, then every other flag over it, then validate().
 /// @throws ConfigError for an unknown flag, a missing value or a bad value.
 Invocation parse_command_line(int argc, const char* const* argv);
 

@@ -3,6 +3,7 @@
 #include <boost/asio/ip/address.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <csignal>
+#include <cstdlib>
 #include <iostream>
 #include <thread>
 
@@ -24,16 +25,28 @@ int run(const checkout::app::Config& cfg) {
   checkout::app::set_log_level(checkout::app::parse_level(cfg.log_level));
   log(Level::info, "starting checkoutd", {{"version", CHECKOUT_VERSION}, {"pid", ::getpid()}});
 
+  // Exit 3 for a ledger that cannot be opened for writing (read-only, corrupt,
+  // newer schema): a restart cannot fix it, and the unit does not restart on 3.
   std::unique_ptr<checkout::ledger::Ledger> ledger;
   try {
     ledger = std::make_unique<checkout::ledger::Ledger>(cfg.ledger);
-    if (cfg.catalogue) {
+  } catch (const std::exception& e) {
+    log(Level::error, "cannot open the ledger", {{"file", cfg.ledger.string()}, {"error", e.what()}});
+    return 3;
+  }
+  if (cfg.catalogue) {
+    try {
       const int n = ledger->seed_catalogue(*cfg.catalogue, cfg.currency);
       log(Level::info, "catalogue loaded", {{"file", cfg.catalogue->string()}, {"products", n}});
+    } catch (const checkout::ledger::LedgerError& e) {
+      if (!e.storage_failure()) {
+        log(Level::error, "bad catalogue", {{"error", e.what()}});
+        return 2;
+      }
+      // A full disk: serve what is there (health says the ledger cannot be written).
+      log(Level::error, "cannot store the catalogue; serving with the products stored before",
+          {{"error", e.what()}});
     }
-  } catch (const std::exception& e) {
-    log(Level::error, "cannot open the ledger", {{"error", e.what()}});
-    return 1;
   }
   log(Level::info, "ledger open", {{"file", cfg.ledger.string()}, {"schema_version", ledger->schema_version()}});
 
@@ -44,15 +57,23 @@ int run(const checkout::app::Config& cfg) {
   for (const auto& p : problems) log(Level::warning, "bad plugin manifest", {{"error", p}});
 
   checkout::runner::EventBus bus;
-  checkout::runner::LaneManager lanes(*ledger, bus, host, cfg.lanes, cfg.runner);
+  checkout::runner::LaneOptions lane_options;
+  lane_options.stop_grace = cfg.cancel_grace;
+  lane_options.log_error = [](const std::string& msg) { log(Level::error, msg, {{"part", "lanes"}}); };
+  checkout::runner::LaneManager lanes(*ledger, bus, host, cfg.lanes, cfg.runner, lane_options);
   for (const auto& l : lanes.lanes()) {
     if (l.state == "fault")
       log(Level::error, "lane out of service", {{"lane", l.name}, {"error", l.message}});
     else
       log(Level::info, "lane ready", {{"lane", l.name}});
   }
-  for (const auto& id : lanes.recover_interrupted())
-    log(Level::warning, "closed a checkout interrupted by a crash as aborted", {{"checkout", id}});
+  try {
+    for (const auto& id : lanes.recover_interrupted())
+      log(Level::warning, "closed a checkout interrupted by a crash as aborted", {{"checkout", id}});
+  } catch (const std::exception& e) {
+    // Serving with health 503 beats a crash loop: the operator can see why.
+    log(Level::error, "cannot look for checkouts interrupted by a crash", {{"error", e.what()}});
+  }
 
   auto backend = std::make_shared<checkout::app::ApiAdapter>(*ledger, lanes, bus, host, cfg.artifacts_dir,
                                                              CHECKOUT_VERSION);
@@ -101,6 +122,14 @@ int run(const checkout::app::Config& cfg) {
   // completes before the lane threads are joined.
   lanes.shutdown();
   server.reset();
+  if (lanes.any_abandoned()) {
+    // A lane thread is still inside a plugin call: unloading plugins or closing
+    // the ledger under it could crash. Every acknowledged write is committed.
+    log(Level::warning, "stopped with a hung plugin call abandoned");
+    std::cout.flush();
+    std::cerr.flush();
+    std::_Exit(0);
+  }
   log(Level::info, "stopped");
   return 0;
 }

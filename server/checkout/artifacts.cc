@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -111,18 +112,25 @@ std::string render_barcode_crop(const checkout_color_image& image, const checkou
 
 std::filesystem::path artifact_folder(const std::filesystem::path& root, const std::string& checkout_id) {
   auto dir = root / checkout_id;
-  std::filesystem::create_directories(dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
   return dir;
 }
 
-void write_artifact(const std::filesystem::path& folder, const std::string& name, const std::string& bytes) {
-  const auto tmp = folder / (name + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw std::runtime_error("cannot write artifact " + tmp.string());
+bool write_artifact(const std::filesystem::path& folder, const std::string& name, const std::string& bytes) noexcept {
+  try {
+    const auto tmp = folder / (name + ".tmp");
+    {
+      std::ofstream out(tmp, std::ios::binary);
+      out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    }
+    std::filesystem::rename(tmp, folder / name);
+    return true;
+  } catch (const std::exception& e) {
+    std::cerr << "warning artifacts: artifact " << name << " not stored: " << e.what() << std::endl;
+    return false;
   }
-  std::filesystem::rename(tmp, folder / name);
 }
 
 }  // namespace checkout::runner

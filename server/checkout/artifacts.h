@@ -22,12 +22,14 @@ std::string render_grasp_overlay(const checkout_depth_frame& frame, const std::v
 /// (the whole image, scaled down, when the corners are degenerate).
 std::string render_barcode_crop(const checkout_color_image& image, const checkout_barcode& read);
 
-/// Folder of one checkout's artifacts under `root`, created if missing.
+/// Folder of one checkout's artifacts under `root`, created if missing (when it
+/// cannot be, write_artifact into it fails).
 std::filesystem::path artifact_folder(const std::filesystem::path& root, const std::string& checkout_id);
 
-/// Writes `bytes` to folder/name atomically (temp file + rename).
-/// @throws std::runtime_error naming the file on failure.
-void write_artifact(const std::filesystem::path& folder, const std::string& name, const std::string& bytes);
+/// Writes `bytes` to folder/name atomically (temp file + rename). A picture is
+/// not worth a checkout: on failure (a full disk, a folder that cannot be made)
+/// it returns false and logs to stderr instead of throwing with an item in hand.
+bool write_artifact(const std::filesystem::path& folder, const std::string& name, const std::string& bytes) noexcept;
 
 }  // namespace checkout::runner
 

@@ -116,6 +116,7 @@ struct Checkout {
   std::string currency;
   /// The JSON body the checkout was started with (lane, options), as stored.
   nlohmann::json request = nlohmann::json::object();
+  std::string started_by;       ///< name of the token that started it ("" if not recorded)
 };
 
 /// The POST /v1/checkouts request as the backend gets it.
@@ -217,12 +218,18 @@ struct PluginInfo {
   std::string error;            ///< why it did not load, else empty
 };
 
-/// GET /v1/health.
+/// GET /v1/health: 200 when ledger_ok and no problems, else 503.
 struct Health {
   std::string version;          ///< checkoutd's version
-  bool ledger_ok = false;
+  bool ledger_ok = false;       ///< the ledger can be read and its last integrity check passed
   std::string ledger_message;   ///< e.g. the SQLite error when not ok
   std::vector<std::string> plugins_loaded;  ///< names of the loaded plugins
+  bool ledger_writable = true;  ///< false from a failed write until a write succeeds again
+  std::size_t lanes = 0;             ///< lanes configured
+  std::size_t lanes_in_service = 0;  ///< lanes not in fault
+  /// Why the server cannot do its job, one line each (a full disk, every lane
+  /// faulted, no plugin loaded, ...); each part of the backend adds its own.
+  std::vector<std::string> problems;
 };
 
 /// What a live subscription follows.

@@ -1,5 +1,6 @@
 #include "http/api_routes.h"
 
+#include <cstdio>
 #include <mutex>
 #include <regex>
 #include <set>
@@ -37,14 +38,69 @@ std::size_t parse_limit(const RequestContext& ctx, std::size_t max) {
   return static_cast<std::size_t>(n);
 }
 
+// Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant's algorithm).
+std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
+  y -= m <= 2;
+  const std::int64_t era = (y >= 0 ? y : y - 399) / 400;
+  const unsigned yoe = static_cast<unsigned>(y - era * 400);
+  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
+}
+
+unsigned days_in_month(int y, unsigned m) {
+  static constexpr unsigned kDays[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+  return m == 2 && leap ? 29 : kDays[m - 1];
+}
+
+// A since/until value as the ledger stores times (UTC, "YYYY-MM-DDTHH:MM:SS.mmmZ"),
+// so that the ledger's text comparison is a time comparison whatever offset the
+// client wrote. Impossible dates and times are refused.
 std::optional<std::string> parse_time(const RequestContext& ctx, const char* name) {
   auto v = ctx.query(name);
   if (!v) return std::nullopt;
-  static const std::regex re(R"(\d{4}-\d{2}-\d{2}(T\d{2}:\d{2}(:\d{2}(\.\d{1,9})?)?(Z|[+-]\d{2}:\d{2})?)?)");
-  if (!std::regex_match(*v, re))
-    throw ProblemError(ProblemType::malformed_request,
-                       std::string(name) + " must be YYYY-MM-DD or an RFC 3339 time, got '" + *v + "'");
-  return v;
+  static const std::regex re(
+      R"((\d{4})-(\d{2})-(\d{2})(?:T(\d{2}):(\d{2})(?::(\d{2})(?:\.(\d{1,9}))?)?(Z|([+-])(\d{2}):(\d{2}))?)?)");
+  std::smatch m;
+  auto bad = [&](const std::string& why) {
+    return ProblemError(ProblemType::malformed_request,
+                        std::string(name) + " must be YYYY-MM-DD or an RFC 3339 time, got '" + *v + "'" + why);
+  };
+  if (!std::regex_match(*v, m, re)) throw bad("");
+  auto num = [&](int i) { return m[i].matched ? std::stoi(m[i].str()) : 0; };
+  const int year = num(1), month = num(2), day = num(3), hour = num(4), minute = num(5), second = num(6);
+  if (month < 1 || month > 12) throw bad(": no month " + std::to_string(month));
+  if (day < 1 || static_cast<unsigned>(day) > days_in_month(year, static_cast<unsigned>(month)))
+    throw bad(": no day " + std::to_string(day) + " in that month");
+  if (hour > 23 || minute > 59 || second > 59) throw bad(": time of day out of range");
+  int offset_min = 0;
+  if (m[9].matched) {
+    const int oh = num(10), om = num(11);
+    if (oh > 23 || om > 59) throw bad(": UTC offset out of range");
+    offset_min = (m[9].str() == "-" ? -1 : 1) * (oh * 60 + om);
+  }
+  int millis = 0;
+  if (m[7].matched) millis = std::stoi((m[7].str() + "00").substr(0, 3));
+  std::int64_t t = days_from_civil(year, static_cast<unsigned>(month), static_cast<unsigned>(day)) * 86400 +
+                   hour * 3600 + minute * 60 + second - offset_min * 60;
+  std::int64_t days = t >= 0 ? t / 86400 : (t - 86399) / 86400;
+  std::int64_t secs = t - days * 86400;
+  // Back to a civil date (the inverse of days_from_civil).
+  days += 719468;
+  const std::int64_t era = (days >= 0 ? days : days - 146096) / 146097;
+  const unsigned doe = static_cast<unsigned>(days - era * 146097);
+  const unsigned yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+  const unsigned doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+  const unsigned mp = (5 * doy + 2) / 153;
+  const unsigned d = doy - (153 * mp + 2) / 5 + 1;
+  const unsigned mo = mp < 10 ? mp + 3 : mp - 9;
+  const std::int64_t y = static_cast<std::int64_t>(yoe) + era * 400 + (mo <= 2);
+  if (y < 0 || y > 9999) throw bad(": year out of range");
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%04d-%02u-%02uT%02d:%02d:%02d.%03dZ", static_cast<int>(y), mo, d,
+                static_cast<int>(secs / 3600), static_cast<int>(secs / 60 % 60), static_cast<int>(secs % 60), millis);
+  return std::string(buf);
 }
 
 QueryFilter parse_filter(const RequestContext& ctx) {
@@ -66,13 +122,22 @@ QueryFilter parse_filter(const RequestContext& ctx) {
   return f;
 }
 
-json parse_json_body(const Request& req) {
+json parse_json_body(const Request& req, std::size_t max_depth) {
   const auto type = req[beast_http::field::content_type];
   if (!req.body().empty() && !type.starts_with("application/json"))
     throw ProblemError(ProblemType::unsupported_media_type, "the body must be application/json");
   if (req.body().empty()) return json::object();
+  // Stops at the first too-deep value: a 100,000-deep body would otherwise overflow
+  // the stack of whatever prints or stores it, and SQLite's json_valid refuses
+  // depths over 1000 anyway.
+  const json::parser_callback_t depth_check = [max_depth](int depth, json::parse_event_t, json&) {
+    if (depth > 0 && static_cast<std::size_t>(depth) > max_depth)
+      throw ProblemError(ProblemType::malformed_request,
+                         "body nests arrays and objects deeper than " + std::to_string(max_depth) + " levels");
+    return true;
+  };
   try {
-    return json::parse(req.body());
+    return json::parse(req.body(), depth_check);
   } catch (const json::exception& e) {
     throw ProblemError(ProblemType::malformed_request, std::string("body is not valid JSON: ") + e.what());
   }
@@ -108,7 +173,7 @@ Response start_checkout(ServerContext& s, InFlightKeys& in_flight, RequestContex
   if (key.empty())
     throw ProblemError(ProblemType::missing_idempotency_key, "POST /v1/checkouts needs an Idempotency-Key header");
   if (key.size() > 255) throw ProblemError(ProblemType::malformed_request, "Idempotency-Key longer than 255 characters");
-  json body = parse_json_body(req);
+  json body = parse_json_body(req, s.config.limits.json_depth);
   if (!body.is_object()) throw ProblemError(ProblemType::invalid_request, "the body must be a JSON object");
   auto lane = body.find("lane");
   if (lane == body.end() || !lane->is_string() || lane->get<std::string>().empty())
@@ -275,7 +340,8 @@ void add_api_routes(Router& r, ServerContext& s) {
 
   r.add(verb::get, "/v1/health", Access::open, [&s](RequestContext& ctx) {
     const Health h = s.backend->health();
-    return json_response(h.ledger_ok ? status::ok : status::service_unavailable, to_json(h), ctx.request);
+    const bool ok = h.ledger_ok && h.problems.empty();
+    return json_response(ok ? status::ok : status::service_unavailable, to_json(h), ctx.request);
   });
   r.add(verb::get, "/metrics", Access::open, [&s](RequestContext& ctx) {
     std::string text = s.metrics.render();

@@ -32,6 +32,17 @@ bool iequals(std::string_view a, std::string_view b) {
 
 }  // namespace
 
+bool is_placeholder_secret(std::string_view secret) {
+  // The example config's secrets and the usual stand-ins for "put yours here".
+  static constexpr std::string_view kMarks[] = {"replace", "changeme", "change-me", "change_me", "placeholder",
+                                                "your-secret", "example", "xxxxxxxx"};
+  std::string lower(secret);
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  for (std::string_view m : kMarks)
+    if (lower.find(m) != std::string::npos) return true;
+  return false;
+}
+
 std::string_view role_name(Role role) {
   switch (role) {
     case Role::pos: return "pos";
@@ -55,6 +66,9 @@ Authenticator::Authenticator(std::vector<Token> tokens) : tokens_(std::move(toke
     if (t.name.empty()) throw std::invalid_argument("token without a name");
     if (t.secret.size() < 16)
       throw std::invalid_argument("token '" + t.name + "': secret shorter than 16 characters");
+    if (is_placeholder_secret(t.secret))
+      throw std::invalid_argument("token '" + t.name +
+                                  "': the secret is a placeholder; generate one, e.g. `openssl rand -hex 32`");
     if (!names.insert(t.name).second) throw std::invalid_argument("token name '" + t.name + "' given twice");
     if (!secrets.insert(t.secret).second)
       throw std::invalid_argument("token '" + t.name + "': secret also used by another token");

@@ -42,6 +42,10 @@ struct Principal {
   Role role = Role::read_only;
 };
 
+/// True for a secret that is a stand-in ("REPLACE-with-...", "changeme", ...):
+/// a copied example config must not open the API to whoever read the example.
+bool is_placeholder_secret(std::string_view secret);
+
 /// Checks bearer tokens against the configured set.
 class Authenticator {
  public:

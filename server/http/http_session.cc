@@ -12,8 +12,14 @@ namespace asio = boost::asio;
 namespace beast = boost::beast;
 using tcp = asio::ip::tcp;
 
+std::size_t read_buffer_bytes(const Limits& limits) {
+  // The header block plus room for the start of a pipelined request or a chunk
+  // header; a body passes through in pieces of this size.
+  return std::size_t{limits.header_bytes} + 16 * 1024;
+}
+
 HttpSession::HttpSession(tcp::socket&& socket, std::shared_ptr<ServerContext> ctx)
-    : stream_(std::move(socket)), ctx_(std::move(ctx)) {
+    : stream_(std::move(socket)), buffer_(read_buffer_bytes(ctx->config.limits)), ctx_(std::move(ctx)) {
   ++ctx_->metrics.connections_open;
 }
 
@@ -23,7 +29,8 @@ HttpSession::~HttpSession() {
 }
 
 void HttpSession::run() {
-  ctx_->register_session(this, weak_from_this());
+  boost::system::error_code ec;
+  ctx_->register_session(this, weak_from_this(), stream_.socket().remote_endpoint(ec).address());
   asio::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::do_read, shared_from_this()));
 }
 
@@ -84,6 +91,13 @@ void HttpSession::on_read(beast::error_code ec, std::size_t) {
            "request body exceeds " + std::to_string(ctx_->config.limits.body_bytes) + " bytes", "body_limit");
     return;
   }
+  if (ec == beast_http::error::buffer_overflow) {
+    refuse(ProblemType::headers_too_large,
+           "a request line, header, chunk header (with its extensions) or trailer exceeds " +
+               std::to_string(read_buffer_bytes(ctx_->config.limits)) + " bytes",
+           "buffer_limit");
+    return;
+  }
   if (ec == beast_http::error::header_limit) {
     refuse(ProblemType::headers_too_large,
            "request header exceeds " + std::to_string(ctx_->config.limits.header_bytes) + " bytes",
@@ -102,6 +116,13 @@ void HttpSession::on_read(beast::error_code ec, std::size_t) {
   }
 
   Request req = parser_->release();
+  // RFC 9112 6.3: a request whose Transfer-Encoding does not end in chunked has no
+  // knowable length. Beast reads no body then, and the bytes would be taken for
+  // the next request (request smuggling): refuse and close.
+  if (req.count(beast_http::field::transfer_encoding) > 0 && !req.chunked()) {
+    refuse(ProblemType::malformed_request, "Transfer-Encoding must end with chunked", "transfer_encoding");
+    return;
+  }
   if (beast::websocket::is_upgrade(req)) {
     start_upgrade(std::move(req));
     return;

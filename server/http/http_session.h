@@ -17,6 +17,9 @@
 
 namespace checkout::http {
 
+/// The most a connection's read buffer holds (see HttpSession::buffer_).
+std::size_t read_buffer_bytes(const Limits& limits);
+
 class HttpSession : public SessionBase, public std::enable_shared_from_this<HttpSession> {
  public:
   /// @pre `socket` runs on its own strand (the listener accepts onto one).
@@ -44,6 +47,8 @@ class HttpSession : public SessionBase, public std::enable_shared_from_this<Http
   void do_close();
 
   boost::beast::tcp_stream stream_;
+  // Bounded: the parser's header and body limits do not cover chunk extensions
+  // or trailers, which would otherwise grow this buffer without end.
   boost::beast::flat_buffer buffer_;
   std::shared_ptr<ServerContext> ctx_;
   std::optional<beast_http::request_parser<beast_http::string_body>> parser_;

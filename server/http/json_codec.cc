@@ -90,6 +90,7 @@ json to_json(const Checkout& c) {
           {"artifacts", std::move(artifacts)},
           {"totals", {{"items", count}, {"total_cents", c.total_cents}, {"currency", c.currency}}},
           {"request", c.request},
+          {"started_by", c.started_by},
           {"links",
            {{"events", checkout_url(c.id) + "/events"},
             {"stream", checkout_url(c.id) + "/stream"},
@@ -129,10 +130,12 @@ json to_json(const PluginInfo& p) {
 }
 
 json to_json(const Health& h) {
-  return {{"status", h.ledger_ok ? "ok" : "degraded"},
+  return {{"status", h.ledger_ok && h.problems.empty() ? "ok" : "degraded"},
           {"version", h.version},
-          {"ledger", {{"ok", h.ledger_ok}, {"message", h.ledger_message}}},
-          {"plugins_loaded", h.plugins_loaded}};
+          {"ledger", {{"ok", h.ledger_ok}, {"writable", h.ledger_writable}, {"message", h.ledger_message}}},
+          {"lanes", {{"configured", h.lanes}, {"in_service", h.lanes_in_service}}},
+          {"plugins_loaded", h.plugins_loaded},
+          {"problems", h.problems}};
 }
 
 }  // namespace checkout::http

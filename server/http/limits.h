@@ -24,6 +24,12 @@ struct Limits {
   std::size_t websocket_queue_events = 1024;
   /// Open connections (HTTP and WebSocket); the next one gets 503 and is closed.
   std::size_t max_connections = 256;
+  /// Open connections from one client address: one client holding idle sockets
+  /// must not take the whole max_connections from the others.
+  std::size_t max_connections_per_client = 32;
+  /// Deepest nesting of arrays and objects in a JSON request body; deeper gets
+  /// 400 before anything else parses, stores or prints it.
+  std::size_t json_depth = 32;
   /// Responses queued on one connection (HTTP pipelining) before reading pauses.
   std::size_t pipeline_depth = 8;
   /// A connection must deliver a complete request within this time (covers the

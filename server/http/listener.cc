@@ -72,15 +72,19 @@ void Listener::on_accept(boost::system::error_code ec, tcp::socket socket) {
     return;
   }
   ++ctx_->metrics.connections_total;
+  boost::system::error_code pec;
+  const auto client = socket.remote_endpoint(pec).address();
   if (ctx_->stopping.load() || ctx_->session_count() >= ctx_->config.limits.max_connections) {
-    reject(std::move(socket));
+    reject(std::move(socket), "connection limit reached; retry later");
+  } else if (ctx_->client_session_count(client) >= ctx_->config.limits.max_connections_per_client) {
+    reject(std::move(socket), "too many connections from " + client.to_string() + "; close idle ones and retry");
   } else {
     std::make_shared<HttpSession>(std::move(socket), ctx_)->run();
   }
   do_accept();
 }
 
-void Listener::reject(tcp::socket socket) {
+void Listener::reject(tcp::socket socket, const std::string& why) {
   ++ctx_->metrics.connections_rejected;
   struct Rejection {
     beast::tcp_stream stream;
@@ -91,7 +95,7 @@ void Listener::reject(tcp::socket socket) {
       beast::tcp_stream(std::move(socket)),
       make_problem_response(
           {stopping ? ProblemType::unavailable : ProblemType::too_many_connections,
-           stopping ? "server is shutting down" : "connection limit reached; retry later",
+           stopping ? "server is shutting down" : why,
            {}},
           11, false)});
   r->response.set(beast_http::field::server, ctx_->config.server_name);

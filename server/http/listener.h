@@ -4,6 +4,7 @@
 /// Accepts TCP connections and hands each to an HttpSession on its own strand.
 
 #include <memory>
+#include <string>
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -31,7 +32,7 @@ class Listener : public std::enable_shared_from_this<Listener> {
  private:
   void do_accept();
   void on_accept(boost::system::error_code ec, boost::asio::ip::tcp::socket socket);
-  void reject(boost::asio::ip::tcp::socket socket);
+  void reject(boost::asio::ip::tcp::socket socket, const std::string& why);
 
   std::shared_ptr<ServerContext> ctx_;
   boost::asio::ip::tcp::acceptor acceptor_;

@@ -16,6 +16,12 @@ std::string prometheus_label(const std::string& value) {
   return out;
 }
 
+std::string method_label(boost::beast::http::verb method) {
+  if (method == boost::beast::http::verb::unknown) return "other";
+  const auto name = boost::beast::http::to_string(method);
+  return std::string(name.data(), name.size());
+}
+
 void Metrics::record_request(const std::string& method, const std::string& route, unsigned status,
                              std::chrono::nanoseconds duration) {
   const double seconds = std::chrono::duration<double>(duration).count();

@@ -12,13 +12,15 @@
 #include <string>
 #include <tuple>
 
+#include <boost/beast/http/verb.hpp>
+
 namespace checkout::http {
 
 /// Counters and histograms of the HTTP layer; thread-safe.
 class Metrics {
  public:
-  /// One finished request: `route` is the matched pattern (or "unmatched"),
-  /// never the raw path, so label cardinality stays bounded.
+  /// One finished request: `method` from method_label() and `route` the matched
+  /// pattern (or "unmatched"), never raw request text, so label cardinality stays bounded.
   void record_request(const std::string& method, const std::string& route, unsigned status,
                       std::chrono::nanoseconds duration);
 
@@ -48,6 +50,11 @@ class Metrics {
   std::map<std::string, Histogram> durations_;  // by route
   std::map<std::string, std::uint64_t> parse_errors_;
 };
+
+/// The method label of a request: a method Beast knows by name, else "other".
+/// Clients invent methods freely; a label taken from the raw request would let
+/// them grow the metrics (and the server's memory) without bound.
+std::string method_label(boost::beast::http::verb method);
 
 /// Escapes a Prometheus label value (backslash, quote, newline).
 std::string prometheus_label(const std::string& value);

@@ -18,6 +18,8 @@ void check_config(const ServerConfig& c) {
   require(l.websocket_message_bytes > 0, "limits.websocket_message_bytes");
   require(l.websocket_queue_events > 0, "limits.websocket_queue_events");
   require(l.max_connections > 0, "limits.max_connections");
+  require(l.max_connections_per_client > 0, "limits.max_connections_per_client");
+  require(l.json_depth > 0, "limits.json_depth");
   require(l.pipeline_depth > 0, "limits.pipeline_depth");
   require(l.idle_timeout.count() > 0, "limits.idle_timeout");
   require(l.write_timeout.count() > 0, "limits.write_timeout");
@@ -161,14 +163,22 @@ Response ServerContext::handle(const Request& request) {
                                 request.version(), true, instance);
   }
   finish(res, request);
-  metrics.record_request(std::string(request.method_string()), route, res.result_int(),
+  metrics.record_request(method_label(request.method()), route, res.result_int(),
                          std::chrono::steady_clock::now() - t0);
   return res;
 }
 
-void ServerContext::register_session(SessionBase* s, std::weak_ptr<SessionBase> weak) {
+void ServerContext::register_session(SessionBase* s, std::weak_ptr<SessionBase> weak,
+                                     const boost::asio::ip::address& client) {
   std::lock_guard lock(sessions_mutex_);
-  sessions_[s] = std::move(weak);
+  sessions_[s] = Registered{std::move(weak), client};
+}
+
+std::size_t ServerContext::client_session_count(const boost::asio::ip::address& client) const {
+  std::lock_guard lock(sessions_mutex_);
+  std::size_t n = 0;
+  for (const auto& [ptr, r] : sessions_) n += r.client == client ? 1 : 0;
+  return n;
 }
 
 void ServerContext::unregister_session(SessionBase* s) {
@@ -185,8 +195,8 @@ void ServerContext::for_each_session(bool force) {
   std::vector<std::shared_ptr<SessionBase>> live;
   {
     std::lock_guard lock(sessions_mutex_);
-    for (auto& [ptr, weak] : sessions_) {
-      if (auto s = weak.lock()) live.push_back(std::move(s));
+    for (auto& [ptr, r] : sessions_) {
+      if (auto s = r.session.lock()) live.push_back(std::move(s));
     }
   }
   for (auto& s : live) {
@@ -246,7 +256,14 @@ UpgradeDecision ServerContext::decide_upgrade(const Request& request, std::strin
       if (!found) return refuse({ProblemType::not_found, "no lane " + lane, {}});
       d.topic = {StreamTopic::Kind::lane, lane};
       auto only = target.query.find("checkout_id");
-      if (only != target.query.end()) d.initial_checkout = only->second;
+      if (only != target.query.end()) {
+        // Replaying another lane's checkout on this lane's stream would leak it
+        // to a client that only asked for this lane.
+        auto c = backend->get_checkout(only->second);
+        if (!c || c->lane != lane)
+          return refuse({ProblemType::not_found, "no checkout " + only->second + " on lane " + lane, {}});
+        d.initial_checkout = only->second;
+      }
       else if (found->current_checkout) d.initial_checkout = *found->current_checkout;
       // after_seq counts within one checkout: without a named or active one it means nothing.
       if (d.initial_checkout.empty()) d.after_seq = 0;

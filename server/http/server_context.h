@@ -11,6 +11,7 @@
 #include <optional>
 
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/address.hpp>
 #include <boost/asio/thread_pool.hpp>
 
 #include "http/api_backend.h"
@@ -65,9 +66,12 @@ class ServerContext {
   /// it (a small cache of the newest events). Any thread.
   std::shared_ptr<const std::string> event_text(const Event& e);
 
-  void register_session(SessionBase* s, std::weak_ptr<SessionBase> weak);
+  /// `client` is the peer's address, counted against max_connections_per_client.
+  void register_session(SessionBase* s, std::weak_ptr<SessionBase> weak, const boost::asio::ip::address& client);
   void unregister_session(SessionBase* s);
   std::size_t session_count() const;
+  /// Open connections from `client`.
+  std::size_t client_session_count(const boost::asio::ip::address& client) const;
   /// Calls shutdown() (or force_close()) on every registered session.
   void for_each_session(bool force);
 
@@ -89,7 +93,11 @@ class ServerContext {
   std::map<std::pair<std::string, std::int64_t>, std::shared_ptr<const std::string>> texts_;
   std::deque<std::pair<std::string, std::int64_t>> texts_order_;
   mutable std::mutex sessions_mutex_;
-  std::map<SessionBase*, std::weak_ptr<SessionBase>> sessions_;
+  struct Registered {
+    std::weak_ptr<SessionBase> session;
+    boost::asio::ip::address client;
+  };
+  std::map<SessionBase*, Registered> sessions_;
 };
 
 }  // namespace checkout::http

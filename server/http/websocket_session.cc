@@ -40,7 +40,8 @@ WebsocketSession::~WebsocketSession() {
 }
 
 void WebsocketSession::run(Request upgrade) {
-  ctx_->register_session(this, weak_from_this());
+  boost::system::error_code ec;
+  ctx_->register_session(this, weak_from_this(), beast::get_lowest_layer(ws_).socket().remote_endpoint(ec).address());
   // The websocket stream has its own timeouts; the TCP stream's would fight them.
   beast::get_lowest_layer(ws_).expires_never();
   websocket::stream_base::timeout timeouts{};

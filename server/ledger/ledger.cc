@@ -3,6 +3,7 @@
 #include <chrono>
 #include <fstream>
 #include <random>
+#include <type_traits>
 
 #include "ledger/migrations.h"
 
@@ -34,6 +35,36 @@ std::string new_checkout_id(const std::string& at) {
   return "co_" + compact + "Z_" + suffix;
 }
 
+constexpr int kMaxStoredDepth = 64;
+
+// What a plugin or client said, made storable: strings (and keys) as valid UTF-8,
+// a value that failed to parse (discarded) as null, nesting cut at a depth that
+// SQLite's json_valid and a recursive printer both survive.
+json storable(const json& j, int depth = 0) {
+  switch (j.type()) {
+    case json::value_t::discarded: return nullptr;
+    case json::value_t::string: return valid_utf8(j.get_ref<const std::string&>());
+    case json::value_t::object: {
+      if (depth >= kMaxStoredDepth) return "(nested too deep)";
+      json o = json::object();
+      for (const auto& [k, v] : j.items()) o[valid_utf8(k)] = storable(v, depth + 1);
+      return o;
+    }
+    case json::value_t::array: {
+      if (depth >= kMaxStoredDepth) return "(nested too deep)";
+      json a = json::array();
+      for (const auto& v : j) a.push_back(storable(v, depth + 1));
+      return a;
+    }
+    default: return j;
+  }
+}
+
+std::optional<std::string> valid_utf8_opt(const std::optional<std::string>& s) {
+  if (!s) return std::nullopt;
+  return valid_utf8(*s);
+}
+
 bool is_gtin14_text(const std::string& g) {
   return g.size() == 14 && g.find_first_not_of("0123456789") == std::string::npos;
 }
@@ -45,7 +76,7 @@ constexpr const char* kUpsertProduct =
     "currency = excluded.currency";
 
 constexpr const char* kSummarySelect = R"sql(
-  SELECT c.id, c.lane, c.created_at, c.currency, c.request_json, s.state, s.state_at,
+  SELECT c.id, c.lane, c.created_at, c.currency, c.request_json, s.state, s.state_at, c.started_by,
     (SELECT count(*) FILTER (WHERE voids_line IS NULL) - count(*) FILTER (WHERE voids_line IS NOT NULL)
        FROM line_items li WHERE li.checkout_id = c.id),
     (SELECT coalesce(sum(CASE WHEN voids_line IS NULL THEN price_cents ELSE -price_cents END), 0)
@@ -65,11 +96,12 @@ CheckoutSummary summary_from(const Statement& s) {
   c.request = json::parse(s.text(4));
   c.state = s.text(5);
   c.state_at = s.text(6);
-  c.item_count = s.int64(7);
-  c.total_cents = s.int64(8);
-  c.unpriced_items = s.int64(9);
-  c.last_seq = s.int64(10);
-  c.reason = s.text(11);
+  c.started_by = s.text(7);
+  c.item_count = s.int64(8);
+  c.total_cents = s.int64(9);
+  c.unpriced_items = s.int64(10);
+  c.last_seq = s.int64(11);
+  c.reason = s.text(12);
   return c;
 }
 
@@ -114,6 +146,41 @@ struct Where {
 
 }  // namespace
 
+std::string valid_utf8(std::string_view in) {
+  std::string out;
+  out.reserve(in.size());
+  const auto* p = reinterpret_cast<const unsigned char*>(in.data());
+  const size_t n = in.size();
+  size_t i = 0;
+  while (i < n) {
+    const unsigned char c = p[i];
+    size_t len = 0;
+    unsigned char lo = 0x80, hi = 0xBF;  // the allowed range of the second byte
+    if (c < 0x80) len = 1;
+    else if (c >= 0xC2 && c <= 0xDF) len = 2;
+    else if (c == 0xE0) len = 3, lo = 0xA0;
+    else if (c >= 0xE1 && c <= 0xEC) len = 3;
+    else if (c == 0xED) len = 3, hi = 0x9F;
+    else if (c >= 0xEE && c <= 0xEF) len = 3;
+    else if (c == 0xF0) len = 4, lo = 0x90;
+    else if (c >= 0xF1 && c <= 0xF3) len = 4;
+    else if (c == 0xF4) len = 4, hi = 0x8F;
+    bool ok = len > 0 && i + len <= n;
+    for (size_t k = 1; ok && k < len; ++k) {
+      const unsigned char b = p[i + k];
+      ok = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
+    }
+    if (ok) {
+      out.append(in.substr(i, len));
+      i += len;
+    } else {
+      out += "\xEF\xBF\xBD";
+      ++i;
+    }
+  }
+  return out;
+}
+
 bool is_terminal_state(const std::string& state) {
   return state == "completed" || state == "canceled" || state == "aborted";
 }
@@ -145,6 +212,28 @@ Ledger::Ledger(const std::filesystem::path& file) : file_(file) {
 
 Ledger::~Ledger() = default;
 
+template <class F>
+auto Ledger::write(F&& f) -> decltype(f()) {
+  std::lock_guard lock(write_mu_);
+  auto note = [this](const std::string& error) {
+    std::lock_guard h(health_mu_);
+    write_error_ = error;
+  };
+  try {
+    if constexpr (std::is_void_v<decltype(f())>) {
+      f();
+      note("");
+    } else {
+      auto r = f();
+      note("");
+      return r;
+    }
+  } catch (const LedgerError& e) {
+    if (e.storage_failure()) note(e.what());
+    throw;
+  }
+}
+
 Ledger::ReadLease Ledger::read() {
   {
     std::lock_guard lock(pool_mu_);
@@ -157,35 +246,96 @@ Ledger::ReadLease Ledger::read() {
   return ReadLease(*this, std::make_unique<Connection>(file_, true));
 }
 
-bool Ledger::healthy() {
+void Ledger::set_quick_check_interval(std::chrono::milliseconds interval) {
+  std::lock_guard h(health_mu_);
+  quick_check_interval_ = interval;
+}
+
+LedgerHealth Ledger::health() {
+  LedgerHealth out;
   try {
     auto r = read();
-    auto s = r->prepare("PRAGMA quick_check");
-    return s.step() && s.text(0) == "ok";
-  } catch (const LedgerError&) {
-    return false;
+    auto s = r->prepare("SELECT count(*) FROM sqlite_schema");
+    out.readable = s.step();
+  } catch (const LedgerError& e) {
+    out.message = std::string("cannot read: ") + e.what();
   }
+  if (out.readable) {
+    const auto now = std::chrono::steady_clock::now();
+    bool never, due;
+    {
+      std::lock_guard h(health_mu_);
+      never = !checked_at_;
+      due = never || now - *checked_at_ >= quick_check_interval_;
+    }
+    // The first verdict is waited for; later ones are refreshed by one caller
+    // while the others answer with the cached one.
+    std::unique_lock check(check_mu_, std::defer_lock);
+    if (never) check.lock();
+    else if (due) check.try_lock();
+    bool run = false;
+    if (check.owns_lock()) {
+      std::lock_guard h(health_mu_);
+      run = !checked_at_ || now - *checked_at_ >= quick_check_interval_;
+    }
+    if (run) {
+      // Not under health_mu_: writers note their outcome there meanwhile.
+      bool ok = false;
+      std::string message;
+      try {
+        auto r = read();
+        auto s = r->prepare("PRAGMA quick_check");
+        ok = s.step() && s.text(0) == "ok";
+        message = ok ? "ok" : "quick_check failed: " + s.text(0);
+      } catch (const LedgerError& e) {
+        message = std::string("quick_check failed: ") + e.what();
+      }
+      ++quick_checks_run_;
+      std::lock_guard h(health_mu_);
+      checked_at_ = now;
+      integrity_ok_ = ok;
+      integrity_message_ = message;
+    }
+    std::lock_guard h(health_mu_);
+    out.integrity_ok = integrity_ok_;
+    out.writable = write_error_.empty();
+    if (!out.integrity_ok) out.message = integrity_message_ + " (" + file_.string() + ")";
+    else if (!out.writable) out.message = "writes fail: " + write_error_;
+    else out.message = "ok";
+  }
+  return out;
+}
+
+bool Ledger::healthy() {
+  const LedgerHealth h = health();
+  return h.readable && h.integrity_ok;
 }
 
 std::string Ledger::create_checkout(const std::string& lane, const json& request,
                                     const std::string& currency,
                                     const std::optional<std::string>& idempotency_key,
-                                    const std::string& request_hash) {
-  std::lock_guard lock(write_mu_);
-  Transaction tx(*writer_);
-  const std::string at = now_iso();
-  const std::string id = new_checkout_id(at);
-  writer_->prepare("INSERT INTO checkouts (id, lane, created_at, currency, request_json) VALUES (?,?,?,?,?)")
-      .bind(1, std::string_view(id)).bind(2, std::string_view(lane)).bind(3, std::string_view(at))
-      .bind(4, std::string_view(currency)).bind(5, std::string_view(request.dump())).run();
-  if (idempotency_key) {
-    writer_->prepare("INSERT INTO idempotency_keys (key, request_hash, checkout_id, created_at) VALUES (?,?,?,?)")
-        .bind(1, std::string_view(*idempotency_key)).bind(2, std::string_view(request_hash))
-        .bind(3, std::string_view(id)).bind(4, std::string_view(at)).run();
-  }
-  insert_event(id, "checkout.state", json{{"state", "accepted"}});
-  tx.commit();
-  return id;
+                                    const std::string& request_hash, const std::string& principal) {
+  return write([&] {
+    Transaction tx(*writer_);
+    const std::string at = now_iso();
+    const std::string id = new_checkout_id(at);
+    writer_->prepare("INSERT INTO checkouts (id, lane, created_at, currency, request_json, started_by) "
+                     "VALUES (?,?,?,?,?,?)")
+        .bind(1, std::string_view(id)).bind(2, std::string_view(lane)).bind(3, std::string_view(at))
+        .bind(4, std::string_view(currency)).bind(5, std::string_view(storable(request).dump()))
+        .bind(6, std::string_view(principal)).run();
+    if (idempotency_key) {
+      writer_->prepare("INSERT INTO idempotency_keys (principal, key, request_hash, checkout_id, created_at) "
+                       "VALUES (?,?,?,?,?)")
+          .bind(1, std::string_view(principal)).bind(2, std::string_view(*idempotency_key))
+          .bind(3, std::string_view(request_hash)).bind(4, std::string_view(id)).bind(5, std::string_view(at)).run();
+    }
+    json accepted{{"state", "accepted"}};
+    if (!principal.empty()) accepted["by"] = principal;
+    insert_event(id, "checkout.state", accepted);
+    tx.commit();
+    return id;
+  });
 }
 
 // Caller holds write_mu_ inside a transaction.
@@ -199,27 +349,28 @@ Event Ledger::insert_event(const std::string& checkout_id, const std::string& ty
   e.lane = q.text(0);
   e.seq = q.int64(1) + 1;
   e.at = now_iso();
-  e.type = type;
-  e.payload = payload;
+  e.type = valid_utf8(type);
+  e.payload = storable(payload);
   writer_->prepare("INSERT INTO events (checkout_id, seq, at, type, payload) VALUES (?,?,?,?,?)")
       .bind(1, std::string_view(checkout_id)).bind(2, e.seq).bind(3, std::string_view(e.at))
-      .bind(4, std::string_view(type)).bind(5, std::string_view(payload.dump())).run();
+      .bind(4, std::string_view(e.type)).bind(5, std::string_view(e.payload.dump())).run();
   e.gseq = writer_->last_insert_rowid();
   return e;
 }
 
 Event Ledger::append_event(const std::string& checkout_id, const std::string& type, const json& payload) {
-  std::lock_guard lock(write_mu_);
-  Transaction tx(*writer_);
-  Event e = insert_event(checkout_id, type, payload);
-  tx.commit();
-  return e;
+  return write([&] {
+    Transaction tx(*writer_);
+    Event e = insert_event(checkout_id, type, payload);
+    tx.commit();
+    return e;
+  });
 }
 
 Event Ledger::append_line_item(const std::string& checkout_id, const LineItemInput& item) {
   if (!is_gtin14_text(item.gtin14))
     throw LedgerError("line item: gtin14 must be 14 digits, got '" + item.gtin14 + "'");
-  std::lock_guard lock(write_mu_);
+  return write([&] {
   Transaction tx(*writer_);
   auto q = writer_->prepare("SELECT coalesce(max(line_no), 0) + 1 FROM line_items WHERE checkout_id = ?");
   q.bind(1, std::string_view(checkout_id));
@@ -228,46 +379,52 @@ Event Ledger::append_line_item(const std::string& checkout_id, const LineItemInp
   json payload = item.details;
   payload["line_no"] = line_no;
   payload["gtin14"] = item.gtin14;
-  payload["symbology"] = item.symbology;
-  payload["raw_text"] = item.raw_text;
-  payload["name"] = item.name ? json(*item.name) : json(nullptr);
+  const std::string symbology = valid_utf8(item.symbology), raw_text = valid_utf8(item.raw_text);
+  const std::optional<std::string> name = valid_utf8_opt(item.name);
+  payload["symbology"] = symbology;
+  payload["raw_text"] = raw_text;
+  payload["name"] = name ? json(*name) : json(nullptr);
   payload["price_cents"] = item.price_cents ? json(*item.price_cents) : json(nullptr);
   if (item.voids_line) payload["voids_line"] = *item.voids_line;
   Event e = insert_event(checkout_id, item.voids_line ? "item.voided" : "item.added", payload);
   writer_->prepare("INSERT INTO line_items (checkout_id, line_no, event_seq, gtin14, symbology, raw_text, "
                    "name, price_cents, voids_line, at) VALUES (?,?,?,?,?,?,?,?,?,?)")
       .bind(1, std::string_view(checkout_id)).bind(2, line_no).bind(3, e.seq)
-      .bind(4, std::string_view(item.gtin14)).bind(5, std::string_view(item.symbology))
-      .bind(6, std::string_view(item.raw_text)).bind(7, item.name).bind(8, item.price_cents)
+      .bind(4, std::string_view(item.gtin14)).bind(5, std::string_view(symbology))
+      .bind(6, std::string_view(raw_text)).bind(7, name).bind(8, item.price_cents)
       .bind(9, item.voids_line).bind(10, std::string_view(e.at)).run();
   tx.commit();
   return e;
+  });
 }
 
 Event Ledger::append_failure(const std::string& checkout_id, const std::string& kind,
                              const std::string& message, bool needs_attention, const json& details) {
-  std::lock_guard lock(write_mu_);
+  return write([&] {
   Transaction tx(*writer_);
   json payload = details;
-  payload["kind"] = kind;
-  payload["message"] = message;
+  const std::string k = valid_utf8(kind), m = valid_utf8(message);
+  payload["kind"] = k;
+  payload["message"] = m;
   payload["needs_attention"] = needs_attention;
   Event e = insert_event(checkout_id, "failure.recorded", payload);
   writer_->prepare("INSERT INTO failures (checkout_id, event_seq, kind, message, needs_attention, at) "
                    "VALUES (?,?,?,?,?,?)")
-      .bind(1, std::string_view(checkout_id)).bind(2, e.seq).bind(3, std::string_view(kind))
-      .bind(4, std::string_view(message)).bind(5, int64_t{needs_attention ? 1 : 0})
+      .bind(1, std::string_view(checkout_id)).bind(2, e.seq).bind(3, std::string_view(k))
+      .bind(4, std::string_view(m)).bind(5, int64_t{needs_attention ? 1 : 0})
       .bind(6, std::string_view(e.at)).run();
   tx.commit();
   return e;
+  });
 }
 
 void Ledger::upsert_product(const Product& p) {
   if (!is_gtin14_text(p.gtin14)) throw LedgerError("product: gtin14 must be 14 digits, got '" + p.gtin14 + "'");
-  std::lock_guard lock(write_mu_);
-  writer_->prepare(kUpsertProduct)
-      .bind(1, std::string_view(p.gtin14)).bind(2, std::string_view(p.name)).bind(3, p.price_cents)
-      .bind(4, std::string_view(p.currency)).run();
+  write([&] {
+    writer_->prepare(kUpsertProduct)
+        .bind(1, std::string_view(p.gtin14)).bind(2, std::string_view(p.name)).bind(3, p.price_cents)
+        .bind(4, std::string_view(p.currency)).run();
+  });
 }
 
 int Ledger::seed_catalogue(const std::filesystem::path& file, const std::string& default_currency) {
@@ -300,21 +457,24 @@ int Ledger::seed_catalogue(const std::filesystem::path& file, const std::string&
       throw LedgerError(where + ex.what());
     }
   }
-  std::lock_guard lock(write_mu_);
-  Transaction tx(*writer_);
-  for (const auto& p : products) {
-    writer_->prepare(kUpsertProduct)
-        .bind(1, std::string_view(p.gtin14)).bind(2, std::string_view(p.name)).bind(3, p.price_cents)
-        .bind(4, std::string_view(p.currency)).run();
-  }
-  tx.commit();
+  write([&] {
+    Transaction tx(*writer_);
+    for (const auto& p : products) {
+      writer_->prepare(kUpsertProduct)
+          .bind(1, std::string_view(p.gtin14)).bind(2, std::string_view(p.name)).bind(3, p.price_cents)
+          .bind(4, std::string_view(p.currency)).run();
+    }
+    tx.commit();
+  });
   return static_cast<int>(products.size());
 }
 
-std::optional<IdempotencyRecord> Ledger::find_idempotency_key(const std::string& key) {
+std::optional<IdempotencyRecord> Ledger::find_idempotency_key(const std::string& principal, const std::string& key) {
   auto r = read();
-  auto s = r->prepare("SELECT request_hash, checkout_id FROM idempotency_keys WHERE key = ?");
-  s.bind(1, std::string_view(key));
+  // The principal's own key first, then a global one from before schema 2.
+  auto s = r->prepare("SELECT request_hash, checkout_id FROM idempotency_keys WHERE key = ? AND principal IN (?, '') "
+                      "ORDER BY principal = '' LIMIT 1");
+  s.bind(1, std::string_view(key)).bind(2, std::string_view(principal));
   if (!s.step()) return std::nullopt;
   return IdempotencyRecord{s.text(0), s.text(1)};
 }
@@ -383,6 +543,7 @@ std::vector<LineItem> Ledger::line_items(const TimeFilter& f) {
   w.add(f.since, "li.at >= ?");
   w.add(f.until, "li.at < ?");
   w.add(f.lane, "c.lane = ?");
+  w.add(f.checkout_id, "li.checkout_id = ?");
   auto r = read();
   auto s = r->prepare(std::string(kItemSelect) + w.sql + " ORDER BY li.id DESC LIMIT " + std::to_string(f.limit));
   w.bind(s);
@@ -405,6 +566,7 @@ std::vector<Failure> Ledger::failures(const TimeFilter& f) {
   w.add(f.since, "f.at >= ?");
   w.add(f.until, "f.at < ?");
   w.add(f.lane, "c.lane = ?");
+  w.add(f.checkout_id, "f.checkout_id = ?");
   auto r = read();
   auto s = r->prepare(std::string(kFailureSelect) + w.sql + " ORDER BY f.id DESC LIMIT " + std::to_string(f.limit));
   w.bind(s);

@@ -2,6 +2,8 @@
 #ifndef CHECKOUT_SERVER_LEDGER_LEDGER_H_
 #define CHECKOUT_SERVER_LEDGER_LEDGER_H_
 
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -70,6 +72,7 @@ struct Product {
 /// The checkout resource as the ledger knows it; state derives from its events.
 struct CheckoutSummary {
   std::string id, lane, created_at, currency, state, state_at;
+  std::string started_by;  ///< the token that started it; "" before schema 2
   std::string reason;  ///< the latest state event's reason (why needs_attention / aborted)
   nlohmann::json request;
   int64_t item_count = 0;     ///< line items minus voids
@@ -84,7 +87,7 @@ struct CheckoutFilter {
 };
 
 struct TimeFilter {
-  std::optional<std::string> since, until, lane;
+  std::optional<std::string> since, until, lane, checkout_id;
   int64_t limit = 1000;
 };
 
@@ -98,6 +101,14 @@ struct DayTotal {
 struct IdempotencyRecord {
   std::string request_hash;
   std::string checkout_id;
+};
+
+/// What Ledger::health() knows; cheap to ask (see there).
+struct LedgerHealth {
+  bool readable = false;      ///< a read connection answers
+  bool integrity_ok = false;  ///< the newest PRAGMA quick_check said "ok"
+  bool writable = true;       ///< false from a failed write until a write succeeds
+  std::string message;        ///< "ok", or what is wrong (SQLite's words)
 };
 
 /// Thread-safe. One writer connection used under a mutex with BEGIN IMMEDIATE (the
@@ -114,19 +125,32 @@ class Ledger {
 
   const std::filesystem::path& file() const { return file_; }
   int schema_version() const { return schema_version_; }
-  /// PRAGMA quick_check on a read connection: true when "ok".
+  /// Readable, the last quick_check ok, and no write failing. Cheap: quick_check
+  /// reads the whole file (0.8 s on 520 MB), so it runs at most once per
+  /// `quick_check_interval` and never twice at once; probes get the cached verdict.
+  LedgerHealth health();
+  /// health() is readable and integrity_ok.
   bool healthy();
+  /// Default 10 minutes; tests shorten it.
+  void set_quick_check_interval(std::chrono::milliseconds interval);
+  /// How many quick_checks ran (for tests and metrics).
+  int64_t quick_checks_run() const { return quick_checks_run_.load(); }
 
   // ---- writes (each one transaction) ----
 
   /// New checkout with event 1 = {"type":"checkout.state","payload":{"state":"accepted"}}, and
   /// the idempotency key when given. Returns the new id.
-  /// @throws LedgerError if the key already exists (caller checks first).
+  /// The key is scoped to `principal` (the token's name), who is recorded as the
+  /// starter. @throws LedgerError if the key already exists (caller checks first).
   std::string create_checkout(const std::string& lane, const nlohmann::json& request,
                               const std::string& currency,
                               const std::optional<std::string>& idempotency_key,
-                              const std::string& request_hash);
-  /// Appends one event with the next seq. @throws LedgerError for an unknown checkout.
+                              const std::string& request_hash, const std::string& principal = "");
+  /// Appends one event with the next seq. Text that is not valid UTF-8 (a plugin's
+  /// truncated multibyte string, Latin-1) is stored with U+FFFD in its place, and a
+  /// value that is not JSON (a report that did not parse) as null: what a plugin
+  /// says never fails the write. @throws LedgerError for an unknown or finished
+  /// checkout, or when the file cannot be written.
   Event append_event(const std::string& checkout_id, const std::string& type,
                      const nlohmann::json& payload);
   /// Event "item.added" ("item.voided" for a void; payload: the line) plus the line_items row, atomically.
@@ -143,7 +167,9 @@ class Ledger {
 
   // ---- reads ----
 
-  std::optional<IdempotencyRecord> find_idempotency_key(const std::string& key);
+  /// The key as `principal` used it; a key stored before keys were per token
+  /// (principal "") matches any principal.
+  std::optional<IdempotencyRecord> find_idempotency_key(const std::string& principal, const std::string& key);
   std::optional<CheckoutSummary> checkout(const std::string& id);
   std::vector<CheckoutSummary> checkouts(const CheckoutFilter& f);
   /// Checkouts whose state is not terminal (completed, canceled, aborted).
@@ -162,6 +188,9 @@ class Ledger {
  private:
   class ReadLease;
   ReadLease read();
+  /// Runs `f` under the write mutex, noting whether the storage failed.
+  template <class F>
+  auto write(F&& f) -> decltype(f());
   Event insert_event(const std::string& checkout_id, const std::string& type,
                      const nlohmann::json& payload);
 
@@ -171,7 +200,19 @@ class Ledger {
   std::unique_ptr<Connection> writer_;
   std::mutex pool_mu_;
   std::vector<std::unique_ptr<Connection>> readers_;
+
+  mutable std::mutex health_mu_;
+  std::string write_error_;  // empty: the last write succeeded
+  std::optional<std::chrono::steady_clock::time_point> checked_at_;
+  bool integrity_ok_ = false;
+  std::string integrity_message_;
+  std::chrono::milliseconds quick_check_interval_{std::chrono::minutes(10)};
+  std::mutex check_mu_;  // one quick_check at a time
+  std::atomic<int64_t> quick_checks_run_{0};
 };
+
+/// `text` with every byte sequence that is not UTF-8 replaced by U+FFFD.
+std::string valid_utf8(std::string_view text);
 
 /// True for completed, canceled, aborted.
 bool is_terminal_state(const std::string& state);

@@ -27,7 +27,8 @@ int migrate(Connection& db, std::span<const Migration> migrations) {
       db.exec(m.sql);
       db.exec("PRAGMA user_version = " + std::to_string(m.version));
     } catch (const LedgerError& e) {
-      throw LedgerError("ledger " + db.file().string() + ": migration " + m.name + " failed: " + e.what());
+      throw LedgerError("ledger " + db.file().string() + ": migration " + m.name + " failed: " + e.what(),
+                        e.sqlite_code());
     }
     tx.commit();
   }

@@ -2,25 +2,45 @@
 
 namespace checkout::ledger {
 
+bool LedgerError::storage_failure() const {
+  switch (code_ & 0xff) {
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_CANTOPEN:
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+    case SQLITE_PERM:
+    case SQLITE_NOMEM: return true;
+    default: return false;
+  }
+}
+
 Connection::Connection(const std::filesystem::path& file, bool read_only) : file_(file) {
   const int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   if (sqlite3_open_v2(file.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr) != SQLITE_OK) {
     std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
-    throw LedgerError("ledger " + file.string() + ": cannot open: " + why);
+    throw LedgerError("ledger " + file.string() + ": cannot open: " + why, SQLITE_CANTOPEN);
   }
   sqlite3_extended_result_codes(db_, 1);
   sqlite3_busy_timeout(db_, 5000);
   try {
     // Reading the schema first turns "file is not a database" into a clear error here.
+    // Before anything reads: a read-only WAL database may fail later with a less
+    // telling "unable to open" for its -shm file.
+    if (!read_only && sqlite3_db_readonly(db_, "main") == 1)
+      throw LedgerError("opened read-only although checkoutd must write it: the file or its folder is not writable "
+                        "by this user, or the filesystem is read-only",
+                        SQLITE_READONLY);
     exec("PRAGMA schema_version");
     if (!read_only) exec("PRAGMA journal_mode=WAL");
     exec("PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON; PRAGMA recursive_triggers=ON;");
   } catch (const LedgerError& e) {
     sqlite3_close(db_);
     db_ = nullptr;
-    throw LedgerError("ledger " + file.string() + ": " + e.what());
+    throw LedgerError("ledger " + file.string() + ": " + e.what(), e.sqlite_code());
   }
 }
 
@@ -34,7 +54,7 @@ void Connection::exec(std::string_view sql) {
   if (sqlite3_exec(db_, s.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
     std::string why = err ? err : sqlite3_errmsg(db_);
     sqlite3_free(err);
-    throw LedgerError(why + " (in: " + s.substr(0, 80) + ")");
+    throw LedgerError(why + " (in: " + s.substr(0, 80) + ")", sqlite3_extended_errcode(db_));
   }
 }
 
@@ -43,7 +63,8 @@ Statement Connection::prepare(std::string_view sql) { return Statement(db_, sql)
 Statement::Statement(sqlite3* db, std::string_view sql) : db_(db) {
   if (sqlite3_prepare_v2(db, sql.data(), static_cast<int>(sql.size()), &stmt_, nullptr) != SQLITE_OK)
     throw LedgerError(std::string("cannot prepare: ") + sqlite3_errmsg(db) + " (in: " +
-                      std::string(sql.substr(0, 80)) + ")");
+                          std::string(sql.substr(0, 80)) + ")",
+                      sqlite3_extended_errcode(db));
 }
 
 Statement::~Statement() {
@@ -51,7 +72,7 @@ Statement::~Statement() {
 }
 
 void Statement::fail(const char* what) const {
-  throw LedgerError(std::string(what) + ": " + sqlite3_errmsg(db_));
+  throw LedgerError(std::string(what) + ": " + sqlite3_errmsg(db_), sqlite3_extended_errcode(db_));
 }
 
 Statement& Statement::bind(int i, int64_t v) {
@@ -79,8 +100,9 @@ bool Statement::step() {
   if (rc == SQLITE_ROW) return true;
   if (rc == SQLITE_DONE) return false;
   const std::string why = sqlite3_errmsg(db_);
+  const int code = sqlite3_extended_errcode(db_);
   sqlite3_reset(stmt_);
-  throw LedgerError(why);
+  throw LedgerError(why, code);
 }
 
 void Statement::run() {

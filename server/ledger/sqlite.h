@@ -17,7 +17,16 @@ namespace checkout::ledger {
 /// A ledger operation failed; what() names the file or statement and SQLite's reason.
 class LedgerError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit LedgerError(const std::string& what, int sqlite_code = 0)
+      : std::runtime_error(what), code_(sqlite_code) {}
+  /// SQLite's extended result code, 0 when the error is not SQLite's.
+  int sqlite_code() const { return code_; }
+  /// True when the storage failed (disk full, read-only, I/O error, locked), not
+  /// the request: retrying later, or elsewhere, may succeed.
+  bool storage_failure() const;
+
+ private:
+  int code_;
 };
 
 class Statement;
@@ -27,7 +36,10 @@ class Statement;
 /// not persist in the file, so every connection sets them.
 class Connection {
  public:
-  /// @throws LedgerError when the file cannot be opened or is not a database.
+  /// @throws LedgerError when the file cannot be opened or is not a database, or,
+  ///   for a read-write open, when SQLite could only open it read-only (a file or
+  ///   folder this user may not write, a read-only filesystem): SQLite would
+  ///   otherwise fall back to read-only silently and every write fail later.
   Connection(const std::filesystem::path& file, bool read_only);
   Connection(const Connection&) = delete;
   Connection& operator=(const Connection&) = delete;

@@ -5,3 +5,5 @@ checkout_add_test(checkoutd_integration_test SOURCES checkout_api_test.cc LIBS c
 add_dependencies(checkoutd_integration_test checkoutd fake_plugins)
 checkout_add_test(operator_page_browser_test SOURCES operator_page_test.cc LIBS nlohmann_json::nlohmann_json Boost::boost)
 add_dependencies(operator_page_browser_test checkoutd fake_plugins)
+checkout_add_test(checkoutd_hardening_test SOURCES hardening_test.cc LIBS checkout_http)
+add_dependencies(checkoutd_hardening_test checkoutd fake_plugins)

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <thread>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include <regex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <boost/asio/ip/tcp.hpp>
 #include <nlohmann/json.hpp>
@@ -75,13 +77,22 @@ inline nlohmann::json fake_config(const fs::path& dir) {
   };
 }
 
+/// The checkoutd under test: build/bin/checkoutd, or $CHECKOUTD_BINARY (to run
+/// these tests against another build, e.g. to see a regression test fail).
+inline std::string checkoutd_binary() {
+  const char* other = std::getenv("CHECKOUTD_BINARY");
+  return other && *other ? other : std::string(CHECKOUT_BINARY_DIR) + "/bin/checkoutd";
+}
+
 /// One checkoutd process.
 class CheckoutdProcess {
  public:
   /// Writes `config` to dir/checkoutd.json and starts the server on
-  /// 127.0.0.1:0; returns once it printed its URL.
+  /// 127.0.0.1:0; returns once it printed its URL. `wrapper` runs before the
+  /// binary (e.g. {"/bin/sh", "-c", "ulimit -f 0; exec \"$0\" \"$@\""}).
   /// @throws std::runtime_error if it exits or stays silent for 60 s.
-  CheckoutdProcess(const fs::path& dir, const nlohmann::json& config) : dir_(dir) {
+  CheckoutdProcess(const fs::path& dir, const nlohmann::json& config, std::vector<std::string> wrapper = {})
+      : dir_(dir) {
     const fs::path cfg = dir / "checkoutd.json";
     std::ofstream(cfg) << config.dump(2);
     int out[2];
@@ -92,10 +103,15 @@ class CheckoutdProcess {
     posix_spawn_file_actions_addclose(&fa, out[0]);
     const std::string log = (dir / "checkoutd.log").string();
     posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    const std::string binary = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkoutd";
-    const std::string cfg_s = cfg.string();
-    const char* argv[] = {binary.c_str(), "--config", cfg_s.c_str(), "--listen", "127.0.0.1:0", nullptr};
-    const int rc = ::posix_spawn(&pid_, binary.c_str(), &fa, nullptr, const_cast<char**>(argv), environ);
+    const std::string binary = checkoutd_binary();
+    std::vector<std::string> args = wrapper;
+    for (const std::string& a : {binary, std::string("--config"), cfg.string(), std::string("--listen"),
+                                std::string("127.0.0.1:0")})
+      args.push_back(a);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const int rc = ::posix_spawn(&pid_, args[0].c_str(), &fa, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&fa);
     ::close(out[1]);
     if (rc != 0) {
@@ -149,6 +165,16 @@ class CheckoutdProcess {
     if (pid_ <= 0) return;
     ::kill(pid_, sig);
     if (sig == SIGKILL) reap(true);
+  }
+
+  /// Waits up to `seconds` for the process to exit by itself; its exit status
+  /// (as stop()), or -1 if it is still running.
+  int wait_exit(int seconds) {
+    for (int i = 0; i < seconds * 10; ++i) {
+      if (reap(false) || pid_ <= 0) return exit_status_;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return -1;
   }
 
   std::string log_text() const {

@@ -1,1 +1,2 @@
 checkout_add_test(config_test SOURCES config_test.cc LIBS checkout_app)
+checkout_add_test(config_hardening_test SOURCES config_hardening_test.cc LIBS checkout_app)

@@ -24,7 +24,14 @@ class FakeApiBackend : public ApiBackend {
 
   Health health() override {
     tick();
-    return {"0.1.0-test", ledger_ok, ledger_ok ? "" : "disk I/O error", {"fake_grasp", "fake_reader"}};
+    Health h;
+    h.version = "0.1.0-test";
+    h.ledger_ok = ledger_ok;
+    h.ledger_message = ledger_ok ? "" : "disk I/O error";
+    h.plugins_loaded = {"fake_grasp", "fake_reader"};
+    std::lock_guard lock(mutex_);
+    h.problems = health_problems;
+    return h;
   }
 
   StartResult start_checkout(const StartRequest& r) override {
@@ -112,6 +119,10 @@ class FakeApiBackend : public ApiBackend {
 
   std::vector<LineItem> ledger_items(const QueryFilter& f) override {
     tick();
+    {
+      std::lock_guard lock(mutex_);
+      last_filter = f;
+    }
     std::lock_guard lock(mutex_);
     std::vector<LineItem> out;
     for (const auto& [id, c] : checkouts_) {
@@ -179,6 +190,11 @@ class FakeApiBackend : public ApiBackend {
   }
 
   // ---- test controls (not part of ApiBackend) ----
+
+  /// Health::problems to report (guarded by the backend's mutex: set before requests).
+  std::vector<std::string> health_problems;
+  /// The filter of the newest ledger_items call.
+  std::optional<QueryFilter> last_filter;
 
   /// Appends an event (durable first, then announced), updating the state on
   /// "checkout.state" events; returns its seq.

@@ -218,11 +218,11 @@ TEST(Ledger, IdempotencyKeysMapToTheirCheckout) {
   TempDir dir;
   Ledger l(dir / "ledger.db");
   const auto id = l.create_checkout("lane-1", {{"n", 1}}, "EUR", std::string("k1"), "h1");
-  auto r = l.find_idempotency_key("k1");
+  auto r = l.find_idempotency_key("", "k1");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->checkout_id, id);
   EXPECT_EQ(r->request_hash, "h1");
-  EXPECT_FALSE(l.find_idempotency_key("k2"));
+  EXPECT_FALSE(l.find_idempotency_key("", "k2"));
   EXPECT_THROW(l.create_checkout("lane-1", {{"n", 2}}, "EUR", std::string("k1"), "h2"), LedgerError);
 }
 
