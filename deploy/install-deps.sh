@@ -14,6 +14,8 @@ packages=(
   libzxing-dev libzbar-dev
   # physics; mujoco's CMake target also needs qhull (not pulled in by libmujoco-dev)
   libmujoco-dev libqhull-dev
+  # ledger shipping to the chain's PostgreSQL (libpq; the server for its tests)
+  libpq-dev libssl-dev postgresql
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # browser test of the operator page

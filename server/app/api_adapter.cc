@@ -88,6 +88,8 @@ http::Health ApiAdapter::health() {
   h.ledger_message = h.ledger_ok ? "ok" : "quick_check failed on " + ledger_.file().string();
   for (const auto& p : lanes_.plugins())
     if (p.loaded) h.plugins_loaded.push_back(p.name);
+  if (shipper_)
+    if (auto lag = shipper_->degraded()) h.degraded.push_back("degraded: " + *lag);
   return h;
 }
 
@@ -236,6 +238,7 @@ std::string ApiAdapter::metrics_text() {
   for (const auto& l : lanes_.lanes())
     for (const char* s : {"idle", "busy", "needs_attention", "fault"})
       m << "checkoutd_lane_state{lane=\"" << l.name << "\",state=\"" << s << "\"} " << (l.state == s ? 1 : 0) << "\n";
+  if (shipper_) m << shipper_->metrics_text();
   return m.str();
 }
 

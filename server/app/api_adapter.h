@@ -10,6 +10,7 @@
 #include "http/api_backend.h"
 #include "ledger/ledger.h"
 #include "plugin_host/plugin_host.h"
+#include "replication/shipper.h"
 
 namespace checkout::app {
 
@@ -37,6 +38,9 @@ class ApiAdapter : public http::ApiBackend {
   std::unique_ptr<http::Subscription> subscribe(const http::StreamTopic& topic,
                                                 std::function<void(const http::Event&)> on_event) override;
 
+  /// Adds the shipper's lines to /metrics and its lag to health. @pre `s` outlives the adapter.
+  void set_replication(const replication::Shipper* s) { shipper_ = s; }
+
   /// Stable hash of a request body (FNV-1a of its canonical JSON), for Idempotency-Key.
   static std::string request_hash(const nlohmann::json& body);
 
@@ -47,6 +51,7 @@ class ApiAdapter : public http::ApiBackend {
   const host::PluginHost& host_;
   std::filesystem::path artifacts_root_;
   std::string version_;
+  const replication::Shipper* shipper_ = nullptr;
 };
 
 }  // namespace checkout::app

@@ -112,7 +112,7 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
   Reader r{source};
   r.only_keys(j, "", {"listen", "ledger", "catalogue", "currency", "plugin_dirs", "plugins", "lanes", "tokens",
                       "web_root", "artifacts_dir", "limits", "runner", "log_level", "io_threads",
-                      "handler_threads"});
+                      "handler_threads", "replication"});
   if (j.contains("listen")) parse_listen(c, r.str(j["listen"], "listen"), source + ": listen");
   if (j.contains("ledger")) c.ledger = r.str(j["ledger"], "ledger");
   if (j.contains("catalogue")) c.catalogue = fs::path(r.str(j["catalogue"], "catalogue"));
@@ -126,6 +126,13 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     c.log_level = r.str(j["log_level"], "log_level");
     if (c.log_level != "debug" && c.log_level != "info" && c.log_level != "warning" && c.log_level != "error")
       r.fail("log_level", "expected debug, info, warning or error");
+  }
+  if (j.contains("replication")) {
+    try {
+      c.replication = replication::parse_settings(j["replication"]);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(source + ": replication." + e.what());
+    }
   }
   if (j.contains("io_threads")) c.io_threads = r.integer(j["io_threads"], "io_threads", 1, 64);
   if (j.contains("handler_threads")) c.handler_threads = r.integer(j["handler_threads"], "handler_threads", 1, 64);
@@ -285,6 +292,11 @@ Config file fields (all optional):
   runner: {max_grasp_failures, max_regrasps, max_empty_plans, max_driver_faults,
            max_items, wrist_step_deg, flip, plan_top_n, tabu_radius_m,
            same_item_radius_m, max_attempts_without_progress}
+  replication: {store_id, connection_file | connection_env [CHECKOUT_CENTRAL_DB],
+                batch_size [500], poll_ms [200], retry_min_ms [500], retry_max_ms [30000],
+                lag_alert_events [10000], lag_alert_seconds [300]}
+                ships the ledger to the chain's PostgreSQL; the connection string is
+                read from the file or the variable at start and never logged
 
 Signals: SIGINT or SIGTERM stop accepting requests, let running checkouts reach
 a safe point (they end "aborted"), finish the ledger write in progress and exit 0.
@@ -381,6 +393,7 @@ json describe(const Config& c) {
           {"lanes", lanes},
           {"tokens", tokens},
           {"log_level", c.log_level},
+          {"replication", c.replication ? replication::describe(*c.replication) : json(nullptr)},
           {"runner",
            {{"max_grasp_failures", c.runner.max_grasp_failures},
             {"max_regrasps", c.runner.max_regrasps},

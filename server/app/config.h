@@ -11,6 +11,7 @@
 #include "checkout/lane_manager.h"
 #include "http/auth.h"
 #include "http/limits.h"
+#include "replication/settings.h"
 
 namespace checkout::app {
 
@@ -37,6 +38,8 @@ struct Config {
   size_t io_threads = 1;
   size_t handler_threads = 2;
   bool check_only = false;  ///< --check-config: validate, print, exit
+  /// Ledger shipping to the chain's central database; none when absent.
+  std::optional<replication::Settings> replication;
 };
 
 /// What parse_command_line decided.

@@ -13,6 +13,7 @@
 #include "http/server.h"
 #include "ledger/ledger.h"
 #include "plugin_host/plugin_host.h"
+#include "replication/shipper.h"
 
 namespace {
 
@@ -37,6 +38,25 @@ int run(const checkout::app::Config& cfg) {
   }
   log(Level::info, "ledger open", {{"file", cfg.ledger.string()}, {"schema_version", ledger->schema_version()}});
 
+  // Shipping to the chain's database runs beside the store, never in its way.
+  std::unique_ptr<checkout::replication::Shipper> shipper;
+  if (cfg.replication) {
+    std::string conninfo;
+    try {
+      conninfo = checkout::replication::resolve_conninfo(*cfg.replication);
+    } catch (const std::exception& e) {
+      log(Level::error, "replication: no connection string", {{"error", e.what()}});
+      return 2;
+    }
+    shipper = std::make_unique<checkout::replication::Shipper>(
+        *cfg.replication, std::move(conninfo), cfg.ledger, [](int level, const std::string& msg, const json& fields) {
+          json f = fields;
+          f["part"] = "replication";
+          log(static_cast<Level>(level), msg, f);
+        });
+    shipper->start();
+  }
+
   checkout::host::PluginHost host(cfg.plugin_dirs);
   std::vector<std::string> problems;
   for (const auto& m : host.list(&problems))
@@ -56,6 +76,7 @@ int run(const checkout::app::Config& cfg) {
 
   auto backend = std::make_shared<checkout::app::ApiAdapter>(*ledger, lanes, bus, host, cfg.artifacts_dir,
                                                              CHECKOUT_VERSION);
+  backend->set_replication(shipper.get());
   boost::asio::io_context ioc;
   checkout::http::ServerConfig sc;
   boost::system::error_code ec;
@@ -101,6 +122,8 @@ int run(const checkout::app::Config& cfg) {
   // completes before the lane threads are joined.
   lanes.shutdown();
   server.reset();
+  backend->set_replication(nullptr);
+  shipper.reset();
   log(Level::info, "stopped");
   return 0;
 }

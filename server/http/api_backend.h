@@ -223,6 +223,9 @@ struct Health {
   bool ledger_ok = false;
   std::string ledger_message;   ///< e.g. the SQLite error when not ok
   std::vector<std::string> plugins_loaded;  ///< names of the loaded plugins
+  /// Why the store runs degraded though it sells (e.g. "replication lag: ..."); the
+  /// status says "degraded" but the answer stays 200.
+  std::vector<std::string> degraded;
 };
 
 /// What a live subscription follows.

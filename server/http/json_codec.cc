@@ -129,10 +129,11 @@ json to_json(const PluginInfo& p) {
 }
 
 json to_json(const Health& h) {
-  return {{"status", h.ledger_ok ? "ok" : "degraded"},
+  return {{"status", h.ledger_ok && h.degraded.empty() ? "ok" : "degraded"},
           {"version", h.version},
           {"ledger", {{"ok", h.ledger_ok}, {"message", h.ledger_message}}},
-          {"plugins_loaded", h.plugins_loaded}};
+          {"plugins_loaded", h.plugins_loaded},
+          {"degraded", h.degraded}};
 }
 
 }  // namespace checkout::http

@@ -111,7 +111,8 @@ json schemas() {
   s["Health"] = object({{"status", {{"type", "string"}, {"enum", {"ok", "degraded"}}}},
                         {"version", str()},
                         {"ledger", object({{"ok", boolean()}, {"message", str()}})},
-                        {"plugins_loaded", array(str())}});
+                        {"plugins_loaded", array(str())},
+                        {"degraded", array(str())}});
   s["StartBody"] = object({{"lane", str()}}, {"lane"});
   s["StartBody"]["additionalProperties"] = true;
   s["EventList"] = object({{"checkout_id", str()},

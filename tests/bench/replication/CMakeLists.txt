@@ -1,0 +1,1 @@
+checkout_add_benchmark(replication_bench SOURCES replication_bench.cc LIBS checkout_replication)
