@@ -43,8 +43,8 @@ constexpr const char* kCursorSelect =
     "extract(epoch FROM now() - updated_at)::float8 FROM store_cursors ";
 
 StoreCursor cursor_from(const PgResult& r, int row) {
-  return StoreCursor{r.text(row, 0), r.int64(row, 1), r.text(row, 2),
-                     r.int64(row, 3), r.text(row, 4), std::stod(r.text(row, 5))};
+  return StoreCursor{r.text(row, 0),  r.int64(row, 1), r.text(row, 2),
+                     r.int64(row, 3), r.text(row, 4),  std::stod(r.text(row, 5))};
 }
 
 }  // namespace
@@ -52,7 +52,8 @@ StoreCursor cursor_from(const PgResult& r, int row) {
 int central_version(PgConnection& db) {
   auto t = db.exec("SELECT to_regclass('central_schema_migrations') IS NOT NULL");
   if (t.text(0, 0) != "t") return 0;
-  return static_cast<int>(db.exec("SELECT coalesce(max(version), 0) FROM central_schema_migrations").int64(0, 0));
+  return static_cast<int>(
+      db.exec("SELECT coalesce(max(version), 0) FROM central_schema_migrations").int64(0, 0));
 }
 
 int migrate_central(PgConnection& db) {
@@ -98,7 +99,8 @@ int migrate_central(PgConnection& db) {
 }
 
 int64_t open_store(PgConnection& db, const std::string& store_id) {
-  db.exec("INSERT INTO store_cursors (store_id) VALUES ($1) ON CONFLICT (store_id) DO NOTHING", {store_id});
+  db.exec("INSERT INTO store_cursors (store_id) VALUES ($1) ON CONFLICT (store_id) DO NOTHING",
+          {store_id});
   return db.exec("SELECT last_gseq FROM store_cursors WHERE store_id = $1", {store_id}).int64(0, 0);
 }
 
@@ -121,7 +123,8 @@ void write_batch(PgConnection& db, const std::string& store_id, const Batch& b) 
   // The cursor first: its row lock serialises two shippers of one store id, and the
   // loser learns it before writing anything.
   auto moved = db.exec(
-      "UPDATE store_cursors SET last_gseq = $2, last_event_at = $3::timestamptz, batches = batches + 1, "
+      "UPDATE store_cursors SET last_gseq = $2, last_event_at = $3::timestamptz, batches = batches "
+      "+ 1, "
       "updated_at = now() WHERE store_id = $1 AND last_gseq = $4",
       {store_id, std::to_string(b.hi), b.last_event_at, std::to_string(b.lo)});
   if (moved.affected() != 1)

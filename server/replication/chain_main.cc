@@ -64,18 +64,28 @@ Args parse(int argc, char** argv) {
     if (s == "--help" || s == "-h") {
       std::cout << kUsage;
       std::exit(0);
-    } else if (s == "--db-file") a.db_file = value(i);
-    else if (s == "--json") a.as_json = true;
-    else if (s == "--store") a.store = value(i);
-    else if (s == "--ledger") a.ledger = value(i);
-    else if (s == "--since") a.since = value(i);
-    else if (s == "--until") a.until = value(i);
-    else if (s.rfind("--", 0) == 0) usage_error("unknown option '" + s + "'");
-    else if (a.command.empty()) a.command = s;
-    else usage_error("unexpected argument '" + s + "'");
+    } else if (s == "--db-file")
+      a.db_file = value(i);
+    else if (s == "--json")
+      a.as_json = true;
+    else if (s == "--store")
+      a.store = value(i);
+    else if (s == "--ledger")
+      a.ledger = value(i);
+    else if (s == "--since")
+      a.since = value(i);
+    else if (s == "--until")
+      a.until = value(i);
+    else if (s.rfind("--", 0) == 0)
+      usage_error("unknown option '" + s + "'");
+    else if (a.command.empty())
+      a.command = s;
+    else
+      usage_error("unexpected argument '" + s + "'");
   }
   if (a.command.empty()) usage_error("no command");
-  if (a.store && !is_store_id(*a.store)) usage_error("--store: '" + *a.store + "' is not a store id");
+  if (a.store && !is_store_id(*a.store))
+    usage_error("--store: '" + *a.store + "' is not a store id");
   return a;
 }
 
@@ -91,21 +101,27 @@ int run(const Args& a) {
   if (a.command == "migrate") {
     const int before = central_version(db);
     const int after = migrate_central(db);
-    if (a.as_json) std::cout << json{{"from", before}, {"to", after}}.dump() << "\n";
-    else std::cout << "central schema: version " << before << " -> " << after << "\n";
+    if (a.as_json)
+      std::cout << json{{"from", before}, {"to", after}}.dump() << "\n";
+    else
+      std::cout << "central schema: version " << before << " -> " << after << "\n";
     return 0;
   }
   if (a.command == "stores") {
     json out = json::array();
     for (const auto& c : store_cursors(db)) {
       if (a.as_json)
-        out.push_back({{"store_id", c.store_id}, {"last_gseq", c.last_gseq}, {"last_event_at", c.last_event_at},
-                       {"batches", c.batches}, {"updated_at", c.updated_at},
+        out.push_back({{"store_id", c.store_id},
+                       {"last_gseq", c.last_gseq},
+                       {"last_event_at", c.last_event_at},
+                       {"batches", c.batches},
+                       {"updated_at", c.updated_at},
                        {"seconds_since_update", c.seconds_since_update}});
       else
-        std::cout << std::left << std::setw(20) << c.store_id << " gseq " << std::setw(10) << c.last_gseq
-                  << " last event " << (c.last_event_at.empty() ? "-" : c.last_event_at) << "  batches "
-                  << c.batches << "  updated " << c.updated_at << "\n";
+        std::cout << std::left << std::setw(20) << c.store_id << " gseq " << std::setw(10)
+                  << c.last_gseq << " last event "
+                  << (c.last_event_at.empty() ? "-" : c.last_event_at) << "  batches " << c.batches
+                  << "  updated " << c.updated_at << "\n";
     }
     if (a.as_json) std::cout << out.dump(2) << "\n";
     return 0;
@@ -113,17 +129,22 @@ int run(const Args& a) {
   if (a.command == "totals") {
     json out = json::array();
     const auto rows = totals_by_store_day(db, {a.store, a.since, a.until});
-    if (!a.as_json) std::cout << "store                day         cur  checkouts     items         total\n";
+    if (!a.as_json)
+      std::cout << "store                day         cur  checkouts     items         total\n";
     for (const auto& r : rows) {
       if (a.as_json)
-        out.push_back({{"store_id", r.store_id}, {"day", r.day}, {"currency", r.currency},
-                       {"checkouts", r.checkouts}, {"items", r.items}, {"total_cents", r.total_cents},
+        out.push_back({{"store_id", r.store_id},
+                       {"day", r.day},
+                       {"currency", r.currency},
+                       {"checkouts", r.checkouts},
+                       {"items", r.items},
+                       {"total_cents", r.total_cents},
                        {"unpriced_items", r.unpriced_items}});
       else
-        std::cout << std::left << std::setw(20) << r.store_id << " " << r.day << "  " << r.currency << std::right
-                  << std::setw(11) << r.checkouts << std::setw(10) << r.items << std::setw(11)
-                  << r.total_cents / 100 << "." << std::setw(2) << std::setfill('0') << r.total_cents % 100
-                  << std::setfill(' ') << "\n";
+        std::cout << std::left << std::setw(20) << r.store_id << " " << r.day << "  " << r.currency
+                  << std::right << std::setw(11) << r.checkouts << std::setw(10) << r.items
+                  << std::setw(11) << r.total_cents / 100 << "." << std::setw(2)
+                  << std::setfill('0') << r.total_cents % 100 << std::setfill(' ') << "\n";
     }
     if (a.as_json) std::cout << out.dump(2) << "\n";
     return 0;
@@ -132,10 +153,13 @@ int run(const Args& a) {
     if (!a.store) usage_error("lag needs --store");
     const auto c = store_cursor(db, *a.store);
     if (!c) {
-      std::cerr << "checkout-chain: store '" << *a.store << "' has never shipped to this database\n";
+      std::cerr << "checkout-chain: store '" << *a.store
+                << "' has never shipped to this database\n";
       return 1;
     }
-    json out = {{"store_id", c->store_id}, {"central_gseq", c->last_gseq}, {"last_event_at", c->last_event_at},
+    json out = {{"store_id", c->store_id},
+                {"central_gseq", c->last_gseq},
+                {"last_event_at", c->last_event_at},
                 {"seconds_since_last_batch", c->seconds_since_update}};
     if (a.ledger) {
       LedgerSource src(*a.ledger);
@@ -146,13 +170,16 @@ int run(const Args& a) {
       if (local > c->last_gseq) {
         const auto at = src.event_at(c->last_gseq + 1);
         age = std::chrono::duration<double>(std::chrono::system_clock::now() -
-                                            checkout::replication::parse_iso_utc(at)).count();
+                                            checkout::replication::parse_iso_utc(at))
+                  .count();
       }
       out["lag_seconds"] = age;
     }
-    if (a.as_json) std::cout << out.dump(2) << "\n";
+    if (a.as_json)
+      std::cout << out.dump(2) << "\n";
     else
-      for (const auto& [k, v] : out.items()) std::cout << std::left << std::setw(26) << k << v << "\n";
+      for (const auto& [k, v] : out.items())
+        std::cout << std::left << std::setw(26) << k << v << "\n";
     return 0;
   }
   if (a.command == "verify") {
@@ -161,11 +188,12 @@ int run(const Args& a) {
     if (a.as_json) {
       std::cout << rep.to_json().dump(2) << "\n";
     } else {
-      std::cout << "store " << rep.store_id << ": compared gseq 1.." << rep.central_gseq << " (ledger ends at "
-                << rep.local_gseq << ")\n"
+      std::cout << "store " << rep.store_id << ": compared gseq 1.." << rep.central_gseq
+                << " (ledger ends at " << rep.local_gseq << ")\n"
                 << "  events     " << rep.local.events << " / " << rep.central.events << "\n"
                 << "  checkouts  " << rep.local.checkouts << " / " << rep.central.checkouts << "\n"
-                << "  line_items " << rep.local.line_items << " / " << rep.central.line_items << "\n"
+                << "  line_items " << rep.local.line_items << " / " << rep.central.line_items
+                << "\n"
                 << "  failures   " << rep.local.failures << " / " << rep.central.failures << "\n"
                 << "  sha256     " << rep.local_hash << "\n"
                 << "             " << rep.central_hash << "\n";

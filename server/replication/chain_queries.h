@@ -47,7 +47,8 @@ struct VerifyReport {
 /// SHA-256 over the events in gseq order (gseq, checkout, lane, seq, time, type,
 /// canonical payload), so a missing, doubled, reordered or altered event shows.
 /// @throws PgError, ledger::LedgerError.
-VerifyReport verify_store(PgConnection& db, const std::string& store_id, const std::filesystem::path& ledger);
+VerifyReport verify_store(PgConnection& db, const std::string& store_id,
+                          const std::filesystem::path& ledger);
 
 }  // namespace checkout::replication
 

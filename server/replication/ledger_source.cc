@@ -60,7 +60,8 @@ Batch LedgerSource::read(int64_t after_gseq, int64_t limit) {
   // One read transaction: the four statements see the same snapshot.
   db_.exec("BEGIN");
   try {
-    auto hi = db_.prepare("SELECT max(gseq) FROM (SELECT gseq FROM events WHERE gseq > ? ORDER BY gseq LIMIT ?)");
+    auto hi = db_.prepare(
+        "SELECT max(gseq) FROM (SELECT gseq FROM events WHERE gseq > ? ORDER BY gseq LIMIT ?)");
     hi.bind(1, after_gseq).bind(2, limit);
     hi.step();
     b.hi = hi.is_null(0) ? after_gseq : hi.int64(0);

@@ -39,13 +39,21 @@ int64_t PgResult::int64(int row, int col) const {
 
 PgConnection::PgConnection(const std::string& conninfo, const std::string& application_name) {
   // The caller's string comes last, so whatever it sets wins over these defaults.
-  const char* keys[] = {"connect_timeout", "tcp_user_timeout", "keepalives", "keepalives_idle",
-                        "keepalives_interval", "keepalives_count", "application_name", "dbname",
+  const char* keys[] = {"connect_timeout",
+                        "tcp_user_timeout",
+                        "keepalives",
+                        "keepalives_idle",
+                        "keepalives_interval",
+                        "keepalives_count",
+                        "application_name",
+                        "dbname",
                         nullptr};
-  const char* values[] = {"5", "15000", "1", "10", "5", "2", application_name.c_str(), conninfo.c_str(),
-                          nullptr};
+  const char* values[] = {
+      "5", "15000", "1", "10", "5", "2", application_name.c_str(), conninfo.c_str(), nullptr};
   c_ = PQconnectdbParams(keys, values, 1);
   if (!c_) throw PgError("PostgreSQL: out of memory", "");
+  // NOTICEs ("truncate cascades ...") would go to stderr, outside checkoutd's log.
+  PQsetNoticeProcessor(c_, [](void*, const char*) {}, nullptr);
   if (PQstatus(c_) != CONNECTION_OK) {
     const std::string msg = trimmed(PQerrorMessage(c_));
     PQfinish(c_);
@@ -58,12 +66,13 @@ PgConnection::~PgConnection() {
   if (c_) PQfinish(c_);
 }
 
-PgResult PgConnection::exec(const std::string& sql, const std::vector<std::optional<std::string>>& params) {
+PgResult PgConnection::exec(const std::string& sql,
+                            const std::vector<std::optional<std::string>>& params) {
   std::vector<const char*> values;
   values.reserve(params.size());
   for (const auto& p : params) values.push_back(p ? p->c_str() : nullptr);
-  PGresult* r = PQexecParams(c_, sql.c_str(), static_cast<int>(values.size()), nullptr, values.data(),
-                             nullptr, nullptr, 0);
+  PGresult* r = PQexecParams(c_, sql.c_str(), static_cast<int>(values.size()), nullptr,
+                             values.data(), nullptr, nullptr, 0);
   const auto st = r ? PQresultStatus(r) : PGRES_FATAL_ERROR;
   if (st != PGRES_COMMAND_OK && st != PGRES_TUPLES_OK) {
     const std::string head = sql.substr(0, sql.find_first_of("\n("));

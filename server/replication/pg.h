@@ -23,7 +23,9 @@ class PgError : public std::runtime_error {
   const std::string& sqlstate() const { return sqlstate_; }
   /// True when the server refused the statement (a constraint, a trigger, a
   /// permission), as opposed to the link failing: retrying will not help.
-  bool refused() const { return !sqlstate_.empty() && sqlstate_.rfind("08", 0) != 0 && sqlstate_ != "57P01"; }
+  bool refused() const {
+    return !sqlstate_.empty() && sqlstate_.rfind("08", 0) != 0 && sqlstate_ != "57P01";
+  }
 
  private:
   std::string sqlstate_;

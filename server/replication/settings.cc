@@ -19,7 +19,8 @@ int64_t integer(const json& j, const char* field, int64_t lo, int64_t hi) {
   const json& v = j[field];
   if (!v.is_number_integer()) fail(field, "expected an integer, got " + std::string(v.type_name()));
   const int64_t x = v.get<int64_t>();
-  if (x < lo || x > hi) fail(field, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));
+  if (x < lo || x > hi)
+    fail(field, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));
   return x;
 }
 
@@ -38,16 +39,19 @@ bool is_store_id(const std::string& id) {
 
 Settings parse_settings(const json& j) {
   if (!j.is_object()) fail("(section)", "expected an object");
-  static const std::set<std::string> known = {"store_id",   "connection_file",  "connection_env",
-                                              "batch_size", "poll_ms",          "retry_min_ms",
-                                              "retry_max_ms", "lag_alert_events", "lag_alert_seconds"};
+  static const std::set<std::string> known = {
+      "store_id",     "connection_file", "connection_env",   "batch_size",       "poll_ms",
+      "retry_min_ms", "retry_max_ms",    "lag_alert_events", "lag_alert_seconds"};
   for (const auto& [k, v] : j.items())
     if (!known.count(k)) fail(k, "unknown field");
   Settings s;
   if (!j.contains("store_id")) fail("store_id", "missing (this store's name in the chain)");
   s.store_id = text(j, "store_id");
   if (!is_store_id(s.store_id))
-    fail("store_id", "'" + s.store_id + "': use 1-64 lower-case letters, digits, '-' and '_', starting with a letter or digit");
+    fail(
+        "store_id",
+        "'" + s.store_id +
+            "': use 1-64 lower-case letters, digits, '-' and '_', starting with a letter or digit");
   if (j.contains("connection_file")) s.connection_file = text(j, "connection_file");
   if (j.contains("connection_env")) {
     s.connection_env = text(j, "connection_env");
@@ -57,10 +61,13 @@ Settings parse_settings(const json& j) {
     fail("connection_file", "give connection_file or connection_env, not both");
   if (j.contains("batch_size")) s.batch_size = integer(j, "batch_size", 1, 100000);
   if (j.contains("poll_ms")) s.poll = std::chrono::milliseconds(integer(j, "poll_ms", 10, 60000));
-  if (j.contains("retry_min_ms")) s.retry_min = std::chrono::milliseconds(integer(j, "retry_min_ms", 10, 600000));
-  if (j.contains("retry_max_ms")) s.retry_max = std::chrono::milliseconds(integer(j, "retry_max_ms", 10, 3600000));
+  if (j.contains("retry_min_ms"))
+    s.retry_min = std::chrono::milliseconds(integer(j, "retry_min_ms", 10, 600000));
+  if (j.contains("retry_max_ms"))
+    s.retry_max = std::chrono::milliseconds(integer(j, "retry_max_ms", 10, 3600000));
   if (s.retry_max < s.retry_min) fail("retry_max_ms", "must not be below retry_min_ms");
-  if (j.contains("lag_alert_events")) s.lag_alert_events = integer(j, "lag_alert_events", 1, int64_t{1} << 40);
+  if (j.contains("lag_alert_events"))
+    s.lag_alert_events = integer(j, "lag_alert_events", 1, int64_t{1} << 40);
   if (j.contains("lag_alert_seconds"))
     s.lag_alert_age = std::chrono::seconds(integer(j, "lag_alert_seconds", 1, 86400 * 365));
   return s;
@@ -82,10 +89,14 @@ std::string resolve_conninfo(const Settings& s) {
   std::string v;
   if (s.connection_file) {
     std::ifstream in(*s.connection_file);
-    if (!in) throw std::runtime_error("replication.connection_file " + s.connection_file->string() + ": cannot read");
+    if (!in)
+      throw std::runtime_error("replication.connection_file " + s.connection_file->string() +
+                               ": cannot read");
     v.assign(std::istreambuf_iterator<char>(in), {});
     while (!v.empty() && (v.back() == '\n' || v.back() == '\r' || v.back() == ' ')) v.pop_back();
-    if (v.empty()) throw std::runtime_error("replication.connection_file " + s.connection_file->string() + ": empty");
+    if (v.empty())
+      throw std::runtime_error("replication.connection_file " + s.connection_file->string() +
+                               ": empty");
   } else {
     const char* e = std::getenv(s.connection_env.c_str());
     if (!e || !*e)

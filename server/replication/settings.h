@@ -18,12 +18,12 @@ struct Settings {
   /// environment variable named here. The string is read at start and never logged.
   std::optional<std::filesystem::path> connection_file;
   std::string connection_env = "CHECKOUT_CENTRAL_DB";
-  int64_t batch_size = 500;                     ///< events per transaction
-  std::chrono::milliseconds poll{200};          ///< how often a caught-up shipper looks
-  std::chrono::milliseconds retry_min{500};     ///< first wait after a failure
-  std::chrono::milliseconds retry_max{30000};   ///< the wait doubles up to this
-  int64_t lag_alert_events = 10000;             ///< health says degraded past this...
-  std::chrono::seconds lag_alert_age{300};      ///< ...or when the oldest unshipped event is older
+  int64_t batch_size = 500;                    ///< events per transaction
+  std::chrono::milliseconds poll{200};         ///< how often a caught-up shipper looks
+  std::chrono::milliseconds retry_min{500};    ///< first wait after a failure
+  std::chrono::milliseconds retry_max{30000};  ///< the wait doubles up to this
+  int64_t lag_alert_events = 10000;            ///< health says degraded past this...
+  std::chrono::seconds lag_alert_age{300};     ///< ...or when the oldest unshipped event is older
 };
 
 /// Reads the section. Unknown fields are errors.

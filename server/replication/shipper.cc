@@ -17,8 +17,8 @@ namespace checkout::replication {
 std::chrono::system_clock::time_point parse_iso_utc(const std::string& at) {
   std::tm tm{};
   int ms = 0;
-  if (std::sscanf(at.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d.%3dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
-                  &tm.tm_min, &tm.tm_sec, &ms) < 6)
+  if (std::sscanf(at.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d.%3dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
+                  &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &ms) < 6)
     throw std::invalid_argument("not an ISO 8601 UTC time: '" + at + "'");
   tm.tm_year -= 1900;
   tm.tm_mon -= 1;
@@ -26,7 +26,9 @@ std::chrono::system_clock::time_point parse_iso_utc(const std::string& at) {
 }
 
 Shipper::Shipper(Settings settings, std::string conninfo, std::filesystem::path ledger, LogFn log)
-    : settings_(std::move(settings)), conninfo_(std::move(conninfo)), ledger_(std::move(ledger)),
+    : settings_(std::move(settings)),
+      conninfo_(std::move(conninfo)),
+      ledger_(std::move(ledger)),
       log_(std::move(log)) {
   if (!log_) log_ = [](int, const std::string&, const nlohmann::json&) {};
 }
@@ -92,7 +94,8 @@ void Shipper::run() {
         const int version = migrate_central(*pg);
         cursor = open_store(*pg, store);
         if (was_down) {
-          log_(1, "central database reachable again", {{"store", store}, {"failed_attempts", failures_in_row}});
+          log_(1, "central database reachable again",
+               {{"store", store}, {"failed_attempts", failures_in_row}});
         } else {
           log_(1, "shipping the ledger to the central database",
                {{"store", store}, {"central_schema", version}, {"cursor", cursor}});
@@ -108,7 +111,8 @@ void Shipper::run() {
       }
       if (cursor > local)
         throw std::runtime_error("store '" + store + "': the central copy has events up to gseq " +
-                                 std::to_string(cursor) + " but this ledger ends at " + std::to_string(local) +
+                                 std::to_string(cursor) + " but this ledger ends at " +
+                                 std::to_string(local) +
                                  " (a different or restored ledger file?); not shipping");
       if (cursor == local) {
         if (!wait(settings_.poll)) break;
@@ -125,11 +129,13 @@ void Shipper::run() {
       st_.lag_events = st_.local_gseq - cursor;
       continue;
     } catch (const CursorMoved& e) {
-      log_(3, "replication cursor moved under this shipper", {{"store", store}, {"error", e.what()}});
+      log_(3, "replication cursor moved under this shipper",
+           {{"store", store}, {"error", e.what()}});
       note_error(e.what());
     } catch (const PgError& e) {
-      if (!was_down) log_(2, "central database unavailable; the store keeps selling and ships later",
-                          {{"store", store}, {"error", e.what()}});
+      if (!was_down)
+        log_(2, "central database unavailable; the store keeps selling and ships later",
+             {{"store", store}, {"error", e.what()}});
       note_error(e.what());
       was_down = true;
     } catch (const ledger::LedgerError& e) {
@@ -137,7 +143,8 @@ void Shipper::run() {
       note_error(e.what());
       source.reset();
     } catch (const std::exception& e) {
-      if (failures_in_row == 0) log_(3, "replication stopped for now", {{"store", store}, {"error", e.what()}});
+      if (failures_in_row == 0)
+        log_(3, "replication stopped for now", {{"store", store}, {"error", e.what()}});
       note_error(e.what());
     }
     // Start over from the cursor on a fresh connection: whatever the last attempt
@@ -156,16 +163,20 @@ ShipperStatus Shipper::status() const {
   std::lock_guard lock(mu_);
   ShipperStatus s = st_;
   if (s.lag_events > 0)
-    s.lag_seconds = std::max(0.0, std::chrono::duration<double>(std::chrono::system_clock::now() - oldest_unshipped_).count());
+    s.lag_seconds = std::max(
+        0.0, std::chrono::duration<double>(std::chrono::system_clock::now() - oldest_unshipped_)
+                 .count());
   return s;
 }
 
 std::optional<std::string> Shipper::degraded() const {
   const ShipperStatus s = status();
-  if (s.lag_events <= settings_.lag_alert_events && s.lag_seconds <= settings_.lag_alert_age.count()) return std::nullopt;
+  if (s.lag_events <= settings_.lag_alert_events &&
+      s.lag_seconds <= settings_.lag_alert_age.count())
+    return std::nullopt;
   std::ostringstream m;
-  m << "replication lag: " << s.lag_events << " events, oldest " << static_cast<int64_t>(s.lag_seconds)
-    << " s unshipped";
+  m << "replication lag: " << s.lag_events << " events, oldest "
+    << static_cast<int64_t>(s.lag_seconds) << " s unshipped";
   if (!s.connected && !s.last_error.empty()) m << " (" << s.last_error << ")";
   return m.str();
 }
@@ -178,13 +189,20 @@ std::string Shipper::metrics_text() const {
     m << "# HELP " << name << " " << help << "\n# TYPE " << name << " " << type << "\n"
       << name << l << " " << value << "\n";
   };
-  metric("checkoutd_replication_connected", "gauge", "1 while connected to the central database.", s.connected ? 1 : 0);
-  metric("checkoutd_replication_local_gseq", "gauge", "Newest event (gseq) in the store's ledger.", s.local_gseq);
-  metric("checkoutd_replication_central_gseq", "gauge", "The store's cursor in the central database.", s.central_gseq);
-  metric("checkoutd_replication_lag_events", "gauge", "Events not yet in the central database.", s.lag_events);
-  metric("checkoutd_replication_lag_seconds", "gauge", "Age of the oldest event not yet shipped.", s.lag_seconds);
-  metric("checkoutd_replication_batches_total", "counter", "Batches committed to the central database.", s.batches);
-  metric("checkoutd_replication_events_total", "counter", "Events shipped by this process.", s.events_shipped);
+  metric("checkoutd_replication_connected", "gauge", "1 while connected to the central database.",
+         s.connected ? 1 : 0);
+  metric("checkoutd_replication_local_gseq", "gauge", "Newest event (gseq) in the store's ledger.",
+         s.local_gseq);
+  metric("checkoutd_replication_central_gseq", "gauge",
+         "The store's cursor in the central database.", s.central_gseq);
+  metric("checkoutd_replication_lag_events", "gauge", "Events not yet in the central database.",
+         s.lag_events);
+  metric("checkoutd_replication_lag_seconds", "gauge", "Age of the oldest event not yet shipped.",
+         s.lag_seconds);
+  metric("checkoutd_replication_batches_total", "counter",
+         "Batches committed to the central database.", s.batches);
+  metric("checkoutd_replication_events_total", "counter", "Events shipped by this process.",
+         s.events_shipped);
   metric("checkoutd_replication_errors_total", "counter", "Failed connects and batches.", s.errors);
   return m.str();
 }

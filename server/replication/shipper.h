@@ -31,14 +31,15 @@ struct ShipperStatus {
   double lag_seconds = 0;    ///< age of the oldest event not yet shipped, 0 when caught up
   int64_t batches = 0;       ///< batches this process committed
   int64_t events_shipped = 0;
-  int64_t errors = 0;        ///< failed connects and batches
-  std::string last_error;    ///< the latest failure, "" after a success
+  int64_t errors = 0;      ///< failed connects and batches
+  std::string last_error;  ///< the latest failure, "" after a success
 };
 
 class Shipper {
  public:
   /// level: 0 debug, 1 info, 2 warning, 3 error (checkoutd's log levels).
-  using LogFn = std::function<void(int level, const std::string& msg, const nlohmann::json& fields)>;
+  using LogFn =
+      std::function<void(int level, const std::string& msg, const nlohmann::json& fields)>;
 
   /// @pre settings came from parse_settings; `conninfo` from resolve_conninfo.
   Shipper(Settings settings, std::string conninfo, std::filesystem::path ledger, LogFn log = {});

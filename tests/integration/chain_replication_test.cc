@@ -45,7 +45,8 @@ struct Store {
 };
 
 // Runs checkouts on one lane of `s` until `stop`, riding over the store's restart.
-void drive(Store& s, const std::string& lane, const std::atomic<bool>& stop, std::atomic<int>& done) {
+void drive(Store& s, const std::string& lane, const std::atomic<bool>& stop,
+           std::atomic<int>& done) {
   const json scene = {{"delay_ms", 1},
                       {"items",
                        {{{"gtin", "05012345678900"}},
@@ -57,8 +58,9 @@ void drive(Store& s, const std::string& lane, const std::atomic<bool>& stop, std
       Client c(s.endpoint(), 5s);
       while (!stop) {
         const std::string key = s.id + "-" + lane + "-" + std::to_string(n++);
-        Reply r = c.request(bhttp::verb::post, "/v1/checkouts", kPosToken,
-                            json{{"lane", lane}, {"scene", scene}}.dump(), {{"Idempotency-Key", key}});
+        Reply r =
+            c.request(bhttp::verb::post, "/v1/checkouts", kPosToken,
+                      json{{"lane", lane}, {"scene", scene}}.dump(), {{"Idempotency-Key", key}});
         if (r.status != 202) {
           std::this_thread::sleep_for(20ms);
           continue;
@@ -93,7 +95,9 @@ std::vector<std::string> local_events(const fs::path& ledger) {
 
 std::vector<std::string> central_events(PgConnection& db, const std::string& store) {
   auto r = db.exec(
-      "SELECT gseq || ' ' || checkout_id || ' ' || seq FROM events WHERE store_id = $1 ORDER BY gseq", {store});
+      "SELECT gseq || ' ' || checkout_id || ' ' || seq FROM events WHERE store_id = $1 ORDER BY "
+      "gseq",
+      {store});
   std::vector<std::string> out;
   for (int i = 0; i < r.rows(); ++i) out.push_back(r.text(i, 0));
   return out;
@@ -128,13 +132,11 @@ TEST(ChainReplication, ThreeStoresShipExactlyOnceThroughTwoOutagesAndAKilledStor
     s->id = "store-" + std::to_string(i);
     std::ofstream(s->dir.path / "central.conn") << conninfo << "\n";
     s->config = fake_config(s->dir.path);
-    s->config["replication"] = {{"store_id", s->id},
-                                {"connection_file", (s->dir.path / "central.conn").string()},
-                                {"batch_size", 50},
-                                {"poll_ms", 50},
-                                {"retry_min_ms", 50},
-                                {"retry_max_ms", 400},
-                                {"lag_alert_events", 5}};
+    s->config["replication"] = {
+        {"store_id", s->id},    {"connection_file", (s->dir.path / "central.conn").string()},
+        {"batch_size", 50},     {"poll_ms", 50},
+        {"retry_min_ms", 50},   {"retry_max_ms", 400},
+        {"lag_alert_events", 5}};
     stores.push_back(std::move(s));
   }
   // Started together: their first connections race to migrate the empty database.
@@ -146,7 +148,8 @@ TEST(ChainReplication, ThreeStoresShipExactlyOnceThroughTwoOutagesAndAKilledStor
   std::atomic<int> done{0};
   std::vector<std::thread> drivers;
   for (auto& s : stores)
-    for (const char* lane : {"lane-1", "lane-2"}) drivers.emplace_back(drive, std::ref(*s), lane, std::cref(stop), std::ref(done));
+    for (const char* lane : {"lane-1", "lane-2"})
+      drivers.emplace_back(drive, std::ref(*s), lane, std::cref(stop), std::ref(done));
 
   Store& watched = *stores[0];
   auto health = [&] {
@@ -209,7 +212,8 @@ TEST(ChainReplication, ThreeStoresShipExactlyOnceThroughTwoOutagesAndAKilledStor
   {
     Client c(watched.endpoint(), 5s);
     const std::string m = c.get("/metrics").body;
-    EXPECT_NE(m.find("checkoutd_replication_lag_events{store=\"store-1\"} 0"), std::string::npos) << m;
+    EXPECT_NE(m.find("checkoutd_replication_lag_events{store=\"store-1\"} 0"), std::string::npos)
+        << m;
     EXPECT_NE(m.find("checkoutd_replication_errors_total{store=\"store-1\"}"), std::string::npos);
   }
 
@@ -223,9 +227,10 @@ TEST(ChainReplication, ThreeStoresShipExactlyOnceThroughTwoOutagesAndAKilledStor
     // Exactly once and in order: the same list, element by element.
     EXPECT_EQ(central.size(), local.size()) << s->id;
     EXPECT_TRUE(central == local) << s->id << ": the central copy differs from the ledger";
-    const std::string cmd = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkout-chain --db-file " + conn_file +
-                            " verify --store " + s->id + " --ledger " + ledger.string() + " > " +
-                            (s->dir.path / "verify.txt").string() + " 2>&1";
+    const std::string cmd = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkout-chain --db-file " +
+                            conn_file + " verify --store " + s->id + " --ledger " +
+                            ledger.string() + " > " + (s->dir.path / "verify.txt").string() +
+                            " 2>&1";
     const int rc = std::system(cmd.c_str());
     std::ifstream in(s->dir.path / "verify.txt");
     const std::string out(std::istreambuf_iterator<char>(in), {});

@@ -41,7 +41,8 @@ struct World {
 
 // Destroyed at exit, which stops the server and removes its folder.
 World* world() {
-  static std::unique_ptr<World> w = replication::testing::postgres_bin_dir() ? std::make_unique<World>() : nullptr;
+  static std::unique_ptr<World> w =
+      replication::testing::postgres_bin_dir() ? std::make_unique<World>() : nullptr;
   return w.get();
 }
 
@@ -66,10 +67,17 @@ void BM_ShipBacklog(benchmark::State& state) {
       shipped += b.events;
     }
   }
-  state.counters["events_per_s"] = benchmark::Counter(static_cast<double>(shipped), benchmark::Counter::kIsRate);
+  state.counters["events_per_s"] =
+      benchmark::Counter(static_cast<double>(shipped), benchmark::Counter::kIsRate);
   state.counters["backlog_events"] = static_cast<double>(w->backlog_events);
 }
-BENCHMARK(BM_ShipBacklog)->Arg(10)->Arg(100)->Arg(500)->Arg(2000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ShipBacklog)
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(500)
+    ->Arg(2000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // A writer commits single events as fast as the ledger takes them (synchronous=FULL)
 // for 3 s while a Shipper (batch 500, poll 200 ms) ships them; samples the lag
@@ -91,7 +99,8 @@ void BM_LagAtFullCommitRate(benchmark::State& state) {
     std::atomic<bool> stop{false};
     std::atomic<int64_t> written{0};
     std::thread writer([&] {
-      const std::string id = l.create_checkout("lane-1", {{"bench", true}}, "EUR", std::nullopt, "");
+      const std::string id =
+          l.create_checkout("lane-1", {{"bench", true}}, "EUR", std::nullopt, "");
       while (!stop) {
         l.append_event(id, "robot.progress", {{"n", written.load()}});
         ++written;
@@ -107,11 +116,13 @@ void BM_LagAtFullCommitRate(benchmark::State& state) {
     }
     stop = true;
     writer.join();
-    const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double write_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const int64_t total = replication::LedgerSource(file).max_gseq();
     const auto t1 = std::chrono::steady_clock::now();
     while (shipper.status().central_gseq < total) std::this_thread::sleep_for(1ms);
-    const double catch_up = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    const double catch_up =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     auto mean = [](const std::vector<double>& v) {
       double s = 0;
       for (double x : v) s += x;
@@ -130,7 +141,12 @@ void BM_LagAtFullCommitRate(benchmark::State& state) {
     state.counters["catch_up_s"] = catch_up;
   }
 }
-BENCHMARK(BM_LagAtFullCommitRate)->Arg(100)->Arg(500)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_LagAtFullCommitRate)
+    ->Arg(100)
+    ->Arg(500)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -18,7 +18,8 @@ TEST_F(Central, MigratesOnceAndAgainIsANoOp) {
   const int v = migrate_central(*db_);
   EXPECT_EQ(v, central_migrations().back().version);
   EXPECT_EQ(migrate_central(*db_), v);
-  EXPECT_EQ(count("SELECT count(*) FROM central_schema_migrations"), static_cast<int64_t>(central_migrations().size()));
+  EXPECT_EQ(count("SELECT count(*) FROM central_schema_migrations"),
+            static_cast<int64_t>(central_migrations().size()));
 }
 
 TEST_F(Central, BatchWritesEveryTableAndMovesTheCursorOnlyFromWhereItIs) {
@@ -67,9 +68,10 @@ TEST_F(Central, IsAppendOnlyAndTheCursorOnlyMovesForward) {
   open_store(*db_, "s1");
   LedgerSource src(ledger_file_);
   write_batch(*db_, "s1", src.read(0, 1000));
-  for (const char* sql : {"UPDATE events SET type = 'x'", "DELETE FROM events", "TRUNCATE events CASCADE",
-                          "UPDATE line_items SET price_cents = 0", "DELETE FROM failures", "DELETE FROM checkouts",
-                          "UPDATE store_cursors SET last_gseq = 1", "DELETE FROM store_cursors"}) {
+  for (const char* sql :
+       {"UPDATE events SET type = 'x'", "DELETE FROM events", "TRUNCATE events CASCADE",
+        "UPDATE line_items SET price_cents = 0", "DELETE FROM failures", "DELETE FROM checkouts",
+        "UPDATE store_cursors SET last_gseq = 1", "DELETE FROM store_cursors"}) {
     try {
       db_->exec(sql);
       ADD_FAILURE() << "accepted: " << sql;
@@ -84,7 +86,8 @@ TEST_F(Central, IsAppendOnlyAndTheCursorOnlyMovesForward) {
   // The store role may insert and read, not update or delete.
   db_->exec("CREATE ROLE store_7 LOGIN IN ROLE checkout_store");
   PgConnection store(conninfo_ + " user=store_7", "test");
-  EXPECT_EQ(store.exec("SELECT count(*) FROM events").int64(0, 0), count("SELECT count(*) FROM events"));
+  EXPECT_EQ(store.exec("SELECT count(*) FROM events").int64(0, 0),
+            count("SELECT count(*) FROM events"));
   EXPECT_THROW(store.exec("DELETE FROM events"), PgError);
   EXPECT_THROW(store.exec("ALTER TABLE events DISABLE TRIGGER ALL"), PgError);
 }
@@ -98,7 +101,11 @@ TEST_F(Central, ViewsAnswerHeadOfficesQuestions) {
   write_batch(*db_, "s1", src.read(0, 100000));
   // Prices: 100, 110, 120, unpriced; a void subtracts 100.
   // lane-1: i%4 = 0..3 over i<10 -> item counts 1,2,3,4,1,2,3,4,1,2; lane-2: 1,2,3,4,1.
-  auto money = [](int items) { int s = 0; for (int k = 0; k < items && k < 3; ++k) s += 100 + 10 * k; return s; };
+  auto money = [](int items) {
+    int s = 0;
+    for (int k = 0; k < items && k < 3; ++k) s += 100 + 10 * k;
+    return s;
+  };
   int64_t expect = 0;
   for (int i = 0; i < 10; ++i) expect += money(i % 4 + 1) - (i % 5 == 0 ? 100 : 0);
   for (int i = 0; i < 5; ++i) expect += money(i % 4 + 1) - (i % 5 == 0 ? 100 : 0);
@@ -109,9 +116,14 @@ TEST_F(Central, ViewsAnswerHeadOfficesQuestions) {
   for (const auto& t : ledger_->totals_by_day({})) local += t.total_cents;
   EXPECT_EQ(local, expect);
   EXPECT_EQ(count("SELECT sold FROM items_per_gtin WHERE gtin14 = '05012345678900'"), 15);
-  EXPECT_EQ(count("SELECT voided FROM items_per_gtin WHERE gtin14 = '05012345678900'"), 3);  // i = 0, 5 and lane-2 i = 0
-  EXPECT_EQ(count("SELECT failures FROM failure_classes_per_lane WHERE lane = 'lane-1' AND kind = 'slipped'"), 4);
-  EXPECT_EQ(count("SELECT failures FROM failure_classes_per_lane WHERE lane = 'lane-2' AND kind = 'slipped'"), 2);
+  EXPECT_EQ(count("SELECT voided FROM items_per_gtin WHERE gtin14 = '05012345678900'"),
+            3);  // i = 0, 5 and lane-2 i = 0
+  EXPECT_EQ(count("SELECT failures FROM failure_classes_per_lane WHERE lane = 'lane-1' AND kind = "
+                  "'slipped'"),
+            4);
+  EXPECT_EQ(count("SELECT failures FROM failure_classes_per_lane WHERE lane = 'lane-2' AND kind = "
+                  "'slipped'"),
+            2);
   EXPECT_EQ(count("SELECT count(*) FROM needs_attention_resolution WHERE resolved_to = 'running' "
                   "AND time_to_resolution >= interval '0'"),
             3);

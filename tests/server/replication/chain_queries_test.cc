@@ -37,12 +37,15 @@ TEST_F(ChainQueries, VerifyFindsAnAlteredAndAMissingEvent) {
   ship_all("s1");
   // Only an owner who disables the triggers can do this; verify must notice.
   db_->exec("ALTER TABLE events DISABLE TRIGGER USER");
-  db_->exec("UPDATE events SET payload = '{\"state\": \"forged\"}' WHERE store_id = 's1' AND gseq = 2");
+  db_->exec(
+      "UPDATE events SET payload = '{\"state\": \"forged\"}' WHERE store_id = 's1' AND gseq = 2");
   auto rep = verify_store(*db_, "s1", ledger_file_);
   EXPECT_FALSE(rep.agree());
   EXPECT_EQ(rep.local.events, rep.central.events);
   EXPECT_NE(rep.local_hash, rep.central_hash);
-  db_->exec("DELETE FROM events WHERE store_id = 's1' AND gseq = (SELECT max(gseq) FROM events WHERE store_id = 's1')");
+  db_->exec(
+      "DELETE FROM events WHERE store_id = 's1' AND gseq = (SELECT max(gseq) FROM events WHERE "
+      "store_id = 's1')");
   rep = verify_store(*db_, "s1", ledger_file_);
   ASSERT_FALSE(rep.agree());
   EXPECT_EQ(rep.local.events, rep.central.events + 1);
@@ -78,8 +81,11 @@ TEST_F(ChainQueries, TotalsMatchTheStoresOwnTotals) {
   EXPECT_EQ(cents, local_cents);
   EXPECT_EQ(items, local_items);
   EXPECT_EQ(checkouts, 13);
-  EXPECT_TRUE(totals_by_store_day(*db_, {std::string("other"), std::nullopt, std::nullopt}).empty());
-  EXPECT_TRUE(totals_by_store_day(*db_, {std::nullopt, std::string("2000-01-01"), std::string("2000-01-02")}).empty());
+  EXPECT_TRUE(
+      totals_by_store_day(*db_, {std::string("other"), std::nullopt, std::nullopt}).empty());
+  EXPECT_TRUE(totals_by_store_day(
+                  *db_, {std::nullopt, std::string("2000-01-01"), std::string("2000-01-02")})
+                  .empty());
 }
 
 }  // namespace

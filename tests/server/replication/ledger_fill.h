@@ -12,11 +12,13 @@ namespace checkout::replication::testing {
 /// Appends `n` checkouts to `l` on `lane`; checkout i has (i % 4) + 1 items, every
 /// third one a slip failure, every fifth one a void of its first line and a pass
 /// through needs_attention. Returns the number of events written.
-inline int64_t fill_ledger(ledger::Ledger& l, int n, const std::string& lane = "lane-1", int salt = 0) {
+inline int64_t fill_ledger(ledger::Ledger& l, int n, const std::string& lane = "lane-1",
+                           int salt = 0) {
   const char* gtins[] = {"05012345678900", "04006381333931", "08712345678906", "05901234123457"};
   int64_t events = 0;
   for (int i = 0; i < n; ++i) {
-    const std::string id = l.create_checkout(lane, {{"salt", salt}, {"i", i}}, "EUR", std::nullopt, "");
+    const std::string id =
+        l.create_checkout(lane, {{"salt", salt}, {"i", i}}, "EUR", std::nullopt, "");
     ++events;
     l.append_event(id, "checkout.state", {{"state", "running"}});
     ++events;

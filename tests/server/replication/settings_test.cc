@@ -20,9 +20,14 @@ std::string error_of(const json& j) {
 }
 
 TEST(Settings, ReadsEveryFieldAndDescribesWithoutTheSecret) {
-  const Settings s = parse_settings({{"store_id", "store-0042"}, {"connection_file", "/etc/checkoutd/central"},
-                                     {"batch_size", 250}, {"poll_ms", 100}, {"retry_min_ms", 250},
-                                     {"retry_max_ms", 5000}, {"lag_alert_events", 99}, {"lag_alert_seconds", 60}});
+  const Settings s = parse_settings({{"store_id", "store-0042"},
+                                     {"connection_file", "/etc/checkoutd/central"},
+                                     {"batch_size", 250},
+                                     {"poll_ms", 100},
+                                     {"retry_min_ms", 250},
+                                     {"retry_max_ms", 5000},
+                                     {"lag_alert_events", 99},
+                                     {"lag_alert_seconds", 60}});
   EXPECT_EQ(s.store_id, "store-0042");
   EXPECT_EQ(s.batch_size, 250);
   EXPECT_EQ(s.retry_max.count(), 5000);
@@ -33,11 +38,15 @@ TEST(Settings, ReadsEveryFieldAndDescribesWithoutTheSecret) {
 TEST(Settings, NamesTheFieldThatIsWrong) {
   EXPECT_NE(error_of(json::object()).find("store_id: missing"), std::string::npos);
   EXPECT_NE(error_of({{"store_id", "Store 1"}}).find("store_id"), std::string::npos);
-  EXPECT_NE(error_of({{"store_id", "s"}, {"batch_size", 0}}).find("batch_size: must be between"), std::string::npos);
-  EXPECT_NE(error_of({{"store_id", "s"}, {"batchsize", 5}}).find("batchsize: unknown field"), std::string::npos);
-  EXPECT_NE(error_of({{"store_id", "s"}, {"retry_min_ms", 500}, {"retry_max_ms", 100}}).find("retry_max_ms"),
+  EXPECT_NE(error_of({{"store_id", "s"}, {"batch_size", 0}}).find("batch_size: must be between"),
             std::string::npos);
-  EXPECT_NE(error_of({{"store_id", "s"}, {"connection_file", "f"}, {"connection_env", "E"}}).find("not both"),
+  EXPECT_NE(error_of({{"store_id", "s"}, {"batchsize", 5}}).find("batchsize: unknown field"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"store_id", "s"}, {"retry_min_ms", 500}, {"retry_max_ms", 100}})
+                .find("retry_max_ms"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"store_id", "s"}, {"connection_file", "f"}, {"connection_env", "E"}})
+                .find("not both"),
             std::string::npos);
 }
 

@@ -49,7 +49,8 @@ TEST_F(ShipperTest, ShipsEverythingInBatchesAndResumesFromTheCursor) {
   {
     Shipper s(fast_settings("s1"), conninfo_, ledger_file_);
     s.start();
-    ASSERT_TRUE(eventually([&] { return s.status().central_gseq == first; })) << s.status().last_error;
+    ASSERT_TRUE(eventually([&] { return s.status().central_gseq == first; }))
+        << s.status().last_error;
     EXPECT_EQ(s.status().lag_events, 0);
     EXPECT_EQ(s.status().batches, (first + 6) / 7);
     EXPECT_EQ(s.status().events_shipped, first);
@@ -58,7 +59,8 @@ TEST_F(ShipperTest, ShipsEverythingInBatchesAndResumesFromTheCursor) {
   const int64_t second = testing::fill_ledger(*ledger_, 5);
   Shipper s(fast_settings("s1"), conninfo_, ledger_file_);
   s.start();
-  ASSERT_TRUE(eventually([&] { return s.status().central_gseq == first + second; })) << s.status().last_error;
+  ASSERT_TRUE(eventually([&] { return s.status().central_gseq == first + second; }))
+      << s.status().last_error;
   EXPECT_EQ(s.status().events_shipped, second);
   EXPECT_EQ(central_events("s1"), first + second);
   const auto rep = verify_store(*db_, "s1", ledger_file_);
@@ -78,14 +80,17 @@ TEST_F(ShipperTest, KeepsGoingWhileTheDatabaseIsAwayAndCatchesUp) {
   const auto down = s.status();
   EXPECT_FALSE(down.connected);
   EXPECT_FALSE(down.last_error.empty());
-  EXPECT_EQ(down.last_error.find("dbname"), std::string::npos) << "the connection string leaked into a message";
+  EXPECT_EQ(down.last_error.find("dbname"), std::string::npos)
+      << "the connection string leaked into a message";
   ASSERT_TRUE(s.degraded().has_value());
   EXPECT_EQ(s.degraded()->rfind("replication lag: ", 0), 0u) << *s.degraded();
-  EXPECT_NE(s.metrics_text().find("checkoutd_replication_lag_events{store=\"s1\"} " + std::to_string(b)),
-            std::string::npos)
+  EXPECT_NE(
+      s.metrics_text().find("checkoutd_replication_lag_events{store=\"s1\"} " + std::to_string(b)),
+      std::string::npos)
       << s.metrics_text();
   pg_->start();
-  ASSERT_TRUE(eventually([&] { return s.status().central_gseq == a + b; })) << s.status().last_error;
+  ASSERT_TRUE(eventually([&] { return s.status().central_gseq == a + b; }))
+      << s.status().last_error;
   EXPECT_TRUE(s.status().connected);
   EXPECT_FALSE(s.degraded().has_value());
   db_ = std::make_unique<PgConnection>(conninfo_, "test");
@@ -100,7 +105,8 @@ TEST_F(ShipperTest, TwoShippersWithOneStoreIdNeverDoubleAnEvent) {
   x.start();
   y.start();
   const int64_t total = LedgerSource(ledger_file_).max_gseq();
-  ASSERT_TRUE(eventually([&] { return x.status().central_gseq == total && y.status().central_gseq == total; }));
+  ASSERT_TRUE(eventually(
+      [&] { return x.status().central_gseq == total && y.status().central_gseq == total; }));
   EXPECT_EQ(central_events("same"), total);
   EXPECT_EQ(x.status().events_shipped + y.status().events_shipped, total);
 }
@@ -110,7 +116,8 @@ TEST_F(ShipperTest, RefusesToShipALedgerBehindItsCentralCopy) {
   {
     Shipper s(fast_settings("s1"), conninfo_, ledger_file_);
     s.start();
-    ASSERT_TRUE(eventually([&] { return s.status().lag_events == 0 && s.status().central_gseq > 0; }));
+    ASSERT_TRUE(
+        eventually([&] { return s.status().lag_events == 0 && s.status().central_gseq > 0; }));
   }
   // A fresh, empty ledger claims to be the same store.
   const auto other = pg_->root() / "other.db";
@@ -118,12 +125,14 @@ TEST_F(ShipperTest, RefusesToShipALedgerBehindItsCentralCopy) {
   Shipper s(fast_settings("s1"), conninfo_, other);
   s.start();
   ASSERT_TRUE(eventually([&] { return s.status().errors > 0; }));
-  EXPECT_NE(s.status().last_error.find("restored ledger"), std::string::npos) << s.status().last_error;
+  EXPECT_NE(s.status().last_error.find("restored ledger"), std::string::npos)
+      << s.status().last_error;
 }
 
 TEST(ParseIso, ReadsTheLedgersTimes) {
   const auto t = parse_iso_utc("1970-01-01T00:01:00.250Z");
-  EXPECT_EQ(std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count(), 60250);
+  EXPECT_EQ(std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count(),
+            60250);
   EXPECT_THROW(parse_iso_utc("yesterday"), std::invalid_argument);
 }
 

@@ -37,7 +37,8 @@ inline std::optional<fs::path> postgres_bin_dir() {
   if (!fs::is_directory("/usr/lib/postgresql", ec)) return best;
   for (const auto& d : fs::directory_iterator("/usr/lib/postgresql", ec)) {
     const fs::path bin = d.path() / "bin";
-    if (fs::exists(bin / "initdb") && fs::exists(bin / "postgres") && (!best || bin > *best)) best = bin;
+    if (fs::exists(bin / "initdb") && fs::exists(bin / "postgres") && (!best || bin > *best))
+      best = bin;
   }
   return best;
 }
@@ -59,19 +60,24 @@ class TempPostgres {
     fs::create_directory(data_);
     if (::geteuid() == 0) {
       const passwd* pw = ::getpwnam("nobody");
-      if (!pw) throw std::runtime_error("running as root and there is no user 'nobody' to run postgres as");
+      if (!pw)
+        throw std::runtime_error(
+            "running as root and there is no user 'nobody' to run postgres as");
       uid_ = pw->pw_uid;
       gid_ = pw->pw_gid;
       for (const fs::path& p : {root_, data_})
-        if (::chown(p.c_str(), *uid_, *gid_) != 0) throw std::runtime_error("chown " + p.string() + " failed");
+        if (::chown(p.c_str(), *uid_, *gid_) != 0)
+          throw std::runtime_error("chown " + p.string() + " failed");
     }
     ::chmod(root_.c_str(), 0755);
     ::chmod(data_.c_str(), 0700);
     port_ = free_port();
-    const int rc = run_as({(bin_ / "initdb").string(), "-D", data_.string(), "-U", "checkout", "-A", "trust",
-                           "-E", "UTF8", "--no-sync", "--locale=C"},
+    const int rc = run_as({(bin_ / "initdb").string(), "-D", data_.string(), "-U", "checkout", "-A",
+                           "trust", "-E", "UTF8", "--no-sync", "--locale=C"},
                           root_ / "initdb.log");
-    if (rc != 0) throw std::runtime_error("initdb failed (" + std::to_string(rc) + "): " + log_text("initdb.log"));
+    if (rc != 0)
+      throw std::runtime_error("initdb failed (" + std::to_string(rc) +
+                               "): " + log_text("initdb.log"));
     start();
   }
 
@@ -84,9 +90,10 @@ class TempPostgres {
   /// Starts the server (again) on the same port and data. Blocks until it accepts.
   void start() {
     if (pid_ > 0) return;
-    pid_ = run_as_async({(bin_ / "postgres").string(), "-D", data_.string(), "-p", std::to_string(port_), "-k",
-                         root_.string(), "-c", "listen_addresses=127.0.0.1", "-c", durable_ ? "fsync=on" : "fsync=off", "-c",
-                         "max_connections=50", "-c", "shared_buffers=32MB"},
+    pid_ = run_as_async({(bin_ / "postgres").string(), "-D", data_.string(), "-p",
+                         std::to_string(port_), "-k", root_.string(), "-c",
+                         "listen_addresses=127.0.0.1", "-c", durable_ ? "fsync=on" : "fsync=off",
+                         "-c", "max_connections=50", "-c", "shared_buffers=32MB"},
                         root_ / "postgres.log");
     const std::string ping = conninfo("postgres");
     for (int i = 0; i < 300; ++i) {
@@ -98,7 +105,8 @@ class TempPostgres {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    throw std::runtime_error("postgres did not accept connections in 15 s: " + log_text("postgres.log"));
+    throw std::runtime_error("postgres did not accept connections in 15 s: " +
+                             log_text("postgres.log"));
   }
 
   /// Fast shutdown (SIGINT): open connections are cut, as when head office goes down.
@@ -146,6 +154,7 @@ class TempPostgres {
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
     const std::string log_s = log.string();
+    const std::string dir_s = root_.string();
     const pid_t pid = ::fork();
     if (pid < 0) throw std::runtime_error("fork failed");
     if (pid == 0) {
@@ -154,9 +163,12 @@ class TempPostgres {
         ::dup2(fd, STDOUT_FILENO);
         ::dup2(fd, STDERR_FILENO);
       }
+      // Its own folder as working directory: `nobody` may not enter the caller's.
+      if (::chdir(dir_s.c_str()) != 0) ::_exit(125);
       if (uid_) {
         if (fd >= 0) (void)::fchown(fd, *uid_, *gid_);
-        if (::setgroups(0, nullptr) != 0 || ::setgid(*gid_) != 0 || ::setuid(*uid_) != 0) ::_exit(126);
+        if (::setgroups(0, nullptr) != 0 || ::setgid(*gid_) != 0 || ::setuid(*uid_) != 0)
+          ::_exit(126);
       }
       ::execv(args[0], args.data());
       ::_exit(127);
