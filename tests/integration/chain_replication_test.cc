@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <iostream>
 #include <mutex>
 #include <thread>
 
@@ -236,7 +237,21 @@ TEST(ChainReplication, ThreeStoresShipExactlyOnceThroughTwoOutagesAndAKilledStor
     const std::string out(std::istreambuf_iterator<char>(in), {});
     EXPECT_EQ(rc, 0) << out;
     EXPECT_NE(out.find("\nagree\n"), std::string::npos) << out;
+    std::string errors = "?";
+    try {
+      Client c(s->endpoint(), 5s);
+      const std::string m = c.get("/metrics").body;
+      const std::string key = "checkoutd_replication_errors_total{store=\"" + s->id + "\"} ";
+      const auto at = m.find(key);
+      if (at != std::string::npos)
+        errors = m.substr(at + key.size(), m.find('\n', at) - at - key.size());
+    } catch (const std::exception&) {
+    }
+    std::cout << s->id << ": " << local.size()
+              << " events shipped exactly once; shipper errors ridden out "
+              << "(this process): " << errors << "\n";
   }
+  std::cout << "checkouts finished across the three stores: " << done.load() << "\n";
   for (auto& s : stores) s->proc->stop();
 }
 
