@@ -24,7 +24,7 @@ class FakeApiBackend : public ApiBackend {
 
   Health health() override {
     tick();
-    return {"0.1.0-test", ledger_ok, ledger_ok ? "" : "disk I/O error", {"fake_grasp", "fake_reader"}};
+    return {"0.1.0-test", ledger_ok, ledger_ok ? "" : "disk I/O error", {"fake_grasp", "fake_reader"}, {}};
   }
 
   StartResult start_checkout(const StartRequest& r) override {
