@@ -53,7 +53,8 @@ PgConnection::PgConnection(const std::string& conninfo, const std::string& appli
   c_ = PQconnectdbParams(keys, values, 1);
   if (!c_) throw PgError("PostgreSQL: out of memory", "");
   // NOTICEs ("truncate cascades ...") would go to stderr, outside checkoutd's log.
-  PQsetNoticeProcessor(c_, [](void*, const char*) {}, nullptr);
+  PQsetNoticeProcessor(
+      c_, [](void*, const char*) {}, nullptr);
   if (PQstatus(c_) != CONNECTION_OK) {
     const std::string msg = trimmed(PQerrorMessage(c_));
     PQfinish(c_);
