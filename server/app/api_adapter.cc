@@ -115,6 +115,8 @@ http::Health ApiAdapter::health() {
     if (l.state != "fault") ++h.lanes_in_service;
   }
   if (h.lanes_in_service == 0) h.problems.push_back("every lane is out of service");
+  if (shipper_)
+    if (auto lag = shipper_->degraded()) h.degraded.push_back("degraded: " + *lag);
   return h;
 }
 
@@ -277,6 +279,7 @@ std::string ApiAdapter::metrics_text() {
   for (const auto& l : lanes_.lanes())
     for (const char* s : {"idle", "busy", "needs_attention", "fault"})
       m << "checkoutd_lane_state{lane=\"" << l.name << "\",state=\"" << s << "\"} " << (l.state == s ? 1 : 0) << "\n";
+  if (shipper_) m << shipper_->metrics_text();
   return m.str();
 }
 

@@ -230,6 +230,9 @@ struct Health {
   /// Why the server cannot do its job, one line each (a full disk, every lane
   /// faulted, no plugin loaded, ...); each part of the backend adds its own.
   std::vector<std::string> problems;
+  /// Why the store runs degraded though it sells (e.g. "replication lag: ..."); the
+  /// status says "degraded" but the answer stays 200.
+  std::vector<std::string> degraded;
 };
 
 /// What a live subscription follows.

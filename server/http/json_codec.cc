@@ -130,12 +130,13 @@ json to_json(const PluginInfo& p) {
 }
 
 json to_json(const Health& h) {
-  return {{"status", h.ledger_ok && h.problems.empty() ? "ok" : "degraded"},
+  return {{"status", h.ledger_ok && h.problems.empty() && h.degraded.empty() ? "ok" : "degraded"},
           {"version", h.version},
           {"ledger", {{"ok", h.ledger_ok}, {"writable", h.ledger_writable}, {"message", h.ledger_message}}},
           {"lanes", {{"configured", h.lanes}, {"in_service", h.lanes_in_service}}},
           {"plugins_loaded", h.plugins_loaded},
-          {"problems", h.problems}};
+          {"problems", h.problems},
+          {"degraded", h.degraded}};
 }
 
 }  // namespace checkout::http

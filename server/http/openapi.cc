@@ -110,8 +110,11 @@ json schemas() {
                         {"error", str()}});
   s["Health"] = object({{"status", {{"type", "string"}, {"enum", {"ok", "degraded"}}}},
                         {"version", str()},
-                        {"ledger", object({{"ok", boolean()}, {"message", str()}})},
-                        {"plugins_loaded", array(str())}});
+                        {"ledger", object({{"ok", boolean()}, {"writable", boolean()}, {"message", str()}})},
+                        {"lanes", object({{"configured", integer()}, {"in_service", integer()}})},
+                        {"plugins_loaded", array(str())},
+                        {"problems", array(str())},
+                        {"degraded", array(str())}});
   s["StartBody"] = object({{"lane", str()}}, {"lane"});
   s["StartBody"]["additionalProperties"] = true;
   s["EventList"] = object({{"checkout_id", str()},
