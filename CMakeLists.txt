@@ -19,6 +19,17 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CHECKOUT_PLUGIN_DIR ${CMAKE_BINARY_DIR}/plugins)
 
 option(CHECKOUT_BUILD_TESTS "Build tests and benchmarks" ON)
+# libFuzzer targets in tests/fuzz (deploy/fuzz.sh): clang, with ASan + UBSan over
+# every library they link.
+option(CHECKOUT_FUZZ "Build tests/fuzz as libFuzzer binaries (CC=clang CXX=clang++)" OFF)
+if(CHECKOUT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CHECKOUT_FUZZ needs clang (CC=clang CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -gline-tables-only)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 # Which plugins to build ("all", or a list of folder names under plugins/): lets a
 # developer iterate on one plugin without configuring the others.
 set(CHECKOUT_PLUGINS "all" CACHE STRING "Plugins to build: all, or a ;-list of plugins/ folders")

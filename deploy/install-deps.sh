@@ -18,6 +18,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # browser test of the operator page
   chromium
+  # fuzzing (deploy/fuzz.sh): clang with its -fsanitize=fuzzer runtime, and libFuzzer
+  clang libclang-rt-14-dev libfuzzer-14-dev
   # used by tests and scripts
   curl python3 ca-certificates
 )

@@ -5,3 +5,20 @@ checkout_add_test(checkoutd_integration_test SOURCES checkout_api_test.cc LIBS c
 add_dependencies(checkoutd_integration_test checkoutd fake_plugins)
 checkout_add_test(operator_page_browser_test SOURCES operator_page_test.cc LIBS nlohmann_json::nlohmann_json Boost::boost)
 add_dependencies(operator_page_browser_test checkoutd fake_plugins)
+
+# checkout-kill-test: SIGKILLs at random points of robot_sim checkouts, restart,
+# ledger checks (see kill_test.cc). The full run (100 kills) is a tool; ctest runs
+# a few kills as a smoke test when the robot_sim stack is built.
+if(TARGET robot_sim AND TARGET grasp_klingbeil AND TARGET barcode_retail)
+  add_executable(checkout-kill-test kill_test.cc)
+  target_link_libraries(checkout-kill-test PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json Boost::boost Threads::Threads)
+  target_include_directories(checkout-kill-test PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_compile_definitions(checkout-kill-test PRIVATE
+    CHECKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    CHECKOUT_BINARY_DIR="${CMAKE_BINARY_DIR}"
+    CHECKOUT_PLUGIN_DIR="${CHECKOUT_PLUGIN_DIR}"
+    CHECKOUT_FAKE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/fakes")
+  add_test(NAME kill_test_smoke COMMAND checkout-kill-test --kills 3 --max-kill-ms 4000 --finish-every 0
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(kill_test_smoke PROPERTIES TIMEOUT 300)
+endif()

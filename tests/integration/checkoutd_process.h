@@ -78,10 +78,12 @@ inline nlohmann::json fake_config(const fs::path& dir) {
 /// One checkoutd process.
 class CheckoutdProcess {
  public:
-  /// Writes `config` to dir/checkoutd.json and starts the server on
-  /// 127.0.0.1:0; returns once it printed its URL.
+  /// Writes `config` to dir/checkoutd.json and starts the server (`binary`,
+  /// default this build's) on 127.0.0.1:0; returns once it printed its URL.
   /// @throws std::runtime_error if it exits or stays silent for 60 s.
-  CheckoutdProcess(const fs::path& dir, const nlohmann::json& config) : dir_(dir) {
+  CheckoutdProcess(const fs::path& dir, const nlohmann::json& config,
+                   const std::string& binary = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkoutd")
+      : dir_(dir) {
     const fs::path cfg = dir / "checkoutd.json";
     std::ofstream(cfg) << config.dump(2);
     int out[2];
@@ -92,7 +94,6 @@ class CheckoutdProcess {
     posix_spawn_file_actions_addclose(&fa, out[0]);
     const std::string log = (dir / "checkoutd.log").string();
     posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    const std::string binary = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkoutd";
     const std::string cfg_s = cfg.string();
     const char* argv[] = {binary.c_str(), "--config", cfg_s.c_str(), "--listen", "127.0.0.1:0", nullptr};
     const int rc = ::posix_spawn(&pid_, binary.c_str(), &fa, nullptr, const_cast<char**>(argv), environ);
