@@ -40,12 +40,16 @@ checkout_add_fuzz(http_request_fuzz SOURCES http_request_fuzz.cc LIBS checkout_h
 checkout_add_fuzz(config_fuzz SOURCES config_fuzz.cc LIBS checkout_app
   FUZZ_SOURCES ${CMAKE_SOURCE_DIR}/server/app/config.cc ${http}/auth.cc
   FUZZ_LIBS Boost::boost nlohmann_json::nlohmann_json Eigen3::Eigen)
+if(CHECKOUT_FUZZ)
+  target_compile_definitions(config_fuzz PRIVATE CHECKOUT_VERSION="${PROJECT_VERSION}")
+endif()
 if(TARGET grasp_klingbeil_io)
   set(grasp ${CMAKE_SOURCE_DIR}/plugins/grasp_klingbeil)
   checkout_add_fuzz(frame_io_fuzz SOURCES frame_io_fuzz.cc LIBS grasp_klingbeil_io
     FUZZ_SOURCES ${grasp}/frame_io.cc
     FUZZ_LIBS Eigen3::Eigen pcl_common pcl_io opencv_core opencv_imgcodecs)
   if(CHECKOUT_FUZZ)
+    find_package(PCL 1.13 REQUIRED COMPONENTS common io)
     target_include_directories(frame_io_fuzz PRIVATE ${grasp})
     target_include_directories(frame_io_fuzz SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   endif()

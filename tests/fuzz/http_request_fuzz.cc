@@ -1,7 +1,11 @@
 // libFuzzer target: bytes off a connection -> Beast's request parser with the
 // session's limits -> the real router, authenticator and API handlers over the
 // in-memory FakeApiBackend, one request after another as a pipelining client
-// would send them. A fresh server context per input keeps runs reproducible.
+// would send them. The server context (and its backend) is renewed every
+// kInputsPerContext inputs: often enough that state (checkouts, metrics) stays
+// small, rarely enough that building it (a thread pool, the routes) does not
+// dominate. A crash that needs earlier inputs shows as one that does not
+// reproduce alone; replay the corpus in order then.
 
 #include <cstddef>
 #include <cstdint>
@@ -66,9 +70,15 @@ std::optional<Request> next_request(std::string_view& rest, const Limits& limits
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  constexpr int kInputsPerContext = 256;
   static boost::asio::io_context ioc;  // never run: handlers are called directly
-  auto ctx = std::make_shared<ServerContext>(ioc, fuzz_config(),
-                                             std::make_shared<testing::FakeApiBackend>());
+  static std::shared_ptr<ServerContext> ctx;
+  static int inputs = 0;
+  if (!ctx || ++inputs % kInputsPerContext == 0) {
+    ctx.reset();
+    ctx = std::make_shared<ServerContext>(ioc, fuzz_config(),
+                                          std::make_shared<testing::FakeApiBackend>());
+  }
   std::string_view rest(reinterpret_cast<const char*>(data), size);
   for (int i = 0; i < 16; ++i) {
     std::optional<Request> req = next_request(rest, ctx->config.limits);
