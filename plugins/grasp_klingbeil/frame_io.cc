@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
+#include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <pcl/PCLPointCloud2.h>
@@ -27,9 +29,28 @@ void check_size(const std::string& path, long width, long height) {
                      " (need 16..10000 px per side)");
 }
 
+// PCL 1.13's PCDReader dereferences a null pointer on a header line it does not
+// know (found by tests/fuzz/frame_io_fuzz), so the header is checked first.
+void check_pcd_header(const std::string& path) {
+  static const char* kFields[] = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT",
+                                  "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    std::istringstream words(line);
+    std::string key;
+    if (!(words >> key) || key[0] == '#') continue;
+    if (std::none_of(std::begin(kFields), std::end(kFields), [&](const char* f) { return key == f; }))
+      throw FrameError(path + ": PCD header line " + std::to_string(n) + " has an unknown field");
+    if (key == "DATA") return;
+  }
+  throw FrameError(path + ": PCD header has no DATA line");
+}
+
 LoadedFrame load_pcd(const std::string& path) {
   // Errors are ours to report, in one line; PCL would print its own as well.
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  check_pcd_header(path);
   pcl::PCLPointCloud2 blob;
   if (pcl::io::loadPCDFile(path, blob) != 0) throw FrameError(path + ": cannot read PCD file");
   if (blob.height <= 1) throw FrameError(path + ": point cloud is not organized (height 1)");

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -76,6 +77,23 @@ TEST(GraspKlingbeilFrameIo, PcdIsReadAndIntrinsicsAreFitted) {
   EXPECT_EQ(error_of(temp("flat.pcd").string(), std::nullopt),
             temp("flat.pcd").string() + ": point cloud is not organized (height 1)");
   EXPECT_EQ(error_of(temp("missing.pcd").string(), std::nullopt), temp("missing.pcd").string() + ": no such file");
+}
+
+// tests/fuzz/frame_io_fuzz: PCL 1.13 crashed (null read) on an unknown header line.
+TEST(GraspKlingbeilFrameIo, PcdHeaderWithAnUnknownFieldIsAnError) {
+  pcl::PointCloud<pcl::PointXYZ> cloud(16, 16);
+  for (size_t i = 0; i < cloud.size(); ++i) cloud[i] = {0.01f * (i % 16), 0.01f * (i / 16), 0.6f};
+  ASSERT_EQ(pcl::io::savePCDFileASCII(temp("plane.pcd").string(), cloud), 0);
+  std::ifstream in(temp("plane.pcd"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text.replace(text.find("VERSION"), 7, "VE\x12SION");
+  std::ofstream(temp("unknown-field.pcd")) << text;
+  EXPECT_EQ(error_of(temp("unknown-field.pcd").string(), std::nullopt),
+            temp("unknown-field.pcd").string() + ": PCD header line 2 has an unknown field");
+  text.erase(text.find("DATA"));
+  std::ofstream(temp("no-data.pcd")) << text;
+  EXPECT_EQ(error_of(temp("no-data.pcd").string(), std::nullopt),
+            temp("no-data.pcd").string() + ": PCD header has no DATA line");
 }
 
 }  // namespace
