@@ -303,6 +303,12 @@ Invocation parse_command_line(int argc, const char* const* argv) {
   auto value = [&](size_t& i) -> std::string {
     if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0)
       throw ConfigError("option " + args[i] + " needs a value (see --help)");
+    // Values end up in JSON (log lines, --check-config), which holds UTF-8 only.
+    try {
+      (void)json(args[i + 1]).dump();
+    } catch (const json::type_error&) {
+      throw ConfigError("option " + args[i] + ": value is not valid UTF-8");
+    }
     return args[++i];
   };
   // The config file first, so that flags override it wherever they stand.

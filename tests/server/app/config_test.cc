@@ -80,6 +80,13 @@ TEST(Config, BadFlagsAreNamed) {
   EXPECT_THAT(error_of({"--token", "pos-1:boss:0123456789abcdef"}), HasSubstr("--token"));
 }
 
+// tests/fuzz/config_fuzz: such a value aborted --check-config (and the first log
+// line naming it) with an uncaught nlohmann::json type_error.
+TEST(Config, AFlagValueThatIsNotUtf8IsNamed) {
+  EXPECT_THAT(error_of({"--ledger", "/tmp/\xd0\xd0.db"}), HasSubstr("--ledger: value is not valid UTF-8"));
+  EXPECT_THAT(error_of({"--currency", "EU\xff"}), HasSubstr("--currency: value is not valid UTF-8"));
+}
+
 TEST(Config, TokensFromFlagsKeepColonsInTheSecret) {
   const auto inv = parse({"--token", "pos-1:pos:abc:def:0123456789abcdef"});
   ASSERT_EQ(inv.config.tokens.size(), 1u);
