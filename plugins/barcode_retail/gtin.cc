@@ -107,6 +107,13 @@ bool check_digit_ok(std::string_view ai, std::string_view value) {
   return all_digits(value) && gs1_check_digit(value.substr(0, value.size() - 1)) == value.back();
 }
 
+// GS1 element values use printable ASCII only (the 82-character set is a subset);
+// a GS or NUL inside one made the joined text parse differently (found by
+// tests/fuzz/gs1_fuzz).
+bool printable_value(std::string_view value) {
+  return std::all_of(value.begin(), value.end(), [](char c) { return c > 0x20 && c < 0x7f; });
+}
+
 }  // namespace
 
 std::optional<std::vector<Gs1Element>> parse_gs1(std::string_view text) {
@@ -125,7 +132,8 @@ std::optional<std::vector<Gs1Element>> parse_gs1(std::string_view text) {
       const auto spec = ai_spec(e.ai);
       if (!spec || static_cast<int>(e.ai.size()) != spec->ai_len || e.value.empty() ||
           (spec->value_len && static_cast<int>(e.value.size()) != spec->value_len) ||
-          static_cast<int>(e.value.size()) > spec->max_len || !check_digit_ok(e.ai, e.value))
+          static_cast<int>(e.value.size()) > spec->max_len || !printable_value(e.value) ||
+          !check_digit_ok(e.ai, e.value))
         return std::nullopt;
       out.push_back(std::move(e));
       i = next == std::string_view::npos ? text.size() : next;
@@ -148,7 +156,8 @@ std::optional<std::vector<Gs1Element>> parse_gs1(std::string_view text) {
       i = end;
     }
     if (i < text.size() && text[i] == kGs) ++i;
-    if (e.value.empty() || static_cast<int>(e.value.size()) > spec->max_len || !check_digit_ok(e.ai, e.value))
+    if (e.value.empty() || static_cast<int>(e.value.size()) > spec->max_len || !printable_value(e.value) ||
+        !check_digit_ok(e.ai, e.value))
       return std::nullopt;
     out.push_back(std::move(e));
   }
