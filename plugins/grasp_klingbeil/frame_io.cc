@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -30,19 +31,25 @@ void check_size(const std::string& path, long width, long height) {
 }
 
 // PCL 1.13's PCDReader dereferences a null pointer on a header line it does not
-// know (found by tests/fuzz/frame_io_fuzz), so the header is checked first.
+// know or a header without its size fields (found by tests/fuzz/frame_io_fuzz),
+// so the header is checked first.
 void check_pcd_header(const std::string& path) {
   static const char* kFields[] = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT",
                                   "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
   std::ifstream in(path, std::ios::binary);
   std::string line;
+  std::set<std::string> seen;
   for (int n = 1; std::getline(in, line); ++n) {
     std::istringstream words(line);
     std::string key;
     if (!(words >> key) || key[0] == '#') continue;
     if (std::none_of(std::begin(kFields), std::end(kFields), [&](const char* f) { return key == f; }))
       throw FrameError(path + ": PCD header line " + std::to_string(n) + " has an unknown field");
-    if (key == "DATA") return;
+    seen.insert(key);
+    if (key != "DATA") continue;
+    for (const char* f : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS"})
+      if (!seen.count(f)) throw FrameError(path + ": PCD header has no " + f + " line");
+    return;
   }
   throw FrameError(path + ": PCD header has no DATA line");
 }

@@ -79,7 +79,8 @@ TEST(GraspKlingbeilFrameIo, PcdIsReadAndIntrinsicsAreFitted) {
   EXPECT_EQ(error_of(temp("missing.pcd").string(), std::nullopt), temp("missing.pcd").string() + ": no such file");
 }
 
-// tests/fuzz/frame_io_fuzz: PCL 1.13 crashed (null read) on an unknown header line.
+// tests/fuzz/frame_io_fuzz: PCL 1.13 crashed (null read) on an unknown header
+// line and on a header without its size fields.
 TEST(GraspKlingbeilFrameIo, PcdHeaderWithAnUnknownFieldIsAnError) {
   pcl::PointCloud<pcl::PointXYZ> cloud(16, 16);
   for (size_t i = 0; i < cloud.size(); ++i) cloud[i] = {0.01f * (i % 16), 0.01f * (i / 16), 0.6f};
@@ -90,6 +91,12 @@ TEST(GraspKlingbeilFrameIo, PcdHeaderWithAnUnknownFieldIsAnError) {
   std::ofstream(temp("unknown-field.pcd")) << text;
   EXPECT_EQ(error_of(temp("unknown-field.pcd").string(), std::nullopt),
             temp("unknown-field.pcd").string() + ": PCD header line 2 has an unknown field");
+  const std::string unknown = text;
+  text = "# .PCD v0.7\nPOINTS 256\n" + text.substr(text.find("DATA"));
+  std::ofstream(temp("no-fields.pcd")) << text;
+  EXPECT_EQ(error_of(temp("no-fields.pcd").string(), std::nullopt),
+            temp("no-fields.pcd").string() + ": PCD header has no FIELDS line");
+  text = unknown;
   text.erase(text.find("DATA"));
   std::ofstream(temp("no-data.pcd")) << text;
   EXPECT_EQ(error_of(temp("no-data.pcd").string(), std::nullopt),
