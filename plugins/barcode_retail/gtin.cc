@@ -130,7 +130,7 @@ std::optional<std::vector<Gs1Element>> parse_gs1(std::string_view text) {
       const size_t next = text.find('(', close);
       e.value = std::string(text.substr(close + 1, (next == std::string_view::npos ? text.size() : next) - close - 1));
       const auto spec = ai_spec(e.ai);
-      if (!spec || static_cast<int>(e.ai.size()) != spec->ai_len || e.value.empty() ||
+      if (!spec || static_cast<int>(e.ai.size()) != spec->ai_len || !all_digits(e.ai) || e.value.empty() ||
           (spec->value_len && static_cast<int>(e.value.size()) != spec->value_len) ||
           static_cast<int>(e.value.size()) > spec->max_len || !printable_value(e.value) ||
           !check_digit_ok(e.ai, e.value))

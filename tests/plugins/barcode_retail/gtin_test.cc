@@ -71,14 +71,15 @@ TEST(BarcodeRetailGs1, RejectsBadGtinAndUnknownAi) {
   EXPECT_EQ(parse_gs1("01988987654321"), std::nullopt);       // fixed field too short
 }
 
-// tests/fuzz/gs1_fuzz: a GS inside a parenthesised value survived, and the
-// joined text then parsed into other elements.
+// tests/fuzz/gs1_fuzz: a GS inside a parenthesised value, or a non-digit in its
+// AI, survived, and the joined text then parsed into other elements.
 TEST(BarcodeRetailGs1, RejectsControlCharactersInValues) {
   using namespace std::string_literals;
   EXPECT_EQ(parse_gs1("(30)\x1d\0" "17890D(8120)-123"s), std::nullopt);
   EXPECT_EQ(parse_gs1("(10)AB\x1d" "C"), std::nullopt);
   EXPECT_EQ(parse_gs1("11AB\x1d" "CDE"), std::nullopt);  // fixed 6-character date field
   EXPECT_EQ(parse_gs1("(10)A B"), std::nullopt);
+  EXPECT_EQ(parse_gs1("(812])-123"), std::nullopt);  // an AI is digits
   const auto ok = parse_gs1("(10)AB-12/x(30)17");
   ASSERT_TRUE(ok);
   EXPECT_EQ(parse_gs1(join_gs1(*ok)), ok);
