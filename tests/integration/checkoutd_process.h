@@ -87,11 +87,12 @@ inline std::string checkoutd_binary() {
 /// One checkoutd process.
 class CheckoutdProcess {
  public:
-  /// Writes `config` to dir/checkoutd.json and starts the server on
-  /// 127.0.0.1:0; returns once it printed its URL. `wrapper` runs before the
-  /// binary (e.g. {"/bin/sh", "-c", "ulimit -f 0; exec \"$0\" \"$@\""}).
+  /// Writes `config` to dir/checkoutd.json and starts the server (`binary`,
+  /// default checkoutd_binary()) on 127.0.0.1:0; returns once it printed its URL.
+  /// `wrapper` runs before the binary (e.g. {"/bin/sh", "-c", "ulimit -f 0; exec \"$0\" \"$@\""}).
   /// @throws std::runtime_error if it exits or stays silent for 60 s.
-  CheckoutdProcess(const fs::path& dir, const nlohmann::json& config, std::vector<std::string> wrapper = {})
+  CheckoutdProcess(const fs::path& dir, const nlohmann::json& config, std::vector<std::string> wrapper = {},
+                   const std::string& binary = checkoutd_binary())
       : dir_(dir) {
     const fs::path cfg = dir / "checkoutd.json";
     std::ofstream(cfg) << config.dump(2);
@@ -103,7 +104,6 @@ class CheckoutdProcess {
     posix_spawn_file_actions_addclose(&fa, out[0]);
     const std::string log = (dir / "checkoutd.log").string();
     posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    const std::string binary = checkoutd_binary();
     std::vector<std::string> args = wrapper;
     for (const std::string& a : {binary, std::string("--config"), cfg.string(), std::string("--listen"),
                                 std::string("127.0.0.1:0")})
