@@ -18,6 +18,8 @@ packages=(
   libpq-dev libssl-dev postgresql
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # compiler cache for repeated builds (deploy/configure.sh uses it when present)
+  ccache
   # browser test of the operator page
   chromium
   # fuzzing (deploy/fuzz.sh): clang with its -fsanitize=fuzzer runtime, and libFuzzer

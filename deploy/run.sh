@@ -8,7 +8,7 @@ build="${CHECKOUT_BUILD_DIR:-$root/build}"
 cd "$root"
 
 bash deploy/install-deps.sh
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+bash "$root/deploy/configure.sh" "$root" "$build"
 cmake --build "$build" -j "$(nproc)"
 
 mkdir -p var
