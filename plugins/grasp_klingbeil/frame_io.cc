@@ -59,7 +59,12 @@ LoadedFrame load_pcd(const std::string& path) {
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   check_pcd_header(path);
   pcl::PCLPointCloud2 blob;
-  if (pcl::io::loadPCDFile(path, blob) != 0) throw FrameError(path + ": cannot read PCD file");
+  try {
+    if (pcl::io::loadPCDFile(path, blob) != 0) throw FrameError(path + ": cannot read PCD file");
+  } catch (const std::length_error& e) {
+    // PCL sizes buffers from the header's numbers (found by tests/fuzz/frame_io_fuzz).
+    throw FrameError(path + ": cannot read PCD file (" + e.what() + ")");
+  }
   if (blob.height <= 1) throw FrameError(path + ": point cloud is not organized (height 1)");
   check_size(path, blob.width, blob.height);
   if (!has_field(blob, "x") || !has_field(blob, "y") || !has_field(blob, "z"))

@@ -97,6 +97,15 @@ TEST(GraspKlingbeilFrameIo, PcdHeaderWithAnUnknownFieldIsAnError) {
   EXPECT_EQ(error_of(temp("no-fields.pcd").string(), std::nullopt),
             temp("no-fields.pcd").string() + ": PCD header has no FIELDS line");
   text = unknown;
+  // A header whose sizes made PCL throw std::length_error (the fuzz input, less its
+  // two selector bytes).
+  std::ifstream fuzzed("tests/fuzz/regressions/frame_io_fuzz/pcd-header-length-error", std::ios::binary);
+  ASSERT_TRUE(fuzzed);
+  std::ofstream(temp("length-error.pcd"), std::ios::binary)
+      << std::string((std::istreambuf_iterator<char>(fuzzed)), {}).substr(2);
+  EXPECT_EQ(error_of(temp("length-error.pcd").string(), std::nullopt).rfind(temp("length-error.pcd").string() +
+                                                                          ": cannot read PCD file", 0),
+            0u);
   text.erase(text.find("DATA"));
   std::ofstream(temp("no-data.pcd")) << text;
   EXPECT_EQ(error_of(temp("no-data.pcd").string(), std::nullopt),
