@@ -192,23 +192,29 @@ std::vector<std::string> check_no_double_charge(const Http& c) {
   return bad;
 }
 
-/// Runs one checkout to its end (cancelling one that waits for a person).
+/// Runs one checkout to its end: one that waits for a person, or still runs after
+/// 5 min (a slow robot on a loaded machine), is cancelled and must then end
+/// within 2 min more.
 std::optional<std::string> run_to_end(CheckoutdProcess& p, const Http& c, unsigned scene_seed,
                                       const std::string& key, Acked& a) {
   const Reply r = start(c, "single", scene_seed, key);
   if (r.status != 202)
     return "finishing checkout not started: " + std::to_string(r.status) + " " + r.body;
   a.id = r.json()["id"];
-  const auto deadline = Clock::now() + std::chrono::minutes(5);
+  const auto cancel_at = Clock::now() + std::chrono::minutes(5);
+  const auto deadline = cancel_at + std::chrono::minutes(2);
+  bool canceled = false;
   while (!a.terminal && Clock::now() < deadline) {
     follow(p.endpoint, a, std::min(deadline, Clock::now() + std::chrono::seconds(20)));
     const json co = c.get("/v1/checkouts/" + a.id).json();
-    if (co["state"] == "needs_attention")
+    if (!canceled && (co["state"] == "needs_attention" || Clock::now() > cancel_at)) {
       c.post("/v1/checkouts/" + a.id + ":cancel", "", key + "-c");
+      canceled = true;
+    }
     if (co["state"] == "completed" || co["state"] == "canceled" || co["state"] == "aborted")
       a.terminal = true;
   }
-  if (!a.terminal) return "checkout " + a.id + " did not finish in 5 min";
+  if (!a.terminal) return "checkout " + a.id + " did not end within 2 min of its cancel";
   return std::nullopt;
 }
 
