@@ -61,8 +61,9 @@ LoadedFrame load_pcd(const std::string& path) {
   pcl::PCLPointCloud2 blob;
   try {
     if (pcl::io::loadPCDFile(path, blob) != 0) throw FrameError(path + ": cannot read PCD file");
-  } catch (const std::length_error& e) {
-    // PCL sizes buffers from the header's numbers (found by tests/fuzz/frame_io_fuzz).
+  } catch (const std::logic_error& e) {
+    // PCL sizes and indexes buffers from the header's numbers and throws
+    // std::length_error / std::out_of_range (found by tests/fuzz/frame_io_fuzz).
     throw FrameError(path + ": cannot read PCD file (" + e.what() + ")");
   }
   if (blob.height <= 1) throw FrameError(path + ": point cloud is not organized (height 1)");
