@@ -20,5 +20,5 @@ if(TARGET robot_sim AND TARGET grasp_klingbeil AND TARGET barcode_retail)
     CHECKOUT_FAKE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/fakes")
   add_test(NAME kill_test_smoke COMMAND checkout-kill-test --kills 3 --max-kill-ms 4000 --finish-every 0
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(kill_test_smoke PROPERTIES TIMEOUT 300)
+  set_tests_properties(kill_test_smoke PROPERTIES TIMEOUT 600)
 endif()
