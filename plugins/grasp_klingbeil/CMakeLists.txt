@@ -1,6 +1,6 @@
 # grasp_klingbeil: Klingbeil et al. 2011 grasp selection as a grasp-planner plugin,
 # its command-line tool checkout-grasp and an evaluation tool for labelled scenes.
-find_package(PCL 1.13 REQUIRED COMPONENTS common features io segmentation)
+find_package(PCL 1.13 REQUIRED COMPONENTS common features segmentation)
 
 # The planner algorithm; PCL only inside surface_normals.cc.
 add_library(grasp_klingbeil_core STATIC
@@ -12,7 +12,8 @@ add_library(grasp_klingbeil_core STATIC
   robust_grasps.cc
   gripper_collision.cc
   planner.cc
-  top_down_view.cc)
+  top_down_view.cc
+  support_plane.cc)
 target_include_directories(grasp_klingbeil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(grasp_klingbeil_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(grasp_klingbeil_core
@@ -20,11 +21,18 @@ target_link_libraries(grasp_klingbeil_core
   PRIVATE nlohmann_json::nlohmann_json pcl_common pcl_features Threads::Threads)
 
 # Files in and pictures out (for the tools, tests and benchmarks; not the plugin).
-add_library(grasp_klingbeil_io STATIC frame_io.cc overlay.cc grasp_json.cc scene_check.cc)
-target_include_directories(grasp_klingbeil_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+# PCD files are read by our own reader: PCL's I/O library pulls in VTK.
+add_library(grasp_klingbeil_io STATIC frame_io.cc pcd_reader.cc overlay.cc grasp_json.cc cli_args.cc)
 target_link_libraries(grasp_klingbeil_io
   PUBLIC grasp_klingbeil_core
-  PRIVATE nlohmann_json::nlohmann_json pcl_common pcl_io pcl_segmentation opencv_core opencv_imgproc opencv_imgcodecs)
+  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+
+# Ground truth of the DEV scenes (PCL RANSAC planes) for the evaluation tool and tests.
+add_library(grasp_klingbeil_eval STATIC scene_check.cc)
+target_include_directories(grasp_klingbeil_eval SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(grasp_klingbeil_eval
+  PUBLIC grasp_klingbeil_io
+  PRIVATE pcl_common pcl_segmentation)
 
 checkout_add_plugin(grasp_klingbeil KIND grasp_planner
   DESCRIPTION "Klingbeil et al. 2011 grasp selection on organized depth frames"
@@ -35,7 +43,7 @@ add_executable(checkout-grasp checkout_grasp_main.cc)
 target_link_libraries(checkout-grasp PRIVATE grasp_klingbeil_io)
 
 add_executable(checkout-grasp-eval scene_eval_main.cc)
-target_link_libraries(checkout-grasp-eval PRIVATE grasp_klingbeil_io)
+target_link_libraries(checkout-grasp-eval PRIVATE grasp_klingbeil_eval)
 
 include(GNUInstallDirs)
 install(TARGETS checkout-grasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

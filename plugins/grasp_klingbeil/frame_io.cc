@@ -6,20 +6,13 @@
 #include <limits>
 
 #include <opencv2/imgcodecs.hpp>
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/console/print.h>
-#include <pcl/conversions.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/point_types.h>
+
+#include "pcd_reader.h"
 
 namespace checkout::grasp_klingbeil {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-bool has_field(const pcl::PCLPointCloud2& c, const std::string& name) {
-  return std::any_of(c.fields.begin(), c.fields.end(), [&](const pcl::PCLPointField& f) { return f.name == name; });
-}
 
 void check_size(const std::string& path, long width, long height) {
   if (width < 16 || height < 16 || width > 10000 || height > 10000)
@@ -28,45 +21,26 @@ void check_size(const std::string& path, long width, long height) {
 }
 
 LoadedFrame load_pcd(const std::string& path) {
-  // Errors are ours to report, in one line; PCL would print its own as well.
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  pcl::PCLPointCloud2 blob;
-  if (pcl::io::loadPCDFile(path, blob) != 0) throw FrameError(path + ": cannot read PCD file");
-  if (blob.height <= 1) throw FrameError(path + ": point cloud is not organized (height 1)");
-  check_size(path, blob.width, blob.height);
-  if (!has_field(blob, "x") || !has_field(blob, "y") || !has_field(blob, "z"))
-    throw FrameError(path + ": PCD has no x y z fields");
+  PcdCloud cloud;
+  try {
+    cloud = read_pcd(path);
+  } catch (const std::runtime_error& e) {
+    throw FrameError(e.what());
+  }
+  if (cloud.height <= 1) throw FrameError(path + ": point cloud is not organized (height 1)");
+  check_size(path, cloud.width, cloud.height);
   LoadedFrame f;
-  f.width = static_cast<int>(blob.width);
-  f.height = static_cast<int>(blob.height);
+  f.width = cloud.width;
+  f.height = cloud.height;
   const size_t n = static_cast<size_t>(f.width) * f.height;
-  pcl::PointCloud<pcl::PointXYZ> xyz;
-  pcl::fromPCLPointCloud2(blob, xyz);
-  if (xyz.size() != n) throw FrameError(path + ": wrong size: point count is not width*height");
-  f.xyz.resize(3 * n);
+  f.xyz = std::move(cloud.xyz);
   for (size_t i = 0; i < n; ++i) {
-    const auto& p = xyz[i];
-    const bool ok = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.z > 0;
-    f.xyz[3 * i] = ok ? p.x : kNaN;
-    f.xyz[3 * i + 1] = ok ? p.y : kNaN;
-    f.xyz[3 * i + 2] = ok ? p.z : kNaN;
+    float* p = &f.xyz[3 * i];
+    const bool ok = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) && p[2] > 0;
+    if (!ok) p[0] = p[1] = p[2] = kNaN;
   }
-  if (has_field(blob, "rgb") || has_field(blob, "rgba")) {
-    pcl::PointCloud<pcl::PointXYZRGB> rgb;
-    pcl::fromPCLPointCloud2(blob, rgb);
-    f.rgb.resize(3 * n);
-    for (size_t i = 0; i < n; ++i) {
-      f.rgb[3 * i] = rgb[i].r;
-      f.rgb[3 * i + 1] = rgb[i].g;
-      f.rgb[3 * i + 2] = rgb[i].b;
-    }
-  }
-  if (has_field(blob, "label")) {
-    pcl::PointCloud<pcl::PointXYZL> lab;
-    pcl::fromPCLPointCloud2(blob, lab);
-    f.label.resize(n);
-    for (size_t i = 0; i < n; ++i) f.label[i] = lab[i].label;
-  }
+  f.rgb = std::move(cloud.rgb);
+  f.label = std::move(cloud.label);
   return f;
 }
 

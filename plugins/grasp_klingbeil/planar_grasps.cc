@@ -57,8 +57,8 @@ float fit(float value, float desired) {
 }  // namespace
 
 AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector<float>& normals,
-                                     const std::vector<float>& edge_normals, const SearchLines& lines,
-                                     const PlannerConfig& c) {
+                                     const std::vector<float>& edge_normals,
+                                     const SearchLines& lines, const PlannerConfig& c) {
   AnglePlanarGrasps out;
   out.lines = &lines;
   out.line_begin.reserve(lines.count() + 1);
@@ -108,13 +108,14 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
     for (int k = 0; k < n; ++k) {
       const float z = b.z[k];
       if (std::isnan(z)) continue;
-      const float jump = PlanningImage::edge_jump(c, z);
       // NaN compares false: a hole is neither an edge nor free space.
-      b.occl_left[k] = k > 0 && b.z[k - 1] - z > jump;
-      b.occl_right[k] = k + 1 < n && b.z[k + 1] - z > jump;
+      b.occl_left[k] = k > 0 && img.edge_between(c, b.px[k], b.px[k - 1]);
+      b.occl_right[k] = k + 1 < n && img.edge_between(c, b.px[k], b.px[k + 1]);
       const float a = b.n_along[k];
-      b.left[k] = !std::isnan(a) && -a >= tau;
-      b.right[k] = !std::isnan(a) && a >= tau;
+      // Contacts only on items inside the workspace (everywhere without a table).
+      const bool allowed = img.contact_allowed(b.px[k]);
+      b.left[k] = allowed && !std::isnan(a) && -a >= tau;
+      b.right[k] = allowed && !std::isnan(a) && a >= tau;
       // The space outside a contact: where a finger slides down a hidden side, and
       // where it needs room beside a visible one. Only walked where it is used.
       const bool room = c.require_finger_room;
@@ -131,8 +132,10 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
     }
     for (int k = 0; k < n; ++k) {
       const int blk = k / kBlock;
-      if (std::isnan(b.z[k]) || b.right[k]) b.block_stop[blk] = 1;
-      else b.block_min[blk] = std::min(b.block_min[blk], b.z[k]);
+      if (std::isnan(b.z[k]) || b.right[k])
+        b.block_stop[blk] = 1;
+      else
+        b.block_min[blk] = std::min(b.block_min[blk], b.z[k]);
     }
 
     for (int i = 0; i + 1 < n; ++i) {
@@ -162,8 +165,10 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
         if (rx * rx + ry * ry > scan_reach2) break;
         if (!b.right[k]) continue;
         ++out.pairs_evaluated;
-        const float zci = b.occl_left[i] ? std::max(zi, std::min(top + ddes, b.free_before[i] - tip_room)) : zi;
-        const float zcj = b.occl_right[k] ? std::max(zk, std::min(top + ddes, b.free_after[k] - tip_room)) : zk;
+        const float zci =
+            b.occl_left[i] ? std::max(zi, std::min(top + ddes, b.free_before[i] - tip_room)) : zi;
+        const float zcj =
+            b.occl_right[k] ? std::max(zk, std::min(top + ddes, b.free_after[k] - tip_room)) : zk;
         const float si = zci / zi, sj = zcj / zk;
         const float dx = b.x[k] * sj - b.x[i] * si, dy = b.y[k] * sj - b.y[i] * si;
         const float s = std::sqrt(dx * dx + dy * dy);
@@ -198,7 +203,8 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
   std::iota(order.begin(), order.end(), 0);
   const size_t k = std::min<size_t>(order.size(), static_cast<size_t>(c.planar_top_k));
   std::partial_sort(order.begin(), order.begin() + k, order.end(), [&](int32_t a, int32_t b2) {
-    if (out.grasps[a].score != out.grasps[b2].score) return out.grasps[a].score > out.grasps[b2].score;
+    if (out.grasps[a].score != out.grasps[b2].score)
+      return out.grasps[a].score > out.grasps[b2].score;
     return a < b2;
   });
   order.resize(k);

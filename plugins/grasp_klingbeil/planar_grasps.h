@@ -16,12 +16,12 @@ namespace checkout::grasp_klingbeil {
 /// The planar approach is the camera's optical axis (+z, the depth map's axis).
 struct PlanarGrasp {
   int32_t line = 0;
-  int32_t ki = 0, kj = 0;   ///< indices of the contacts along the line, ki < kj
-  int32_t pi = 0, pj = 0;   ///< their planning-image pixel indices
+  int32_t ki = 0, kj = 0;           ///< indices of the contacts along the line, ki < kj
+  int32_t pi = 0, pj = 0;           ///< their planning-image pixel indices
   std::array<float, 3> ci{}, cj{};  ///< the contact points (camera frame)
-  float depth = 0;   ///< grasp-depth delta (see README: max contact z - min slice z)
-  float spread = 0;  ///< s: contact distance perpendicular to the approach
-  float score = 0;   ///< J_g = theta . f
+  float depth = 0;                  ///< grasp-depth delta (see README: max contact z - min slice z)
+  float spread = 0;                 ///< s: contact distance perpendicular to the approach
+  float score = 0;                  ///< J_g = theta . f
 };
 
 /// Every planar grasp of one search angle (the best pair per first contact),
@@ -42,8 +42,8 @@ struct AnglePlanarGrasps {
 /// desired_grasp_depth below the slice's top, stopping short of the surface
 /// beside it.
 AnglePlanarGrasps find_planar_grasps(const PlanningImage& image, const std::vector<float>& normals,
-                                     const std::vector<float>& edge_normals, const SearchLines& lines,
-                                     const PlannerConfig& config);
+                                     const std::vector<float>& edge_normals,
+                                     const SearchLines& lines, const PlannerConfig& config);
 
 }  // namespace checkout::grasp_klingbeil
 

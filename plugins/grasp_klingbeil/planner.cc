@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <stdexcept>
 #include <thread>
@@ -28,7 +28,8 @@ double ms_since(Clock::time_point t0) {
 
 void check_frame(const DepthFrameView& f) {
   if (f.width <= 0 || f.height <= 0) throw std::invalid_argument("depth frame has zero size");
-  if (f.width > 10000 || f.height > 10000) throw std::invalid_argument("depth frame larger than 10000 px");
+  if (f.width > 10000 || f.height > 10000)
+    throw std::invalid_argument("depth frame larger than 10000 px");
   if (!f.xyz) throw std::invalid_argument("depth frame has no xyz buffer");
   const Intrinsics& k = f.intrinsics;
   if (!(k.fx > 0) || !(k.fy > 0) || !std::isfinite(k.cx) || !std::isfinite(k.cy))
@@ -48,10 +49,36 @@ void parallel_for(int n, int threads, Job&& job) {
   for (auto& t : pool) t.join();
 }
 
+// Where contacts may lie. Base frame = the frame the views' poses are given in
+// (the robot base, or the table frame when the table was found in the frame).
+struct ItemRegion {
+  bool plane = false;                 // base z = 0 is the table
+  std::vector<Eigen::Vector2d> hull;  // the table's extent, base xy (used without a box)
+  std::vector<Plane> walls;           // output frame
+  std::vector<double> box;            // output frame, empty = none
+  Eigen::Isometry3d output_from_base = Eigen::Isometry3d::Identity();
+  bool active() const { return plane || !box.empty(); }
+};
+
+// One organized cloud to plan in, with its optical frame in the base frame.
+struct ViewInput {
+  const float* xyz;
+  int width, height;
+  Intrinsics intrinsics;
+  Eigen::Isometry3d pose;
+  bool pose_known;
+  int max_hole_px;
+  double desired_grasp_depth;
+  GraspView view;
+  int threads;
+  bool collision_free_first;
+  bool open_wider;  // try wider openings for colliding grasps (real frames, top-down)
+};
+
 // `view_pose` is the planning view's optical frame in the base frame; contacts are
 // projected into the input camera for contact_px.
-Grasp to_base_frame(const RobustGrasp& r, const Eigen::Isometry3d& view_pose, const DepthFrameView& frame,
-                    const PlannerConfig& c) {
+Grasp to_base_frame(const RobustGrasp& r, const Eigen::Isometry3d& view_pose,
+                    const DepthFrameView& frame, const PlannerConfig& c) {
   const Eigen::Isometry3d& T = view_pose;
   const Eigen::Isometry3d to_input = frame.camera_pose.inverse();
   const Intrinsics& k = frame.intrinsics;
@@ -75,6 +102,45 @@ Grasp to_base_frame(const RobustGrasp& r, const Eigen::Isometry3d& view_pose, co
   return g;
 }
 
+// A real sensor's flank points scatter a few mm outside the silhouette that
+// the top-down contacts sit on, where the boxes of a finger standing
+// finger_clearance outside them find them. Opens such a finger wider in 2 mm
+// steps, up to config.top_down_max_extra_opening and max_spread, until the
+// unchanged boxes are free: the same hand, pre-shaped wider, closing onto the
+// same contacts. @returns true (and updates g, pts) if an opening is free.
+bool open_wider(RobustGrasp* g, const SceneCloud& scene, const PlannerConfig& c,
+                std::array<int, 3>* pts) {
+  constexpr double kStep = 0.002;
+  const Eigen::Vector3d closing = g->rotation.col(1);
+  for (double extra = kStep; extra <= c.top_down_max_extra_opening + 1e-9; extra += kStep) {
+    RobustGrasp t = *g;
+    for (int side = 0; side < 2; ++side) {
+      if ((*pts)[side] < c.collision_min_points) continue;
+      t.contact[side] += extra * (side == 0 ? -closing : closing);
+      t.spread += extra;
+    }
+    if (t.spread > c.max_spread || t.spread == g->spread) return false;
+    t.position = 0.5 * (t.contact[0] + t.contact[1]);
+    const std::array<int, 3> p = count_points_in_boxes(gripper_boxes(t, c), scene);
+    if (p[0] < c.collision_min_points && p[1] < c.collision_min_points &&
+        p[2] < c.collision_min_points) {
+      *g = t;
+      *pts = p;
+      return true;
+    }
+  }
+  return false;
+}
+
+void transform_grasp(const Eigen::Isometry3d& T, Grasp* g) {
+  g->position = T * g->position;
+  g->orientation = Eigen::Quaterniond(T.linear() * g->orientation.toRotationMatrix()).normalized();
+  g->approach = T.linear() * g->approach;
+  g->closing = T.linear() * g->closing;
+  for (auto& p : g->contact) p = T * p;
+  g->pregrasp = T * g->pregrasp;
+}
+
 // PCL's smoothing window straddles an occluding edge within half its size of
 // it; those normals lean toward the edge and fake side walls on top faces.
 void drop_normals_near_edges(const PlanningImage& img, const std::vector<float>& edge_normals,
@@ -93,6 +159,195 @@ void drop_normals_near_edges(const PlanningImage& img, const std::vector<float>&
       for (int a = 0; a < 3; ++a) (*normals)[3 * i + a] = std::numeric_limits<float>::quiet_NaN();
 }
 
+// Marks the pixels a contact may lie on: with a table, what stands between
+// min_item_height and max_item_height above it, off the walls; inside the
+// workspace box if one is given, else above the table's extent. Single pixels
+// (fewer than three item neighbours) are sensor noise, not items.
+int mark_items(PlanningImage& img, const Eigen::Isometry3d& base_from_view, const ItemRegion& reg,
+               const PlannerConfig& c) {
+  const int w = img.width, h = img.height;
+  std::vector<uint8_t> raw(static_cast<size_t>(w) * h, 0);
+  for (int i = 0; i < w * h; ++i) {
+    if (!img.valid(i)) continue;
+    const Eigen::Vector3d p_b =
+        base_from_view * Eigen::Vector3d(img.xyz[3 * i], img.xyz[3 * i + 1], img.xyz[3 * i + 2]);
+    if (reg.plane && (p_b.z() < c.min_item_height || p_b.z() > c.max_item_height)) continue;
+    const Eigen::Vector3d p_o = reg.output_from_base * p_b;
+    if (!reg.box.empty()) {
+      bool in = true;
+      for (int a = 0; a < 3; ++a) in = in && p_o[a] >= reg.box[a] && p_o[a] <= reg.box[a + 3];
+      if (!in) continue;
+    } else if (reg.plane && !inside_convex(reg.hull, p_b.x(), p_b.y())) {
+      continue;
+    }
+    bool on_wall = false;
+    for (const Plane& wall : reg.walls)
+      on_wall = on_wall || std::abs(wall.distance(p_o)) < c.plane_distance_threshold;
+    if (!on_wall) raw[i] = 1;
+  }
+  img.item.assign(raw.size(), 0);
+  int count = 0;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const int i = v * w + u;
+      if (!raw[i]) continue;
+      int n = 0;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if ((du || dv) && uu >= 0 && vv >= 0 && uu < w && vv < h) n += raw[vv * w + uu];
+        }
+      if (n >= 3) {
+        img.item[i] = 1;
+        ++count;
+      }
+    }
+  return count;
+}
+
+// What planning in one view found, merged into the plan's report afterwards
+// (views may run at the same time).
+struct ViewResult {
+  std::vector<Grasp> grasps;
+  PlanReport report;
+  double wall_ms = 0;
+};
+
+ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const ItemRegion& region,
+                     const PlannerConfig& config,
+                     std::map<std::pair<int, int>, std::vector<SearchLines>>& lines_cache) {
+  const auto t_view = Clock::now();
+  ViewResult res;
+  PlanReport& rep = res.report;
+  PlannerConfig c = config;
+  c.max_hole_px = in.max_hole_px;
+  c.desired_grasp_depth = in.desired_grasp_depth;
+  c.threads = in.threads;
+
+  auto t = Clock::now();
+  PlanningImage img = make_planning_image(in.xyz, in.width, in.height, in.intrinsics, c);
+  if (region.plane) {
+    // The table (base z = 0) in this view's frame: height = base z.
+    const Eigen::Vector3d n = in.pose.linear().row(2).transpose();
+    for (int a = 0; a < 3; ++a) img.plane_n[a] = static_cast<float>(n[a]);
+    img.plane_d = static_cast<float>(in.pose.translation().z());
+    img.min_item_height = static_cast<float>(c.min_item_height);
+  }
+  rep.times.prepare_ms += ms_since(t);
+
+  t = Clock::now();
+  rep.filled_pixels += densify(img, c);
+  if (region.active()) rep.item_pixels += mark_items(img, in.pose, region, c);
+  rep.times.densify_ms += ms_since(t);
+  for (int i = 0; i < img.width * img.height; ++i) rep.valid_pixels += img.valid(i);
+
+  t = Clock::now();
+  std::vector<float> normals = estimate_normals(img, c);
+  const std::vector<float> edge_normals = occluding_edge_normals(img, c);
+  if (c.distrust_normals_near_edges) drop_normals_near_edges(img, edge_normals, c, &normals);
+  rep.times.normals_ms += ms_since(t);
+
+  t = Clock::now();
+  const std::pair<int, int> size{img.width, img.height};
+  // Top-down views change size with the scene: keep the cache small.
+  if (!lines_cache.count(size) && lines_cache.size() >= 4) lines_cache.clear();
+  std::vector<SearchLines>& lines = lines_cache[size];
+  if (lines.empty())
+    for (double a : c.search_angles_deg) lines.emplace_back(img.width, img.height, a);
+  std::vector<AnglePlanarGrasps> planar(lines.size());
+  parallel_for(static_cast<int>(lines.size()), c.threads, [&](int a) {
+    planar[a] = find_planar_grasps(img, normals, edge_normals, lines[a], c);
+  });
+  for (size_t a = 0; a < planar.size(); ++a) {
+    rep.planar_per_angle.push_back(static_cast<int64_t>(planar[a].grasps.size()));
+    rep.pairs_evaluated += planar[a].pairs_evaluated;
+  }
+  rep.times.planar_ms += ms_since(t);
+
+  t = Clock::now();
+  SamplingStats st;
+  const int max_candidates = in.collision_free_first ? c.candidate_factor * c.top_n : c.top_n;
+  // The base frame's up axis (the table normal) seen from this view.
+  const Eigen::Vector3d table_normal = in.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
+  std::vector<RobustGrasp> robust = find_robust_grasps(img, planar, c, max_candidates, &st,
+                                                       in.pose_known ? &table_normal : nullptr);
+  rep.samples += st.samples;
+  rep.no_partner += st.no_partner;
+  rep.infeasible += st.infeasible;
+  rep.scored += st.scored;
+  rep.times.robust_ms += ms_since(t);
+
+  t = Clock::now();
+  // Checked against the planning image's points: nearest point per block, so no
+  // thinner than the full frame, at a quarter of the cost.
+  const SceneCloud scene{img.xyz.data(), img.width, img.height, img.intrinsics};
+  int free = 0;
+  for (size_t r = 0; r < robust.size(); ++r) {
+    if (static_cast<int>(r) >= c.top_n && free >= c.top_n) break;
+    if (in.view == GraspView::kTopDown) widen_toward_unseen(img, c, &robust[r]);
+    std::array<int, 3> pts = count_points_in_boxes(gripper_boxes(robust[r], c), scene);
+    ++rep.collision_checks;
+    if (in.open_wider && in.view == GraspView::kTopDown && pts[2] < c.collision_min_points &&
+        (pts[0] >= c.collision_min_points || pts[1] >= c.collision_min_points))
+      rep.opened_wider += open_wider(&robust[r], scene, c, &pts);
+    Grasp g = to_base_frame(robust[r], in.pose, frame, c);
+    g.view = in.view;
+    if (in.view == GraspView::kTopDown) g.centre_offset = centre_offset(img, robust[r]);
+    g.points_in_boxes = pts;
+    g.collision_free = true;
+    for (int n : g.points_in_boxes)
+      g.collision_free = g.collision_free && n < c.collision_min_points;
+    if (static_cast<int>(r) < c.top_n) {
+      ++rep.claim_checked;
+      rep.claim_free += g.collision_free;
+    }
+    free += g.collision_free;
+    res.grasps.push_back(g);
+  }
+  rep.times.collision_ms += ms_since(t);
+  res.wall_ms = ms_since(t_view);
+  return res;
+}
+
+void merge(const PlanReport& v, PlanReport* out) {
+  StageTimes& s = out->times;
+  s.prepare_ms += v.times.prepare_ms;
+  s.densify_ms += v.times.densify_ms;
+  s.normals_ms += v.times.normals_ms;
+  s.planar_ms += v.times.planar_ms;
+  s.robust_ms += v.times.robust_ms;
+  s.collision_ms += v.times.collision_ms;
+  out->filled_pixels += v.filled_pixels;
+  out->valid_pixels += v.valid_pixels;
+  out->item_pixels += v.item_pixels;
+  for (size_t a = 0; a < v.planar_per_angle.size(); ++a) {
+    if (out->planar_per_angle.size() <= a) out->planar_per_angle.push_back(0);
+    out->planar_per_angle[a] += v.planar_per_angle[a];
+  }
+  out->pairs_evaluated += v.pairs_evaluated;
+  out->samples += v.samples;
+  out->no_partner += v.no_partner;
+  out->infeasible += v.infeasible;
+  out->scored += v.scored;
+  out->claim_checked += v.claim_checked;
+  out->claim_free += v.claim_free;
+  out->collision_checks += v.collision_checks;
+  out->opened_wider += v.opened_wider;
+}
+
+// The 12 edges of an axis-aligned box given as [min xyz, max xyz].
+std::vector<std::array<Eigen::Vector3d, 2>> box_edges(const std::vector<double>& b,
+                                                      const Eigen::Isometry3d& T) {
+  std::vector<std::array<Eigen::Vector3d, 2>> out;
+  auto corner = [&](int k) {
+    return T * Eigen::Vector3d(b[(k & 1) ? 3 : 0], b[(k & 2) ? 4 : 1], b[(k & 4) ? 5 : 2]);
+  };
+  for (int k = 0; k < 8; ++k)
+    for (int bit : {1, 2, 4})
+      if (!(k & bit)) out.push_back({corner(k), corner(k | bit)});
+  return out;
+}
+
 }  // namespace
 
 Planner::Planner(PlannerConfig config) : config_(std::move(config)) { validate(config_); }
@@ -104,137 +359,176 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   const auto t_start = Clock::now();
   const std::clock_t cpu_start = std::clock();
 
-  // An identity pose is a frame from a file, whose base frame is unknown: only the
-  // camera's own view can be planned in, with no table-plane preference.
-  const bool pose_known = !frame.camera_pose.matrix().isIdentity(1e-12);
-  const bool top_down = pose_known && c.approach_view != "camera";
-  const bool camera = !top_down || c.approach_view == "both";
-  std::vector<Grasp> candidates;
-  if (camera) {
-    const ViewInput in{frame.xyz, frame.width, frame.height, frame.intrinsics, frame.camera_pose, pose_known,
-                       c.max_hole_px, c.desired_grasp_depth, GraspView::kCamera};
-    plan_view(in, frame, &candidates);
-  }
-  if (top_down) {
+  // An identity pose is a frame from a file, whose base frame is unknown: the
+  // table is looked for in the frame; found, it stands in for the base frame.
+  const bool pose_given = !frame.camera_pose.matrix().isIdentity(1e-12);
+  DepthFrameView planning = frame;
+  ItemRegion region;
+  region.box = c.workspace;
+  if (!pose_given && c.support_plane == "auto") {
     const auto t = Clock::now();
-    const TopDownView v =
-        render_top_down(frame.xyz, frame.width, frame.height, frame.camera_pose, frame.intrinsics, c);
-    report_.times.prepare_ms += ms_since(t);
-    report_.top_down_pixels = v.seen_pixels;
-    const ViewInput in{v.xyz.data(), v.width, v.height, v.intrinsics, v.pose, true, c.top_down_max_hole_px,
-                       c.top_down_desired_grasp_depth, GraspView::kTopDown};
-    plan_view(in, frame, &candidates);
+    report_.support = find_support_plane(frame.xyz, frame.width, frame.height, c);
+    report_.times.plane_ms = ms_since(t);
+    if (report_.support.found) {
+      report_.plane_estimated = true;
+      planning.camera_pose = table_frame_from_camera(report_.support);
+      region.plane = true;
+      region.hull = report_.support.hull;
+      region.walls = report_.support.walls;
+      region.output_from_base = planning.camera_pose.inverse();
+    }
+  }
+  const bool pose_known = pose_given || report_.plane_estimated;
+  const Eigen::Isometry3d camera_from_base = planning.camera_pose.inverse();
+  if (!region.box.empty()) {
+    report_.workspace_outline =
+        box_edges(region.box, pose_given ? camera_from_base : Eigen::Isometry3d::Identity());
+  } else if (region.plane) {
+    const auto& h = region.hull;
+    for (size_t i = 0; i < h.size(); ++i) {
+      const Eigen::Vector2d& a = h[i];
+      const Eigen::Vector2d& b = h[(i + 1) % h.size()];
+      report_.workspace_outline.push_back({camera_from_base * Eigen::Vector3d(a.x(), a.y(), 0),
+                                           camera_from_base * Eigen::Vector3d(b.x(), b.y(), 0)});
+    }
   }
 
-  // Collision-free first (when asked), then the top-down view's grasps (robot_sim,
-  // issue 5: 80 % held against 55 % for the camera view's; collision-free ones
-  // first among them), then grasps near the item's middle, then level closings,
-  // then J_G. The camera view is the fallback for what cannot be grasped from
-  // above (a box wider than s_max both ways, lying flat).
+  // With a table known from the frame, collision-free grasps rank first (issue
+  // 12): on real frames the box model is the only evidence of room for the hand.
+  const bool free_first = c.rank_collision_free_first || report_.plane_estimated;
+  bool top_down = pose_known && c.approach_view != "camera";
+  const bool camera = !top_down || c.approach_view == "both";
+  // Both views on the plugin's threads at once: each gets half of them.
+  const bool parallel = top_down && camera && c.threads >= 2;
+  const int view_threads = parallel ? std::max(1, c.threads / 2) : c.threads;
+
+  TopDownView td;
+  if (top_down) {
+    const auto t = Clock::now();
+    // The table's surroundings only (walls, floor, the room beyond): the
+    // top-down image stays small and its virtual camera above the table.
+    Eigen::AlignedBox3d keep;
+    const Eigen::AlignedBox3d* keep_ptr = nullptr;
+    if (region.plane && region.box.empty()) {
+      for (const Eigen::Vector2d& p : region.hull) keep.extend(Eigen::Vector3d(p.x(), p.y(), 0));
+      keep.min() -= Eigen::Vector3d(0.10, 0.10, 0.05);
+      keep.max() += Eigen::Vector3d(0.10, 0.10, c.max_item_height + 0.15);
+      keep_ptr = &keep;
+    }
+    try {
+      // Real frames (the table found in them) have veil points at depth edges.
+      td = render_top_down(frame.xyz, frame.width, frame.height, planning.camera_pose,
+                           frame.intrinsics, c, keep_ptr,
+                           report_.plane_estimated ? c.top_down_max_view_angle_deg : 90.0);
+      report_.top_down_pixels = td.seen_pixels;
+    } catch (const std::invalid_argument& e) {
+      if (!report_.plane_estimated) throw;
+      top_down = false;  // e.g. no points above the table's extent: the camera view remains
+      report_.support.note += std::string(report_.support.note.empty() ? "" : "; ") + e.what();
+    }
+    report_.times.render_ms = ms_since(t);
+  }
+
+  std::vector<ViewResult> results(2);
+  auto run = [&](int which) {
+    if (which == 0) {
+      const ViewInput in{frame.xyz,
+                         frame.width,
+                         frame.height,
+                         frame.intrinsics,
+                         planning.camera_pose,
+                         pose_known,
+                         c.max_hole_px,
+                         c.desired_grasp_depth,
+                         GraspView::kCamera,
+                         view_threads,
+                         free_first,
+                         false};
+      results[0] = plan_view(in, planning, region, c, lines_[0]);
+    } else {
+      const ViewInput in{td.xyz.data(),
+                         td.width,
+                         td.height,
+                         td.intrinsics,
+                         td.pose,
+                         true,
+                         c.top_down_max_hole_px,
+                         c.top_down_desired_grasp_depth,
+                         GraspView::kTopDown,
+                         view_threads,
+                         free_first,
+                         report_.plane_estimated};
+      results[1] = plan_view(in, planning, region, c, lines_[1]);
+    }
+  };
+  if (parallel) {
+    std::thread worker([&] { run(1); });
+    run(0);
+    worker.join();
+  } else {
+    if (camera) run(0);
+    if (top_down) run(1);
+  }
+  std::vector<Grasp> candidates;
+  for (int v = 0; v < 2; ++v) {
+    merge(results[v].report, &report_);
+    candidates.insert(candidates.end(), results[v].grasps.begin(), results[v].grasps.end());
+  }
+  report_.times.camera_view_ms = results[0].wall_ms;
+  report_.times.top_down_view_ms = results[1].wall_ms;
+
+  // Collision-free first (when asked, or with a table found in the frame), then
+  // the top-down view's grasps (robot_sim, issue 5: 80 % held against 55 % for
+  // the camera view's; collision-free ones first among them), then grasps near
+  // the item's middle, then level closings, then J_G. The camera view is the
+  // fallback for what cannot be grasped from above (a box wider than s_max both
+  // ways, lying flat).
   std::stable_sort(candidates.begin(), candidates.end(), [&](const Grasp& a, const Grasp& b) {
-    if (c.rank_collision_free_first && a.collision_free != b.collision_free) return a.collision_free;
+    if (free_first && a.collision_free != b.collision_free) return a.collision_free;
     if (a.view != b.view) return a.view == GraspView::kTopDown;
     // From above the gripper boxes are a faithful model (the hand moves along the
     // view axis, beside what the view saw), so their verdict ranks: robot_sim, 9 of
     // 13 failures in 200 trials were top-down grasps flagged colliding.
-    if (a.view == GraspView::kTopDown && a.collision_free != b.collision_free) return a.collision_free;
-    const bool a_centred = a.centre_offset <= c.max_centre_offset, b_centred = b.centre_offset <= c.max_centre_offset;
+    if (a.view == GraspView::kTopDown && a.collision_free != b.collision_free)
+      return a.collision_free;
+    const bool a_centred = a.centre_offset <= c.max_centre_offset,
+               b_centred = b.centre_offset <= c.max_centre_offset;
     if (a_centred != b_centred) return a_centred;
     if (a.closing_level != b.closing_level) return a.closing_level;
     return a.score > b.score;
   });
   if (static_cast<int>(candidates.size()) > c.top_n) candidates.resize(c.top_n);
+  // Grasps were planned in the table frame: report them in the camera's, the
+  // frame of a file whose pose is unknown.
+  if (report_.plane_estimated)
+    for (Grasp& g : candidates) transform_grasp(camera_from_base, &g);
   for (const Grasp& g : candidates) report_.colliding += !g.collision_free;
   report_.grasps = static_cast<int>(candidates.size());
+  report_.all_colliding = !candidates.empty() && report_.colliding == report_.grasps;
   report_.times.total_ms = ms_since(t_start);
   report_.times.cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   return candidates;
 }
 
-void Planner::plan_view(const ViewInput& in, const DepthFrameView& frame, std::vector<Grasp>* out) {
-  PlannerConfig c = config_;
-  c.max_hole_px = in.max_hole_px;
-  c.desired_grasp_depth = in.desired_grasp_depth;
-
-  auto t = Clock::now();
-  PlanningImage img = make_planning_image(in.xyz, in.width, in.height, in.intrinsics, c);
-  report_.times.prepare_ms += ms_since(t);
-
-  t = Clock::now();
-  report_.filled_pixels += densify(img, c);
-  report_.times.densify_ms += ms_since(t);
-  for (int i = 0; i < img.width * img.height; ++i) report_.valid_pixels += img.valid(i);
-
-  t = Clock::now();
-  std::vector<float> normals = estimate_normals(img, c);
-  const std::vector<float> edge_normals = occluding_edge_normals(img, c);
-  if (c.distrust_normals_near_edges) drop_normals_near_edges(img, edge_normals, c, &normals);
-  report_.times.normals_ms += ms_since(t);
-
-  t = Clock::now();
-  const std::pair<int, int> size{img.width, img.height};
-  // Top-down views change size with the scene: keep the cache small.
-  if (!lines_.count(size) && lines_.size() >= 4) lines_.clear();
-  std::vector<SearchLines>& lines = lines_[size];
-  if (lines.empty())
-    for (double a : c.search_angles_deg) lines.emplace_back(img.width, img.height, a);
-  std::vector<AnglePlanarGrasps> planar(lines.size());
-  parallel_for(static_cast<int>(lines.size()), c.threads,
-               [&](int a) { planar[a] = find_planar_grasps(img, normals, edge_normals, lines[a], c); });
-  for (size_t a = 0; a < planar.size(); ++a) {
-    if (report_.planar_per_angle.size() <= a) report_.planar_per_angle.push_back(0);
-    report_.planar_per_angle[a] += static_cast<int64_t>(planar[a].grasps.size());
-    report_.pairs_evaluated += planar[a].pairs_evaluated;
-  }
-  report_.times.planar_ms += ms_since(t);
-
-  t = Clock::now();
-  SamplingStats st;
-  const int max_candidates = c.rank_collision_free_first ? c.candidate_factor * c.top_n : c.top_n;
-  // The base frame's up axis (the table normal) seen from this view.
-  const Eigen::Vector3d table_normal = in.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
-  std::vector<RobustGrasp> robust =
-      find_robust_grasps(img, planar, c, max_candidates, &st, in.pose_known ? &table_normal : nullptr);
-  report_.samples += st.samples;
-  report_.no_partner += st.no_partner;
-  report_.infeasible += st.infeasible;
-  report_.scored += st.scored;
-  report_.times.robust_ms += ms_since(t);
-
-  t = Clock::now();
-  // Checked against the planning image's points: nearest point per block, so no
-  // thinner than the full frame, at a quarter of the cost.
-  const SceneCloud scene{img.xyz.data(), img.width, img.height, img.intrinsics};
-  int free = 0;
-  for (size_t r = 0; r < robust.size(); ++r) {
-    if (static_cast<int>(r) >= c.top_n && free >= c.top_n) break;
-    if (in.view == GraspView::kTopDown) widen_toward_unseen(img, c, &robust[r]);
-    Grasp g = to_base_frame(robust[r], in.pose, frame, c);
-    g.view = in.view;
-    if (in.view == GraspView::kTopDown) g.centre_offset = centre_offset(img, robust[r]);
-    g.points_in_boxes = count_points_in_boxes(gripper_boxes(robust[r], c), scene);
-    ++report_.collision_checks;
-    g.collision_free = true;
-    for (int n : g.points_in_boxes) g.collision_free = g.collision_free && n < c.collision_min_points;
-    if (static_cast<int>(r) < c.top_n) {
-      ++report_.claim_checked;
-      report_.claim_free += g.collision_free;
-    }
-    free += g.collision_free;
-    out->push_back(g);
-  }
-  report_.times.collision_ms += ms_since(t);
-}
-
 std::string Planner::last_report_json() const {
   const StageTimes& s = report_.times;
   nlohmann::json j;
-  j["timings_ms"] = {{"prepare", s.prepare_ms},   {"densify", s.densify_ms}, {"normals", s.normals_ms},
-                     {"planar", s.planar_ms},     {"robust", s.robust_ms},   {"collision", s.collision_ms},
-                     {"total", s.total_ms},       {"cpu", s.cpu_ms}};
+  j["timings_ms"] = {{"plane", s.plane_ms},
+                     {"render_top_down", s.render_ms},
+                     {"prepare", s.prepare_ms},
+                     {"densify", s.densify_ms},
+                     {"normals", s.normals_ms},
+                     {"planar", s.planar_ms},
+                     {"robust", s.robust_ms},
+                     {"collision", s.collision_ms},
+                     {"camera_view", s.camera_view_ms},
+                     {"top_down_view", s.top_down_view_ms},
+                     {"total", s.total_ms},
+                     {"cpu", s.cpu_ms}};
   j["counts"] = {{"valid_pixels", report_.valid_pixels},
                  {"top_down_pixels", report_.top_down_pixels},
                  {"filled_pixels", report_.filled_pixels},
+                 {"item_pixels", report_.item_pixels},
                  {"planar_per_angle", report_.planar_per_angle},
                  {"pairs_evaluated", report_.pairs_evaluated},
                  {"samples", report_.samples},
@@ -244,8 +538,23 @@ std::string Planner::last_report_json() const {
                  {"grasps", report_.grasps},
                  {"colliding", report_.colliding},
                  {"collision_checks", report_.collision_checks},
+                 {"opened_wider", report_.opened_wider},
                  {"claim_checked", report_.claim_checked},
                  {"claim_collision_free", report_.claim_free}};
+  j["all_colliding"] = report_.all_colliding;
+  const SupportPlane& sp = report_.support;
+  nlohmann::json plane = {{"estimated", report_.plane_estimated}, {"note", sp.note}};
+  if (sp.found) {
+    plane["normal"] = {sp.plane.normal.x(), sp.plane.normal.y(), sp.plane.normal.z()};
+    plane["offset"] = sp.plane.offset;
+    plane["inlier_share"] = sp.inlier_share;
+    plane["walls"] = sp.walls.size();
+  }
+  j["support_plane"] = plane;
+  nlohmann::json outline = nlohmann::json::array();
+  for (const auto& e : report_.workspace_outline)
+    outline.push_back({{e[0].x(), e[0].y(), e[0].z()}, {e[1].x(), e[1].y(), e[1].z()}});
+  j["workspace_outline_camera"] = outline;
   return j.dump();
 }
 

@@ -6,8 +6,8 @@
 #include <array>
 #include <cstdint>
 #include <map>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -16,6 +16,7 @@
 #include "planner_config.h"
 #include "planning_image.h"
 #include "search_lines.h"
+#include "support_plane.h"
 
 namespace checkout::grasp_klingbeil {
 
@@ -25,7 +26,8 @@ struct DepthFrameView {
   const float* xyz = nullptr;  ///< width*height*3, camera optical frame, NaN = no depth
   Intrinsics intrinsics;
   /// Camera optical frame in the robot base frame (z up = table normal); identity
-  /// for files, which means "unknown": no table-plane preference is applied.
+  /// for files, which means "unknown": the table is then looked for in the frame
+  /// (config.support_plane) and grasps are reported in the camera frame.
   Eigen::Isometry3d camera_pose = Eigen::Isometry3d::Identity();
 };
 
@@ -37,8 +39,8 @@ enum class GraspView {
 
 /// A returned grasp, in the robot base frame (gripper frame as in plugin.h).
 struct Grasp {
-  Eigen::Vector3d position;          ///< midpoint of the contacts
-  Eigen::Quaterniond orientation;    ///< gripper frame: x approach, y closing
+  Eigen::Vector3d position;        ///< midpoint of the contacts
+  Eigen::Quaterniond orientation;  ///< gripper frame: x approach, y closing
   Eigen::Vector3d approach, closing;
   double spread = 0, grasp_depth = 0, score = 0;
   std::array<Eigen::Vector3d, 2> contact;
@@ -58,12 +60,17 @@ struct Grasp {
 
 /// Wall time of each stage of the last plan, milliseconds.
 struct StageTimes {
+  double plane_ms = 0;    ///< support-plane RANSAC (frames without a pose)
+  double render_ms = 0;   ///< rendering the top-down view
   double prepare_ms = 0;  ///< downsample + range gate
-  double densify_ms = 0;
+  double densify_ms = 0;  ///< hole filling + item mask
   double normals_ms = 0;
-  double planar_ms = 0;   ///< all angles (in parallel when threads > 1)
+  double planar_ms = 0;  ///< all angles (in parallel when threads > 1)
   double robust_ms = 0;
   double collision_ms = 0;
+  /// Wall time of each view (they run at once with threads >= 2; the stage times
+  /// above are sums over both views).
+  double camera_view_ms = 0, top_down_view_ms = 0;
   double total_ms = 0;
   /// Process CPU time of the whole plan: equals total_ms on an idle machine with
   /// one thread; on a busy one it is the work the plan itself did.
@@ -76,6 +83,15 @@ struct PlanReport {
   int filled_pixels = 0;  ///< summed over the views planned in
   int valid_pixels = 0;
   int top_down_pixels = 0;  ///< pixels of the top-down view that a real point reached
+  int item_pixels = 0;      ///< planning pixels a contact may lie on (with a table or workspace)
+  /// The table looked for in the frame (pose unknown); plane_estimated = it was
+  /// found and planned with, as if it gave the pose.
+  SupportPlane support;
+  bool plane_estimated = false;
+  /// The workspace's outline in the camera frame, as segments (empty: none).
+  std::vector<std::array<Eigen::Vector3d, 2>> workspace_outline;
+  /// Every returned grasp collides with the scene by the gripper model.
+  bool all_colliding = false;
   std::vector<int64_t> planar_per_angle;
   int64_t pairs_evaluated = 0;
   int64_t samples = 0, no_partner = 0, infeasible = 0, scored = 0;
@@ -84,6 +100,8 @@ struct PlanReport {
   /// any collision ranking), how many the gripper boxes find collision-free.
   int claim_checked = 0, claim_free = 0;
   int collision_checks = 0;
+  /// Top-down grasps whose colliding finger became free when opened wider.
+  int opened_wider = 0;
 };
 
 /// Plans grasps; holds its configuration and nothing of earlier frames.
@@ -99,29 +117,16 @@ class Planner {
 
   const PlannerConfig& config() const { return config_; }
   const PlanReport& last_report() const { return report_; }
-  /// last_report as a JSON object: {"timings_ms": {...}, "counts": {...}}.
+  /// last_report as a JSON object: {"timings_ms": {...}, "counts": {...},
+  /// "support_plane": {...}, "workspace_outline_camera": [...], "all_colliding"}.
   std::string last_report_json() const;
 
  private:
-  /// One organized cloud to plan in, with its optical frame in the base frame.
-  struct ViewInput {
-    const float* xyz;
-    int width, height;
-    Intrinsics intrinsics;
-    Eigen::Isometry3d pose;
-    bool pose_known;
-    int max_hole_px;
-    double desired_grasp_depth;
-    GraspView view;
-  };
-  /// Appends the view's best distinct grasps (collision-checked, in the base
-  /// frame) to `out` and adds its counts and times to report_.
-  void plan_view(const ViewInput& in, const DepthFrameView& frame, std::vector<Grasp>* out);
-
   PlannerConfig config_;
   PlanReport report_;
   // Search lines depend only on the image size: kept across frames of one size.
-  std::map<std::pair<int, int>, std::vector<SearchLines>> lines_;
+  // One cache per view (camera, top-down): the views may run at once.
+  std::array<std::map<std::pair<int, int>, std::vector<SearchLines>>, 2> lines_;
 };
 
 }  // namespace checkout::grasp_klingbeil

@@ -62,6 +62,15 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("unseen_contact_margin", c.unseen_contact_margin);
   v("top_down_desired_grasp_depth", c.top_down_desired_grasp_depth);
   v("max_centre_offset", c.max_centre_offset);
+  v("support_plane", c.support_plane);
+  v("plane_distance_threshold", c.plane_distance_threshold);
+  v("plane_iterations", c.plane_iterations);
+  v("min_support_share", c.min_support_share);
+  v("min_item_height", c.min_item_height);
+  v("max_item_height", c.max_item_height);
+  v("workspace", c.workspace);
+  v("top_down_max_view_angle_deg", c.top_down_max_view_angle_deg);
+  v("top_down_max_extra_opening", c.top_down_max_extra_opening);
 }
 
 void read_value(const json& j, const std::string& key, double& out) {
@@ -69,7 +78,8 @@ void read_value(const json& j, const std::string& key, double& out) {
   out = j.get<double>();
 }
 void read_value(const json& j, const std::string& key, int& out) {
-  if (!j.is_number_integer()) throw std::invalid_argument("config: '" + key + "' must be an integer");
+  if (!j.is_number_integer())
+    throw std::invalid_argument("config: '" + key + "' must be an integer");
   out = j.get<int>();
 }
 void read_value(const json& j, const std::string& key, uint64_t& out) {
@@ -91,7 +101,8 @@ void read_value(const json& j, const std::string& key, std::array<double, 3>& ou
   for (size_t i = 0; i < 3; ++i) read_value(j[i], key, out[i]);
 }
 void read_value(const json& j, const std::string& key, std::vector<double>& out) {
-  if (!j.is_array()) throw std::invalid_argument("config: '" + key + "' must be an array of numbers");
+  if (!j.is_array())
+    throw std::invalid_argument("config: '" + key + "' must be an array of numbers");
   out.clear();
   for (const auto& e : j) {
     double v = 0;
@@ -143,7 +154,8 @@ std::string config_to_json(const PlannerConfig& config) {
 
 void validate(const PlannerConfig& c) {
   require(c.max_spread > 0 && c.max_spread < 1, "max_spread", "must be in (0, 1) m");
-  require(c.min_spread >= 0 && c.min_spread < c.max_spread, "min_spread", "must be in [0, max_spread)");
+  require(c.min_spread >= 0 && c.min_spread < c.max_spread, "min_spread",
+          "must be in [0, max_spread)");
   require(c.max_grasp_depth > 0 && c.max_grasp_depth < 1, "max_grasp_depth", "must be in (0, 1) m");
   require(c.pad_width > 0, "pad_width", "must be > 0");
   require(c.pair_margin >= 0, "pair_margin", "must be >= 0");
@@ -178,7 +190,8 @@ void validate(const PlannerConfig& c) {
   require(c.palm_width > 0 && c.palm_height > 0 && c.palm_depth > 0, "palm_width",
           "palm_width, palm_height and palm_depth must be > 0");
   require(c.pregrasp_distance >= 0, "pregrasp_distance", "must be >= 0");
-  require(c.candidate_factor >= 1 && c.candidate_factor <= 100, "candidate_factor", "must be in [1, 100]");
+  require(c.candidate_factor >= 1 && c.candidate_factor <= 100, "candidate_factor",
+          "must be in [1, 100]");
   require(c.max_closing_tilt_deg >= 0 && c.max_closing_tilt_deg <= 90, "max_closing_tilt_deg",
           "must be in [0, 90]");
   require(c.approach_view == "camera" || c.approach_view == "top_down" || c.approach_view == "both",
@@ -191,6 +204,24 @@ void validate(const PlannerConfig& c) {
           "top_down_desired_grasp_depth", "must be in (0, max_grasp_depth]");
   require(c.max_centre_offset >= 0, "max_centre_offset", "must be >= 0 m");
   require(c.collision_min_points >= 1, "collision_min_points", "must be >= 1");
+  require(c.support_plane == "auto" || c.support_plane == "off", "support_plane",
+          "must be \"auto\" or \"off\"");
+  require(c.plane_distance_threshold > 0 && c.plane_distance_threshold <= 0.1,
+          "plane_distance_threshold", "must be in (0, 0.1] m");
+  require(c.top_down_max_view_angle_deg > 0 && c.top_down_max_view_angle_deg <= 90,
+          "top_down_max_view_angle_deg", "must be in (0, 90]");
+  require(c.top_down_max_extra_opening >= 0 && c.top_down_max_extra_opening <= 0.03,
+          "top_down_max_extra_opening", "must be in [0, 0.03] m");
+  require(c.plane_iterations >= 1 && c.plane_iterations <= 100000, "plane_iterations",
+          "must be in [1, 1e5]");
+  require(c.min_support_share > 0 && c.min_support_share <= 1, "min_support_share",
+          "must be in (0, 1]");
+  require(c.min_item_height > 0 && c.min_item_height < c.max_item_height, "min_item_height",
+          "must be in (0, max_item_height)");
+  require(
+      c.workspace.empty() || (c.workspace.size() == 6 && c.workspace[0] < c.workspace[3] &&
+                              c.workspace[1] < c.workspace[4] && c.workspace[2] < c.workspace[5]),
+      "workspace", "must be empty or [xmin, ymin, zmin, xmax, ymax, zmax] with min < max");
 }
 
 }  // namespace checkout::grasp_klingbeil

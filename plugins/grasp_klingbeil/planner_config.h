@@ -160,6 +160,36 @@ struct PlannerConfig {
   /// from near an end, where the weight's torque twists the item out of the pads
   /// (robot_sim soda bottle, 0.62 kg: held at 13 mm, slipped at 39-67 mm).
   double max_centre_offset = 0.025;
+  // ---- support plane and workspace (support_plane.h) ----
+  /// "auto": when the frame's camera_pose is unknown (identity), find the table
+  /// in the frame, take its normal as gravity and plan as with a known pose;
+  /// "off": frames without a pose are planned in the camera view only, as before.
+  std::string support_plane = "auto";
+  /// RANSAC inlier distance of the support plane (Kinect-class noise at ~1.5 m).
+  double plane_distance_threshold = 0.01;
+  /// RANSAC samples per plane.
+  int plane_iterations = 200;
+  /// A plane holding less than this share of the sampled points is no table.
+  double min_support_share = 0.10;
+  /// With a table plane an item is what stands at least this high above it (its
+  /// outline against the table is an edge however small the depth step).
+  double min_item_height = 0.008;
+  /// ... and at most this high: taller structures (walls, shelves) are no items.
+  double max_item_height = 0.40;
+  /// Workspace box in the base frame (the frame grasps are reported in; the
+  /// camera frame for frames without a pose): [xmin, ymin, zmin, xmax, ymax,
+  /// zmax]. Empty: the table's extent as seen (with a table plane) or anywhere.
+  std::vector<double> workspace;
+  /// With the table found in the frame (a real sensor's frame), points seen at
+  /// more than this angle from their surface normal are left out of the top-down
+  /// view: at depth edges a sensor measures veil points between an item and the
+  /// background, which from above lie where the fingers go. 90 = keep all.
+  double top_down_max_view_angle_deg = 80;
+  /// With the table found in the frame, a top-down grasp whose finger box holds
+  /// points (a real flank's scatter outside the silhouette) is opened up to
+  /// this much wider per finger (2 mm steps, spread <= max_spread) if that
+  /// frees it; the boxes and their test are unchanged. 0 = never.
+  double top_down_max_extra_opening = 0.010;
 };
 
 /// Parses a JSON object of settings over the defaults ("{}" = defaults).

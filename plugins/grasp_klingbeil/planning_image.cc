@@ -28,9 +28,13 @@ int fill_line(PlanningImage& img, const std::vector<float>& src_z, int first, in
     if (std::isnan(src_z[i])) continue;
     const int gap = t - last_valid - 1;
     if (last_valid >= 0 && gap > 0 && gap <= max_hole) {
-      const float za = src_z[first + last_valid * step];
+      const int ia = first + last_valid * step;
+      const float za = src_z[ia];
       const float zb = src_z[i];
-      const bool same_surface = std::abs(za - zb) <= PlanningImage::edge_jump(c, std::max(za, zb));
+      bool same_surface = std::abs(za - zb) <= PlanningImage::edge_jump(c, std::max(za, zb));
+      // A thin item and the table beside it are two surfaces: no bridge between them.
+      if (same_surface && img.has_plane())
+        same_surface = !img.edge_between(c, ia, i) && !img.edge_between(c, i, ia);
       for (int g = 1; g <= gap; ++g) {
         const int k = first + (last_valid + g) * step;
         const float a = static_cast<float>(g) / static_cast<float>(gap + 1);
@@ -46,8 +50,8 @@ int fill_line(PlanningImage& img, const std::vector<float>& src_z, int first, in
 
 }  // namespace
 
-PlanningImage make_planning_image(const float* xyz, int width, int height,
-                                  const Intrinsics& k, const PlannerConfig& c) {
+PlanningImage make_planning_image(const float* xyz, int width, int height, const Intrinsics& k,
+                                  const PlannerConfig& c) {
   const int f = c.downsample;
   PlanningImage img;
   img.scale = f;
@@ -96,10 +100,12 @@ int densify(PlanningImage& img, const PlannerConfig& c) {
   std::vector<float> z(n);
   for (int i = 0; i < n; ++i) z[i] = img.xyz[3 * i + 2];
   int filled = 0;
-  for (int v = 0; v < img.height; ++v) filled += fill_line(img, z, v * img.width, 1, img.width, max_hole, c);
+  for (int v = 0; v < img.height; ++v)
+    filled += fill_line(img, z, v * img.width, 1, img.width, max_hole, c);
   // Columns see the original depths plus the row fills.
   for (int i = 0; i < n; ++i) z[i] = img.xyz[3 * i + 2];
-  for (int u = 0; u < img.width; ++u) filled += fill_line(img, z, u, img.width, img.height, max_hole, c);
+  for (int u = 0; u < img.width; ++u)
+    filled += fill_line(img, z, u, img.width, img.height, max_hole, c);
   return filled;
 }
 
@@ -111,12 +117,11 @@ std::vector<float> occluding_edge_normals(const PlanningImage& img, const Planne
       const int i = v * w + u;
       const float z = img.z(i);
       if (std::isnan(z)) continue;
-      const float jump = PlanningImage::edge_jump(c, z);
       float su = 0, sv = 0;
       int n = 0;
       for (int dv = -1; dv <= 1; ++dv)
         for (int du = -1; du <= 1; ++du) {
-          if (img.z(i + dv * w + du) - z > jump) {  // NaN neighbours compare false
+          if (img.edge_between(c, i, i + dv * w + du)) {  // NaN neighbours are no edge
             const float len = (du != 0 && dv != 0) ? 1.41421356f : 1.f;
             su += du / len;
             sv += dv / len;
@@ -125,7 +130,8 @@ std::vector<float> occluding_edge_normals(const PlanningImage& img, const Planne
         }
       if (n == 0) continue;
       // Image direction -> camera direction perpendicular to the optical axis.
-      const float x = static_cast<float>(su / img.intrinsics.fx), y = static_cast<float>(sv / img.intrinsics.fy);
+      const float x = static_cast<float>(su / img.intrinsics.fx),
+                  y = static_cast<float>(sv / img.intrinsics.fy);
       const float len = std::hypot(x, y);
       if (len < 1e-12f) continue;
       out[2 * i] = x / len;

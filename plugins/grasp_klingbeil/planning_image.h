@@ -2,8 +2,10 @@
 #ifndef CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNING_IMAGE_H_
 #define CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PLANNING_IMAGE_H_
 
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "planner_config.h"
@@ -25,12 +27,38 @@ struct PlanningImage {
   /// densify filled it.
   std::vector<int32_t> source;
   int full_width = 0, full_height = 0;
+  /// The table plane in this image's frame, height(p) = n . p + d; d is NaN when
+  /// no table is known (then edges are depth jumps only).
+  std::array<float, 3> plane_n{0, 0, 0};
+  float plane_d = std::numeric_limits<float>::quiet_NaN();
+  float min_item_height = 0;
+  /// 1 where a contact may lie (an item inside the workspace), per pixel; empty:
+  /// everywhere.
+  std::vector<uint8_t> item;
 
   bool valid(int i) const { return !std::isnan(xyz[3 * i + 2]); }
   float z(int i) const { return xyz[3 * i + 2]; }
+  bool has_plane() const { return !std::isnan(plane_d); }
+  /// Height of pixel i above the table (NaN without depth or plane).
+  float height_above_table(int i) const {
+    const float* p = &xyz[3 * i];
+    return plane_n[0] * p[0] + plane_n[1] * p[1] + plane_n[2] * p[2] + plane_d;
+  }
+  bool contact_allowed(int i) const { return item.empty() || item[i] != 0; }
   /// Depth jump above which two neighbours lie on different surfaces.
   static float edge_jump(const PlannerConfig& c, float z) {
     return static_cast<float>(c.edge_jump_per_m) * z;
+  }
+  /// True if pixel `far` lies beyond an occluding edge of pixel `near`: deeper by
+  /// more than the edge jump, or, with a table plane, `near` on an item (at least
+  /// min_item_height up) and `far` deeper on the table (below half of that), so
+  /// that a thin item's outline is an edge whatever its range.
+  bool edge_between(const PlannerConfig& c, int near, int far) const {
+    const float zn = z(near), zf = z(far);
+    if (!(zf > zn)) return false;  // NaN compares false
+    if (zf - zn > edge_jump(c, zn)) return true;
+    return has_plane() && height_above_table(near) >= min_item_height &&
+           height_above_table(far) < 0.5f * min_item_height;
   }
 };
 

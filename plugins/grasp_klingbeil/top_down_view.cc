@@ -25,7 +25,8 @@ constexpr double kMargin = 0.02;
 
 TopDownView render_top_down(const float* xyz, int width, int height,
                             const Eigen::Isometry3d& camera_pose, const Intrinsics& k,
-                            const PlannerConfig& c) {
+                            const PlannerConfig& c, const Eigen::AlignedBox3d* keep,
+                            double max_view_angle_deg) {
   Eigen::Vector3d x_axis = camera_pose.linear().col(0);
   x_axis.z() = 0;
   if (x_axis.norm() < 1e-6)
@@ -44,6 +45,23 @@ TopDownView render_top_down(const float* xyz, int width, int height,
   std::vector<Eigen::Vector3f> q;
   std::vector<float> ranges;
   const size_t n = static_cast<size_t>(width) * height;
+  const bool drop_grazing = max_view_angle_deg < 90;
+  const float min_cos = static_cast<float>(std::cos(max_view_angle_deg * 3.14159265358979 / 180.0));
+  // |cos| of the angle between the view ray and the surface through the
+  // neighbours 2 px away (1 when they are missing: nothing to judge by).
+  auto view_cos = [&](int u, int v) {
+    constexpr int s = 2;
+    if (u < s || v < s || u + s >= width || v + s >= height) return 1.f;
+    auto at = [&](int uu, int vv) {
+      return Eigen::Map<const Eigen::Vector3f>(xyz + 3 * (static_cast<size_t>(vv) * width + uu));
+    };
+    const Eigen::Vector3f a = at(u + s, v) - at(u - s, v), b = at(u, v + s) - at(u, v - s);
+    const Eigen::Vector3f nn = a.cross(b);
+    const Eigen::Vector3f p = at(u, v);
+    const float len = nn.norm() * p.norm();
+    if (!(len > 0)) return 1.f;  // NaN neighbours
+    return std::abs(nn.dot(p)) / len;
+  };
   q.reserve(n);
   ranges.reserve(n);
   for (size_t i = 0; i < n; ++i) {
@@ -51,7 +69,12 @@ TopDownView render_top_down(const float* xyz, int width, int height,
     if (!(p[2] > 0)) continue;
     const float r2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
     if (r2 < r2min || r2 > r2max) continue;
-    q.push_back((to_q * Eigen::Vector3d(p[0], p[1], p[2]) + to_q_t).cast<float>());
+    const Eigen::Vector3d pc(p[0], p[1], p[2]);
+    if (keep && !keep->contains(camera_pose * pc)) continue;
+    if (drop_grazing &&
+        view_cos(static_cast<int>(i % width), static_cast<int>(i / width)) < min_cos)
+      continue;
+    q.push_back((to_q * pc + to_q_t).cast<float>());
     ranges.push_back(std::sqrt(r2));
   }
   if (q.size() < 100) throw std::invalid_argument("top-down view: fewer than 100 points in range");

@@ -35,11 +35,17 @@ struct TopDownView {
 /// item) stays NaN: the planner's hole filling gives it the lower neighbour's depth.
 /// @pre xyz holds width*height*3 floats in the camera optical frame; camera_pose
 ///   is the optical frame in the base frame (z up).
+/// With `keep` (base frame) only the points inside it are rendered. Points whose
+/// local surface (from their image neighbours two pixels away) is seen at more
+/// than `max_view_angle_deg` from its normal are dropped (90 = none): at depth
+/// edges a real sensor measures "veil" points between the item and what lies
+/// behind, which from above lie beside the item where the fingers go.
 /// @throws std::invalid_argument when fewer than 100 points are in range or the
 ///   camera's x axis is parallel to the table normal.
 TopDownView render_top_down(const float* xyz, int width, int height,
                             const Eigen::Isometry3d& camera_pose, const Intrinsics& intrinsics,
-                            const PlannerConfig& config);
+                            const PlannerConfig& config, const Eigen::AlignedBox3d* keep = nullptr,
+                            double max_view_angle_deg = 90);
 
 /// Gives a contact whose outside the real camera never saw more room: the hidden
 /// part of a convex item (a lying cylinder's far flank) bulges past the last seen

@@ -1,6 +1,9 @@
 checkout_add_test(grasp_klingbeil_planner_test
   SOURCES planner_test.cc synthetic_frames.cc
   LIBS grasp_klingbeil_core)
+checkout_add_test(grasp_klingbeil_support_plane_test
+  SOURCES support_plane_test.cc synthetic_frames.cc
+  LIBS grasp_klingbeil_core)
 checkout_add_test(grasp_klingbeil_top_down_view_test
   SOURCES top_down_view_test.cc synthetic_frames.cc
   LIBS grasp_klingbeil_core)
@@ -13,7 +16,7 @@ target_include_directories(grasp_klingbeil_frame_io_test SYSTEM PRIVATE ${PCL_IN
 
 checkout_add_test(grasp_klingbeil_scenes_test
   SOURCES scenes_test.cc
-  LIBS grasp_klingbeil_io)
+  LIBS grasp_klingbeil_eval)
 
 # Loads the built .so through the server's plugin host.
 if(TARGET checkout_plugin_host)

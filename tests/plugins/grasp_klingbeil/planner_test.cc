@@ -101,8 +101,11 @@ TEST(GraspKlingbeilPlanner, TiltedCameraPoseMakesTheClosingAxisHorizontal) {
     EXPECT_FALSE(seen_tilted && h.closing_level) << "a level grasp ranked after a tilted one";
   }
 
-  // An identity pose (a frame from a file) means the table is unknown: no preference.
-  Planner planner{PlannerConfig{}};
+  // An identity pose (a frame from a file) with the support plane off means the
+  // table is unknown: no preference.
+  PlannerConfig unknown;
+  unknown.support_plane = "off";
+  Planner planner{unknown};
   const std::vector<Grasp> from_file = planner.plan(f.view());
   ASSERT_EQ(from_file.size(), unconstrained.size());
   for (size_t i = 0; i < from_file.size(); ++i) {
@@ -184,7 +187,8 @@ TEST(GraspKlingbeilPlanner, ReportHasEveryStage) {
   Planner planner(PlannerConfig{});
   planner.plan(f.view());
   const std::string json = planner.last_report_json();
-  for (const char* stage : {"prepare", "densify", "normals", "planar", "robust", "collision", "total"})
+  for (const char* stage : {"plane", "render_top_down", "prepare", "densify", "normals", "planar", "robust",
+                            "collision", "camera_view", "top_down_view", "total", "support_plane", "all_colliding"})
     EXPECT_NE(json.find(std::string("\"") + stage + "\""), std::string::npos) << stage;
   EXPECT_GT(planner.last_report().times.total_ms, 0.0);
   EXPECT_EQ(planner.last_report().planar_per_angle.size(), 4u);

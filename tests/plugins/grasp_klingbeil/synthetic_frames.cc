@@ -56,7 +56,7 @@ int SyntheticFrame::label_at(double u, double v) const {
 }
 
 SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneBox>& box,
-                      const std::optional<SceneCylinder>& cylinder) {
+                      const std::optional<SceneCylinder>& cylinder, const std::optional<double>& wall_y) {
   SyntheticFrame f;
   f.width = 640;
   f.height = 480;
@@ -93,6 +93,13 @@ SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneB
         if (tc < t) {
           t = tc;
           label = 1;
+        }
+      }
+      if (wall_y && dw.y() > 1e-9) {
+        const double tw = (*wall_y - C.y()) / dw.y();
+        if (tw > 0 && tw < t && C.z() + tw * dw.z() <= 2.0) {
+          t = tw;
+          label = 2;
         }
       }
       if (!(t < kInf) || t > 4.0) continue;

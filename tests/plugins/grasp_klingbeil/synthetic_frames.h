@@ -23,7 +23,7 @@ struct SceneCylinder {
   double radius, height;
 };
 
-/// The rendered frame; pixel labels 0 = table, 1 = object, -1 = nothing.
+/// The rendered frame; pixel labels 0 = table, 1 = object, 2 = wall, -1 = nothing.
 struct SyntheticFrame {
   int width = 0, height = 0;
   std::vector<float> xyz;
@@ -36,9 +36,12 @@ struct SyntheticFrame {
 };
 
 /// A 640x480 Kinect camera (f = 525) at `height` above the world origin, looking
-/// down and tilted by `tilt_deg` about world x (0 = straight down).
+/// down and tilted by `tilt_deg` about world x (0 = straight down). With
+/// `wall_y`, a vertical wall stands on the table at world y = wall_y (the camera
+/// sits at negative y and looks toward it).
 SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneBox>& box,
-                      const std::optional<SceneCylinder>& cylinder);
+                      const std::optional<SceneCylinder>& cylinder,
+                      const std::optional<double>& wall_y = std::nullopt);
 
 }  // namespace checkout::grasp_klingbeil::testing
 

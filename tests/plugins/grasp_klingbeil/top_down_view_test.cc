@@ -99,9 +99,17 @@ TEST(GraspKlingbeilPlanner, TopDownViewGraspsComeStraightDownAndCloseLevel) {
     EXPECT_GE(f.label_at(px[0], px[1]), 0) << px[0] << "," << px[1];
   EXPECT_GT(planner.last_report().top_down_pixels, 0);
 
-  // A frame without a pose has no table to look down on: the camera view only.
-  Planner from_file(c);
+  // A frame without a pose and the support plane off has no table to look down
+  // on: the camera view only. With the plane found in the frame it looks down.
+  PlannerConfig off = c;
+  off.support_plane = "off";
+  Planner from_file(off);
   for (const Grasp& h : from_file.plan(f.view())) EXPECT_EQ(h.view, GraspView::kCamera);
+  Planner with_plane(c);
+  const std::vector<Grasp> found = with_plane.plan(f.view());
+  ASSERT_FALSE(found.empty());
+  EXPECT_EQ(found.front().view, GraspView::kTopDown);
+  EXPECT_TRUE(with_plane.last_report().plane_estimated);
 }
 
 // A flat planning image 1 m away, 1 cm per pixel; columns from `unseen_from` on,
