@@ -62,23 +62,43 @@ void BM_PlanWithPose(benchmark::State& state, const char* approach_view) {
       gk::testing::render(0.9, 43.0, gk::testing::SceneBox{{0, 0, 0.10}, {0.07, 0.05}}, std::nullopt);
   gk::PlannerConfig config;
   config.approach_view = approach_view;
+  config.threads = static_cast<int>(state.range(0));
   gk::Planner planner(config);
   gk::DepthFrameView view = f.view();
   view.camera_pose = f.world_from_camera;
-  double cpu = 0;
+  gk::StageTimes sum;
   for (auto _ : state) {
     auto grasps = planner.plan(view);
     benchmark::DoNotOptimize(grasps);
-    cpu += planner.last_report().times.cpu_ms;
+    const gk::StageTimes& t = planner.last_report().times;
+    sum.render_ms += t.render_ms;
+    sum.prepare_ms += t.prepare_ms + t.densify_ms;
+    sum.normals_ms += t.normals_ms;
+    sum.planar_ms += t.planar_ms;
+    sum.robust_ms += t.robust_ms;
+    sum.collision_ms += t.collision_ms;
+    sum.camera_view_ms += t.camera_view_ms;
+    sum.top_down_view_ms += t.top_down_view_ms;
+    sum.cpu_ms += t.cpu_ms;
   }
-  state.counters["process_cpu_ms"] = cpu / static_cast<double>(state.iterations());
+  // Stage times are summed over both views (which run at once with 2 threads).
+  const double n = static_cast<double>(state.iterations());
+  state.counters["render_ms"] = sum.render_ms / n;
+  state.counters["prepare_densify_ms"] = sum.prepare_ms / n;
+  state.counters["normals_ms"] = sum.normals_ms / n;
+  state.counters["planar_ms"] = sum.planar_ms / n;
+  state.counters["robust_ms"] = sum.robust_ms / n;
+  state.counters["collision_ms"] = sum.collision_ms / n;
+  state.counters["camera_view_ms"] = sum.camera_view_ms / n;
+  state.counters["top_down_view_ms"] = sum.top_down_view_ms / n;
+  state.counters["process_cpu_ms"] = sum.cpu_ms / n;
 }
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_PlanWithPose, camera, "camera")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_PlanWithPose, top_down, "top_down")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_PlanWithPose, both, "both")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_PlanWithPose, camera, "camera")->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_PlanWithPose, top_down, "top_down")->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_PlanWithPose, both, "both")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_Plan, downsample2, 2)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_Plan, full_resolution, 1)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
