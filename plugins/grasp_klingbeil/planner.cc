@@ -397,10 +397,7 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   // 12): on real frames the box model is the only evidence of room for the hand.
   const bool free_first = c.rank_collision_free_first || report_.plane_estimated;
   bool top_down = pose_known && c.approach_view != "camera";
-  const bool camera = !top_down || c.approach_view == "both";
-  // Both views on the plugin's threads at once: each gets half of them.
-  const bool parallel = top_down && camera && c.threads >= 2;
-  const int view_threads = parallel ? std::max(1, c.threads / 2) : c.threads;
+  bool camera = !top_down || c.approach_view == "both";
 
   TopDownView td;
   if (top_down) {
@@ -424,11 +421,15 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
     } catch (const std::invalid_argument& e) {
       if (!report_.plane_estimated) throw;
       top_down = false;  // e.g. no points above the table's extent: the camera view remains
+      camera = true;
       report_.support.note += std::string(report_.support.note.empty() ? "" : "; ") + e.what();
     }
     report_.times.render_ms = ms_since(t);
   }
 
+  // Both views on the plugin's threads at once: each gets half of them.
+  const bool parallel = top_down && camera && c.threads >= 2;
+  const int view_threads = parallel ? std::max(1, c.threads / 2) : c.threads;
   std::vector<ViewResult> results(2);
   auto run = [&](int which) {
     if (which == 0) {

@@ -90,10 +90,10 @@ TEST(GraspKlingbeilSupportPlane, PlaneOnlyFrameYieldsNoGrasp) {
   EXPECT_NEAR(planner.last_report().support.plane.offset, 0.85, 0.005);
 }
 
-// A wall behind the table that fills more of the image than the table does
-// (camera 30 deg above the table, the wall 4 cm behind the box's centre).
+// A wall standing on the table 5 cm in front of the image centre: it fills more
+// of the image than the table does, and the table is still the support.
 TEST(GraspKlingbeilSupportPlane, WallAndTablePicksTheTable) {
-  const SyntheticFrame f = thin_box_frame(1.2, 30, 0.025, {0.09, 0.05}, 0.04);
+  const SyntheticFrame f = render(0.6, 60.0, std::nullopt, std::nullopt, -0.05);
   int wall = 0, table = 0;
   for (int l : f.label) {
     wall += l == 2;
@@ -110,10 +110,16 @@ TEST(GraspKlingbeilSupportPlane, WallAndTablePicksTheTable) {
   const Eigen::Isometry3d T = f.world_from_camera * table_frame_from_camera(s).inverse();
   for (const Eigen::Vector2d& p : s.hull)
     far_y = std::max(far_y, (T * Eigen::Vector3d(p.x(), p.y(), 0)).y());
-  EXPECT_NEAR(far_y, 0.04, 0.02);
+  EXPECT_NEAR(far_y, -0.05, 0.02);
+}
 
+// A box on the table in front of a wall: the grasps are on the box, none on the wall.
+TEST(GraspKlingbeilSupportPlane, WallBehindABoxGetsNoGrasp) {
+  const SyntheticFrame f = thin_box_frame(1.2, 30, 0.025, {0.09, 0.05}, 0.04);
   Planner planner{PlannerConfig{}};
   const std::vector<Grasp> grasps = planner.plan(f.view());
+  ASSERT_TRUE(planner.last_report().plane_estimated) << planner.last_report().support.note;
+  EXPECT_GT(planner.last_report().support.plane.normal.dot(world_up_in_camera(f)), 0.999);
   ASSERT_FALSE(grasps.empty());
   for (const Grasp& g : grasps) {
     EXPECT_EQ(f.label_at(g.contact_px[0][0], g.contact_px[0][1]) == 2 ||
