@@ -1,5 +1,5 @@
 # robot_sim: the simulated cell (MuJoCo physics, ray-cast depth and colour cameras)
-# as a static core library, the robot_driver plugin, and the checkout-sim tool.
+# as a static core library and the robot_driver plugin; experiments/ holds checkout-sim.
 find_package(mujoco REQUIRED)   # its target needs libqhull-dev installed
 find_package(ZXing REQUIRED)
 
@@ -17,21 +17,6 @@ checkout_add_plugin(robot_sim KIND robot_driver
   SOURCES robot_sim_plugin.cc)
 target_link_libraries(robot_sim PRIVATE robot_sim_core)
 
-# checkout-sim needs the server's plugin host (and, for checkouts, its runner).
-if(TARGET checkout_plugin_host)
-  add_executable(checkout-sim checkout_sim_main.cc grasp_experiment.cc experiment_report.cc)
-  target_link_libraries(checkout-sim PRIVATE robot_sim_core checkout_plugin_host nlohmann_json::nlohmann_json
-    opencv_core opencv_imgproc opencv_imgcodecs)
-  target_compile_definitions(checkout-sim PRIVATE CHECKOUT_PLUGIN_DIR="${CHECKOUT_PLUGIN_DIR}")
-  add_dependencies(checkout-sim robot_sim)
-  if(TARGET checkout_runner)
-    target_sources(checkout-sim PRIVATE checkout_experiment.cc)
-    target_link_libraries(checkout-sim PRIVATE checkout_runner)
-    target_compile_definitions(checkout-sim PRIVATE CHECKOUT_SIM_HAS_RUNNER)
-  endif()
-  foreach(p grasp_klingbeil barcode_retail)
-    if(TARGET ${p})
-      add_dependencies(checkout-sim ${p})
-    endif()
-  endforeach()
-endif()
+# The experiments (checkout-sim) drive the server's runner, ledger and plugin host:
+# their own folder and targets, so the plugin's sources above see only the SDK.
+add_subdirectory(experiments)
