@@ -10,6 +10,7 @@ add_library(grasp_klingbeil_core STATIC
   search_lines.cc
   planar_grasps.cc
   robust_grasps.cc
+  paper_orientation.cc
   gripper_collision.cc
   planner.cc
   top_down_view.cc)

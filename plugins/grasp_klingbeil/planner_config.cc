@@ -58,6 +58,7 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("candidate_factor", c.candidate_factor);
   v("max_closing_tilt_deg", c.max_closing_tilt_deg);
   v("approach_view", c.approach_view);
+  v("grasp_orientation", c.grasp_orientation);
   v("top_down_max_hole_px", c.top_down_max_hole_px);
   v("unseen_contact_margin", c.unseen_contact_margin);
   v("top_down_desired_grasp_depth", c.top_down_desired_grasp_depth);
@@ -183,6 +184,8 @@ void validate(const PlannerConfig& c) {
           "must be in [0, 90]");
   require(c.approach_view == "camera" || c.approach_view == "top_down" || c.approach_view == "both",
           "approach_view", "must be \"camera\", \"top_down\" or \"both\"");
+  require(c.grasp_orientation == "optical_axis" || c.grasp_orientation == "contact_plane", "grasp_orientation",
+          "must be \"optical_axis\" or \"contact_plane\"");
   require(c.top_down_max_hole_px >= 0 && c.top_down_max_hole_px <= 200, "top_down_max_hole_px",
           "must be in [0, 200]");
   require(c.unseen_contact_margin >= 0 && c.unseen_contact_margin <= 0.05, "unseen_contact_margin",

@@ -142,6 +142,11 @@ struct PlannerConfig {
   /// level closing) or "both" (candidates of both, ranked together). Frames
   /// without a camera pose are planned in "camera" only.
   std::string approach_view = "both";
+  /// Gripper orientation of a planar-grasp pair: "optical_axis" (approach along the
+  /// view's optical axis, closing along the contact chord) or "contact_plane" (the
+  /// paper's q = h(v, u): approach along the normal u of the contacts' plane, pads
+  /// along v; paper_orientation.h).
+  std::string grasp_orientation = "optical_axis";
   /// max_hole_px for the top-down view: its holes are mostly the real camera's
   /// shadow behind items, about as long as the item is tall.
   int top_down_max_hole_px = 60;

@@ -7,6 +7,8 @@
 #include <random>
 #include <thread>
 
+#include "paper_orientation.h"
+
 namespace checkout::grasp_klingbeil {
 namespace {
 
@@ -193,7 +195,8 @@ class Sampler {
   double total_ = 0;
 };
 
-RobustGrasp make_grasp(const std::vector<AnglePlanarGrasps>& angles, const Candidate& cand) {
+RobustGrasp make_grasp(const std::vector<AnglePlanarGrasps>& angles, const Candidate& cand,
+                       const PlannerConfig& c) {
   const AnglePlanarGrasps& ag = angles[cand.angle];
   const PlanarGrasp& mu = ag.grasps[cand.mu];
   const PlanarGrasp& eta = ag.grasps[cand.eta];
@@ -213,6 +216,8 @@ RobustGrasp make_grasp(const std::vector<AnglePlanarGrasps>& angles, const Candi
   g.rotation.col(0) = x;
   g.rotation.col(1) = y;
   g.rotation.col(2) = x.cross(y);
+  if (c.grasp_orientation == "contact_plane")
+    g.rotation = contact_plane_orientation(vec(mu.ci), vec(mu.cj), vec(eta.ci), vec(eta.cj));
   g.spread = 0.5 * (mu.spread + eta.spread);
   g.grasp_depth = 0.5 * (mu.depth + eta.depth);
   g.score = cand.score;
@@ -268,7 +273,7 @@ std::vector<RobustGrasp> find_robust_grasps(const PlanningImage& img,
   std::stable_sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
   std::vector<RobustGrasp> ordered;
   ordered.reserve(all.size());
-  for (const Candidate& cand : all) ordered.push_back(make_grasp(angles, cand));
+  for (const Candidate& cand : all) ordered.push_back(make_grasp(angles, cand, c));
   if (table_normal) {
     // |closing . n| = sin(tilt out of the table plane).
     const double max_sin = std::sin(c.max_closing_tilt_deg * std::numbers::pi / 180.0);

@@ -22,3 +22,7 @@ if(TARGET checkout_plugin_host)
     LIBS checkout_plugin_host grasp_klingbeil_core)
   add_dependencies(grasp_klingbeil_plugin_host_test grasp_klingbeil)
 endif()
+
+checkout_add_test(grasp_klingbeil_paper_orientation_test
+  SOURCES paper_orientation_test.cc
+  LIBS grasp_klingbeil_core)
