@@ -4,12 +4,13 @@ find_package(mujoco REQUIRED)   # its target needs libqhull-dev installed
 find_package(ZXing REQUIRED)
 
 add_library(robot_sim_core STATIC
-  catalogue.cc world.cc scene.cc ray_caster.cc depth_camera.cc color_camera.cc sim_robot.cc)
+  catalogue.cc contact_model.cc world.cc scene.cc ray_caster.cc depth_camera.cc color_camera.cc judge.cc sim_robot.cc)
 target_include_directories(robot_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(robot_sim_core PUBLIC mujoco::mujoco Eigen3::Eigen nlohmann_json::nlohmann_json
   checkout_sdk opencv_core opencv_imgproc PRIVATE ZXing::ZXing)
 target_compile_definitions(robot_sim_core PUBLIC
-  CHECKOUT_ROBOT_SIM_ITEMS="${CMAKE_CURRENT_SOURCE_DIR}/items.json")
+  CHECKOUT_ROBOT_SIM_ITEMS="${CMAKE_CURRENT_SOURCE_DIR}/items.json"
+  CHECKOUT_ROBOT_SIM_NOVEL_ITEMS="${CMAKE_CURRENT_SOURCE_DIR}/novel_items.json")
 target_include_directories(robot_sim_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 checkout_add_plugin(robot_sim KIND robot_driver

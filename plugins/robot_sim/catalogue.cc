@@ -3,6 +3,7 @@
 #include <ZXing/BitMatrix.h>
 #include <ZXing/MultiFormatWriter.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -13,6 +14,8 @@
 namespace checkout::robot_sim {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 std::vector<bool> encode_modules(const std::string& code, const std::string& symbology) {
   const auto format =
       symbology == "EAN-13" ? ZXing::BarcodeFormat::EAN13 : ZXing::BarcodeFormat::UPCA;
@@ -22,10 +25,10 @@ std::vector<bool> encode_modules(const std::string& code, const std::string& sym
   return out;
 }
 
-Label parse_label(const nlohmann::json& j, const Item& item) {
+Label parse_label(const nlohmann::json& j, Shape shape) {
   Label l;
   const std::string face = j.at("face").get<std::string>();
-  if (item.shape == Shape::kBox) {
+  if (shape == Shape::kBox) {
     if (face.size() != 2 || (face[0] != '+' && face[0] != '-') || face[1] < 'x' || face[1] > 'z')
       throw std::runtime_error("label.face must be one of +x -x +y -y +z -z, got '" + face + "'");
     l.sign = face[0] == '+' ? 1 : -1;
@@ -38,6 +41,46 @@ Label parse_label(const nlohmann::json& j, const Item& item) {
   if (l.module_m < 0.2e-3 || l.module_m > 0.7e-3)
     throw std::runtime_error("label.module_mm outside GS1's 0.264..0.66 mm range");
   return l;
+}
+
+// One solid: {"shape", "size_m", "pos_m" (optional), "axis" (cylinder/capsule: x, y
+// or z, default z)}.
+ItemPart parse_part(const nlohmann::json& j) {
+  ItemPart p;
+  const std::string shape = j.at("shape").get<std::string>();
+  const auto size = j.at("size_m").get<std::vector<double>>();
+  if (shape == "box" && size.size() == 3) {
+    p.shape = Shape::kBox;
+    p.half = {size[0] / 2, size[1] / 2, size[2] / 2};
+  } else if (shape == "cylinder" && size.size() == 2) {
+    p.shape = Shape::kCylinder;
+    p.half = {size[0] / 2, size[1] / 2, 0};
+  } else if (shape == "capsule" && size.size() == 2 && size[1] > size[0]) {
+    p.shape = Shape::kCapsule;
+    p.half = {size[0] / 2, (size[1] - size[0]) / 2, 0};
+  } else {
+    throw std::runtime_error("shape must be box [x,y,z], cylinder [d,h], capsule [d,l>d] or compound with parts");
+  }
+  if (*std::min_element(size.begin(), size.end()) <= 0.002)
+    throw std::runtime_error("size_m entries must exceed 2 mm");
+  if (j.contains("pos_m")) {
+    const auto pos = j.at("pos_m").get<std::vector<double>>();
+    if (pos.size() != 3) throw std::runtime_error("pos_m needs 3 values");
+    p.pos = {pos[0], pos[1], pos[2]};
+  }
+  const std::string axis = j.value("axis", std::string("z"));
+  if (axis != "x" && axis != "y" && axis != "z") throw std::runtime_error("part axis must be x, y or z");
+  if (axis != "z" && p.shape == Shape::kBox) throw std::runtime_error("box parts take yaw_deg, not axis");
+  // Rotations taking the part's z axis to x (about y by +90 deg) or to y (about x by
+  // -90 deg), then turned by yaw_deg about the item's z axis (the walls of a bowl).
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  if (axis == "x") q = Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY());
+  if (axis == "y") q = Eigen::AngleAxisd(-kPi / 2, Eigen::Vector3d::UnitX());
+  const double yaw = j.value("yaw_deg", 0.0);
+  if (!std::isfinite(yaw)) throw std::runtime_error("yaw_deg must be finite");
+  q = Eigen::AngleAxisd(yaw * kPi / 180, Eigen::Vector3d::UnitZ()) * q;
+  p.quat = {q.w(), q.x(), q.y(), q.z()};
+  return p;
 }
 
 }  // namespace
@@ -55,13 +98,28 @@ bool gtin_check_ok(std::string_view digits) {
   return last >= '0' && last <= '9' && (10 - sum % 10) % 10 == last - '0';
 }
 
-double Item::bounding_radius() const {
+double ItemPart::volume() const {
+  switch (shape) {
+    case Shape::kBox: return 8 * half[0] * half[1] * half[2];
+    case Shape::kCylinder: return kPi * half[0] * half[0] * 2 * half[1];
+    case Shape::kCapsule: return kPi * half[0] * half[0] * (2 * half[1] + 4.0 / 3 * half[0]);
+  }
+  return 0;
+}
+
+double ItemPart::bounding_radius() const {
   switch (shape) {
     case Shape::kBox: return std::sqrt(half[0] * half[0] + half[1] * half[1] + half[2] * half[2]);
     case Shape::kCylinder: return std::hypot(half[0], half[1]);
     case Shape::kCapsule: return half[0] + half[1];
   }
   return 0;
+}
+
+double Item::bounding_radius() const {
+  double r = 0;
+  for (const ItemPart& p : parts) r = std::max(r, std::hypot(p.pos[0], p.pos[1], p.pos[2]) + p.bounding_radius());
+  return r;
 }
 
 std::string Catalogue::default_path() {
@@ -84,25 +142,24 @@ Catalogue Catalogue::load(const std::string& path) {
     it.name = j.at("name").get<std::string>();
     try {
       it.display_name = j.value("display_name", it.name);
-      const std::string shape = j.at("shape").get<std::string>();
-      const auto size = j.at("size_m").get<std::vector<double>>();
-      if (shape == "box" && size.size() == 3) {
-        it.shape = Shape::kBox;
-        it.half = {size[0] / 2, size[1] / 2, size[2] / 2};
-      } else if (shape == "cylinder" && size.size() == 2) {
-        it.shape = Shape::kCylinder;
-        it.half = {size[0] / 2, size[1] / 2, 0};
-      } else if (shape == "capsule" && size.size() == 2 && size[1] > size[0]) {
-        it.shape = Shape::kCapsule;
-        it.half = {size[0] / 2, (size[1] - size[0]) / 2, 0};
+      if (j.at("shape").get<std::string>() == "compound") {
+        if (!j.contains("parts") || !j["parts"].is_array() || j["parts"].size() < 2 || j["parts"].size() > 12)
+          throw std::runtime_error("a compound item needs 2-12 parts");
+        for (const auto& pj : j["parts"]) it.parts.push_back(parse_part(pj));
       } else {
-        throw std::runtime_error("shape must be box [x,y,z], cylinder [d,h] or capsule [d,l>d]");
+        it.parts.push_back(parse_part(j));
+        const auto size = j.at("size_m").get<std::vector<double>>();
+        if (*std::min_element(size.begin(), size.end()) <= 0.005)
+          throw std::runtime_error("size_m entries must exceed 5 mm");
       }
-      if (*std::min_element(size.begin(), size.end()) <= 0.005)
-        throw std::runtime_error("size_m entries must exceed 5 mm");
+      it.shape = it.parts[0].shape;
+      it.half = it.parts[0].half;
       it.mass_kg = j.at("mass_kg").get<double>();
       it.friction = j.at("friction").get<double>();
       if (it.mass_kg <= 0 || it.friction <= 0) throw std::runtime_error("mass and friction must be > 0");
+      double volume = 0;
+      for (const ItemPart& p : it.parts) volume += p.volume();
+      for (ItemPart& p : it.parts) p.mass_kg = it.mass_kg * p.volume() / volume;
       const auto rgb = j.at("color_rgb").get<std::vector<int>>();
       if (rgb.size() != 3) throw std::runtime_error("color_rgb needs 3 values");
       for (int k = 0; k < 3; ++k) it.color[k] = std::clamp(rgb[k], 0, 255) / 255.0;
@@ -113,7 +170,10 @@ Catalogue Catalogue::load(const std::string& path) {
       if (it.code.size() != want || !gtin_check_ok(it.code))
         throw std::runtime_error("gtin '" + it.code + "' is not a valid " + it.symbology);
       it.gtin14 = std::string(14 - it.code.size(), '0') + it.code;
-      it.label = parse_label(j.at("label"), it);
+      it.label_part = j.at("label").value("part", 0);
+      if (it.label_part < 0 || it.label_part >= static_cast<int>(it.parts.size()))
+        throw std::runtime_error("label.part must name one of the item's parts");
+      it.label = parse_label(j.at("label"), it.parts[it.label_part].shape);
       it.label.modules = encode_modules(it.code, it.symbology);
       it.price_cents = j.at("price_cents").get<long>();
     } catch (const std::exception& e) {

@@ -22,13 +22,28 @@ struct Label {
   std::vector<bool> modules;  ///< the symbol's 95 modules, true = dark bar
 };
 
-/// One item of the catalogue (see items.json for units).
-struct Item {
-  std::string name, display_name;
+/// One solid of an item (one MuJoCo geom), in the item's own frame.
+struct ItemPart {
   Shape shape = Shape::kBox;
   /// MuJoCo geom size: box half extents; cylinder/capsule (radius, half-length of
   /// the cylindrical part, unused).
   std::array<double, 3> half{};
+  std::array<double, 3> pos{};            ///< centre in the item frame
+  std::array<double, 4> quat{1, 0, 0, 0};  ///< (w, x, y, z): the part's z axis = its "axis"
+  double mass_kg = 0;                     ///< the item's mass shared by volume
+  double volume() const;
+  double bounding_radius() const;  ///< about the part's own centre
+};
+
+/// One item of the catalogue (see items.json for units). Simple items are one
+/// part; "compound" items (a bottle with a neck, a box with a hanging tab) several.
+struct Item {
+  std::string name, display_name;
+  /// The first part's shape and size (what resting poses are drawn for).
+  Shape shape = Shape::kBox;
+  std::array<double, 3> half{};
+  std::vector<ItemPart> parts;  ///< at least one; parts[label_part] carries the label
+  int label_part = 0;
   double mass_kg = 0, friction = 0.5;
   std::array<double, 3> color{};  ///< albedo 0..1
   std::string gtin14;             ///< right-justified 14 digits
@@ -36,7 +51,7 @@ struct Item {
   std::string code;               ///< digits as printed (13 or 12)
   Label label;
   long price_cents = 0;
-  /// Radius of the sphere around the geom centre that holds the whole item.
+  /// Radius of the sphere around the item frame's origin that holds the whole item.
   double bounding_radius() const;
 };
 

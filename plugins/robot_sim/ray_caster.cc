@@ -204,7 +204,7 @@ std::vector<Primitive> primitives_of(const World& world) {
               : p.type == Shape::kCylinder ? std::hypot(p.half.x(), p.half.y())
                                            : p.half.x() + p.half.y();
     p.bound += 1e-6;
-    if (part == Part::kItem) p.label = &world.item(item).label;
+    if (part == Part::kItem && world.part_index(g) == world.item(item).label_part) p.label = &world.item(item).label;
     out.push_back(p);
   }
   return out;

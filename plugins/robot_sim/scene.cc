@@ -97,17 +97,31 @@ std::vector<int> choose_items(const SceneSpec& spec, const Catalogue& catalogue,
   return out;
 }
 
-double support(const Item& it, const Eigen::Matrix3d& rot, const Eigen::Vector3d& n) {
-  const Eigen::Vector3d l = rot.transpose() * n;
-  switch (it.shape) {
+namespace {
+
+double part_support(const ItemPart& p, const Eigen::Vector3d& l) {
+  switch (p.shape) {
     case Shape::kBox:
-      return std::abs(l.x()) * it.half[0] + std::abs(l.y()) * it.half[1] + std::abs(l.z()) * it.half[2];
+      return std::abs(l.x()) * p.half[0] + std::abs(l.y()) * p.half[1] + std::abs(l.z()) * p.half[2];
     case Shape::kCylinder:
-      return it.half[1] * std::abs(l.z()) + it.half[0] * std::sqrt(std::max(0.0, 1 - l.z() * l.z()));
+      return p.half[1] * std::abs(l.z()) + p.half[0] * std::sqrt(std::max(0.0, 1 - l.z() * l.z()));
     case Shape::kCapsule:
-      return it.half[1] * std::abs(l.z()) + it.half[0];
+      return p.half[1] * std::abs(l.z()) + p.half[0];
   }
   return 0;
+}
+
+}  // namespace
+
+double support(const Item& it, const Eigen::Matrix3d& rot, const Eigen::Vector3d& n) {
+  const Eigen::Vector3d l = rot.transpose() * n;
+  double best = -1e9;
+  for (const ItemPart& p : it.parts) {
+    const Eigen::Quaterniond q(p.quat[0], p.quat[1], p.quat[2], p.quat[3]);
+    const Eigen::Vector3d pos(p.pos[0], p.pos[1], p.pos[2]);
+    best = std::max(best, pos.dot(l) + part_support(p, q.conjugate() * l));
+  }
+  return best;
 }
 
 double settle(World& world, double max_s, bool damped) {

@@ -70,11 +70,20 @@ SimConfig SimConfig::parse(const std::string& text) {
     c.color_noise = j.value("color_noise", c.color_noise);
     c.noise_seed = j.value("noise_seed", c.noise_seed);
     c.items_path = j.value("items", c.items_path);
+    c.contact_scale = j.value("contact_scale", c.contact_scale);
+    for (const auto& [key, v] : {std::pair{"head_camera", &c.head_camera}, std::pair{"head_look_at", &c.head_look_at}}) {
+      if (!j.contains(key)) continue;
+      const auto xyz = j.at(key).get<std::vector<double>>();
+      if (xyz.size() != 3) throw std::invalid_argument(std::string(key) + " needs [x, y, z]");
+      *v = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+    }
   } catch (const std::exception& e) {
     throw std::invalid_argument(std::string("robot_sim config: wrong type: ") + e.what());
   }
   if (!(c.grip_force_n > 0 && c.grip_force_n <= 200))
     throw std::invalid_argument("robot_sim config: grip_force_n must be in (0, 200]");
+  if (!(c.contact_scale > 0 && c.contact_scale <= 10))
+    throw std::invalid_argument("robot_sim config: contact_scale must be in (0, 10]");
   return c;
 }
 
@@ -85,7 +94,7 @@ SimRobot::SimRobot(const SimConfig& config)
 SimRobot::SimRobot(const SimConfig& config, std::shared_ptr<const Catalogue> catalogue)
     : config_(config),
       catalogue_(std::move(catalogue)),
-      depth_(look_at(layout::kHeadCamera, layout::kHeadLookAt), Pinhole{},
+      depth_(look_at(config.head_camera, config.head_look_at), Pinhole{},
              KinectNoise{.enabled = config.depth_noise}),
       color_(look_at(layout::kPresentPoint - Eigen::Vector3d(layout::kPresentDistance, 0, 0), layout::kPresentPoint),
              ColorCameraModel{.noise = config.color_noise}),
@@ -102,7 +111,7 @@ void SimRobot::reset_scene(const SceneSpec& spec) {
   std::mt19937_64 rng(spec.seed * 0x9E3779B97F4A7C15ull + 1);
   const std::vector<int> items = choose_items(spec, *catalogue_, rng);
   if (world_) sim_time_ += world_->time();
-  world_ = std::make_unique<World>(*catalogue_, items);
+  world_ = std::make_unique<World>(*catalogue_, items, config_.contact_scale);
   spec_ = spec;
   held_ = -1;
   grasped_mask_ = 0;
@@ -116,7 +125,7 @@ void SimRobot::reset_scene(const SceneSpec& spec) {
   // MuJoCo resets a diverged state to qpos0; rebuild rather than hand out a broken scene.
   for (int retry = 1; world_->unstable() && retry <= 3; ++retry) {
     sim_time_ += world_->time();
-    world_ = std::make_unique<World>(*catalogue_, items);
+    world_ = std::make_unique<World>(*catalogue_, items, config_.contact_scale);
     go_home();
     build_scene(*world_, spec, rng);
   }
@@ -192,6 +201,7 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
     throw sdk::InvalidInput("execute_grasp: grasp position, spread or depth not finite and >= 0");
   const Eigen::Vector3d a = R.col(0);
   grasped_mask_ = 0;
+  truth_ = LiftVerdict{};
   if (a.z() > 0.2) return {GraspResult::kCollision, "approach from below the table surface is unreachable"};
   // The planner's hand model (grasp_klingbeil's tip_overshoot, finger_clearance):
   // fingertips 5 mm past the contacts, fingers opened past the spread.
@@ -287,6 +297,7 @@ Outcome SimRobot::lift() {
   for (int i = 0; i < n; ++i) z0[i] = world_->item_pose(i).translation().z();
   const int main_item = std::countr_zero(grasped_mask_);
   const Eigen::Isometry3d rel0 = world_->hand_pose().inverse() * world_->item_pose(main_item);
+  const LiftSnapshot before = snapshot_for_judge(*world_);
   Eigen::Isometry3d up = world_->hand_target();
   up.translation().z() += 0.20;
   bool blocked = false;
@@ -298,6 +309,7 @@ Outcome SimRobot::lift() {
   unsigned pinched = 0;
   const int between = find_held(&pinched);
   check_stable("lift");
+  truth_ = judge_lift(*world_, before);
   std::vector<int> lifted;
   for (int i = 0; i < n; ++i)
     if (!world_->parked(i) && (i == between || world_->item_pose(i).translation().z() - z0[i] > 0.05))
@@ -485,6 +497,7 @@ std::string SimRobot::status_json() const {
   j["lost"] = lost_;
   j["bagged_items"] = bagged_names_;
   j["lost_items"] = lost_names_;
+  j["truth"] = {{"lift", truth_.to_json()}};
   return j.dump();
 }
 

@@ -8,6 +8,7 @@
 
 #include "color_camera.h"
 #include "depth_camera.h"
+#include "judge.h"
 #include "scene.h"
 #include "world.h"
 
@@ -36,7 +37,11 @@ struct SimConfig {
   bool color_noise = true;
   uint64_t noise_seed = 7;
   std::string items_path;      ///< empty = Catalogue::default_path()
-  /// Parses {"grip_force_n", "depth_noise", "color_noise", "noise_seed", "items"}.
+  double contact_scale = 1.0;  ///< times the calibrated torsional/rolling friction (sensitivity runs)
+  /// Head depth camera position and aim (the paper-method study moves it).
+  Eigen::Vector3d head_camera = layout::kHeadCamera, head_look_at = layout::kHeadLookAt;
+  /// Parses {"grip_force_n", "depth_noise", "color_noise", "noise_seed", "items", "contact_scale",
+  /// "head_camera": [x, y, z], "head_look_at": [x, y, z]}.
   /// @throws std::invalid_argument naming the bad field.
   static SimConfig parse(const std::string& json);
 };
@@ -102,6 +107,7 @@ class SimRobot {
   std::vector<std::string> bagged_names_, lost_names_;
   std::optional<std::string> fault_;
   std::string block_reason_;
+  LiftVerdict truth_;  ///< the judge's verdict on the last lift (experiments only)
 };
 
 }  // namespace checkout::robot_sim

@@ -1,5 +1,7 @@
 #include "world.h"
 
+#include "contact_model.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -25,15 +27,26 @@ std::string vec(double a, double b, double c) {
   return s.str();
 }
 
-void item_geom_xml(std::ostringstream& x, const Item& it, int i) {
-  const char* type = it.shape == Shape::kBox ? "box" : it.shape == Shape::kCylinder ? "cylinder" : "capsule";
-  const std::string size = vec(it.half[0], it.half[1], it.shape == Shape::kBox ? it.half[2] : 0);
+const char* geom_type(Shape s) { return s == Shape::kBox ? "box" : s == Shape::kCylinder ? "cylinder" : "capsule"; }
+
+// One body per item, one geom per part. Friction "slide spin roll": the item's pad
+// coefficient and the contact-mechanics spin and roll lengths (contact_model.h)
+// times `contact_scale`; MuJoCo takes the larger of the two geoms' values, and the
+// pads carry none of their own.
+void item_body_xml(std::ostringstream& x, const Item& it, int i, double contact_scale) {
   x << "    <body name=\"item" << i << "\" pos=\"" << vec(10 + 0.5 * i, 10, 1) << "\">\n"
-    << "      <freejoint name=\"item" << i << "\"/>\n"
-    << "      <geom name=\"item" << i << "\" type=\"" << type << "\" size=\"" << size
-    << "\" mass=\"" << it.mass_kg << "\" friction=\"" << it.friction << " 0.004 0.0001\" rgba=\""
-    << vec(it.color[0], it.color[1], it.color[2]) << " 1\"/>\n"
-    << "    </body>\n";
+    << "      <freejoint name=\"item" << i << "\"/>\n";
+  for (size_t k = 0; k < it.parts.size(); ++k) {
+    const ItemPart& p = it.parts[k];
+    const contact::PartContact c = contact::part_contact(p, it.friction);
+    x << "      <geom name=\"item" << i << (k ? "_" + std::to_string(k) : std::string()) << "\" type=\""
+      << geom_type(p.shape) << "\" size=\"" << vec(p.half[0], p.half[1], p.shape == Shape::kBox ? p.half[2] : 0)
+      << "\" pos=\"" << vec(p.pos[0], p.pos[1], p.pos[2]) << "\" quat=\"" << p.quat[0] << ' ' << p.quat[1] << ' '
+      << p.quat[2] << ' ' << p.quat[3] << "\" mass=\"" << p.mass_kg << "\" friction=\""
+      << vec(it.friction, contact_scale * c.spin, contact_scale * c.roll) << "\" rgba=\""
+      << vec(it.color[0], it.color[1], it.color[2]) << " 1\"/>\n";
+  }
+  x << "    </body>\n";
 }
 
 }  // namespace
@@ -45,7 +58,7 @@ Eigen::Isometry3d make_pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& 
   return t;
 }
 
-std::string World::mjcf(const Catalogue& catalogue, const std::vector<int>& items) {
+std::string World::mjcf(const Catalogue& catalogue, const std::vector<int>& items, double contact_scale) {
   using namespace layout;
   std::ostringstream x;
   x.precision(9);
@@ -92,17 +105,18 @@ std::string World::mjcf(const Catalogue& catalogue, const std::vector<int>& item
     << kFingerTravel << "\" damping=\"30\" armature=\"0.01\"/>\n"
     << "        <geom name=\"pad_l\" type=\"box\" pos=\"" << vec(kPadLength / 2, 0, 0) << "\" size=\""
     << vec(kPadLength / 2, kPadThickness / 2, kPadWidth / 2)
-    << "\" mass=\"0.1\" friction=\"0.1 0.004 0.0001\"" << kPadContact << " rgba=\"0.12 0.12 0.12 1\"/>\n"
+    << "\" mass=\"0.1\" condim=\"6\" friction=\"0.1 0 0\"" << kPadContact << " rgba=\"0.12 0.12 0.12 1\"/>\n"
     << "      </body>\n"
     << "      <body name=\"finger_r\" pos=\"" << vec(0, -o, 0) << "\">\n"
     << "        <joint name=\"finger_r\" type=\"slide\" axis=\"0 1 0\" limited=\"true\" range=\"0 "
     << kFingerTravel << "\" damping=\"30\" armature=\"0.01\"/>\n"
     << "        <geom name=\"pad_r\" type=\"box\" pos=\"" << vec(kPadLength / 2, 0, 0) << "\" size=\""
     << vec(kPadLength / 2, kPadThickness / 2, kPadWidth / 2)
-    << "\" mass=\"0.1\" friction=\"0.1 0.004 0.0001\"" << kPadContact << " rgba=\"0.12 0.12 0.12 1\"/>\n"
+    << "\" mass=\"0.1\" condim=\"6\" friction=\"0.1 0 0\"" << kPadContact << " rgba=\"0.12 0.12 0.12 1\"/>\n"
     << "      </body>\n"
     << "    </body>\n";
-  for (size_t i = 0; i < items.size(); ++i) item_geom_xml(x, catalogue.items().at(items[i]), static_cast<int>(i));
+  for (size_t i = 0; i < items.size(); ++i)
+    item_body_xml(x, catalogue.items().at(items[i]), static_cast<int>(i), contact_scale);
   x << "  </worldbody>\n"
     << "  <equality>\n"
     << "    <weld body1=\"wrist_target\" body2=\"hand\" solref=\"0.004 1\"/>\n"
@@ -117,9 +131,10 @@ std::string World::mjcf(const Catalogue& catalogue, const std::vector<int>& item
   return x.str();
 }
 
-World::World(const Catalogue& catalogue, const std::vector<int>& items) : item_ids_(items) {
+World::World(const Catalogue& catalogue, const std::vector<int>& items, double contact_scale) : item_ids_(items) {
   if (items.size() > 24) throw std::invalid_argument("at most 24 items per scene");
-  const std::string xml = mjcf(catalogue, items);
+  if (!(contact_scale > 0 && contact_scale <= 10)) throw std::invalid_argument("contact_scale must be in (0, 10]");
+  const std::string xml = mjcf(catalogue, items, contact_scale);
   mjVFS vfs;
   mj_defaultVFS(&vfs);
   if (mj_makeEmptyFileVFS(&vfs, "cell.xml", static_cast<int>(xml.size())) != 0)
@@ -153,11 +168,17 @@ World::World(const Catalogue& catalogue, const std::vector<int>& items) : item_i
   geom_bag_lo_ = id(mjOBJ_GEOM, "bag_floor");
   geom_bag_hi_ = id(mjOBJ_GEOM, "bag_wall3");
   mocap_ = m_->body_mocapid[id(mjOBJ_BODY, "wrist_target")];
+  geom_item_.assign(m_->ngeom, -1);
+  geom_part_.assign(m_->ngeom, -1);
   for (size_t i = 0; i < items.size(); ++i) {
     items_.push_back(&catalogue.items().at(items[i]));
     const std::string n = "item" + std::to_string(i);
     item_body_.push_back(id(mjOBJ_BODY, n));
-    item_geom_.push_back(id(mjOBJ_GEOM, n));
+    const int first = id(mjOBJ_GEOM, n);
+    for (size_t k = 0; k < items_.back()->parts.size(); ++k) {
+      geom_item_[first + k] = static_cast<int>(i);
+      geom_part_[first + k] = static_cast<int>(k);
+    }
     item_qpos_.push_back(m_->jnt_qposadr[id(mjOBJ_JOINT, n)]);
     item_dof_.push_back(m_->jnt_dofadr[id(mjOBJ_JOINT, n)]);
     parked_.push_back(true);
@@ -294,11 +315,9 @@ Part World::part_of_geom(int geom, int* item) const {
   if (geom == pad_geom_[0]) return Part::kPadLeft;
   if (geom == pad_geom_[1]) return Part::kPadRight;
   if (m_->geom_bodyid[geom] == hand_body_) return Part::kPalm;
-  for (size_t i = 0; i < item_geom_.size(); ++i) {
-    if (item_geom_[i] == geom) {
-      if (item) *item = static_cast<int>(i);
-      return Part::kItem;
-    }
+  if (geom >= 0 && geom < static_cast<int>(geom_item_.size()) && geom_item_[geom] >= 0) {
+    if (item) *item = geom_item_[geom];
+    return Part::kItem;
   }
   return Part::kNone;
 }

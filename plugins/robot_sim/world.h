@@ -38,15 +38,18 @@ enum class Part { kNone, kTable, kTableView, kBag, kPalm, kPadLeft, kPadRight, k
 /// Gravity on the hand is compensated through xfrc_applied (MuJoCo 2.2.2 has no gravcomp).
 class World {
  public:
-  /// Builds the MJCF for `items` (catalogue entries, one body each) and loads it.
+  /// Builds the MJCF for `items` (catalogue entries, one body each, one geom per
+  /// part) and loads it. `contact_scale` multiplies the items' torsional and rolling
+  /// friction (contact_model.h; 0.5 and 2 for the sensitivity runs).
   /// @throws std::runtime_error with MuJoCo's message when the model does not compile.
-  World(const Catalogue& catalogue, const std::vector<int>& items);
+  /// @throws std::invalid_argument when contact_scale is not in (0, 10].
+  World(const Catalogue& catalogue, const std::vector<int>& items, double contact_scale = 1.0);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 
   /// The generated MJCF text (for debugging and the README).
-  static std::string mjcf(const Catalogue& catalogue, const std::vector<int>& items);
+  static std::string mjcf(const Catalogue& catalogue, const std::vector<int>& items, double contact_scale = 1.0);
 
   /// Advances `n` steps of 2 ms with the finger servo and gravity compensation.
   void step(int n = 1);
@@ -92,7 +95,8 @@ class World {
   const mjModel* model() const { return m_; }
   mjData* data() { return d_; }
   const mjData* data() const { return d_; }
-  int item_geom(int i) const { return item_geom_[i]; }
+  /// Which part of its item a geom is (index into Item::parts), -1 for non-items.
+  int part_index(int geom) const { return geom_part_[geom]; }
   int palm_geom() const { return palm_geom_; }
   int pad_geom(int side) const { return pad_geom_[side]; }
   int table_geom() const { return table_geom_; }
@@ -103,7 +107,8 @@ class World {
   mjModel* m_ = nullptr;
   mjData* d_ = nullptr;
   std::vector<const Item*> items_;
-  std::vector<int> item_ids_, item_body_, item_geom_, item_qpos_, item_dof_;
+  std::vector<int> item_ids_, item_body_, item_qpos_, item_dof_;
+  std::vector<int> geom_item_, geom_part_;  ///< per geom: item index and part index, or -1
   std::vector<bool> parked_;
   std::vector<Eigen::Isometry3d> park_pose_;
   int hand_body_ = -1, hand_qpos_ = -1, hand_dof_ = -1, finger_body_[2]{}, finger_qpos_[2]{},

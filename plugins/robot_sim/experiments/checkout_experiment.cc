@@ -17,7 +17,8 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
   std::vector<std::string> rows;
   nlohmann::json records = nlohmann::json::array();
   ProgressBar bar(e.trials);
-  int good_items = 0, total_items = 0, good_trials = 0;
+  int good_items = 0, total_items = 0, good_trials = 0, believed_ok = 0, disagreements = 0, false_clear = 0;
+  std::vector<std::string> disagreement_list;
   const auto wall0 = std::chrono::steady_clock::now();
   for (int trial = 0; trial < e.trials; ++trial) {
     bar.update(trial, e.scenario + " #" + std::to_string(trial));
@@ -30,8 +31,21 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
     const runner::RunResult rr = runner.run(id, control);
     const nlohmann::json after = nlohmann::json::parse(driver.status_json());
     std::multiset<std::string> scanned;
-    for (const auto& l : ledger.line_items(id))
-      if (!l.voids_line) scanned.insert(l.gtin14);
+    std::map<int64_t, std::string> line_gtin;
+    std::set<int64_t> voided;
+    for (const auto& l : ledger.line_items(id)) {
+      if (l.voids_line) voided.insert(*l.voids_line);
+      else line_gtin[l.line_no] = l.gtin14;
+    }
+    for (const auto& [line, gtin] : line_gtin)
+      if (!voided.count(line)) scanned.insert(gtin);
+    // Believed: the runner's own record, lines it sold and "item.bagged" events.
+    std::multiset<std::string> believed_bagged;
+    for (const auto& ev : ledger.events(id, 0, 100000))
+      if (ev.type == "item.bagged" && ev.payload.contains("line_no")) {
+        const int64_t line = ev.payload["line_no"].get<int64_t>();
+        if (line_gtin.count(line) && !voided.count(line)) believed_bagged.insert(line_gtin[line]);
+      }
     std::multiset<std::string> bagged(after["bagged_items"].begin(), after["bagged_items"].end());
     nlohmann::json items = nlohmann::json::array();
     int ok = 0;
@@ -43,8 +57,18 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
       if (in_bag) bagged.erase(bagged.find(name));
       if (read) scanned.erase(scanned.find(gtin));
       const bool success = in_bag && read;
+      const bool believed = believed_bagged.count(gtin) > 0;
+      if (believed) believed_bagged.erase(believed_bagged.find(gtin));
       ok += success;
-      items.push_back({{"name", name}, {"gtin", gtin}, {"bagged", in_bag}, {"scanned", read}, {"success", success}});
+      believed_ok += believed;
+      if (believed != success) {
+        ++disagreements;
+        disagreement_list.push_back(e.scenario + " #" + std::to_string(trial) + " " + name + ": believed " +
+                                    (believed ? "bagged" : "not bagged") + ", true " +
+                                    (success ? "bagged and charged" : in_bag ? "bagged, not charged" : "not bagged"));
+      }
+      items.push_back({{"name", name}, {"gtin", gtin}, {"bagged", in_bag}, {"scanned", read}, {"success", success},
+                       {"believed", believed}});
       if (e.scenario == "single") {
         Tally& t = tallies[name];
         if (t.trials == 0) rows.push_back(name);
@@ -64,6 +88,13 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
       t.successes = ok;
       for (const auto& f : failures) ++t.failures[f["kind"].get<std::string>()];
     }
+    // The runner ended "completed" (table clear) while an item was still on the table.
+    const bool left = !after["on_table"].empty();
+    if (rr.state == "completed" && left) {
+      ++false_clear;
+      disagreement_list.push_back(e.scenario + " #" + std::to_string(trial) + ": believed table clear, true " +
+                                  std::to_string(after["on_table"].size()) + " item(s) left");
+    }
     good_items += ok;
     total_items += n_items;
     good_trials += ok == n_items && scanned.empty();
@@ -71,13 +102,21 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
                        {"state", rr.state}, {"reason", rr.reason}, {"grasp_attempts", rr.grasp_attempts},
                        {"regrasps", rr.regrasps}, {"items", items}, {"failures", failures},
                        {"extra_scans", std::vector<std::string>(scanned.begin(), scanned.end())},
-                       {"sim_time_s", after["sim_time_s"]}});
+                       {"sim_time_s", after["sim_time_s"]}, {"believed_table_clear", rr.state == "completed"},
+                       {"true_left_on_table", after["on_table"]}});
   }
   bar.update(e.trials, "done");
   bar.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  print_table(stdout, "Checkout success (" + e.scenario + "): grasped, barcode read, in the bag", rows, tallies);
+  print_table(stdout,
+              "Checkout success (" + e.scenario + "): grasped, barcode read, in the bag (true outcome)" +
+                  (e.title.empty() ? std::string() : "\n" + e.title),
+              rows, tallies);
   std::printf("items %d/%d, trials fully right %d/%d\n", good_items, total_items, good_trials, e.trials);
+  std::printf("believed bagged (runner) %d, true bagged and charged (simulator) %d, item disagreements %d, "
+              "believed-clear-but-not %d\n",
+              believed_ok, good_items, disagreements, false_clear);
+  for (const std::string& d : disagreement_list) std::printf("  disagree: %s\n", d.c_str());
   std::printf("paper: 49/50 single-item checkouts (Table II), 46/50 items in cluttered scenes (Table III)\n");
   std::printf("wall time %.1f s\n", wall);
   if (!e.json_path.empty()) {

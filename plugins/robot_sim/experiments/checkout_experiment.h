@@ -14,7 +14,8 @@ namespace checkout::robot_sim {
 struct CheckoutExperiment {
   std::string scenario = "single";
   int trials = 50;
-  uint64_t seed = 1;
+  uint64_t seed = 1;  ///< scene seeds: seed * 100003 + trial
+  std::string title;  ///< names the seeds and settings in the table's heading
   std::string json_path, png_dir, ledger_path;
 };
 

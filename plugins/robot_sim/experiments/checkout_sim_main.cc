@@ -31,16 +31,26 @@
 
 namespace {
 
+// The evaluation seed: every reported table runs on it (--eval), nobody tunes on
+// it, and --seed refuses it. Chosen before any result was seen on it (issue 10).
+// Its scene seeds are kEvalSeed * 100003 + item * 1000 + trial (grasp) and
+// kEvalSeed * 100003 + trial (checkout), disjoint from any other base seed's.
+constexpr uint64_t kEvalSeed = 9001;
+
 void usage() {
   std::fprintf(stderr,
-               "usage: checkout-sim grasp --item NAME|all [--trials N] [--seed S] [--attempts K]\n"
+               "usage: checkout-sim grasp --item NAME|all [--trials N] [--seed S | --eval] [--attempts K]\n"
                "                          [--json FILE] [--png-dir DIR]\n"
                "       checkout-sim checkout --scenario single|cluttered|very-cluttered [--trials N]\n"
-               "                          [--seed S] [--json FILE] [--png-dir DIR] [--ledger FILE]\n"
+               "                          [--seed S | --eval] [--json FILE] [--png-dir DIR] [--ledger FILE]\n"
                "                          [--reader NAME] [--reader-config JSON]\n"
                "       checkout-sim snapshot --item NAME [--seed S] --png-dir DIR   (depth + colour views)\n"
                "       common: [--plugins DIR] [--planner NAME] [--planner-config JSON]\n"
-               "               [--driver-config JSON]\n");
+               "               [--driver-config JSON] [--catalogue main|novel] [--contact-scale X]\n"
+               "  --seed S   work/tuning seed (default 1); --eval runs on the evaluation seed %llu\n"
+               "  --catalogue novel: the objects never used while tuning (Table I's novel row)\n"
+               "  --contact-scale X: torsional/rolling friction times X (sensitivity: 0.5, 2)\n",
+               static_cast<unsigned long long>(kEvalSeed));
 }
 
 struct Args {
@@ -48,16 +58,36 @@ struct Args {
   std::map<std::string, std::string> opt;
 };
 
+// Options without a value.
+const std::vector<std::string> kFlags = {"eval"};
+
 Args parse(int argc, char** argv) {
   Args a;
   if (argc < 2) throw std::invalid_argument("missing subcommand");
   a.command = argv[1];
   for (int i = 2; i < argc; ++i) {
     const std::string k = argv[i];
+    if (k.rfind("--", 0) == 0 && std::find(kFlags.begin(), kFlags.end(), k.substr(2)) != kFlags.end()) {
+      a.opt[k.substr(2)] = "1";
+      continue;
+    }
     if (k.rfind("--", 0) != 0 || i + 1 >= argc) throw std::invalid_argument("bad argument '" + k + "'");
     a.opt[k.substr(2)] = argv[++i];
   }
   return a;
+}
+
+double to_double(const std::map<std::string, std::string>& o, const std::string& k, double def) {
+  const auto it = o.find(k);
+  if (it == o.end()) return def;
+  try {
+    size_t used = 0;
+    const double v = std::stod(it->second, &used);
+    if (used != it->second.size()) throw std::invalid_argument("");
+    return v;
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--" + k + " needs a number, got '" + it->second + "'");
+  }
 }
 
 int to_int(const std::map<std::string, std::string>& o, const std::string& k, int def) {
@@ -119,14 +149,40 @@ int main(int argc, char** argv) {
     const Args a = parse(argc, argv);
     static const std::vector<std::string> known = {"item", "trials", "seed", "attempts", "json", "png-dir",
                                                    "plugins", "planner", "planner-config", "driver-config",
-                                                   "scenario", "ledger", "reader", "reader-config"};
+                                                   "scenario", "ledger", "reader", "reader-config", "eval",
+                                                   "catalogue", "contact-scale"};
     for (const auto& [k, v] : a.opt)
       if (std::find(known.begin(), known.end(), k) == known.end()) throw std::invalid_argument("unknown option --" + k);
     if (a.command != "grasp" && a.command != "checkout" && a.command != "snapshot")
       throw std::invalid_argument("unknown subcommand '" + a.command + "'");
     host::PluginHost host({get(a.opt, "plugins", CHECKOUT_PLUGIN_DIR)});
-    const uint64_t seed = static_cast<uint64_t>(to_int(a.opt, "seed", 1));
-    const std::string driver_cfg = get(a.opt, "driver-config", "{\"noise_seed\": " + std::to_string(seed) + "}");
+    const bool eval = a.opt.count("eval") > 0;
+    if (eval && a.opt.count("seed")) throw std::invalid_argument("--eval and --seed exclude each other");
+    const uint64_t seed = eval ? kEvalSeed : static_cast<uint64_t>(to_int(a.opt, "seed", 1));
+    if (!eval && seed == kEvalSeed)
+      throw std::invalid_argument("seed " + std::to_string(kEvalSeed) +
+                                  " is the evaluation seed: run it with --eval, never tune on it");
+    const std::string catalogue = get(a.opt, "catalogue", "main");
+    if (catalogue != "main" && catalogue != "novel")
+      throw std::invalid_argument("--catalogue must be main or novel, got '" + catalogue + "'");
+    const std::string items_path = catalogue == "main" ? robot_sim::Catalogue::default_path() : CHECKOUT_ROBOT_SIM_NOVEL_ITEMS;
+    const double contact_scale = to_double(a.opt, "contact-scale", 1.0);
+    nlohmann::json driver_json;
+    try {
+      driver_json = nlohmann::json::parse(get(a.opt, "driver-config", "{}"));
+    } catch (const std::exception& ex) {
+      throw std::invalid_argument(std::string("--driver-config is not JSON: ") + ex.what());
+    }
+    if (!driver_json.is_object()) throw std::invalid_argument("--driver-config must be a JSON object");
+    if (!driver_json.contains("noise_seed")) driver_json["noise_seed"] = seed;
+    if (!driver_json.contains("items")) driver_json["items"] = items_path;
+    if (a.opt.count("contact-scale")) driver_json["contact_scale"] = contact_scale;
+    const std::string driver_cfg = driver_json.dump();
+    const std::string title = std::string(eval ? "EVALUATION seed " : "work seed ") + std::to_string(seed) +
+                              ", catalogue " + catalogue + ", contact scale " +
+                              std::to_string(driver_json.value("contact_scale", 1.0)).substr(0, 4) +
+                              ", planner-config " + get(a.opt, "planner-config", "{}");
+    std::fprintf(stderr, "checkout-sim: %s\n", title.c_str());
     host::RobotDriver driver(host.load("robot_sim", CHECKOUT_KIND_ROBOT_DRIVER), driver_cfg);
     host::GraspPlanner planner(host.load(get(a.opt, "planner", "grasp_klingbeil"), CHECKOUT_KIND_GRASP_PLANNER),
                                get(a.opt, "planner-config", "{}"));
@@ -141,6 +197,7 @@ int main(int argc, char** argv) {
       ce.scenario = get(a.opt, "scenario", "single");
       ce.trials = to_int(a.opt, "trials", 50);
       ce.seed = seed;
+      ce.title = title;
       ce.json_path = get(a.opt, "json", "");
       ce.png_dir = get(a.opt, "png-dir", "");
       ce.ledger_path = get(a.opt, "ledger", (std::filesystem::temp_directory_path() /
@@ -148,7 +205,7 @@ int main(int argc, char** argv) {
       host::BarcodeReader reader(host.load(get(a.opt, "reader", "barcode_retail"), CHECKOUT_KIND_BARCODE_READER),
                                  get(a.opt, "reader-config", "{}"));
       ledger::Ledger ledger(ce.ledger_path);
-      const robot_sim::Catalogue cat = robot_sim::Catalogue::load(robot_sim::Catalogue::default_path());
+      const robot_sim::Catalogue cat = robot_sim::Catalogue::load(driver_json["items"].get<std::string>());
       for (const auto& it : cat.items()) ledger.upsert_product({it.gtin14, it.display_name, it.price_cents, "USD"});
       runner::Journal journal(ledger, nullptr);
       runner::RunnerConfig rc;
@@ -165,7 +222,7 @@ int main(int argc, char** argv) {
     }
     robot_sim::GraspExperiment e;
     const std::string item = get(a.opt, "item", "all");
-    const robot_sim::Catalogue cat = robot_sim::Catalogue::load(robot_sim::Catalogue::default_path());
+    const robot_sim::Catalogue cat = robot_sim::Catalogue::load(driver_json["items"].get<std::string>());
     if (item == "all") {
       for (const auto& it : cat.items()) e.items.push_back(it.name);
     } else {
@@ -174,6 +231,7 @@ int main(int argc, char** argv) {
     }
     e.trials = to_int(a.opt, "trials", 20);
     e.seed = seed;
+    e.title = title;
     e.attempts = std::max(1, to_int(a.opt, "attempts", 1));
     e.json_path = get(a.opt, "json", "");
     e.png_dir = get(a.opt, "png-dir", "");

@@ -1,5 +1,6 @@
 #include "grasp_experiment.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiment_report.h"
+#include "judge.h"
 
 namespace checkout::robot_sim {
 namespace {
@@ -41,7 +43,9 @@ int run_grasp_experiment(const GraspExperiment& e, host::RobotDriver& driver, ho
   nlohmann::json records = nlohmann::json::array();
   if (!e.png_dir.empty()) std::filesystem::create_directories(e.png_dir);
   ProgressBar bar(static_cast<int>(e.items.size()) * e.trials);
-  int done = 0, total_success = 0;
+  int done = 0, total_success = 0, disagreements = 0, believed_held = 0;
+  std::vector<std::string> disagreement_list;
+  std::vector<double> rotations;  // item-in-hand rotation of every lift that raised the item
   const auto wall0 = std::chrono::steady_clock::now();
   for (size_t ii = 0; ii < e.items.size(); ++ii) {
     const std::string& item = e.items[ii];
@@ -73,8 +77,22 @@ int run_grasp_experiment(const GraspExperiment& e, host::RobotDriver& driver, ho
         }
         const nlohmann::json status = nlohmann::json::parse(driver.status_json());
         at["status"] = status;
-        success = final_result == "HELD" && status["held"].is_object() && status["held"]["name"] == item;
-        failure = success ? "" : final_result;
+        // Believed: what the driver reported. True: the simulator's judge of the lift.
+        const bool believed = final_result == "HELD";
+        const nlohmann::json truth = status.contains("truth") ? status["truth"].value("lift", nlohmann::json()) : nlohmann::json();
+        const std::string true_result = truth.is_object() ? truth["outcome"].get<std::string>() : "NOT_LIFTED";
+        success = true_result == "HELD" && truth["item"] == item;
+        at["believed"] = final_result;
+        at["true"] = true_result;
+        if (truth.is_object() && truth["item"] == item && truth["rise_m"].get<double>() > 0.05)
+          rotations.push_back(truth["rotation_deg"].get<double>());
+        if (believed != success) {
+          ++disagreements;
+          disagreement_list.push_back(item + " #" + std::to_string(trial) + ": believed " + final_result + ", true " +
+                                      true_result);
+        }
+        believed_held += believed;
+        failure = success ? "" : (true_result == "NOT_LIFTED" ? final_result : true_result);
         if (!e.png_dir.empty() && a == 0) {
           char name[512];
           std::snprintf(name, sizeof(name), "%s/%s_%03d.png", e.png_dir.c_str(), item.c_str(), trial);
@@ -83,7 +101,7 @@ int run_grasp_experiment(const GraspExperiment& e, host::RobotDriver& driver, ho
         attempts.push_back(at);
         if (!success && a + 1 < e.attempts) {
           // Put down whatever came up before the next attempt.
-          if (status["held"].is_object()) driver.place_back();
+          if (status.contains("held") && status["held"].is_object()) driver.place_back();
         }
       }
       if (grasps.empty() && !e.png_dir.empty()) {
@@ -109,8 +127,23 @@ int run_grasp_experiment(const GraspExperiment& e, host::RobotDriver& driver, ho
   bar.update(done, "done");
   bar.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  print_table(stdout, "Grasp success (Table I protocol: single item, random pose, best grasp, lift 20 cm, hold 1 s)",
+  print_table(stdout,
+              "Grasp success (Table I protocol: single item, random pose, best grasp, lift 20 cm, hold 1 s; true "
+              "outcome = the simulator's judge)" +
+                  (e.title.empty() ? std::string() : "\n" + e.title),
               e.items, tallies);
+  std::printf("believed HELD (driver) %d, true HELD (judge) %d, disagreements %d\n", believed_held, total_success,
+              disagreements);
+  for (const std::string& d : disagreement_list) std::printf("  disagree: %s\n", d.c_str());
+  if (!rotations.empty()) {
+    std::sort(rotations.begin(), rotations.end());
+    auto q = [&](double f) { return rotations[static_cast<size_t>(f * (rotations.size() - 1))]; };
+    int over = 0;
+    for (double r : rotations) over += r > kMaxHeldRotationDeg;
+    std::printf("item-in-hand rotation over lift+hold (%zu lifts that raised the item): median %.2f, 90%% %.2f, "
+                "max %.1f deg; %d over %.0f deg\n",
+                rotations.size(), q(0.5), q(0.9), rotations.back(), over, kMaxHeldRotationDeg);
+  }
   std::printf("paper (Klingbeil et al. 2011, Table I): 91.6 +- 4.1 %% on 6 novel objects, 20 trials each\n");
   std::printf("wall time %.1f s for %d trials\n", wall, done);
   if (!e.json_path.empty()) {

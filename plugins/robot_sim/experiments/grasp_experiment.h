@@ -10,12 +10,14 @@
 namespace checkout::robot_sim {
 
 /// The paper's Table I protocol: one item on the table at a random pose, one depth
-/// frame, the planner's best grasp executed and lifted; success = still held after
-/// the lift and 1 s hold.
+/// frame, the planner's best grasp executed and lifted; success = the simulator's
+/// judge says HELD after the lift and 1 s hold (rose with the hand, turned at most
+/// kMaxHeldRotationDeg in it). What the driver reported is the "believed" column.
 struct GraspExperiment {
   std::vector<std::string> items;  ///< catalogue names
   int trials = 20;
-  uint64_t seed = 1;
+  uint64_t seed = 1;               ///< scene seeds: seed * 100003 + item index * 1000 + trial
+  std::string title;               ///< names the seeds and settings in the table's heading
   int attempts = 1;                ///< grasps tried per trial (next best after a failure)
   uint32_t top_n = 8;
   std::string json_path, png_dir;  ///< optional outputs

@@ -9,6 +9,8 @@
 #include "catalogue.h"
 #include "color_camera.h"
 #include "depth_camera.h"
+#include "ray_caster.h"
+#include "world.h"
 
 namespace checkout::robot_sim {
 namespace {
@@ -100,6 +102,32 @@ std::string decode_label_at(double yaw) {
 TEST(ColorCameraTest, FacingLabelDecodesAndEightyDegreesDoesNot) {
   EXPECT_EQ(decode_label_at(0.0), "8712561001939");
   EXPECT_EQ(decode_label_at(80.0 * M_PI / 180), "");
+}
+
+TEST(RayCasterTest, CompoundItemsAreSeenPartByPartWithTheLabelOnItsPart) {
+  const Catalogue cat = Catalogue::load(CHECKOUT_ROBOT_SIM_NOVEL_ITEMS);
+  World w(cat, {cat.index_of("mug")});
+  const double zc = 0.0475;  // standing on the table
+  w.set_item_pose(0, make_pose({0.6, 0, zc}, Eigen::Quaterniond::Identity()));
+  const std::vector<Primitive> prims = primitives_of(w);
+  int parts = 0, labelled = 0;
+  for (const Primitive& p : prims) {
+    if (p.part != Part::kItem) continue;
+    ++parts;
+    labelled += p.label != nullptr;
+  }
+  EXPECT_EQ(parts, 4);  // body and the handle's three bars
+  EXPECT_EQ(labelled, 1);
+  // Straight down onto the handle's outer bar: its top, 35 mm above the mug's centre.
+  Hit hit;
+  ASSERT_TRUE(cast_ray(prims, {0.66, 0, 0.5}, {0, 0, -1}, 1.0, &hit));
+  EXPECT_EQ(prims[hit.prim].item, 0);
+  EXPECT_NEAR(0.5 - hit.t, zc + 0.035, 1e-6);
+  // Sideways through the hole between handle and body: nothing.
+  EXPECT_FALSE(cast_ray(prims, {0.647, -0.5, zc}, {0, 1, 0}, 1.0, &hit));
+  // And through the body beside it: the mug.
+  ASSERT_TRUE(cast_ray(prims, {0.6, -0.5, zc}, {0, 1, 0}, 1.0, &hit));
+  EXPECT_NEAR(hit.t, 0.5 - 0.04, 1e-6);
 }
 
 }  // namespace

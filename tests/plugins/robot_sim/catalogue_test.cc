@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -27,6 +29,61 @@ TEST(CatalogueTest, ShippedCatalogueHasThePapersTenItems) {
     // Graspable by a 9 cm gripper in some direction.
     const double smallest = it.shape == Shape::kBox ? 2 * std::min({it.half[0], it.half[1], it.half[2]}) : 2 * it.half[0];
     EXPECT_LT(smallest, 0.085) << n;
+  }
+}
+
+TEST(CatalogueTest, NovelCatalogueIsDisjointAndHasCompoundObjects) {
+  const Catalogue main = Catalogue::load(Catalogue::default_path());
+  const Catalogue novel = Catalogue::load(CHECKOUT_ROBOT_SIM_NOVEL_ITEMS);
+  ASSERT_GE(novel.items().size(), 6u);
+  int compound = 0;
+  for (const Item& it : novel.items()) {
+    EXPECT_LT(main.index_of(it.name), 0) << it.name << " is in both catalogues";
+    for (const Item& m : main.items()) EXPECT_NE(m.gtin14, it.gtin14) << it.name;
+    compound += it.parts.size() > 1;
+    double mass = 0;
+    for (const ItemPart& p : it.parts) mass += p.mass_kg;
+    EXPECT_NEAR(mass, it.mass_kg, 1e-9) << it.name;
+  }
+  EXPECT_GE(compound, 3);
+  int main_compound = 0;
+  for (const Item& it : main.items()) main_compound += it.parts.size() > 1;
+  EXPECT_GE(main_compound, 3);
+}
+
+TEST(CatalogueTest, CompoundPartsPlaceAndTurnAndSizeTheBound) {
+  const auto path = std::filesystem::temp_directory_path() / "robot_sim_compound_items.json";
+  std::ofstream(path) << R"({"items": [{"name": "bottle", "shape": "compound", "parts": [
+      {"shape": "cylinder", "size_m": [0.06, 0.10]},
+      {"shape": "cylinder", "size_m": [0.02, 0.04], "pos_m": [0, 0, 0.07]},
+      {"shape": "capsule", "size_m": [0.01, 0.03], "pos_m": [0.04, 0, 0], "axis": "x"}],
+    "mass_kg": 0.3, "friction": 0.5, "color_rgb": [1, 2, 3], "gtin": "036000291452",
+    "symbology": "UPC-A", "label": {"face": "side", "part": 0}, "price_cents": 5}]})";
+  const Catalogue c = Catalogue::load(path.string());
+  const Item& b = c.find("bottle");
+  ASSERT_EQ(b.parts.size(), 3u);
+  EXPECT_EQ(b.shape, Shape::kCylinder);
+  EXPECT_TRUE(b.label.wrapped);
+  EXPECT_NEAR(b.bounding_radius(), 0.07 + std::hypot(0.01, 0.02), 1e-9);
+  // axis x: the capsule's own z axis turned onto the item's x axis.
+  const auto& q = b.parts[2].quat;
+  const Eigen::Vector3d z = Eigen::Quaterniond(q[0], q[1], q[2], q[3]) * Eigen::Vector3d::UnitZ();
+  EXPECT_NEAR(z.x(), 1.0, 1e-9);
+  EXPECT_GT(b.parts[0].mass_kg, b.parts[1].mass_kg);
+}
+
+TEST(CatalogueTest, CompoundErrorsNameTheField) {
+  const auto path = std::filesystem::temp_directory_path() / "robot_sim_bad_compound.json";
+  std::ofstream(path) << R"({"items": [{"name": "lump", "shape": "compound", "parts": [
+      {"shape": "box", "size_m": [0.06, 0.05, 0.04]}, {"shape": "box", "size_m": [0.02, 0.02, 0.02]}],
+    "mass_kg": 0.3, "friction": 0.5, "color_rgb": [1, 2, 3], "gtin": "036000291452",
+    "symbology": "UPC-A", "label": {"face": "+x", "part": 5}, "price_cents": 5}]})";
+  try {
+    Catalogue::load(path.string());
+    FAIL() << "accepted a label on a part that does not exist";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("label.part"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("lump"), std::string::npos) << e.what();
   }
 }
 
