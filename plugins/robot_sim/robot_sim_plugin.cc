@@ -27,7 +27,14 @@ struct Driver : sdk::Instance {
   }
 };
 
-void fill(checkout_grasp_outcome* out, const Outcome& o) {
+// The simulator's own verdict names items from its true state; with hide_truth
+// the host gets none of it and judges from gripper_signals.
+void fill(checkout_grasp_outcome* out, const Outcome& o, const SimRobot& robot) {
+  if (robot.hides_truth()) {
+    out->result = CHECKOUT_GRASP_UNJUDGED;
+    sdk::copy_cstr(out->message, sizeof(out->message), "");
+    return;
+  }
   out->result = static_cast<int32_t>(o.result);
   sdk::copy_cstr(out->message, sizeof(out->message), o.message);
 }
@@ -72,7 +79,7 @@ checkout_status execute_grasp(void* self, const checkout_grasp* grasp, checkout_
     cmd.pose = pose_of(grasp->pose);
     cmd.spread = grasp->spread;
     cmd.grasp_depth = grasp->grasp_depth;
-    fill(out, d.robot.execute_grasp(cmd));
+    fill(out, d.robot.execute_grasp(cmd), d.robot);
     d.report("execute_grasp", t0);
     return CHECKOUT_OK;
   });
@@ -83,7 +90,7 @@ checkout_status lift(void* self, checkout_grasp_outcome* out) {
     if (!out) throw sdk::InvalidInput("lift: out is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    fill(out, d.robot.lift());
+    fill(out, d.robot.lift(), d.robot);
     d.report("lift", t0);
     return CHECKOUT_OK;
   });
@@ -95,7 +102,7 @@ checkout_status present(void* self, double wrist_angle, int32_t flipped, checkou
     if (!image || !held) throw sdk::InvalidInput("present: image or held is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    fill(held, d.robot.present(wrist_angle, flipped != 0, &d.image));
+    fill(held, d.robot.present(wrist_angle, flipped != 0, &d.image), d.robot);
     image->width = d.image.width;
     image->height = d.image.height;
     image->stride = d.image.width * 3;
@@ -111,7 +118,7 @@ checkout_status place_back(void* self, checkout_grasp_outcome* out) {
     if (!out) throw sdk::InvalidInput("place_back: out is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    fill(out, d.robot.place_back());
+    fill(out, d.robot.place_back(), d.robot);
     d.report("place_back", t0);
     return CHECKOUT_OK;
   });
@@ -130,7 +137,12 @@ checkout_status drop_in_bag(void* self) {
 checkout_status table_empty(void* self, int32_t* empty) {
   return guard(self, [&] {
     if (!empty) throw sdk::InvalidInput("table_empty: empty is NULL");
-    *empty = self_as<Driver>(self).robot.table_empty() ? 1 : 0;
+    auto& d = self_as<Driver>(self);
+    if (d.robot.hides_truth()) {
+      d.last_error = "table_empty: hidden (hide_truth); a robot sees the table in its depth frame";
+      return CHECKOUT_ERR_UNSUPPORTED;
+    }
+    *empty = d.robot.table_empty() ? 1 : 0;
     return CHECKOUT_OK;
   });
 }
@@ -149,6 +161,30 @@ checkout_status reset_scene(void* self, const char* scene_json) {
   });
 }
 
+checkout_status gripper_signals(void* self, checkout_gripper_signals* out) {
+  return guard(self, [&] {
+    if (!out) throw sdk::InvalidInput("gripper_signals: out is NULL");
+    const GripperSignals& g = self_as<Driver>(self).robot.signals();
+    *out = checkout_gripper_signals{};
+    out->measured = CHECKOUT_SIGNAL_OPENING | CHECKOUT_SIGNAL_EFFORT | CHECKOUT_SIGNAL_PADS |
+                    CHECKOUT_SIGNAL_WRIST;
+    out->opening_m = g.opening;
+    out->opening_min_m = g.opening_min;
+    out->effort_n = g.effort;
+    out->effort_min_n = g.effort_min;
+    for (int k = 0; k < 2; ++k) {
+      out->pad_force_n[k] = g.pad[k];
+      out->pad_force_min_n[k] = g.pad_min[k];
+    }
+    for (int k = 0; k < 3; ++k) out->wrist_force_n[k] = g.wrist[k];
+    out->wrist_force_max_n = g.wrist_max;
+    out->motion_fault = g.motion_fault ? 1 : 0;
+    sdk::copy_cstr(out->motion_fault_message, sizeof out->motion_fault_message,
+                   g.motion_fault_message);
+    return CHECKOUT_OK;
+  });
+}
+
 const char* status_json(void* self) {
   auto& d = self_as<Driver>(self);
   try {
@@ -163,8 +199,9 @@ void* create(const char* config, char* error, size_t capacity) {
   return sdk::create_guarded<Driver>(config, error, capacity);
 }
 
-const checkout_robot_driver_ops kOps = {capture_scene, execute_grasp, lift, present, place_back,
-                                        drop_in_bag, table_empty, reset_scene, status_json};
+const checkout_robot_driver_ops kOps = {capture_scene, execute_grasp,  lift,        present,
+                                        place_back,    drop_in_bag,    table_empty, reset_scene,
+                                        status_json,   gripper_signals};
 
 const checkout_plugin kPlugin = {CHECKOUT_ABI_MAJOR, CHECKOUT_ABI_MINOR, sizeof(checkout_plugin),
                                  CHECKOUT_KIND_ROBOT_DRIVER, "robot_sim", "0.1.0", create,

@@ -38,6 +38,58 @@ double lowest_z(const Eigen::Isometry3d& hand, double gap) {
   return z;
 }
 
+bool is_hand(Part p) { return p == Part::kPalm || p == Part::kPadLeft || p == Part::kPadRight; }
+
+// Net contact force on the hand (palm and pads) from everything else, base frame:
+// what a wrist force sensor reads once the hand's own weight is compensated.
+Eigen::Vector3d hand_force(const World& w) {
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  const mjData* d = w.data();
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    const bool h1 = is_hand(w.part_of_geom(con.geom1)), h2 = is_hand(w.part_of_geom(con.geom2));
+    if (h1 == h2) continue;
+    mjtNum f[6];
+    mj_contactForce(w.model(), d, c, f);
+    // f is in the contact frame (rows: normal from geom1 to geom2, two tangents)
+    // and acts on geom2.
+    Eigen::Vector3d on2 = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k)
+      on2 += f[k] * Eigen::Vector3d(con.frame[3 * k], con.frame[3 * k + 1], con.frame[3 * k + 2]);
+    total += h2 ? on2 : -on2;
+  }
+  return total;
+}
+
+// Normal force on each pad's inner face from anything but the hand: a fingertip
+// pressure array summed. [0] = the finger on the hand's -y side, [1] = +y.
+void pad_forces(const World& w, double out[2]) {
+  out[0] = out[1] = 0;
+  const mjData* d = w.data();
+  const Eigen::Isometry3d to_hand = w.hand_pose().inverse();
+  const double inner = w.gap() / 2 + layout::kPadThickness / 2;
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    for (int side = 0; side < 2; ++side) {
+      const int pad = w.pad_geom(side == 0 ? 1 : 0);  // pad_geom(1) is the -y finger
+      if (con.geom1 != pad && con.geom2 != pad) continue;
+      if (is_hand(w.part_of_geom(con.geom1 == pad ? con.geom2 : con.geom1))) continue;
+      const Eigen::Vector3d at = to_hand * Eigen::Vector3d(con.pos[0], con.pos[1], con.pos[2]);
+      if (std::abs(at.y()) > inner) continue;
+      mjtNum f[6];
+      mj_contactForce(w.model(), d, c, f);
+      out[side] += std::max(0.0, static_cast<double>(f[0]));
+    }
+  }
+}
+
+double finger_effort(const World& w) {
+  const mjData* d = w.data();
+  double e = 0;
+  for (int a = 0; a < w.model()->nu && a < 2; ++a) e += std::abs(d->actuator_force[a]);
+  return w.model()->nu >= 2 ? e / 2 : e;
+}
+
 std::string item_json_name(const World& w, int i) {
   return nlohmann::json{{"name", w.item(i).name}, {"gtin", w.item(i).gtin14}}.dump();
 }
@@ -70,6 +122,7 @@ SimConfig SimConfig::parse(const std::string& text) {
     c.color_noise = j.value("color_noise", c.color_noise);
     c.noise_seed = j.value("noise_seed", c.noise_seed);
     c.items_path = j.value("items", c.items_path);
+    c.hide_truth = j.value("hide_truth", c.hide_truth);
   } catch (const std::exception& e) {
     throw std::invalid_argument(std::string("robot_sim config: wrong type: ") + e.what());
   }
@@ -124,6 +177,88 @@ void SimRobot::reset_scene(const SceneSpec& spec) {
     fault_ = "physics went unstable while building the scene";
     throw sdk::Fault(*fault_);
   }
+  last_truth_ = {};
+  begin_signals(false);  // what the sensors read with the hand at home
+}
+
+void SimRobot::run(int n) {
+  for (int k = 0; k < n; ++k) {
+    world_->step();
+    sample_signals();
+  }
+}
+
+void SimRobot::begin_signals(bool hold) {
+  track_hold_ = false;
+  track_wrist_ = false;
+  wrist_samples_ = 0;
+  signals_.motion_fault = false;
+  signals_.motion_fault_message.clear();
+  signals_.wrist_max = 0;
+  sample_signals();
+  signals_.opening_min = signals_.opening;
+  signals_.effort_min = signals_.effort;
+  for (int s = 0; s < 2; ++s) signals_.pad_min[s] = signals_.pad[s];
+  track_hold_ = hold;
+}
+
+void SimRobot::sample_signals() {
+  GripperSignals& g = signals_;
+  g.opening = world_->gap();
+  g.effort = finger_effort(*world_);
+  pad_forces(*world_, g.pad);
+  g.wrist = hand_force(*world_);
+  if (track_hold_) {
+    g.opening_min = std::min(g.opening_min, g.opening);
+    g.effort_min = std::min(g.effort_min, g.effort);
+    for (int s = 0; s < 2; ++s) g.pad_min[s] = std::min(g.pad_min[s], g.pad[s]);
+  }
+  if (track_wrist_) {
+    // Sustained over 5 steps (10 ms): a single-step impulse is not a collision.
+    wrist_window_[wrist_samples_++ % 5] = g.wrist.norm();
+    if (wrist_samples_ >= 5)
+      g.wrist_max = std::max(g.wrist_max, *std::min_element(wrist_window_, wrist_window_ + 5));
+  }
+}
+
+Outcome SimRobot::judged(Outcome o) {
+  last_truth_ = o;
+  return o;
+}
+
+SimTruth SimRobot::truth() const {
+  SimTruth t;
+  t.last_result = last_truth_.result;
+  t.last_message = last_truth_.message;
+  t.held = held_ >= 0 ? world_->item(held_).name : "";
+  for (int i = 0; i < world_->num_items(); ++i)
+    if (!world_->parked(i) && i != held_) t.on_table.push_back(world_->item(i).name);
+  t.bagged = bagged_names_;
+  t.lost = lost_names_;
+  return t;
+}
+
+bool SimRobot::descend_until_contact(const Eigen::Isometry3d& target, double speed, double rise_n) {
+  const Eigen::Isometry3d start = world_->hand_target();
+  const double base_z = hand_force(*world_).z();
+  const double dist = (target.translation() - start.translation()).norm();
+  const double dt = world_->model()->opt.timestep;
+  const int steps = std::max(1, static_cast<int>(std::ceil(dist / speed / dt)));
+  int hits = 0;
+  for (int k = 1; k <= steps; ++k) {
+    const double tau = double(k) / steps;
+    Eigen::Isometry3d now = start;
+    now.translation() = start.translation() + tau * (target.translation() - start.translation());
+    world_->set_hand_target(now);
+    world_->step();
+    sample_signals();
+    hits = signals_.wrist.z() - base_z > rise_n ? hits + 1 : 0;
+    if (hits >= 5) {
+      world_->set_hand_target(world_->hand_pose());
+      return true;
+    }
+  }
+  return false;
 }
 
 void SimRobot::check_stable(const char* op) {
@@ -164,6 +299,7 @@ void SimRobot::move_hand(const Eigen::Isometry3d& target, double speed, double m
     const Eigen::Isometry3d now = make_pose(start.translation() + s * (target.translation() - start.translation()), q0.slerp(s, q1));
     world_->set_hand_target(now);
     world_->step();
+    sample_signals();
     if (max_force_n <= 0) continue;
     bool palm = false;
     std::string what;
@@ -176,6 +312,13 @@ void SimRobot::move_hand(const Eigen::Isometry3d& target, double speed, double m
       s.precision(3);
       s << what << ", hand " << lag * 1000 << " mm behind its target";
       block_reason_ = s.str();
+      // What a driver can say: its force limit or tracking error, not what it hit.
+      std::ostringstream sensed;
+      sensed.precision(3);
+      sensed << "stopped on contact: " << f << " N on the hand, " << lag * 1000
+             << " mm behind its target";
+      signals_.motion_fault = true;
+      signals_.motion_fault_message = sensed.str();
       world_->set_hand_target(world_->hand_pose());
       return;
     }
@@ -184,7 +327,13 @@ void SimRobot::move_hand(const Eigen::Isometry3d& target, double speed, double m
 
 Outcome SimRobot::execute_grasp(const GraspCommand& g) {
   using namespace layout;
-  if (held_ >= 0) throw sdk::Fault("execute_grasp: the hand still holds " + world_->item(held_).name);
+  begin_signals(false);
+  // A grasp starts with an open hand: closed on something (two items judged at the
+  // last close, say), the fingers open where they are before the hand moves.
+  if (std::max(signals_.pad[0], signals_.pad[1]) >= 0.3) {
+    open_gripper(kMaxOpening);
+    settle(*world_, 0.5);
+  }
   const Eigen::Matrix3d R = g.pose.linear();
   if (!(R.transpose() * R).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || R.determinant() < 0)
     throw sdk::InvalidInput("execute_grasp: grasp orientation is not a rotation");
@@ -192,7 +341,14 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
     throw sdk::InvalidInput("execute_grasp: grasp position, spread or depth not finite and >= 0");
   const Eigen::Vector3d a = R.col(0);
   grasped_mask_ = 0;
-  if (a.z() > 0.2) return {GraspResult::kCollision, "approach from below the table surface is unreachable"};
+  held_ = -1;
+  auto fault = [&](const std::string& why) {
+    signals_.motion_fault = true;
+    signals_.motion_fault_message = why;
+    sample_signals();
+    return judged({GraspResult::kCollision, why});
+  };
+  if (a.z() > 0.2) return fault("approach from below the table surface is unreachable");
   // The planner's hand model (grasp_klingbeil's tip_overshoot, finger_clearance):
   // fingertips 5 mm past the contacts, fingers opened past the spread.
   const double gap_open = std::clamp(g.spread + 0.02, 0.03, kMaxOpening);
@@ -216,16 +372,29 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
     const bool hb = pb == Part::kPalm || pb == Part::kPadLeft || pb == Part::kPadRight;
     if (ha != hb && con.dist < -0.001) {
       go_home();
-      return {GraspResult::kCollision, "pre-grasp pose is inside the scene"};
+      return fault("pre-grasp pose is inside the scene");
     }
   }
+  // The grasp's own estimate of where the item will sit in the hand: the planned
+  // contact midpoint, in the hand frame as executed (after any back-off above).
+  grip_in_hand_ = hand.inverse() * g.pose.translation();
+  grip_spread_ = g.spread;
+  grasp_xy_ = g.pose.translation();
+  grasp_approach_ = a;
   bool blocked = false;
+  track_wrist_ = true;
   move_hand(hand, 0.15, 25.0, &blocked);
+  track_wrist_ = false;
   if (blocked) {
+    const GripperSignals approach = signals_;
     move_hand(pre, 0.2, 0, &blocked);
     go_home();
     settle(*world_, 1.0);
-    return {GraspResult::kCollision, "blocked on approach: " + block_reason_};
+    sample_signals();
+    signals_.motion_fault = true;
+    signals_.motion_fault_message = approach.motion_fault_message;
+    signals_.wrist_max = approach.wrist_max;
+    return judged({GraspResult::kCollision, "blocked on approach: " + block_reason_});
   }
   world_->set_grip(0, config_.grip_force_n);
   double last = world_->gap();
@@ -234,6 +403,10 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
     calm = std::abs(world_->gap() - last) < 2e-6 ? calm + 1 : 0;
     last = world_->gap();
   }
+  sample_signals();
+  signals_.opening_min = signals_.opening;
+  signals_.effort_min = signals_.effort;
+  for (int k = 0; k < 2; ++k) signals_.pad_min[k] = signals_.pad[k];
   unsigned left = 0, right = 0;
   world_->pad_contacts(0.3, &left, &right);
   const double gap = world_->gap();
@@ -242,7 +415,7 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
   msg.precision(3);
   if (gap < 0.003 || (left | right) == 0) {
     msg << "fingers closed on nothing (gap " << gap * 1000 << " mm)";
-    return {GraspResult::kMissed, msg.str()};
+    return judged({GraspResult::kMissed, msg.str()});
   }
   grasped_mask_ = left | right;
   const unsigned both = left & right;
@@ -250,15 +423,13 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
     msg << "fingers closed on two items";
     for (int i = 0; i < world_->num_items(); ++i)
       if (grasped_mask_ & (1u << i)) msg << ' ' << world_->item(i).name;
-    return {GraspResult::kTwoItems, msg.str()};
+    return judged({GraspResult::kTwoItems, msg.str()});
   }
   if (both == 0) {
     msg << "only one finger touches the item (gap " << gap * 1000 << " mm)";
-    return {GraspResult::kMissed, msg.str()};
+    return judged({GraspResult::kMissed, msg.str()});
   }
   const int it = std::countr_zero(both);
-  grasp_xy_ = world_->item_pose(it).translation();
-  grasp_approach_ = a;
   // How far the pads' centre line passes from the centre of mass: the lever of the
   // gravity torque the pads' friction must hold on the lift.
   Eigen::Vector3d com = world_->item_pose(it).translation() - g.pose.translation();
@@ -269,7 +440,7 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
   const double lever = com.norm();
   msg << "closed on " << world_->item(it).name << " at " << gap * 1000 << " mm, " << lever * 1000
       << " mm from its centre";
-  return {GraspResult::kHeld, msg.str()};
+  return judged({GraspResult::kHeld, msg.str()});
 }
 
 int SimRobot::find_held(unsigned* in_hand) const {
@@ -281,18 +452,22 @@ int SimRobot::find_held(unsigned* in_hand) const {
 }
 
 Outcome SimRobot::lift() {
-  if (grasped_mask_ == 0) return {GraspResult::kMissed, "lift: the gripper closed on nothing"};
+  begin_signals(true);
   const int n = world_->num_items();
   std::vector<double> z0(n);
   for (int i = 0; i < n; ++i) z0[i] = world_->item_pose(i).translation().z();
-  const int main_item = std::countr_zero(grasped_mask_);
-  const Eigen::Isometry3d rel0 = world_->hand_pose().inverse() * world_->item_pose(main_item);
+  const int main_item = grasped_mask_ ? std::countr_zero(grasped_mask_) : -1;
+  const Eigen::Isometry3d rel0 = main_item >= 0
+                                     ? world_->hand_pose().inverse() * world_->item_pose(main_item)
+                                     : Eigen::Isometry3d::Identity();
   Eigen::Isometry3d up = world_->hand_target();
   up.translation().z() += 0.20;
   bool blocked = false;
-  // 20 cm in 1.5 s (peak 0.53 m/s^2, a PR2-like pace), then hold 1 s.
+  // 20 cm in 1.5 s (peak 0.53 m/s^2, a PR2-like pace), then hold 1 s. The driver
+  // lifts whatever the runner judged held; only the truth below knows better.
   move_hand(up, 0.2 / 1.5, 0, &blocked);
-  world_->step(500);
+  run(500);
+  if (main_item < 0) return judged({GraspResult::kMissed, "lift: the gripper closed on nothing"});
   // Up with the hand: pinched by both pads, or risen with it (a long item may pivot
   // between the pads and hang, so its centre rises less than the hand).
   unsigned pinched = 0;
@@ -308,43 +483,46 @@ Outcome SimRobot::lift() {
     held_ = -1;
     settle(*world_, 1.5);
     msg << world_->item(main_item).name << " slipped out during the lift";
-    return {GraspResult::kSlipped, msg.str()};
+    return judged({GraspResult::kSlipped, msg.str()});
   }
   held_ = between >= 0 ? between : lifted.front();
   if (lifted.size() >= 2) {
     msg << "lifted " << lifted.size() << " items:";
     for (int i : lifted) msg << ' ' << world_->item(i).name;
-    return {GraspResult::kTwoItems, msg.str()};
+    return judged({GraspResult::kTwoItems, msg.str()});
   }
   if (between < 0) {
     // Risen but no longer pinched: it rests on something the hand carries (a finger).
     held_ = -1;
     msg << world_->item(lifted.front()).name << " lost the grip during the lift";
     settle(*world_, 1.5);
-    return {GraspResult::kSlipped, msg.str()};
+    return judged({GraspResult::kSlipped, msg.str()});
   }
   const Eigen::Isometry3d rel1 = world_->hand_pose().inverse() * world_->item_pose(held_);
   msg << "holding " << world_->item(held_).name << ", slip "
       << (rel1.translation() - rel0.translation()).norm() * 1000 << " mm";
-  return {GraspResult::kHeld, msg.str()};
+  return judged({GraspResult::kHeld, msg.str()});
 }
 
 Outcome SimRobot::present(double wrist_angle, bool flipped, ColorImage* image) {
   if (!std::isfinite(wrist_angle)) throw sdk::InvalidInput("present: wrist_angle is not finite");
-  Outcome out{GraspResult::kHeld, ""};
+  begin_signals(true);
+  Outcome out{GraspResult::kHeld, held_ >= 0 ? "holding " + world_->item(held_).name : ""};
+  // The grasp point (not the item's true centre) goes to the camera's focus.
+  const Eigen::Matrix3d base =
+      flipped ? frame(-Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()) : kDown;
+  const Eigen::Matrix3d rot =
+      base * Eigen::AngleAxisd(wrist_angle, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+  target.linear() = rot;
+  target.translation() = layout::kPresentPoint - rot * grip_in_hand_;
+  bool blocked = false;
+  move_hand(target, 0.3, 0, &blocked);
+  run(150);
+  check_stable("present");
   if (held_ < 0) {
     out = {GraspResult::kSlipped, "nothing in the hand"};
   } else {
-    const Eigen::Vector3d c_h = world_->hand_pose().inverse() * world_->item_pose(held_).translation();
-    const Eigen::Matrix3d base = flipped ? frame(-Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()) : kDown;
-    const Eigen::Matrix3d rot = base * Eigen::AngleAxisd(wrist_angle, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
-    target.linear() = rot;
-    target.translation() = layout::kPresentPoint - rot * c_h;
-    bool blocked = false;
-    move_hand(target, 0.3, 0, &blocked);
-    world_->step(150);
-    check_stable("present");
     unsigned mask = 0;
     const int now = find_held(&mask);
     if (now != held_) {
@@ -361,87 +539,98 @@ Outcome SimRobot::present(double wrist_angle, bool flipped, ColorImage* image) {
                                                  : " slipped during rotation onto the table")};
     }
   }
+  sample_signals();
   color_.render(primitives_of(*world_), noise_rng_, image);
-  return out;
+  return judged(out);
+}
+
+// The hand's lowest point may not go below `clearance` above the table.
+static void keep_above_table(Eigen::Isometry3d* hand, double gap, double clearance) {
+  const double low = lowest_z(*hand, gap);
+  if (low < clearance) hand->translation().z() += clearance - low;
 }
 
 Outcome SimRobot::place_back() {
-  if (held_ < 0) return {GraspResult::kSlipped, "place_back: nothing in the hand"};
-  const int it = held_;
+  begin_signals(false);
+  // Where the item is and how big it is are unknown to a robot: carry the grasp
+  // point back over the spot it was picked from, turned a quarter turn about the
+  // closing axis so it lands on another face, and lower it until the wrist feels
+  // the table take the load.
   const Eigen::Isometry3d hand_now = world_->hand_pose();
-  const Eigen::Isometry3d rel = hand_now.inverse() * world_->item_pose(it);
   Eigen::Vector3d y0 = hand_now.linear().col(1);
   y0.z() = 0;
   if (y0.norm() < 0.2) y0 = Eigen::Vector3d::UnitY();
   y0.normalize();
-  // Turn the item a quarter turn about the closing axis so it lands on another face.
   Eigen::Matrix3d rot;
   if (std::abs(grasp_approach_.z()) > 0.7) rot = frame(Eigen::Vector3d::UnitZ().cross(y0), y0);
   else rot = frame(-Eigen::Vector3d::UnitZ(), y0);
-  const Eigen::Matrix3d item_rot = rot * rel.linear();
-  const double ext = support(world_->item(it), item_rot, Eigen::Vector3d::UnitZ());
-  Eigen::Isometry3d hand = Eigen::Isometry3d::Identity();
-  hand.linear() = rot;
-  hand.translation() = Eigen::Vector3d(grasp_xy_.x(), grasp_xy_.y(), ext + 0.012) - rot * rel.translation();
-  const double low = lowest_z(hand, world_->gap());
-  if (low < 0.004) hand.translation().z() += 0.004 - low;
-  Eigen::Isometry3d above = hand;
-  above.translation().z() += 0.15;
+  Eigen::Isometry3d low = Eigen::Isometry3d::Identity();
+  low.linear() = rot;
+  low.translation() = Eigen::Vector3d(grasp_xy_.x(), grasp_xy_.y(), 0) - rot * grip_in_hand_;
+  keep_above_table(&low, world_->gap(), 0.004);
+  Eigen::Isometry3d above = low;
+  above.translation().z() = std::max(above.translation().z(), 0.0) + 0.25;
   bool blocked = false;
   move_hand(above, 0.3, 0, &blocked);
-  move_hand(hand, 0.15, 30.0, &blocked);
+  descend_until_contact(low, 0.10, 2.0);
   open_gripper(layout::kMaxOpening);
   world_->step(100);
   Eigen::Isometry3d back = world_->hand_target();
   back.translation() -= 0.08 * rot.col(0);
   back.translation().z() += 0.05;
+  const int it = held_;
   held_ = -1;
   move_hand(back, 0.2, 0, &blocked);
   go_home();
   settle(*world_, 2.0);
   check_stable("place_back");
+  sample_signals();
+  if (it < 0) return judged({GraspResult::kSlipped, "place_back: nothing in the hand"});
   if (world_->parked(it)) {
     ++lost_;
     lost_names_.push_back(world_->item(it).name);
-    return {GraspResult::kSlipped, world_->item(it).name + " fell off the table while placed back"};
+    return judged(
+        {GraspResult::kSlipped, world_->item(it).name + " fell off the table while placed back"});
   }
-  return {GraspResult::kHeld, "placed " + world_->item(it).name + " back turned 90 deg"};
+  return judged({GraspResult::kHeld, "placed " + world_->item(it).name + " back turned 90 deg"});
 }
 
 void SimRobot::drop_in_bag() {
-  if (held_ < 0) throw sdk::Fault("drop_in_bag: the gripper holds nothing");
+  begin_signals(true);
+  if (signals_.opening <= 0.004 || std::min(signals_.pad[0], signals_.pad[1]) < 0.3)
+    throw sdk::Fault("drop_in_bag: the gripper holds nothing (pads not pressed)");
   const int it = held_;
-  const Eigen::Isometry3d rel = world_->hand_pose().inverse() * world_->item_pose(it);
   Eigen::Isometry3d t = world_->hand_target();
   t.translation().z() = std::max(t.translation().z(), 0.30);
   bool blocked = false;
   move_hand(t, 0.3, 0, &blocked);
+  // The grasp point over the bag, 40 cm up, then down until the wrist feels the
+  // bag's floor (or what lies in it) or the hand is 3 cm above the floor: dropped
+  // from above the rim, a bouncy item can land beside the bag.
   const Eigen::Matrix3d rot = t.linear();
-  t.translation() = layout::kBagCentre + Eigen::Vector3d(0, 0, 0.40) - rot * rel.translation();
+  t.translation() = layout::kBagCentre + Eigen::Vector3d(0, 0, 0.40) - rot * grip_in_hand_;
   move_hand(t, 0.3, 0, &blocked);
-  // Lower the item into the bag, its bottom 2 cm above the floor, before letting
-  // go: dropped from above the rim, a bouncy item can land beside the bag.
-  const double ext = support(world_->item(it), rot * rel.linear(), Eigen::Vector3d::UnitZ());
   Eigen::Isometry3d inside = t;
-  inside.translation().z() -= 0.40 - (ext + 0.02);
-  move_hand(inside, 0.2, 0, &blocked);
-  unsigned mask = 0;
-  if (find_held(&mask) != it) {
+  inside.translation().z() -= 0.40;
+  keep_above_table(&inside, world_->gap(), layout::kBagCentre.z() + 0.03);
+  descend_until_contact(inside, 0.2, 2.0);
+  // The pads tell whether anything is still in the hand before it opens.
+  if (signals_.opening_min <= 0.004 || std::min(signals_.pad_min[0], signals_.pad_min[1]) < 0.3) {
     held_ = -1;
     go_home();
     settle(*world_, 2.0);
-    if (world_->parked(it)) {
+    if (it >= 0 && world_->parked(it)) {
       ++lost_;
       lost_names_.push_back(world_->item(it).name);
     }
-    throw sdk::Fault("drop_in_bag: " + world_->item(it).name + " slipped out of the hand on the way to the bag");
+    throw sdk::Fault("drop_in_bag: the hand lost its grip on the way to the bag (pads released)");
   }
+  track_hold_ = false;
   open_gripper(layout::kMaxOpening);
   world_->step(400);
   check_stable("drop_in_bag");
   held_ = -1;
   const Eigen::Vector3d& b = layout::kBagCentre;
-  bool in_bag = false;
   for (int i = 0; i < world_->num_items(); ++i) {
     if (world_->parked(i)) continue;
     const Eigen::Vector3d p = world_->item_pose(i).translation();
@@ -449,19 +638,20 @@ void SimRobot::drop_in_bag() {
       world_->park_item(i);
       ++bagged_;
       bagged_names_.push_back(world_->item(i).name);
-      in_bag = in_bag || i == it;
     }
   }
   move_hand(t, 0.3, 0, &blocked);
   go_home();
-  if (!in_bag) {
+  // An item that missed the bag is the simulator's knowledge, not the robot's: the
+  // experiment judges it from truth(); the runner learns of it from the next frame.
+  if (it >= 0 && !world_->parked(it)) {
     settle(*world_, 1.0);
     if (world_->parked(it)) {
       ++lost_;
       lost_names_.push_back(world_->item(it).name);
     }
-    throw sdk::Fault("drop_in_bag: " + world_->item(it).name + " missed the bag");
   }
+  sample_signals();
 }
 
 bool SimRobot::table_empty() const {
@@ -477,6 +667,9 @@ std::string SimRobot::status_json() const {
   j["seed"] = spec_.seed;
   j["sim_time_s"] = sim_time();
   j["grip_force_n"] = config_.grip_force_n;
+  j["hide_truth"] = config_.hide_truth;
+  if (config_.hide_truth) return j.dump();
+  j["last_outcome"] = {{"result", to_string(last_truth_.result)}, {"message", last_truth_.message}};
   j["held"] = held_ >= 0 ? nlohmann::json::parse(item_json_name(*world_, held_)) : nlohmann::json(nullptr);
   j["on_table"] = nlohmann::json::array();
   for (int i = 0; i < world_->num_items(); ++i)

@@ -5,6 +5,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "color_camera.h"
 #include "depth_camera.h"
@@ -30,13 +31,42 @@ struct GraspCommand {
   double grasp_depth = 0.02;  ///< slice of the item toward the palm
 };
 
+/// What the gripper's and wrist's sensors measured in the last motion operation
+/// (checkout_gripper_signals in plugin.h, same meaning and units). Pad 0 is the
+/// finger on the gripper frame's -y side (a grasp's contact[0]), pad 1 on +y.
+struct GripperSignals {
+  double opening = 0, opening_min = 0;              ///< pad gap, m
+  double effort = 0, effort_min = 0;                ///< finger actuator force, N per finger
+  double pad[2]{}, pad_min[2]{};                    ///< normal force on each pad's inner face, N
+  Eigen::Vector3d wrist = Eigen::Vector3d::Zero();  ///< contact force on the hand, base frame, N
+  double wrist_max = 0;       ///< largest sustained |wrist| during the tracked motion, N
+  bool motion_fault = false;  ///< the driver stopped the motion itself
+  std::string motion_fault_message;
+};
+
+/// The simulator's true state, for judging outcomes in experiments; never for the
+/// runner (the plugin ABI carries it only in status_json, and not at all with
+/// hide_truth).
+struct SimTruth {
+  GraspResult last_result =
+      GraspResult::kHeld;    ///< truth verdict of the last execute_grasp / lift / present
+  std::string last_message;  ///< what really happened, naming items
+  std::string held;          ///< name of the item pinched between the pads, or ""
+  std::vector<std::string> on_table, bagged, lost;
+};
+
 struct SimConfig {
   double grip_force_n = 40.0;  ///< finger force limit
   bool depth_noise = true;
   bool color_noise = true;
   uint64_t noise_seed = 7;
   std::string items_path;      ///< empty = Catalogue::default_path()
-  /// Parses {"grip_force_n", "depth_noise", "color_noise", "noise_seed", "items"}.
+  /// The plugin hides every piece of simulator truth: outcomes are
+  /// CHECKOUT_GRASP_UNJUDGED with no item names, status_json has no item lists,
+  /// table_empty is unsupported. The physics is the same either way.
+  bool hide_truth = false;
+  /// Parses {"grip_force_n", "depth_noise", "color_noise", "noise_seed", "items",
+  /// "hide_truth"}.
   /// @throws std::invalid_argument naming the bad field.
   static SimConfig parse(const std::string& json);
 };
@@ -64,8 +94,14 @@ class SimRobot {
   Outcome place_back();
   /// Drops the held item into the bag. @throws sdk::Fault when the hand is empty.
   void drop_in_bag();
-  /// No item left on the table (held items count as not on the table).
+  /// Truth, for experiments: no item left on the table (held items count as not
+  /// on the table).
   bool table_empty() const;
+  /// What the sensors measured in the last motion operation.
+  const GripperSignals& signals() const { return signals_; }
+  /// The true state and the true verdict of the last grasp step, for judging.
+  SimTruth truth() const;
+  bool hides_truth() const { return config_.hide_truth; }
   std::string status_json() const;
 
   World& world() { return *world_; }
@@ -80,6 +116,18 @@ class SimRobot {
 
  private:
   void move_hand(const Eigen::Isometry3d& target, double speed, double max_force_n, bool* blocked);
+  /// Moves toward `target` until the wrist force along +z rises `rise_n` above its
+  /// value at the start (what is carried touched down), a force-guarded move.
+  /// @returns true when it stopped on contact.
+  bool descend_until_contact(const Eigen::Isometry3d& target, double speed, double rise_n);
+  /// Steps the physics `n` times, sampling the sensors after each step.
+  void run(int n);
+  /// Starts the signals of a new operation; `hold` tracks opening, effort and pad
+  /// minima (the fingers are closed on something).
+  void begin_signals(bool hold);
+  void sample_signals();
+  /// Records the outcome for truth() and returns it.
+  Outcome judged(Outcome o);
   void go_home();
   /// @throws sdk::Fault (and records it) once MuJoCo flagged the state unstable.
   void check_stable(const char* op);
@@ -95,7 +143,17 @@ class SimRobot {
   std::mt19937_64 noise_rng_;
   int held_ = -1;
   unsigned grasped_mask_ = 0;
-  Eigen::Vector3d grasp_xy_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d grasp_xy_ =
+      Eigen::Vector3d::Zero();  ///< the executed grasp's contact midpoint, base frame
+  /// Where the grasp put the item in the hand, by the grasp itself: the planned
+  /// contact midpoint in the hand frame, as executed (no item pose involved).
+  Eigen::Vector3d grip_in_hand_ = Eigen::Vector3d(layout::kPadLength - 0.005, 0, 0);
+  double grip_spread_ = 0.05;
+  GripperSignals signals_;
+  bool track_hold_ = false, track_wrist_ = false;
+  double wrist_window_[5]{};
+  int wrist_samples_ = 0;
+  Outcome last_truth_;
   Eigen::Vector3d grasp_approach_ = -Eigen::Vector3d::UnitZ();
   double sim_time_ = 0;
   int bagged_ = 0, lost_ = 0;

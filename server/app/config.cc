@@ -219,7 +219,7 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     const json& x = j["runner"];
     r.only_keys(x, "runner", {"max_grasp_failures", "max_regrasps", "max_empty_plans", "max_driver_faults",
                               "max_items", "wrist_step_deg", "flip", "plan_top_n", "tabu_radius_m",
-                              "same_item_radius_m", "max_attempts_without_progress"});
+                              "same_item_radius_m", "max_attempts_without_progress", "signals", "table_check"});
     auto& R = c.runner;
     if (x.contains("max_grasp_failures")) R.max_grasp_failures = r.integer(x["max_grasp_failures"], "runner.max_grasp_failures", 1, 100);
     if (x.contains("max_regrasps")) R.max_regrasps = r.integer(x["max_regrasps"], "runner.max_regrasps", 0, 100);
@@ -235,6 +235,16 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     if (x.contains("max_attempts_without_progress"))
       R.max_attempts_without_progress =
           r.integer(x["max_attempts_without_progress"], "runner.max_attempts_without_progress", 1, 1000);
+    // Issue 10: thresholds of the grasp-signal inference and the table check.
+    for (const char* key : {"signals", "table_check"}) {
+      if (!x.contains(key)) continue;
+      try {
+        if (std::string(key) == "signals") runner::apply_json(x[key], R.signals);
+        else runner::apply_json(x[key], R.table_check);
+      } catch (const std::invalid_argument& e) {
+        r.fail(std::string("runner.") + key, e.what());
+      }
+    }
   }
 }
 
@@ -284,7 +294,11 @@ Config file fields (all optional):
            websocket_idle_timeout_ms, shutdown_grace_ms}
   runner: {max_grasp_failures, max_regrasps, max_empty_plans, max_driver_faults,
            max_items, wrist_step_deg, flip, plan_top_n, tabu_radius_m,
-           same_item_radius_m, max_attempts_without_progress}
+           same_item_radius_m, max_attempts_without_progress,
+           signals: {closed_opening_m, min_pad_force_n, two_items_extra_m,
+                     slip_opening_drop_m, slip_effort_fraction, collision_wrist_force_n},
+           table_check: {min_height_m, max_height_m, min_blob_px,
+                         workspace_x: [lo, hi], workspace_y: [lo, hi]}}
 
 Signals: SIGINT or SIGTERM stop accepting requests, let running checkouts reach
 a safe point (they end "aborted"), finish the ledger write in progress and exit 0.
@@ -392,7 +406,9 @@ json describe(const Config& c) {
             {"plan_top_n", c.runner.plan_top_n},
             {"tabu_radius_m", c.runner.tabu_radius_m},
             {"same_item_radius_m", c.runner.same_item_radius_m},
-            {"max_attempts_without_progress", c.runner.max_attempts_without_progress}}}};
+            {"max_attempts_without_progress", c.runner.max_attempts_without_progress},
+            {"signals", runner::to_json(c.runner.signals)},
+            {"table_check", runner::to_json(c.runner.table_check)}}}};
 }
 
 }  // namespace checkout::app

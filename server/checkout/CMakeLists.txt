@@ -1,7 +1,13 @@
+# What the runner infers from a robot's sensors (gripper signals, depth frames),
+# alone so that experiments and tests can judge recorded signals with it.
+add_library(checkout_perception STATIC grasp_signals.cc table_check.cc)
+target_include_directories(checkout_perception PUBLIC ${CMAKE_SOURCE_DIR}/server)
+target_link_libraries(checkout_perception PUBLIC checkout_sdk nlohmann_json::nlohmann_json)
+
 # The checkout runner: the state machine, lanes, the event journal and artifacts.
 # checkoutd and the simulator's experiment tool (checkout-sim) both link it.
 add_library(checkout_runner STATIC event_bus.cc journal.cc artifacts.cc checkout_runner.cc lane_manager.cc)
 target_include_directories(checkout_runner PUBLIC ${CMAKE_SOURCE_DIR}/server)
-target_link_libraries(checkout_runner PUBLIC checkout_ledger checkout_plugin_host Threads::Threads
+target_link_libraries(checkout_runner PUBLIC checkout_perception checkout_ledger checkout_plugin_host Threads::Threads
   PRIVATE ${OpenCV_LIBS})
 target_include_directories(checkout_runner SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

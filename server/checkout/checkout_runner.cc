@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "checkout/artifacts.h"
+#include "checkout/grasp_signals.h"
+#include "checkout/table_check.h"
 
 namespace checkout::runner {
 
@@ -124,7 +126,10 @@ class CheckoutRunner::Run {
   // Records the trouble, and when its bound is used up asks for a person.
   std::optional<RunResult> handle(const Trouble& t) {
     std::string why;
-    if (faults_ > cfg().max_driver_faults) why = "driver or plugin failed " + std::to_string(faults_) + " times: " + t.message;
+    if (t.kind == "item_fell")
+      why = "the table looks clear but an item is unaccounted for";
+    else if (faults_ > cfg().max_driver_faults)
+      why = "driver or plugin failed " + std::to_string(faults_) + " times: " + t.message;
     else if (grasp_failures_ >= cfg().max_grasp_failures)
       why = std::to_string(grasp_failures_) + " grasps failed on this item (last: " + t.kind + ")";
     else if (empty_plans_ > cfg().max_empty_plans) why = "no grasp found on a table that is not empty";
@@ -150,6 +155,8 @@ class CheckoutRunner::Run {
     switch (control_.wait_for_person()) {
       case RunControl::Wake::resumed:
         reset_item_counters();
+        // A person has seen to the table: what was missing is accounted for.
+        unbagged_since_seen_ = false;
         j().state(id_, "executing", "resumed by a person");
         return std::nullopt;
       case RunControl::Wake::canceled:
@@ -215,14 +222,38 @@ class CheckoutRunner::Run {
     return false;
   }
 
+  // "Table clear" from the frame alone. With a known camera pose: nothing rises
+  // above the table. An item the last frame showed that was not bagged since and
+  // is gone now fell somewhere (off the table, to the floor): a person must look.
+  // With an unknown pose: the planner found nothing max_empty_plans times in a row.
+  std::optional<Trouble> table_clear_now(const TableCheck& tc, bool& table_clear) {
+    if (!tc.pose_known || !tc.clear) return std::nullopt;
+    if (unbagged_since_seen_) {
+      j().event(id_, "table.clear", {{"by", "depth_frame"}, {"expected_items", true}});
+      return Trouble{"item_fell",
+                     "an item fell: the table is clear, but what the last frame showed was not "
+                     "bagged (last: " +
+                         last_trouble_ + ")"};
+    }
+    j().event(id_, "table.clear", {{"by", "depth_frame"}, {"expected_items", false}});
+    table_clear = true;
+    return std::nullopt;
+  }
+
   // One pass: capture, plan, grasp, lift, scan, bag. Returns the trouble, if any.
   std::optional<Trouble> one_item(bool& table_clear) {
-    if (driver().table_empty()) {
-      table_clear = true;
-      return std::nullopt;
-    }
     const checkout_depth_frame frame = driver().capture_scene();
-    j().event(id_, "scene.captured", {{"width", frame.width}, {"height", frame.height}});
+    const TableCheck tc = check_table(frame, cfg().table_check);
+    j().event(id_, "scene.captured",
+              {{"width", frame.width},
+               {"height", frame.height},
+               {"table", tc.pose_known ? json{{"clear", tc.clear},
+                                              {"blobs", tc.blobs},
+                                              {"raised_px", tc.raised_px},
+                                              {"max_height_m", tc.max_height_m}}
+                                       : json{{"camera_pose", "unknown"}}}});
+    if (auto t = table_clear_now(tc, table_clear); t || table_clear) return t;
+    if (tc.pose_known) unbagged_since_seen_ = true;
     std::vector<checkout_grasp> grasps = r_.plugins_.planner.plan(frame, cfg().plan_top_n);
     int chosen = -1;
     for (size_t i = 0; i < grasps.size(); ++i)
@@ -230,6 +261,19 @@ class CheckoutRunner::Run {
         chosen = static_cast<int>(i);
         break;
       }
+    if (!tc.pose_known) {
+      nothing_planned_ = grasps.empty() ? nothing_planned_ + 1 : 0;
+      if (nothing_planned_ >= std::max(1, cfg().max_empty_plans)) {
+        j().event(id_, "table.clear",
+                  {{"by", "planner"},
+                   {"why",
+                    "camera pose unknown, so the table plane is unknown: the planner found "
+                    "no grasp in " +
+                        std::to_string(nothing_planned_) + " frames in a row"}});
+        table_clear = true;
+        return std::nullopt;
+      }
+    }
     ++result_.grasp_attempts;
     json planned{{"attempt", result_.grasp_attempts}, {"count", grasps.size()}};
     if (!cfg().artifacts_root.empty()) {
@@ -248,20 +292,82 @@ class CheckoutRunner::Run {
     const checkout_grasp& g = grasps[chosen];
     note_spot(g);
 
-    const checkout_grasp_outcome closed = driver().execute_grasp(g);
-    j().event(id_, "grasp.executed", {{"result", result_name(closed.result)}, {"message", closed.message}});
+    const Judged closed = judge_close(driver().execute_grasp(g), g);
+    j().event(id_, "grasp.executed", closed.event);
     if (closed.result != CHECKOUT_GRASP_HELD) return grasp_failed(g, closed);
-    const checkout_grasp_outcome lifted = driver().lift();
-    j().event(id_, "item.lifted", {{"result", result_name(lifted.result)}, {"message", lifted.message}});
-    if (lifted.result == CHECKOUT_GRASP_TWO_ITEMS) driver().place_back();
-    if (lifted.result != CHECKOUT_GRASP_HELD) return grasp_failed(g, lifted);
+    const Judged lifted = judge_hold(driver().lift());
+    j().event(id_, "item.lifted", lifted.event);
+    if (lifted.result != CHECKOUT_GRASP_HELD) {
+      if (lifted.result == CHECKOUT_GRASP_TWO_ITEMS || lifted.in_hand)
+        put_down("lifted: " + std::string(result_name(lifted.result)));
+      return grasp_failed(g, lifted);
+    }
     return scan_and_bag();
   }
 
-  std::optional<Trouble> grasp_failed(const checkout_grasp& g, const checkout_grasp_outcome& o) {
+  // A verdict on the grasp: from the gripper's signals when the driver reports
+  // them (ABI 1.1), else the driver's own verdict (an ABI 1.0 driver). The event
+  // carries only what the verdict came from, never the driver's prose, which a
+  // simulator may write from its true state.
+  struct Judged {
+    int32_t result = CHECKOUT_GRASP_HELD;
+    std::string message;
+    json event;
+    bool in_hand = false;  // a pad is still pressed after a failed hold
+  };
+
+  Judged from_driver(const checkout_grasp_outcome& o) {
+    if (o.result == CHECKOUT_GRASP_UNJUDGED)
+      throw host::PluginError(driver().library().name() +
+                              ": leaves the grasp unjudged but reports no gripper signals");
+    return {o.result,
+            o.message[0] ? o.message : result_name(o.result),
+            {{"result", result_name(o.result)}, {"message", o.message}, {"by", "driver"}},
+            false};
+  }
+
+  std::optional<checkout_gripper_signals> signals() {
+    if (!driver().has_gripper_signals()) return std::nullopt;
+    const checkout_gripper_signals s = driver().gripper_signals();
+    if (!can_judge(s)) return std::nullopt;
+    return s;
+  }
+
+  Judged judge_close(const checkout_grasp_outcome& o, const checkout_grasp& g) {
+    const auto s = signals();
+    closed_ = s;
+    if (!s) return from_driver(o);
+    const GraspVerdict v = judge_closed(*s, g.spread, cfg().signals);
+    return {v.result,
+            v.reason,
+            {{"result", result_name(v.result)}, {"why", v.reason}, {"signals", signals_json(*s)}},
+            false};
+  }
+
+  Judged judge_hold(const checkout_grasp_outcome& o) {
+    const auto s = signals();
+    if (!s || !closed_) return from_driver(o);
+    const GraspVerdict v = judge_holding(*s, *closed_, cfg().signals);
+    return {v.result,
+            v.reason,
+            {{"result", result_name(v.result)}, {"why", v.reason}, {"signals", signals_json(*s)}},
+            v.result != CHECKOUT_GRASP_HELD && something_in_hand(*s, cfg().signals)};
+  }
+
+  // Something may still be in the hand after a failed hold: set it down where it
+  // was picked up rather than carry it along.
+  void put_down(const std::string& why) {
+    const checkout_grasp_outcome put = driver().place_back();
+    json e{{"why", why}};
+    if (!driver().has_gripper_signals()) e["message"] = put.message;
+    j().event(id_, "item.placed_back", e);
+  }
+
+  std::optional<Trouble> grasp_failed(const checkout_grasp& g, const Judged& o) {
     ++grasp_failures_;
     tabu_.push_back({g.pose.position[0], g.pose.position[1], g.pose.position[2]});
-    return Trouble{result_name(o.result), o.message[0] ? o.message : result_name(o.result)};
+    last_trouble_ = result_name(o.result);
+    return Trouble{result_name(o.result), o.message};
   }
 
   struct Found {
@@ -285,9 +391,14 @@ class CheckoutRunner::Run {
         }
         checkout_grasp_outcome held{};
         const checkout_color_image img = driver().present(deg * M_PI / 180.0, flipped != 0, &held);
-        if (held.result != CHECKOUT_GRASP_HELD) {
+        const Judged h = judge_hold(held);
+        if (h.result != CHECKOUT_GRASP_HELD) {
+          j().event(id_, "item.slipped", h.event);
+          // The image is not used: the driver's buffer dies with the next call.
+          if (h.in_hand) put_down("slipped while presenting");
           ++grasp_failures_;
-          return Trouble{"slipped", std::string("lost the item while presenting it: ") + held.message};
+          last_trouble_ = "slipped";
+          return Trouble{"slipped", "lost the item while presenting it: " + h.message};
         }
         const auto reads = r_.plugins_.reader.read(img);
         json seen = json::array();
@@ -313,7 +424,10 @@ class CheckoutRunner::Run {
       ++regrasps_;
       ++result_.regrasps;
       const checkout_grasp_outcome put = driver().place_back();
-      j().event(id_, "item.placed_back", {{"why", "no barcode read"}, {"regrasp", regrasps_}, {"message", put.message}});
+      json e{{"why", "no barcode read"}, {"regrasp", regrasps_}};
+      if (!driver().has_gripper_signals()) e["message"] = put.message;
+      j().event(id_, "item.placed_back", e);
+      last_trouble_ = "placed back";
       std::string msg = "no barcode read in " + std::to_string(view) + " views";
       if (!conflicting.empty()) msg += " (conflicting reads seen)";
       return Trouble{"barcode_not_found", msg};
@@ -325,9 +439,11 @@ class CheckoutRunner::Run {
       // Sold but not in the bag (it slipped on the way): take the line back, so
       // that reading it again when it is picked up does not charge it twice.
       void_item(*found, line);
+      last_trouble_ = "lost on the way to the bag";
       throw;
     }
     j().event(id_, "item.bagged", {{"line_no", line}});
+    unbagged_since_seen_ = false;
     reset_item_counters();
     return std::nullopt;
   }
@@ -379,6 +495,11 @@ class CheckoutRunner::Run {
   std::optional<std::array<double, 2>> last_spot_;
   int barcode_crops_ = 0;
   int attempts_since_bagged_ = 0;
+  // A frame showed something on the table and nothing was bagged since.
+  bool unbagged_since_seen_ = false;
+  std::string last_trouble_ = "none";
+  int nothing_planned_ = 0;  // frames in a row with no grasp at all (pose unknown)
+  std::optional<checkout_gripper_signals> closed_;  // signals when the grasp closed
 };
 
 CheckoutRunner::CheckoutRunner(Journal& journal, RunnerPlugins plugins, RunnerConfig config)

@@ -8,7 +8,9 @@
 #include <mutex>
 #include <string>
 
+#include "checkout/grasp_signals.h"
 #include "checkout/journal.h"
+#include "checkout/table_check.h"
 #include "plugin_host/plugin_host.h"
 
 namespace checkout::runner {
@@ -17,7 +19,10 @@ namespace checkout::runner {
 struct RunnerConfig {
   int max_grasp_failures = 4;  ///< failed grasps (missed, slipped, two items, collision) per item
   int max_regrasps = 2;        ///< place-back-and-regrasp cycles when no barcode reads, per item
-  int max_empty_plans = 2;     ///< plans with no grasp on a table that is not empty, in a row
+  /// Plans with no grasp on a table that is not empty, in a row. When the frame's
+  /// camera pose is unknown the table plane cannot be placed: then this many plans
+  /// with no grasp at all, in a row, count as "table clear" (and the event says so).
+  int max_empty_plans = 2;
   int max_driver_faults = 2;   ///< driver faults or plugin errors per item
   int max_items = 60;          ///< items per checkout, a guard against a table that never clears
   int wrist_step_deg = 30;     ///< wrist roll between views, 0..360
@@ -36,6 +41,11 @@ struct RunnerConfig {
   /// true (checkoutd): needs_attention waits for a person (resume or cancel);
   /// false (experiments): the run ends in needs_attention.
   bool wait_on_needs_attention = true;
+  /// "Table clear" from the depth frame (config runner.table_check).
+  TableCheckConfig table_check;
+  /// Held / missed / two items / slipped / collision from the gripper's signals
+  /// (config runner.signals).
+  GraspSignalConfig signals;
   std::string currency = "EUR";
   /// Where grasp overlays and barcode crops go (one folder per checkout); empty = none.
   std::filesystem::path artifacts_root;

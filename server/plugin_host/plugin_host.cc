@@ -261,6 +261,21 @@ bool RobotDriver::table_empty() {
   return empty != 0;
 }
 
+bool RobotDriver::has_gripper_signals() const {
+  // An ABI 1.0 plugin's ops end before gripper_signals: never read the field.
+  return d().abi_minor >= 1 && d().robot_driver->gripper_signals != nullptr;
+}
+
+checkout_gripper_signals RobotDriver::gripper_signals() {
+  if (!has_gripper_signals())
+    throw PluginError(library().name() + ".gripper_signals: not provided by this driver (ABI " +
+                      std::to_string(d().abi_major) + "." + std::to_string(d().abi_minor) + ")");
+  checkout_gripper_signals s{};
+  check_driver(d().robot_driver->gripper_signals(self(), &s), "gripper_signals");
+  s.motion_fault_message[sizeof s.motion_fault_message - 1] = '\0';
+  return s;
+}
+
 void RobotDriver::reset_scene(const std::string& scene_json) {
   CHECKOUT_REQUIRE_OP(reset_scene);
   check_driver(d().robot_driver->reset_scene(self(), scene_json.c_str()), "reset_scene");

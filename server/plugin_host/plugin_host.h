@@ -143,7 +143,15 @@ class RobotDriver : public PluginInstance {
   checkout_color_image present(double wrist_angle, bool flipped, checkout_grasp_outcome* held);
   checkout_grasp_outcome place_back();
   void drop_in_bag();
+  /// Deprecated (ABI 1.1): the driver's own knowledge of the table, for
+  /// experiments only; the runner decides "table clear" from the depth frame.
   bool table_empty();
+  /// True when the plugin (ABI minor >= 1) reports gripper signals.
+  bool has_gripper_signals() const;
+  /// What the gripper and wrist sensors measured in the last motion.
+  /// @throws PluginError when the driver does not report them (see
+  ///   has_gripper_signals) or fails.
+  checkout_gripper_signals gripper_signals();
   void reset_scene(const std::string& scene_json);
   std::string status_json();
 

@@ -11,12 +11,21 @@
 //       "fault_on_grasp": 1,            // that many execute_grasp calls fault first
 //       "spot": 0,                      // where it lies: patch column spot * 8 (8 cm apart)
 //       "drop_faults": 0,               // drops that fault, the item falling back on the table
-//       "next_after_place_back": false}]} // a place-back sends it behind the others
-// The colour image is 64x8 grey; a readable view carries "GTIN:<14 digits>" in row 0,
-// which fake_reader decodes.
+//       "next_after_place_back": false,  // a place-back sends it behind the others
+//       "falls_at_lift": false,          // the lift knocks it off the table: gone, not bagged
+//       "close_signals": [{...}],        // gripper signals (grasp_signals.h's JSON) reported
+//       "lift_signals": [{...}],         //   after execute_grasp / lift / present, in order;
+//       "present_signals": [{...}]}],    //   then signals that match the scripted outcome
+//    "signals": false,          // ABI 1.1: report gripper signals and leave outcomes UNJUDGED
+//    "camera_pose": "known"}    // "unknown": identity pose, the table plane cannot be placed
+// The depth frame looks down from 1 m above (0.6, 0, 0) of the base frame; the item
+// to handle next is a 3x8 px patch 5 cm above the table (z = 0), the rest has no
+// depth. The colour image is 64x8 grey; a readable view carries "GTIN:<14 digits>"
+// in row 0, which fake_reader decodes.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <nlohmann/json.hpp>
@@ -32,6 +41,12 @@ namespace {
 using checkout::sdk::guard;
 using checkout::sdk::self_as;
 using nlohmann::json;
+
+// FAKE_ABI_MINOR=0 builds the driver as an ABI 1.0 plugin (fake_robot_abi10): it
+// knows nothing of gripper signals, and the host must not call past its ops.
+#ifndef FAKE_ABI_MINOR
+#define FAKE_ABI_MINOR CHECKOUT_ABI_MINOR
+#endif
 
 #define ROLE_ROBOT 1
 #define ROLE_PLANNER 2
@@ -51,8 +66,77 @@ int32_t parse_result(const std::string& s) {
   throw checkout::sdk::InvalidInput("fake_robot: unknown outcome '" + s + "'");
 }
 
+// Signals a real gripper would report for a scripted outcome (held: closed on a
+// 5 cm item with 20 N on each pad).
+checkout_gripper_signals signals_for(int32_t result) {
+  checkout_gripper_signals s{};
+  s.measured = CHECKOUT_SIGNAL_OPENING | CHECKOUT_SIGNAL_EFFORT | CHECKOUT_SIGNAL_PADS |
+               CHECKOUT_SIGNAL_WRIST;
+  s.opening_m = s.opening_min_m = 0.05;
+  s.effort_n = s.effort_min_n = 40;
+  s.pad_force_n[0] = s.pad_force_n[1] = s.pad_force_min_n[0] = s.pad_force_min_n[1] = 20;
+  s.wrist_force_n[2] = -2;
+  s.wrist_force_max_n = 1;
+  switch (result) {
+    case CHECKOUT_GRASP_MISSED:
+    case CHECKOUT_GRASP_SLIPPED:  // the fingers end at the closed stop, the pads free
+      s.opening_m = s.opening_min_m = 0.001;
+      for (int k = 0; k < 2; ++k) s.pad_force_n[k] = s.pad_force_min_n[k] = 0;
+      break;
+    case CHECKOUT_GRASP_TWO_ITEMS:
+      s.opening_m = s.opening_min_m = 0.09;
+      break;
+    case CHECKOUT_GRASP_COLLISION:
+      s.motion_fault = 1;
+      checkout::sdk::copy_cstr(s.motion_fault_message, sizeof s.motion_fault_message,
+                               "scripted contact on approach");
+      break;
+    default:
+      break;
+  }
+  return s;
+}
+
+checkout_gripper_signals parse_signals(const json& j) {
+  checkout_gripper_signals s{};
+  auto pair = [&](const char* k, double* out, size_t n) {
+    for (size_t i = 0; i < n; ++i) out[i] = j.at(k).at(i).get<double>();
+  };
+  if (j.contains("opening_m")) {
+    s.measured |= CHECKOUT_SIGNAL_OPENING;
+    s.opening_m = j.at("opening_m").get<double>();
+    s.opening_min_m = j.value("opening_min_m", s.opening_m);
+  }
+  if (j.contains("effort_n")) {
+    s.measured |= CHECKOUT_SIGNAL_EFFORT;
+    s.effort_n = j.at("effort_n").get<double>();
+    s.effort_min_n = j.value("effort_min_n", s.effort_n);
+  }
+  if (j.contains("pad_force_n")) {
+    s.measured |= CHECKOUT_SIGNAL_PADS;
+    pair("pad_force_n", s.pad_force_n, 2);
+    if (j.contains("pad_force_min_n"))
+      pair("pad_force_min_n", s.pad_force_min_n, 2);
+    else
+      for (int k = 0; k < 2; ++k) s.pad_force_min_n[k] = s.pad_force_n[k];
+  }
+  if (j.contains("wrist_force_n")) {
+    s.measured |= CHECKOUT_SIGNAL_WRIST;
+    pair("wrist_force_n", s.wrist_force_n, 3);
+    s.wrist_force_max_n = j.value("wrist_force_max_n", 0.0);
+  }
+  if (j.contains("motion_fault")) {
+    s.motion_fault = 1;
+    checkout::sdk::copy_cstr(s.motion_fault_message, sizeof s.motion_fault_message,
+                             j["motion_fault"].get<std::string>());
+  }
+  return s;
+}
+
 struct Item {
   std::string gtin;
+  std::deque<checkout_gripper_signals> close_signals, lift_signals, present_signals;
+  bool falls_at_lift = false;
   std::deque<int32_t> grasps, lifts;
   std::vector<int> read_views;
   int readable_after_regrasps = 0;
@@ -68,6 +152,12 @@ struct Robot : checkout::sdk::Instance {
 
   void load(const json& j) {
     delay_ms = j.value("delay_ms", 0);
+    report_signals = FAKE_ABI_MINOR >= 1 && j.value("signals", false);
+    pose_known = j.value("camera_pose", std::string("known")) != "unknown";
+    last_signals = signals_for(CHECKOUT_GRASP_HELD);
+    last_signals.opening_m = last_signals.opening_min_m = 0.09;
+    last_signals.pad_force_n[0] = last_signals.pad_force_n[1] = 0;
+    last_signals.pad_force_min_n[0] = last_signals.pad_force_min_n[1] = 0;
     items.clear();
     for (const auto& e : j.value("items", json::array())) {
       Item it;
@@ -80,6 +170,13 @@ struct Robot : checkout::sdk::Instance {
       it.spot = e.value("spot", 0);
       it.drop_faults = e.value("drop_faults", 0);
       it.next_after_place_back = e.value("next_after_place_back", false);
+      it.falls_at_lift = e.value("falls_at_lift", false);
+      for (const auto& g : e.value("close_signals", json::array()))
+        it.close_signals.push_back(parse_signals(g));
+      for (const auto& g : e.value("lift_signals", json::array()))
+        it.lift_signals.push_back(parse_signals(g));
+      for (const auto& g : e.value("present_signals", json::array()))
+        it.present_signals.push_back(parse_signals(g));
       if (it.spot < 0 || it.spot > 3) throw checkout::sdk::InvalidInput("fake_robot: spot must be 0..3");
       items.push_back(std::move(it));
     }
@@ -90,7 +187,21 @@ struct Robot : checkout::sdk::Instance {
     if (delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
   }
 
+  // The next signals: scripted ones first, else those matching `result`.
+  void next_signals(std::deque<checkout_gripper_signals>& script, int32_t result) {
+    if (!script.empty()) {
+      last_signals = script.front();
+      script.pop_front();
+    } else {
+      last_signals = signals_for(result);
+    }
+  }
+  // ABI 1.1 drivers that report signals leave the verdict to the host.
+  int32_t verdict(int32_t r) const { return report_signals ? CHECKOUT_GRASP_UNJUDGED : r; }
+
   int delay_ms = 0;
+  bool report_signals = false, pose_known = true;
+  checkout_gripper_signals last_signals{};
   std::deque<Item> items;
   bool held = false;
   std::vector<float> xyz;
@@ -113,7 +224,7 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
           float* p = &r.xyz[(v * kW + u) * 3];
           p[0] = (u - 16.0f) * 0.01f;
           p[1] = (v - 12.0f) * 0.01f;
-          p[2] = 1.0f;
+          p[2] = r.pose_known ? 0.95f : 1.0f;
         }
     }
     *out = checkout_depth_frame{};
@@ -121,7 +232,15 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
     out->height = kH;
     out->xyz = r.xyz.data();
     out->intrinsics = {30, 30, 16, 12};
-    out->camera_pose.orientation[0] = 1;
+    if (r.pose_known) {
+      // 1 m above (0.6, 0, 0), looking down: optical x = -y, y = -x, z = -z of the base.
+      out->camera_pose.position[0] = 0.6;
+      out->camera_pose.position[2] = 1.0;
+      out->camera_pose.orientation[1] = std::sqrt(0.5);
+      out->camera_pose.orientation[2] = -std::sqrt(0.5);
+    } else {
+      out->camera_pose.orientation[0] = 1;
+    }
     return CHECKOUT_OK;
   });
 }
@@ -131,7 +250,8 @@ checkout_status execute_grasp(void* self, const checkout_grasp*, checkout_grasp_
     auto& r = self_as<Robot>(self);
     r.pause();
     if (r.items.empty()) {
-      fill_outcome(out, CHECKOUT_GRASP_MISSED, "nothing on the table");
+      r.last_signals = signals_for(CHECKOUT_GRASP_MISSED);
+      fill_outcome(out, r.verdict(CHECKOUT_GRASP_MISSED), "nothing on the table");
       return CHECKOUT_OK;
     }
     Item& it = r.items.front();
@@ -145,7 +265,8 @@ checkout_status execute_grasp(void* self, const checkout_grasp*, checkout_grasp_
       it.grasps.pop_front();
     }
     r.held = res == CHECKOUT_GRASP_HELD;
-    fill_outcome(out, res, "scripted");
+    r.next_signals(it.close_signals, res);
+    fill_outcome(out, r.verdict(res), "scripted");
     return CHECKOUT_OK;
   });
 }
@@ -160,8 +281,16 @@ checkout_status lift(void* self, checkout_grasp_outcome* out) {
       res = it.lifts.front();
       it.lifts.pop_front();
     }
+    r.next_signals(it.lift_signals, it.falls_at_lift ? CHECKOUT_GRASP_SLIPPED : res);
+    if (it.falls_at_lift) {
+      // Knocked off the table: out of every frame from now on, never bagged.
+      r.items.pop_front();
+      r.held = false;
+      fill_outcome(out, r.verdict(CHECKOUT_GRASP_SLIPPED), "scripted: fell off the table");
+      return CHECKOUT_OK;
+    }
     r.held = res == CHECKOUT_GRASP_HELD;
-    fill_outcome(out, res, "scripted");
+    fill_outcome(out, r.verdict(res), "scripted");
     return CHECKOUT_OK;
   });
 }
@@ -181,7 +310,8 @@ checkout_status present(void* self, double wrist, int32_t flipped, checkout_colo
       std::memcpy(r.image.data(), code.data(), std::min<size_t>(code.size(), 64));
     }
     *img = checkout_color_image{64, 8, 64, CHECKOUT_PIXEL_GRAY8, r.image.data()};
-    fill_outcome(held, CHECKOUT_GRASP_HELD, "");
+    r.next_signals(r.items.front().present_signals, CHECKOUT_GRASP_HELD);
+    fill_outcome(held, r.verdict(CHECKOUT_GRASP_HELD), "");
     return CHECKOUT_OK;
   });
 }
@@ -229,6 +359,22 @@ checkout_status table_empty(void* self, int32_t* empty) {
 checkout_status reset_scene(void* self, const char* scene) {
   return guard(self, [&] {
     self_as<Robot>(self).load(json::parse(scene));
+    return CHECKOUT_OK;
+  });
+}
+
+checkout_status gripper_signals(void* self, checkout_gripper_signals* out) {
+#if FAKE_ABI_MINOR < 1
+  // An ABI 1.0 plugin has no such operation: a host that calls it reads past the
+  // end of the 1.0 ops table. Dying loudly makes that a failed test.
+  (void)self;
+  (void)out;
+  std::abort();
+#endif
+  return guard(self, [&] {
+    auto& r = self_as<Robot>(self);
+    // A driver without the sensors measures nothing: the host then uses its verdicts.
+    *out = r.report_signals ? r.last_signals : checkout_gripper_signals{};
     return CHECKOUT_OK;
   });
 }
@@ -298,15 +444,16 @@ checkout_status read(void* self, const checkout_color_image* img, checkout_barco
   });
 }
 
-const checkout_robot_driver_ops kRobotOps = {capture_scene, execute_grasp, lift,        present,    place_back,
-                                             drop_in_bag,   table_empty,   reset_scene, status_json};
+const checkout_robot_driver_ops kRobotOps = {
+    capture_scene, execute_grasp, lift,        present,     place_back,
+    drop_in_bag,   table_empty,   reset_scene, status_json, gripper_signals};
 const checkout_grasp_planner_ops kPlannerOps = {plan};
 const checkout_barcode_reader_ops kReaderOps = {read};
 
 checkout_plugin make() {
   checkout_plugin d{};
   d.abi_major = CHECKOUT_ABI_MAJOR;
-  d.abi_minor = CHECKOUT_ABI_MINOR;
+  d.abi_minor = FAKE_ABI_MINOR;
   d.struct_size = sizeof(checkout_plugin);
   d.name = FAKE_NAME;
   d.version = "0.0.0";

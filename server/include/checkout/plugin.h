@@ -38,8 +38,11 @@ extern "C" {
 
 /* Bumped when a change breaks binary compatibility; the host refuses a mismatch. */
 #define CHECKOUT_ABI_MAJOR 1u
-/* Bumped when fields or operations are appended; older minors still load. */
-#define CHECKOUT_ABI_MINOR 0u
+/* Bumped when fields or operations are appended; older minors still load.
+ * 1.1: checkout_gripper_signals, checkout_robot_driver_ops.gripper_signals and
+ *      CHECKOUT_GRASP_UNJUDGED; table_empty deprecated. The host reads an appended
+ *      operation only from a plugin whose abi_minor says it has it. */
+#define CHECKOUT_ABI_MINOR 1u
 
 #define CHECKOUT_ENTRY_SYMBOL "checkout_plugin_entry"
 
@@ -149,13 +152,59 @@ typedef enum checkout_grasp_result {
   CHECKOUT_GRASP_MISSED = 1,    /* fingers closed on nothing */
   CHECKOUT_GRASP_SLIPPED = 2,   /* held at first, lost during lift, rotation or hold */
   CHECKOUT_GRASP_TWO_ITEMS = 3, /* more than one item came up */
-  CHECKOUT_GRASP_COLLISION = 4  /* the hand hit something on approach; motion stopped */
+  CHECKOUT_GRASP_COLLISION = 4, /* the hand hit something on approach; motion stopped */
+  /* ABI 1.1: the driver does not judge the grasp itself (it reports gripper_signals
+   * and leaves held / missed / slipped / two items to the host). */
+  CHECKOUT_GRASP_UNJUDGED = 5
 } checkout_grasp_result;
 
 typedef struct checkout_grasp_outcome {
   int32_t result;       /* checkout_grasp_result */
   char message[256];    /* human-readable detail, NUL-terminated */
 } checkout_grasp_outcome;
+
+/* What a parallel-gripper driver measures (ABI 1.1), as of the end of its last
+ * motion operation (execute_grasp, lift, present, place_back, drop_in_bag). The
+ * sensors know nothing about items: a pad knows it is pressed, not by what.
+ * Pad 0 is the finger at contact[0] of the executed grasp (the gripper frame's -y
+ * side), pad 1 the finger at contact[1] (+y side). */
+
+/* Bits of checkout_gripper_signals.measured: which fields the driver fills. A field
+ * whose bit is clear is 0 and means "not measured", never "zero". */
+#define CHECKOUT_SIGNAL_OPENING 0x1u    /* opening_m, opening_min_m */
+#define CHECKOUT_SIGNAL_EFFORT 0x2u     /* effort_n, effort_min_n */
+#define CHECKOUT_SIGNAL_PADS 0x4u       /* pad_force_n, pad_force_min_n */
+#define CHECKOUT_SIGNAL_WRIST 0x8u      /* wrist_force_n, wrist_force_max_n */
+
+typedef struct checkout_gripper_signals {
+  uint32_t measured;         /* CHECKOUT_SIGNAL_* bits */
+  /* Distance between the two pads' inner faces now, metres (0 = closed stop). */
+  double opening_m;
+  /* Smallest opening during the last operation once the fingers had closed (for
+   * execute_grasp: = opening_m), metres. A falling opening during lift or present
+   * is the item sliding out. */
+  double opening_min_m;
+  /* Closing force the finger actuators exert now, newtons per finger (absolute). */
+  double effort_n;
+  /* Smallest effort during the last operation once the fingers had closed, N. */
+  double effort_min_n;
+  /* Normal force on each pad's inner face now (a fingertip pressure array summed),
+   * newtons; [0] = pad 0, [1] = pad 1. */
+  double pad_force_n[2];
+  /* Smallest pad force during the last operation once the fingers had closed, N. */
+  double pad_force_min_n[2];
+  /* Force the hand exerts on the wrist's force/torque sensor now, excluding the
+   * hand's own weight, robot base frame, newtons (a held item's weight shows as
+   * -z). */
+  double wrist_force_n[3];
+  /* Largest sustained (>= 10 ms) wrist force magnitude during the arm motion of the
+   * last operation (for execute_grasp: the approach, before the fingers close), N. */
+  double wrist_force_max_n;
+  /* 1 when the driver stopped the last motion itself (force limit, tracking error,
+   * unreachable or colliding pose), else 0; motion_fault_message says why. */
+  int32_t motion_fault;
+  char motion_fault_message[160]; /* NUL-terminated, "" when motion_fault = 0 */
+} checkout_gripper_signals;
 
 /* ---- operations per kind ------------------------------------------------ */
 
@@ -192,7 +241,10 @@ typedef struct checkout_robot_driver_ops {
   checkout_status (*place_back)(void* self, checkout_grasp_outcome* out);
   /* Drop the held item in the bag. */
   checkout_status (*drop_in_bag)(void* self);
-  /* *empty = 1 when no item is left in the workspace. */
+  /* DEPRECATED (ABI 1.1), for experiments only: *empty = 1 when no item is left in
+   * the workspace by the driver's own knowledge. No real robot knows this; the
+   * runner decides "table clear" from the depth frame and never calls it. May be
+   * NULL. */
   checkout_status (*table_empty)(void* self, int32_t* empty);
   /* Make a new scene; `scene_json` is driver-specific (sim: {"scenario":..,"seed":..}).
    * A real robot returns CHECKOUT_ERR_UNSUPPORTED. */
@@ -200,6 +252,9 @@ typedef struct checkout_robot_driver_ops {
   /* JSON object describing the driver's state and faults: {"fault": null|"...", ...}.
    * The string is owned by the plugin, valid until the next call. */
   const char* (*status_json)(void* self);
+  /* ABI 1.1 (read only when the plugin's abi_minor >= 1; may be NULL): what the
+   * gripper and wrist sensors measured in the last motion operation. */
+  checkout_status (*gripper_signals)(void* self, checkout_gripper_signals* out);
 } checkout_robot_driver_ops;
 
 /* ---- the descriptor ----------------------------------------------------- */

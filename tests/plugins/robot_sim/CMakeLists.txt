@@ -5,3 +5,16 @@ checkout_add_test(robot_sim_catalogue_test SOURCES catalogue_test.cc LIBS robot_
 checkout_add_test(robot_sim_plugin_test SOURCES plugin_test.cc LIBS robot_sim_core ${CMAKE_DL_LIBS})
 target_compile_definitions(robot_sim_plugin_test PRIVATE ROBOT_SIM_PLUGIN_PATH="$<TARGET_FILE:robot_sim>")
 add_dependencies(robot_sim_plugin_test robot_sim)
+if(TARGET checkout_perception)
+  checkout_add_test(robot_sim_signals_test SOURCES signals_test.cc LIBS robot_sim_core checkout_perception)
+endif()
+if(TARGET checkout_perception)
+  checkout_add_test(robot_sim_table_check_render_test SOURCES table_check_render_test.cc
+    LIBS robot_sim_core checkout_perception)
+endif()
+# The runner against robot_sim with and without its truth (needs the server's
+# runner and the planner and reader plugins).
+if(TARGET checkout_runner AND TARGET grasp_klingbeil AND TARGET barcode_retail)
+  checkout_add_test(robot_sim_hide_truth_test SOURCES hide_truth_test.cc LIBS checkout_runner)
+  add_dependencies(robot_sim_hide_truth_test robot_sim grasp_klingbeil barcode_retail)
+endif()

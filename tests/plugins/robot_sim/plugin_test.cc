@@ -91,4 +91,46 @@ TEST_F(PluginTest, NonUnitQuaternionIsInvalid) {
   EXPECT_EQ(p_->robot_driver->execute_grasp(self_, &g, &o), CHECKOUT_ERR_INVALID_ARGUMENT);
 }
 
+TEST_F(PluginTest, ReportsGripperSignalsAsAnAbi11Driver) {
+  EXPECT_GE(p_->abi_minor, 1u);
+  ASSERT_NE(p_->robot_driver->gripper_signals, nullptr);
+  ASSERT_EQ(p_->robot_driver->reset_scene(self_, R"({"scenario": "single", "seed": 2})"),
+            CHECKOUT_OK);
+  checkout_gripper_signals s{};
+  ASSERT_EQ(p_->robot_driver->gripper_signals(self_, &s), CHECKOUT_OK);
+  EXPECT_EQ(s.measured, CHECKOUT_SIGNAL_OPENING | CHECKOUT_SIGNAL_EFFORT | CHECKOUT_SIGNAL_PADS |
+                            CHECKOUT_SIGNAL_WRIST);
+  // Fresh scene, open hand holding nothing.
+  EXPECT_GT(s.opening_m, 0.05);
+  EXPECT_LT(s.pad_force_n[0] + s.pad_force_n[1], 0.3);
+}
+
+TEST_F(PluginTest, HideTruthLeavesVerdictsToTheHostAndNamesNoItems) {
+  char err[256] = "";
+  void* hidden = p_->create(R"({"noise_seed": 3, "hide_truth": true})", err, sizeof(err));
+  ASSERT_NE(hidden, nullptr) << err;
+  const auto* ops = p_->robot_driver;
+  ASSERT_EQ(ops->reset_scene(hidden, R"({"scenario": "single", "seed": 2})"), CHECKOUT_OK);
+  checkout_grasp g{};
+  g.pose.position[0] = 0.6;
+  g.pose.position[2] = 0.2;  // in the air above the table: closes on nothing
+  // Gripper frame x = -z (approach down), y = +y: a quarter turn about +y.
+  g.pose.orientation[0] = std::sqrt(0.5);
+  g.pose.orientation[2] = std::sqrt(0.5);
+  g.spread = 0.03;
+  checkout_grasp_outcome o{};
+  ASSERT_EQ(ops->execute_grasp(hidden, &g, &o), CHECKOUT_OK) << p_->last_error(hidden);
+  EXPECT_EQ(o.result, CHECKOUT_GRASP_UNJUDGED);
+  EXPECT_STREQ(o.message, "");
+  checkout_gripper_signals s{};
+  ASSERT_EQ(ops->gripper_signals(hidden, &s), CHECKOUT_OK);
+  EXPECT_LT(s.opening_m, 0.004);  // the fingers reached the closed stop
+  int32_t empty = 0;
+  EXPECT_EQ(ops->table_empty(hidden, &empty), CHECKOUT_ERR_UNSUPPORTED);
+  const std::string status = ops->status_json(hidden);
+  EXPECT_EQ(status.find("on_table"), std::string::npos) << status;
+  EXPECT_EQ(status.find("gtin"), std::string::npos) << status;
+  p_->destroy(hidden);
+}
+
 }  // namespace

@@ -2,3 +2,7 @@ checkout_add_test(checkout_runner_test SOURCES checkout_runner_test.cc LIBS chec
 checkout_add_test(lane_manager_test SOURCES lane_manager_test.cc LIBS checkout_runner)
 add_dependencies(checkout_runner_test fake_plugins)
 add_dependencies(lane_manager_test fake_plugins)
+checkout_add_test(table_check_test SOURCES table_check_test.cc LIBS checkout_perception)
+checkout_add_test(grasp_signals_test SOURCES grasp_signals_test.cc LIBS checkout_perception)
+target_compile_definitions(grasp_signals_test PRIVATE
+  CHECKOUT_SIGNAL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures/robot_sim_signals.json")

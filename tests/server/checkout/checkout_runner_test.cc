@@ -16,10 +16,10 @@ using ::testing::HasSubstr;
 
 // The scripted fakes, loaded through the real plugin host.
 struct Rig {
-  explicit Rig(const json& scene, RunnerConfig cfg = {})
+  explicit Rig(const json& scene, RunnerConfig cfg = {}, const std::string& robot = "fake_robot")
       : host({CHECKOUT_FAKE_PLUGIN_DIR}),
         ledger(dir / "ledger.db"),
-        driver(host.load("fake_robot", CHECKOUT_KIND_ROBOT_DRIVER), scene.dump()),
+        driver(host.load(robot, CHECKOUT_KIND_ROBOT_DRIVER), scene.dump()),
         planner(host.load("fake_planner", CHECKOUT_KIND_GRASP_PLANNER), "{}"),
         reader(host.load("fake_reader", CHECKOUT_KIND_BARCODE_READER), "{}"),
         journal(ledger, &bus) {
@@ -33,6 +33,12 @@ struct Rig {
     std::vector<std::string> k;
     for (const auto& f : ledger.failures(id)) k.push_back(f.kind);
     return k;
+  }
+  std::vector<json> events_of(const std::string& type) {
+    std::vector<json> out;
+    for (const auto& e : ledger.events(id, 0))
+      if (e.type == type) out.push_back(e.payload);
+    return out;
   }
   std::vector<std::string> event_types() {
     std::vector<std::string> t;
@@ -230,6 +236,105 @@ TEST(CheckoutRunner, EventsAreAnnouncedAfterTheyAreDurable) {
   ASSERT_FALSE(seen.empty());
   EXPECT_TRUE(all_durable);
   for (size_t i = 1; i < seen.size(); ++i) EXPECT_EQ(seen[i], seen[i - 1] + 1);
+}
+
+// ---- decisions from what a robot senses (issue 10) ---------------------------
+
+json signals_scene(std::vector<json> items) { return {{"signals", true}, {"items", items}}; }
+
+TEST(CheckoutRunner, TheTableIsClearWhenTheDepthFrameShowsNothingAboveIt) {
+  Rig rig(signals_scene({}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(r.grasp_attempts, 0);
+  const auto clear = rig.events_of("table.clear");
+  ASSERT_EQ(clear.size(), 1u);
+  EXPECT_EQ(clear[0]["by"], "depth_frame");
+  EXPECT_EQ(rig.events_of("scene.captured").at(0)["table"]["clear"], true);
+}
+
+TEST(CheckoutRunner, TwoItemsAreJudgedFromTheOpeningNotTheDriversWord) {
+  // The driver leaves the verdict open; the fingers stopped 40 mm wider than the
+  // planned 50 mm spread: two items, whatever the script's "held" says.
+  Rig rig(signals_scene(
+      {item("05012345678900",
+            {{"close_signals", {{{"opening_m", 0.09}, {"pad_force_n", {20.0, 20.0}}}}}})}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(r.items, 1);
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("two_items"));
+  const auto executed = rig.events_of("grasp.executed");
+  ASSERT_EQ(executed.size(), 2u);
+  EXPECT_EQ(executed[0]["result"], "two_items");
+  EXPECT_NEAR(executed[0]["signals"]["opening_m"].get<double>(), 0.09, 1e-9);
+  EXPECT_FALSE(executed[0].contains("message"));  // the driver's prose is not evidence
+}
+
+TEST(CheckoutRunner, ASlipIsJudgedFromTheSignalsWhilePresenting) {
+  Rig rig(signals_scene(
+      {item("05012345678900",
+            {{"read_views", {5}},
+             {"present_signals",
+              {{{"opening_m", 0.05}, {"opening_min_m", 0.001}, {"pad_force_n", {0.0, 0.0}}}}}})}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(r.items, 1);
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("slipped"));
+  EXPECT_EQ(rig.events_of("item.slipped").size(), 1u);
+}
+
+TEST(CheckoutRunner, SignalsAndVerdictsGiveTheSameRunForTheSameScript) {
+  const json it =
+      item("05012345678900", {{"grasps", {"missed", "collision"}}, {"lifts", {"slipped"}}});
+  Rig by_verdict(items_scene({it}));
+  Rig by_signals(signals_scene({it}));
+  const auto a = by_verdict.run(), b = by_signals.run();
+  EXPECT_EQ(a.state, "completed");
+  EXPECT_EQ(b.state, a.state);
+  EXPECT_EQ(b.grasp_attempts, a.grasp_attempts);
+  EXPECT_THAT(by_signals.failure_kinds(), ElementsAre("missed", "collision", "slipped"));
+  EXPECT_EQ(by_signals.failure_kinds(), by_verdict.failure_kinds());
+}
+
+TEST(CheckoutRunner, AnItemThatFellOffTheTableIsNotACompletedCheckout) {
+  // The bottle is knocked off the table at the lift: the next frame is clear, but
+  // nothing was scanned, so the run must not end "completed".
+  Rig rig(signals_scene({item("05012345678900", {{"falls_at_lift", true}})}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_EQ(r.items, 0);
+  EXPECT_THAT(r.reason, HasSubstr("an item fell"));
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("slipped", "item_fell"));
+}
+
+TEST(CheckoutRunner, AfterBaggingEverythingAClearTableCompletes) {
+  Rig rig(signals_scene({item("05012345678900"), item("00012345678905", {{"spot", 2}})}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(r.items, 2);
+  EXPECT_TRUE(rig.failure_kinds().empty());
+}
+
+TEST(CheckoutRunner, AnUnknownCameraPoseFallsBackToThePlannerFindingNothing) {
+  json scene = signals_scene({item("05012345678900")});
+  scene["camera_pose"] = "unknown";
+  Rig rig(scene);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(r.items, 1);
+  const auto clear = rig.events_of("table.clear");
+  ASSERT_EQ(clear.size(), 1u);
+  EXPECT_EQ(clear[0]["by"], "planner");
+  EXPECT_THAT(clear[0]["why"].get<std::string>(), HasSubstr("camera pose unknown"));
+  EXPECT_EQ(rig.events_of("scene.captured").at(0)["table"]["camera_pose"], "unknown");
+}
+
+TEST(CheckoutRunner, AnAbi10DriverIsJudgedByItsOwnVerdicts) {
+  Rig rig(items_scene({item("05012345678900", {{"grasps", {"missed"}}})}), {}, "fake_robot_abi10");
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("missed"));
+  EXPECT_EQ(rig.events_of("grasp.executed").at(0)["by"], "driver");
 }
 
 }  // namespace

@@ -65,7 +65,8 @@ TEST(PluginHost, NullDescriptorIsRefused) {
 TEST(PluginHost, WrongAbiNamesBothVersions) {
   EXPECT_THAT(load_error("fake_flaw_wrong_abi", CHECKOUT_KIND_GRASP_PLANNER),
               AllOf(HasSubstr("libfake_flaw_wrong_abi.so"), HasSubstr("wrong ABI"),
-                    HasSubstr("ABI 99.0"), HasSubstr("host has ABI 1.0")));
+                    HasSubstr("ABI 99." + std::to_string(CHECKOUT_ABI_MINOR)),
+                    HasSubstr("host has ABI 1." + std::to_string(CHECKOUT_ABI_MINOR))));
 }
 
 TEST(PluginHost, WrongKindNamesBothKinds) {
@@ -120,6 +121,45 @@ TEST(PluginHost, ListsManifestsAndReportsBadOnes) {
   EXPECT_EQ(list[0].library.filename(), "libgood.so");
   ASSERT_EQ(problems.size(), 1u);
   EXPECT_THAT(problems[0], HasSubstr("bad.json"));
+}
+
+}  // namespace
+}  // namespace checkout::host
+
+namespace checkout::host {
+namespace {
+
+TEST(PluginHost, AnAbi10DriverStillLoadsAndIsNeverAskedForSignals) {
+  PluginHost host({kFakes});
+  auto lib = host.load("fake_robot_abi10", CHECKOUT_KIND_ROBOT_DRIVER);
+  EXPECT_EQ(lib->descriptor().abi_minor, 0u);
+  RobotDriver driver(lib, R"({"signals": true, "items": [{"gtin": "05012345678900"}]})");
+  EXPECT_FALSE(driver.has_gripper_signals());
+  try {
+    driver.gripper_signals();
+    FAIL() << "an ABI 1.0 driver has no gripper_signals";
+  } catch (const PluginError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("ABI 1.0"));
+  }
+  // Its own verdicts still come through.
+  checkout_grasp g{};
+  g.pose.orientation[0] = 1;
+  EXPECT_EQ(driver.execute_grasp(g).result, CHECKOUT_GRASP_HELD);
+}
+
+TEST(PluginHost, An11DriverReportsGripperSignals) {
+  PluginHost host({kFakes});
+  RobotDriver driver(
+      host.load("fake_robot", CHECKOUT_KIND_ROBOT_DRIVER),
+      R"({"signals": true, "items": [{"gtin": "05012345678900", "grasps": ["missed"]}]})");
+  ASSERT_TRUE(driver.has_gripper_signals());
+  checkout_grasp g{};
+  g.pose.orientation[0] = 1;
+  EXPECT_EQ(driver.execute_grasp(g).result, CHECKOUT_GRASP_UNJUDGED);
+  const checkout_gripper_signals s = driver.gripper_signals();
+  EXPECT_TRUE(s.measured & CHECKOUT_SIGNAL_OPENING);
+  EXPECT_LT(s.opening_m, 0.002);
+  EXPECT_EQ(s.pad_force_n[0], 0);
 }
 
 }  // namespace

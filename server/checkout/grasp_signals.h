@@ -1,0 +1,76 @@
+// What happened to a grasp, inferred from what a parallel-gripper driver can
+// measure (checkout_gripper_signals): finger opening, actuator effort, pad
+// pressure and wrist force. No item identities, no simulator truth.
+#ifndef CHECKOUT_SERVER_CHECKOUT_GRASP_SIGNALS_H_
+#define CHECKOUT_SERVER_CHECKOUT_GRASP_SIGNALS_H_
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "checkout/plugin.h"
+
+namespace checkout::runner {
+
+/// Thresholds of the inference; RunnerConfig carries one (config keys under
+/// runner.signals). Defaults were set on robot_sim signal traces (work seed 7).
+struct GraspSignalConfig {
+  /// Missed: the opening is at or below this, i.e. the fingers reached the closed
+  /// stop (robot_sim's stops 1 mm short of each other; a PR2 reads about 0-2 mm).
+  double closed_opening_m = 0.004;
+  /// A pad is pressed when its normal force is at least this.
+  double min_pad_force_n = 0.3;
+  /// Two items: the fingers stopped wider than the planned spread by more than this.
+  /// It must stay below how far past the spread the driver opens (robot_sim: 20 mm)
+  /// and above the planner's spread error on one item.
+  double two_items_extra_m = 0.006;
+  /// Slipped: during lift or present the opening fell by more than this below the
+  /// opening the grasp closed at (the item slid or turned toward a thinner part).
+  double slip_opening_drop_m = 0.010;
+  /// Slipped: during lift or present the effort fell below this fraction of the
+  /// effort the grasp closed with (the fingers met no more resistance).
+  double slip_effort_fraction = 0.5;
+  /// Collision: the sustained wrist force during the approach exceeded this.
+  double collision_wrist_force_n = 40.0;
+};
+
+/// Sets the fields named in `j` (keys = the field names above, numbers).
+/// @throws std::invalid_argument naming an unknown key, a non-number or a value
+///   out of range (every threshold must be >= 0, slip_effort_fraction <= 1).
+void apply_json(const nlohmann::json& j, GraspSignalConfig& c);
+nlohmann::json to_json(const GraspSignalConfig& c);
+
+/// The inferred outcome, with the rule that decided it in words.
+struct GraspVerdict {
+  int32_t result = CHECKOUT_GRASP_HELD;  ///< checkout_grasp_result (never UNJUDGED)
+  std::string reason;
+};
+
+/// Judges a grasp just closed (after execute_grasp): collision, missed, two items
+/// or held. `planned_spread_m` is the executed grasp's spread.
+/// @pre the signals measure the opening or the pads (see can_judge).
+GraspVerdict judge_closed(const checkout_gripper_signals& s, double planned_spread_m,
+                          const GraspSignalConfig& c);
+
+/// Judges whether the hand still holds what it closed on, after a lift or a
+/// present: slipped or held. `closed` are the signals right after the grasp closed.
+/// @pre can_judge(s) and can_judge(closed).
+GraspVerdict judge_holding(const checkout_gripper_signals& s,
+                           const checkout_gripper_signals& closed, const GraspSignalConfig& c);
+
+/// True when the signals measure the opening or the pads, the least the
+/// inference needs; otherwise the runner falls back to the driver's own verdict.
+bool can_judge(const checkout_gripper_signals& s);
+
+/// True when a pad is still pressed: something may be in the hand.
+bool something_in_hand(const checkout_gripper_signals& s, const GraspSignalConfig& c);
+
+/// The measured fields as JSON (for ledger events and recorded fixtures).
+nlohmann::json signals_json(const checkout_gripper_signals& s);
+
+/// Inverse of signals_json (fixtures recorded from a driver).
+/// @throws std::invalid_argument naming the missing or malformed field.
+checkout_gripper_signals signals_from_json(const nlohmann::json& j);
+
+}  // namespace checkout::runner
+
+#endif  // CHECKOUT_SERVER_CHECKOUT_GRASP_SIGNALS_H_

@@ -1,0 +1,139 @@
+// The grasp inference against gripper signals recorded from robot_sim
+// (fixtures/robot_sim_signals.json, written by robot_sim_signals_test with
+// CHECKOUT_RECORD_SIGNALS=<file>; each case carries what really happened).
+#include "checkout/grasp_signals.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+namespace checkout::runner {
+namespace {
+
+using nlohmann::json;
+
+const json& fixtures() {
+  static const json j = [] {
+    std::ifstream in(CHECKOUT_SIGNAL_FIXTURES);
+    if (!in) throw std::runtime_error("cannot read " CHECKOUT_SIGNAL_FIXTURES);
+    return json::parse(in);
+  }();
+  return j;
+}
+
+const json& recorded(const std::string& name) {
+  for (const auto& c : fixtures())
+    if (c.at("case") == name) return c;
+  throw std::runtime_error("no recorded case " + name);
+}
+
+int32_t result_of(const std::string& s) {
+  if (s == "held") return CHECKOUT_GRASP_HELD;
+  if (s == "missed") return CHECKOUT_GRASP_MISSED;
+  if (s == "slipped") return CHECKOUT_GRASP_SLIPPED;
+  if (s == "two_items") return CHECKOUT_GRASP_TWO_ITEMS;
+  if (s == "collision") return CHECKOUT_GRASP_COLLISION;
+  throw std::runtime_error("unknown result " + s);
+}
+
+GraspVerdict at_close(const json& c) {
+  return judge_closed(signals_from_json(c.at("close")), c.at("spread_m").get<double>(),
+                      GraspSignalConfig{});
+}
+
+GraspVerdict after_lift(const json& c) {
+  return judge_holding(signals_from_json(c.at("lift")), signals_from_json(c.at("close")),
+                       GraspSignalConfig{});
+}
+
+TEST(GraspSignals, TwoItemsFromTheGripperOpening) {
+  const json& c = recorded("two_items_card");
+  ASSERT_EQ(c.at("true_close"), "two_items");
+  const GraspVerdict v = at_close(c);
+  EXPECT_EQ(v.result, CHECKOUT_GRASP_TWO_ITEMS) << v.reason;
+  // The same signals with a plan as wide as what the fingers hold: one item.
+  const double opening = c.at("close").at("opening_m").get<double>();
+  EXPECT_EQ(judge_closed(signals_from_json(c.at("close")), opening, {}).result,
+            CHECKOUT_GRASP_HELD);
+}
+
+TEST(GraspSignals, ASlipFromTheOpeningDuringTheLift) {
+  const json& c = recorded("slipped_kilo_box");
+  ASSERT_EQ(c.at("true_lift"), "slipped");
+  EXPECT_EQ(at_close(c).result, CHECKOUT_GRASP_HELD);
+  const GraspVerdict v = after_lift(c);
+  EXPECT_EQ(v.result, CHECKOUT_GRASP_SLIPPED) << v.reason;
+}
+
+TEST(GraspSignals, ASlipFromTheEffortAlone) {
+  // robot_sim's servo keeps pushing at the stop, so its effort never drops: these
+  // numbers are the recorded held lift with the effort of a gripper whose fingers
+  // meet no resistance any more (a PR2's effort falls to its free-closing level).
+  const json& c = recorded("held_small_box");
+  json lift = c.at("lift");
+  lift["effort_min_n"] = 0.2 * c.at("close").at("effort_n").get<double>();
+  const GraspVerdict v =
+      judge_holding(signals_from_json(lift), signals_from_json(c.at("close")), {});
+  EXPECT_EQ(v.result, CHECKOUT_GRASP_SLIPPED) << v.reason;
+  EXPECT_NE(v.reason.find("effort"), std::string::npos) << v.reason;
+}
+
+TEST(GraspSignals, MissedFromTheOpeningAndThePads) {
+  const json& c = recorded("missed_beside");
+  ASSERT_EQ(c.at("true_close"), "missed");
+  EXPECT_EQ(at_close(c).result, CHECKOUT_GRASP_MISSED);
+  // One pad pressed (the other finger in the air) is missed too.
+  json one = recorded("held_small_box").at("close");
+  one["pad_force_n"][1] = 0.0;
+  EXPECT_EQ(judge_closed(signals_from_json(one), 0.05, {}).result, CHECKOUT_GRASP_MISSED);
+}
+
+TEST(GraspSignals, HeldAtCloseAndAfterTheLift) {
+  const json& c = recorded("held_small_box");
+  ASSERT_EQ(c.at("true_close"), "held");
+  ASSERT_EQ(c.at("true_lift"), "held");
+  EXPECT_EQ(at_close(c).result, CHECKOUT_GRASP_HELD) << at_close(c).reason;
+  EXPECT_EQ(after_lift(c).result, CHECKOUT_GRASP_HELD) << after_lift(c).reason;
+}
+
+TEST(GraspSignals, CollisionFromTheDriversMotionFaultOrTheWrist) {
+  const json& c = recorded("collision_on_top");
+  ASSERT_EQ(c.at("true_close"), "collision");
+  EXPECT_EQ(at_close(c).result, CHECKOUT_GRASP_COLLISION);
+  json wrist = recorded("held_small_box").at("close");
+  wrist["wrist_force_max_n"] = 55.0;
+  EXPECT_EQ(judge_closed(signals_from_json(wrist), 0.05, {}).result, CHECKOUT_GRASP_COLLISION);
+}
+
+TEST(GraspSignals, EveryRecordedCaseAgreesWithWhatReallyHappened) {
+  for (const auto& c : fixtures()) {
+    EXPECT_EQ(at_close(c).result, result_of(c.at("true_close"))) << c.at("case");
+    if (c.contains("lift")) {
+      EXPECT_EQ(after_lift(c).result, result_of(c.at("true_lift"))) << c.at("case");
+    }
+  }
+}
+
+TEST(GraspSignals, NothingMeasuredCannotBeJudged) {
+  checkout_gripper_signals none{};
+  EXPECT_FALSE(can_judge(none));
+  EXPECT_TRUE(can_judge(signals_from_json(recorded("held_small_box").at("close"))));
+}
+
+TEST(GraspSignals, MalformedSignalsAndConfigAreNamed) {
+  try {
+    signals_from_json({{"opening_m", "wide"}, {"opening_min_m", 0.01}});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("opening_m"), std::string::npos);
+  }
+  GraspSignalConfig c;
+  apply_json({{"two_items_extra_m", 0.01}}, c);
+  EXPECT_DOUBLE_EQ(c.two_items_extra_m, 0.01);
+  EXPECT_DOUBLE_EQ(to_json(c)["two_items_extra_m"].get<double>(), 0.01);
+  EXPECT_THROW(apply_json({{"slip_effort_fraction", 2.0}}, c), std::invalid_argument);
+  EXPECT_THROW(apply_json({{"two_item_extra_m", 0.01}}, c), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace checkout::runner
