@@ -11,7 +11,7 @@ target_include_directories(barcode_retail_decoders PUBLIC ${CMAKE_CURRENT_SOURCE
 
 # Everything else: GTIN rules, normalisation, localisation, acceptance, workers.
 add_library(barcode_retail_core STATIC
-  gtin.cc normalise.cc acceptance.cc localise.cc enhance.cc worker_protocol.cc worker_pool.cc reader.cc scoring.cc)
+  gtin.cc normalise.cc acceptance.cc partial.cc databar_limited.cc localise.cc enhance.cc worker_protocol.cc worker_pool.cc reader.cc scoring.cc)
 target_include_directories(barcode_retail_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(barcode_retail_core PUBLIC checkout_sdk opencv_core opencv_imgproc
   nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
@@ -28,3 +28,10 @@ add_dependencies(barcode_retail checkout-barcode-worker)
 add_executable(checkout-barcode checkout_barcode_main.cc)
 target_link_libraries(checkout-barcode PRIVATE barcode_retail_core opencv_imgcodecs)
 add_dependencies(checkout-barcode checkout-barcode-worker)
+
+# The wrong-read torture set: generated from the DEV photos into a folder, never checked in.
+add_library(barcode_retail_torture STATIC torture.cc)
+target_link_libraries(barcode_retail_torture PUBLIC barcode_retail_core)
+add_executable(checkout-barcode-torture torture_main.cc)
+target_link_libraries(checkout-barcode-torture PRIVATE barcode_retail_torture opencv_imgcodecs)
+add_dependencies(checkout-barcode-torture checkout-barcode-worker)

@@ -57,6 +57,25 @@ std::vector<Observation> reconcile_fnc4(std::vector<Observation> obs) {
 
 enum class Loser { kFirst, kSecond, kBoth };
 
+// The length (longest side of the bounding box) of a reading's outlines and its centre.
+struct Span {
+  Box box;
+  float length;
+};
+Span span_of(const Judged& j, const std::vector<Observation>& obs) {
+  Box b{1e30f, 1e30f, -1e30f, -1e30f};
+  for (int i : j.observations)
+    for (const Point& p : obs[i].corners)
+      b.u0 = std::min(b.u0, p.u), b.u1 = std::max(b.u1, p.u), b.v0 = std::min(b.v0, p.v), b.v1 = std::max(b.v1, p.v);
+  return {b, std::max(b.u1 - b.u0, b.v1 - b.v0)};
+}
+
+// `a` lies inside `b` and is clearly shorter: a part of b's symbol.
+bool nested_in(const Span& a, const Span& b) {
+  const float cu = 0.5f * (a.box.u0 + a.box.u1), cv = 0.5f * (a.box.v0 + a.box.v1);
+  return a.length < 0.8f * b.length && cu >= b.box.u0 && cu <= b.box.u1 && cv >= b.box.v0 && cv <= b.box.v1;
+}
+
 // Which of two overlapping, different readings is marked CONFLICT.
 Loser resolve(const Judged& a, const Judged& b) {
   // A plain ITF read inside a longer checked one is a short scan of it (ITF has
@@ -71,14 +90,14 @@ Loser resolve(const Judged& a, const Judged& b) {
   }
   // A lone read against one that both decoders made in several views is
   // outvoted: it is reported as a conflict and does not veto the other.
-  auto strong = [](const Judged& j) { return j.confirmations >= kOutvoteMin && j.decoders >= 2; };
+  auto strong = [](const Judged& j) { return j.views >= kOutvoteMin && j.decoders >= 2; };
   // Without a check digit a single read carries no evidence of its own.
-  if (!b.read.has_check && b.confirmations == 1 && a.confirmations >= 2) return Loser::kSecond;
-  if (!a.read.has_check && a.confirmations == 1 && b.confirmations >= 2) return Loser::kFirst;
+  if (!b.read.has_check && b.views == 1 && a.views >= 2) return Loser::kSecond;
+  if (!a.read.has_check && a.views == 1 && b.views >= 2) return Loser::kFirst;
   // Both decoders agreeing beats one decoder repeating itself: a decoder's
   // misread of a label tends to recur in every view of it.
   auto outvotes = [&](const Judged& x, const Judged& y) {
-    return strong(x) && (y.confirmations == 1 || (y.decoders == 1 && y.confirmations < x.confirmations));
+    return strong(x) && (y.views == 1 || (y.decoders == 1 && y.views < x.views));
   };
   if (outvotes(a, b)) return Loser::kSecond;
   if (outvotes(b, a)) return Loser::kFirst;
@@ -86,6 +105,10 @@ Loser resolve(const Judged& a, const Judged& b) {
 }
 
 }  // namespace
+
+bool is_weak_symbology(const std::string& s) {
+  return s == "UPC-E" || s == "EAN-8" || s == "ITF" || s == "ITF-14" || s == "DataBarLimited";
+}
 
 bool outlines_overlap(const std::array<Point, 4>& a, const std::array<Point, 4>& b) {
   const Box x = padded_box(a), y = padded_box(b);
@@ -117,13 +140,15 @@ std::vector<Judged> judge(const std::vector<Observation>& observations, const st
     std::set<int> decoders;
     std::map<std::string, std::set<std::pair<int, int>>> addon_sources;
     for (int i : j.observations) {
+      j.partial = j.partial || obs[i].partial;
       const auto src = std::make_pair(static_cast<int>(obs[i].decoder), obs[i].view);
       sources.insert(src);
       decoders.insert(src.first);
       if (!obs[i].read.addon.empty()) addon_sources[obs[i].read.addon].insert(src);
     }
-    j.confirmations = static_cast<int>(sources.size());
+    j.views = static_cast<int>(sources.size());
     j.decoders = static_cast<int>(decoders.size());
+    j.confirmations = j.decoders;
     for (const auto& [addon, srcs] : addon_sources)
       if (srcs.size() >= 2 && j.read.addon.empty()) attach_addon(j.read, addon);
     j.in_catalogue = !j.read.gtin14.empty() && catalogue.count(j.read.gtin14) > 0;
@@ -134,10 +159,19 @@ std::vector<Judged> judge(const std::vector<Observation>& observations, const st
     // cannot carry FNC4 characters.
     const bool zbar_only_code128 =
         j.read.symbology == "Code128" && decoders.count(static_cast<int>(Decoder::kZxing)) == 0;
-    const bool confirmed = zbar_only_code128 ? false
-                           : j.read.has_check ? (j.confirmations >= 2 || j.in_catalogue)
-                                              : decoders.size() >= 2;
-    j.verdict = confirmed ? CHECKOUT_READ_ACCEPTED : CHECKOUT_READ_UNCONFIRMED;
+    // Both decoders are two pieces of evidence; one decoder in several views
+    // is one (it filters noise, not a decoder's systematic misread), enough
+    // only for a strong symbology with a check. Weak ones need both.
+    // DataBar Limited has one decoder, ours: its repeats are all it can get in
+    // a frame (one piece); the runner then needs a second frame for it.
+    // UPC-E and EAN-8 (what parts of longer symbols decode as) and plain ITF
+    // (no check digit) need both decoders; ITF-14 (check digit, fixed length)
+    // and DataBar Limited (one decoder exists) take one decoder's repeats as
+    // one piece, and the runner then wants a second frame for them.
+    const std::string& sym = j.read.symbology;
+    const bool needs_both = sym == "UPC-E" || sym == "EAN-8" || !j.read.has_check;
+    const bool confirmed = !zbar_only_code128 && (j.decoders >= 2 || (!needs_both && j.views >= 2));
+    j.verdict = j.partial ? CHECKOUT_READ_CONFLICT : confirmed ? CHECKOUT_READ_ACCEPTED : CHECKOUT_READ_UNCONFIRMED;
   }
   // Different valid readings of overlapping outlines: one label read two ways.
   std::vector<bool> conflict(out.size(), false);
@@ -148,6 +182,30 @@ std::vector<Judged> judge(const std::vector<Observation>& observations, const st
       for (int i : out[a].observations)
         for (int k : out[b].observations) overlap = overlap || outlines_overlap(obs[i].corners, obs[k].corners);
       if (!overlap) continue;
+      // A partial reading is rejected on its own; it still vetoes an
+      // overlapping reading that only one decoder made (should the test have
+      // been wrong, a misread beside a right read must not win by it).
+      if (out[a].partial || out[b].partial) {
+        const Judged& other = out[a].partial ? out[b] : out[a];
+        if (!other.partial && other.decoders < 2) conflict[out[a].partial ? b : a] = true;
+        continue;
+      }
+      // A reading inside a longer one's region is a part of that symbol read
+      // as another; the longer one survives it only with both decoders.
+      const Span sa = span_of(out[a], obs), sb = span_of(out[b], obs);
+      // Only across symbologies or lengths: two readings of one kind are a
+      // disagreement (resolve), not a part inside a whole.
+      const bool other_kind = out[a].read.symbology != out[b].read.symbology ||
+                              out[a].read.main_text.size() != out[b].read.main_text.size();
+      const bool a_in_b = other_kind && nested_in(sa, sb), b_in_a = other_kind && !a_in_b && nested_in(sb, sa);
+      if (a_in_b || b_in_a) {
+        Judged& inner = a_in_b ? out[a] : out[b];
+        const Judged& outer = a_in_b ? out[b] : out[a];
+        inner.nested = true;
+        conflict[a_in_b ? a : b] = true;
+        if (outer.decoders < 2) conflict[a_in_b ? b : a] = true;
+        continue;
+      }
       switch (resolve(out[a], out[b])) {
         case Loser::kFirst: conflict[a] = true; break;
         case Loser::kSecond: conflict[b] = true; break;

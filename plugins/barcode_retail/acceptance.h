@@ -21,20 +21,43 @@ struct Observation {
   Decoder decoder = Decoder::kZxing;
   int view = 0;                      ///< index of the view (crop, rotation) it came from
   std::array<Point, 4> corners{};    ///< in the pixels of the original image
+  /// Bars of the same symbol continue past the decoded extent (partial.h): the
+  /// read covers part of a longer symbol and supports nothing.
+  bool partial = false;
 };
 
 /// A symbol after the acceptance rule, with the observations behind it.
 struct Judged {
   NormalisedRead read;
   checkout_read_verdict verdict = CHECKOUT_READ_UNCONFIRMED;
-  int confirmations = 0;             ///< distinct (decoder, view) pairs that agree
-  int decoders = 0;                  ///< distinct decoders among them
+  /// Independent pieces of evidence: distinct decoders that agree. All views
+  /// (crops, paddings, filters) of one frame by one decoder are one piece.
+  int confirmations = 0;
+  int views = 0;                     ///< distinct (decoder, view) pairs that agree
+  int decoders = 0;                  ///< distinct decoders among them (== confirmations)
+  bool partial = false;              ///< some read of it covered part of a longer symbol
+  bool nested = false;               ///< its region lies inside a longer read's region
   bool in_catalogue = false;
   std::vector<int> observations;     ///< indices into the input
 };
 
-/// The acceptance rule.
+/// True for the short or weakly structured symbologies (UPC-E, EAN-8, ITF,
+/// ITF-14, DataBar Limited): the partial-symbol test applies to them, and the
+/// runner wants a second frame for them.
+bool is_weak_symbology(const std::string& symbology);
+
+/// The acceptance rule (the evidence table is in the README).
 ///  - A read whose check fails is BAD_CHECK and supports nothing.
+///  - A reading any of whose reads is partial (bars continue past its decoded
+///    extent) is CONFLICT, whatever its check digit; it still vetoes an
+///    overlapping reading made by one decoder only.
+///  - Evidence is counted in decoders, not views: `confirmations` = distinct
+///    decoders. A strong symbology is ACCEPTED with both decoders, or with one
+///    decoder in >= 2 views (one piece of evidence, confirmations = 1: the
+///    runner must see it in another frame). UPC-E, EAN-8 and plain ITF need
+///    both decoders; ITF-14 and DataBar Limited are weak (is_weak_symbology:
+///    the runner wants a second frame) but take one decoder's repeats as one
+///    piece like the strong ones. The catalogue lowers no bar.
 ///  - Reads agree when their main text (GTIN or element string) is equal; an
 ///    add-on is kept only if two sources read the same add-on.
 ///  - Two different symbols whose outlines overlap are a CONFLICT, both of them:
@@ -43,12 +66,12 @@ struct Judged {
 ///    a plain ITF read contained in a checked read (a short scan), and a
 ///    reading made by both decoders in >= kOutvoteMin views against a single
 ///    read or against fewer reads all from one decoder.
-///  - Otherwise a symbol is ACCEPTED with >= 2 agreeing (decoder, view) reads,
-///    or one read of a GTIN in `catalogue`; symbols without a check digit
-///    (plain ITF) need both decoders. Anything else is UNCONFIRMED.
+///  - A reading whose region lies inside a longer overlapping reading's region
+///    (nested) is CONFLICT; the longer one keeps its verdict only when both
+///    decoders made it. Anything else is UNCONFIRMED.
 ///  - zbar drops Code 128 FNC4: its read equal to an overlapping ZXing read with
 ///    the Latin-1 upper half folded down counts as agreeing with ZXing's text.
-/// `catalogue` holds GTIN-14 strings.
+/// `catalogue` holds GTIN-14 strings; it only sets Judged::in_catalogue.
 std::vector<Judged> judge(const std::vector<Observation>& observations, const std::set<std::string>& catalogue);
 
 /// True when the padded bounding boxes of two outlines intersect.

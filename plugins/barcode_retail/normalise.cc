@@ -96,9 +96,9 @@ std::optional<NormalisedRead> normalise(const RawRead& raw) {
     } else {
       set_ean(r, text.size() == 12 ? "0" + text : text, "UPC-E");
     }
-  } else if (f == "DataBar") {
-    // ZXing 1.4 drops the AI; zbar keeps "01".
-    r.symbology = "DataBar";
+  } else if (f == "DataBar" || f == "DataBarLimited") {
+    // ZXing 1.4 drops the AI; zbar and our DataBar Limited decoder keep "01".
+    r.symbology = f;
     r.has_check = true;
     const std::string g = text.size() == 14 ? text : text.size() == 16 && text.rfind("01", 0) == 0 ? text.substr(2) : "";
     r.text = r.main_text = g.empty() ? text : "01" + g;

@@ -9,10 +9,14 @@
 namespace checkout::barcode_retail {
 
 /// Which library produced a read.
-enum class Decoder : uint8_t { kZxing = 0, kZbar = 1 };
+/// kOwnLimited is our own GS1 DataBar Limited decoder (databar_limited.h), run
+/// in the host: neither library reads that symbology.
+enum class Decoder : uint8_t { kZxing = 0, kZbar = 1, kOwnLimited = 2 };
 
-/// Name of a decoder for reports ("zxing", "zbar").
-inline const char* decoder_name(Decoder d) { return d == Decoder::kZxing ? "zxing" : "zbar"; }
+/// Name of a decoder for reports ("zxing", "zbar", "limited").
+inline const char* decoder_name(Decoder d) {
+  return d == Decoder::kZxing ? "zxing" : d == Decoder::kZbar ? "zbar" : "limited";
+}
 
 /// A 2-D point in pixels (u = column, v = row).
 struct Point {

@@ -7,9 +7,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "databar_limited.h"
 #include "enhance.h"
 #include "gtin.h"
 #include "localise.h"
+#include "partial.h"
 
 namespace checkout::barcode_retail {
 namespace {
@@ -175,6 +177,69 @@ void decode_views(WorkerPool& pool, const std::vector<View>& views, size_t first
   pool.run(jobs, counts);
   for (size_t j = 0; j < jobs.size(); ++j)
     collect(jobs[j].reads, views[job_view[j]], static_cast<int>(job_view[j]), obs);
+  // Neither library reads DataBar Limited: our own decoder, on the same views.
+  for (size_t i = first; i < views.size(); ++i)
+    collect(read_databar_limited(views[i].image, views[i].aligned), views[i], static_cast<int>(i), obs);
+}
+
+// Flags the reads from `first` on whose bars continue past their decoded
+// extent. The scan direction: the view's rows when it was turned upright, else
+// the localiser region the read lies in, else ZXing's own outline (it runs
+// along the scan), else whichever of the view's axes the outline is longer on.
+void mark_partial(const cv::Mat& gray, const std::vector<View>& views, const std::vector<Candidate>& found,
+                  std::vector<Observation>& obs, size_t first) {
+  for (size_t i = first; i < obs.size(); ++i) {
+    Observation& o = obs[i];
+    // Only the short symbologies: they are what a part of a longer symbol
+    // decodes as (a UPC-E in a UPC-A's bars, an EAN-8 in an EAN-13's, a short
+    // ITF scan). On EAN-13/UPC-A the decoders' outlines end short of the
+    // guards often enough that the test rejected right reads (ean13-1/37.png,
+    // 2.png at 0 deg), and a wrongly rejected right read no longer vetoes a
+    // misread beside it.
+    if (!is_weak_symbology(o.read.symbology)) continue;
+    // zbar's outline is where its scan lines ended, often half the symbol
+    // (ean13-1/37.png): only outlines that span the symbol are measured.
+    if (o.decoder == Decoder::kZbar) continue;
+    const int modules = symbol_modules(o.read.symbology, o.read.main_text.size());
+    if (modules == 0) continue;
+    const View& v = views[o.view];
+    double theta = std::atan2(v.to_image(1, 0), v.to_image(0, 0));
+    Point c{0, 0};
+    for (const Point& p : o.corners) c.u += p.u / 4, c.v += p.v / 4;
+    bool in_region = false;
+    if (!v.aligned) {
+      for (const Candidate& cand : found) {
+        cv::Point2f q[4];
+        cand.box.points(q);
+        if (cv::pointPolygonTest(std::vector<cv::Point2f>(q, q + 4), cv::Point2f(c.u, c.v), false) >= 0) {
+          theta = cand.box.angle * CV_PI / 180.0;
+          in_region = true;
+          break;
+        }
+      }
+      if (!in_region && o.decoder == Decoder::kZxing) {
+        const auto& k = o.corners;
+        theta = std::atan2(k[1].v + k[2].v - k[0].v - k[3].v, k[1].u + k[2].u - k[0].u - k[3].u);
+      } else if (!in_region) {
+        auto extent = [&](double t) {
+          double lo = 1e18, hi = -1e18;
+          for (const Point& p : o.corners) {
+            const double a = p.u * std::cos(t) + p.v * std::sin(t);
+            lo = std::min(lo, a), hi = std::max(hi, a);
+          }
+          return hi - lo;
+        };
+        if (extent(theta + CV_PI / 2) > extent(theta)) theta += CV_PI / 2;
+      }
+    }
+    double a0 = 1e18, a1 = -1e18;
+    for (const Point& p : o.corners) {
+      const double a = (p.u - c.u) * std::cos(theta) + (p.v - c.v) * std::sin(theta);
+      a0 = std::min(a0, a), a1 = std::max(a1, a);
+    }
+    if (a1 - a0 < 8) continue;  // no extent to speak of
+    o.partial = measure_bar_run(gray, c, theta, a0, a1, modules).partial;
+  }
 }
 
 std::array<Point, 4> corners_of(const cv::RotatedRect& r) {
@@ -241,6 +306,14 @@ ReadResult Reader::read(const cv::Mat& gray) {
   std::vector<Observation> obs;
   double localise_ms = 0, decode_ms = 0, confirm_ms = 0, enhance_ms = 0;
   int candidates = 0;
+  std::vector<Candidate> found;
+  // Reads are checked for being partial before each judgement.
+  size_t marked = 0;
+  auto judge_now = [&] {
+    mark_partial(gray, views, found, obs, marked);
+    marked = obs.size();
+    return judge(obs, config_.catalogue);
+  };
 
   if (config_.mode == Mode::kSweep) {
     views.push_back(full_view(gray));
@@ -254,9 +327,10 @@ ReadResult Reader::read(const cv::Mat& gray) {
     const auto t1 = Clock::now();
     decode_views(pool_, views, 0, obs, result.crashes);
     decode_ms = ms_since(t1);
+    found = localise_barcodes(gray);  // only for the scan directions of the partial-symbol test
   } else {
     const auto t1 = Clock::now();
-    std::vector<Candidate> found = localise_barcodes(gray);
+    found = localise_barcodes(gray);
     candidates = static_cast<int>(found.size());
     const bool small_frame = gray.total() <= kFullFrameMaxPixels;
     if (small_frame || found.empty()) views.push_back(full_view(gray));
@@ -308,7 +382,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
     // cut around what the decoder itself reported. Only reads from views at or
     // after `from_view` ask (the second round serves the enhanced views).
     auto confirm_round = [&](size_t from_view) {
-      const std::vector<Judged> judged = judge(obs, config_.catalogue);
+      const std::vector<Judged> judged = judge_now();
       const size_t before = views.size();
       bool padded = false;
       for (const Judged& j : judged) {
@@ -362,7 +436,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
     // and of the regions. Costs only on misses.
     const auto t4 = Clock::now();
     bool accepted = false;
-    for (const Judged& j : judge(obs, config_.catalogue)) accepted = accepted || j.verdict == CHECKOUT_READ_ACCEPTED;
+    for (const Judged& j : judge_now()) accepted = accepted || j.verdict == CHECKOUT_READ_ACCEPTED;
     if (!accepted) {
       const size_t first_enhanced = views.size();
       // A small symbol can be merged with text or edges around it into one
@@ -401,7 +475,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
     enhance_ms = ms_since(t4);
   }
 
-  for (Judged& j : judge(obs, config_.catalogue)) {
+  for (Judged& j : judge_now()) {
     Symbol s;
     std::vector<Point> pts;
     for (int i : j.observations) {

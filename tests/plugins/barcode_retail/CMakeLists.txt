@@ -1,5 +1,5 @@
 checkout_add_test(barcode_retail_unit_test
-  SOURCES gtin_test.cc normalise_test.cc acceptance_test.cc enhance_test.cc localise_test.cc
+  SOURCES gtin_test.cc normalise_test.cc acceptance_test.cc partial_test.cc databar_limited_test.cc enhance_test.cc localise_test.cc
   LIBS barcode_retail_core)
 
 # A stand-in worker that dies on its first request (SIGFPE), to prove containment
@@ -16,3 +16,8 @@ checkout_add_test(barcode_retail_dataset_test
   SOURCES dataset_test.cc
   LIBS barcode_retail_core opencv_imgcodecs)
 add_dependencies(barcode_retail_dataset_test checkout-barcode-worker)
+
+checkout_add_test(barcode_retail_torture_test
+  SOURCES torture_test.cc
+  LIBS barcode_retail_torture opencv_imgcodecs)
+add_dependencies(barcode_retail_torture_test checkout-barcode-worker)

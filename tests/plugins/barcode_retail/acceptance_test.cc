@@ -33,9 +33,11 @@ TEST(BarcodeRetailAcceptance, TwoDecodersOnOneViewConfirm) {
   EXPECT_EQ(j[0].confirmations, 2);
 }
 
-TEST(BarcodeRetailAcceptance, OneDecoderOnTwoViewsConfirms) {
+TEST(BarcodeRetailAcceptance, OneDecoderOnTwoViewsIsOnePieceOfEvidence) {
   const auto j = judge({ean("4006381333931", Decoder::kZbar, 0), ean("4006381333931", Decoder::kZbar, 3)}, {});
   EXPECT_EQ(j.at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(j.at(0).confirmations, 1);
+  EXPECT_EQ(j.at(0).views, 2);
 }
 
 TEST(BarcodeRetailAcceptance, SameDecoderSameViewTwiceIsOneConfirmation) {
@@ -44,10 +46,69 @@ TEST(BarcodeRetailAcceptance, SameDecoderSameViewTwiceIsOneConfirmation) {
   EXPECT_EQ(j.at(0).confirmations, 1);
 }
 
-TEST(BarcodeRetailAcceptance, CatalogueGtinNeedsOneRead) {
+TEST(BarcodeRetailAcceptance, TheCatalogueLowersNoBar) {
   const auto j = judge({ean("4006381333931", Decoder::kZxing, 0)}, {"04006381333931"});
-  EXPECT_EQ(j.at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(j.at(0).verdict, CHECKOUT_READ_UNCONFIRMED);
   EXPECT_TRUE(j.at(0).in_catalogue);
+}
+
+Observation upce(const std::string& text8, Decoder d, int view, float u = 100, float half = 27) {
+  RawRead r;
+  r.decoder = d;
+  r.format = d == Decoder::kZxing ? "UPC-E" : "UPC-E";
+  r.text = text8;
+  Observation o;
+  o.read = *normalise(r);
+  o.decoder = d;
+  o.view = view;
+  o.corners = {Point{u - half, 70}, Point{u + half, 70}, Point{u + half, 130}, Point{u - half, 130}};
+  return o;
+}
+
+TEST(BarcodeRetailAcceptance, WeakSymbologiesNeedBothDecoders) {
+  // The wrong read: zbar alone, the full frame and a padded copy.
+  const auto one = judge({upce("01234565", Decoder::kZbar, 0), upce("01234565", Decoder::kZbar, 1)}, {});
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].read.symbology, "UPC-E");
+  EXPECT_EQ(one[0].verdict, CHECKOUT_READ_UNCONFIRMED);
+  const auto both = judge({upce("01234565", Decoder::kZbar, 0), upce("01234565", Decoder::kZxing, 1)}, {});
+  EXPECT_EQ(both.at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(both.at(0).confirmations, 2);
+}
+
+TEST(BarcodeRetailAcceptance, APartialReadIsRejectedWhateverItsCheckDigit) {
+  auto a = ean("4006381333931", Decoder::kZxing, 0), b = ean("4006381333931", Decoder::kZbar, 0);
+  b.partial = true;
+  const auto j = judge({a, b}, {});
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_TRUE(j[0].partial);
+  EXPECT_EQ(j[0].verdict, CHECKOUT_READ_CONFLICT);
+}
+
+TEST(BarcodeRetailAcceptance, APartialReadVetoesOnlyASingleDecoderReading) {
+  auto p = upce("01234565", Decoder::kZbar, 0);
+  p.partial = true;
+  const auto j = judge({ean("4006381333931", Decoder::kZxing, 0), ean("4006381333931", Decoder::kZbar, 1), p}, {});
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0].verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(j[1].verdict, CHECKOUT_READ_CONFLICT);
+  const auto k = judge({ean("4006381333931", Decoder::kZbar, 0), ean("4006381333931", Decoder::kZbar, 1), p}, {});
+  EXPECT_EQ(k.at(0).verdict, CHECKOUT_READ_CONFLICT);
+}
+
+TEST(BarcodeRetailAcceptance, AReadInsideALongerSymbolIsRejected) {
+  // A UPC-E (half as long) inside an EAN-13's outline, both decoders on each.
+  const std::vector<Observation> in = {ean("4006381333931", Decoder::kZxing, 0), ean("4006381333931", Decoder::kZbar, 0),
+                                       upce("01234565", Decoder::kZbar, 0), upce("01234565", Decoder::kZxing, 1)};
+  const auto j = judge(in, {});
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0].verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(j[1].verdict, CHECKOUT_READ_CONFLICT);
+  EXPECT_TRUE(j[1].nested);
+  // With one decoder behind the longer reading, neither is accepted.
+  const auto k = judge({in[0], in[2], in[3]}, {});
+  EXPECT_EQ(k.at(0).verdict, CHECKOUT_READ_CONFLICT);
+  EXPECT_EQ(k.at(1).verdict, CHECKOUT_READ_CONFLICT);
 }
 
 TEST(BarcodeRetailAcceptance, WrongCheckDigitNeverCounts) {
@@ -132,7 +193,7 @@ TEST(BarcodeRetailAcceptance, PlainCode128FromZbarAloneIsNotAccepted) {
   // zbar may have dropped FNC4 shifts: its text alone is not proof of the symbol's.
   const auto zbar_only = judge({code128("ssss1234", Decoder::kZbar, 0), code128("ssss1234", Decoder::kZbar, 1)}, {});
   ASSERT_EQ(zbar_only.size(), 1u);
-  EXPECT_EQ(zbar_only[0].confirmations, 2);
+  EXPECT_EQ(zbar_only[0].views, 2);
   EXPECT_EQ(zbar_only[0].verdict, CHECKOUT_READ_UNCONFIRMED);
   const auto with_zxing = judge({code128("ssss1234", Decoder::kZbar, 0), code128("ssss1234", Decoder::kZxing, 1)}, {});
   EXPECT_EQ(with_zxing.at(0).verdict, CHECKOUT_READ_ACCEPTED);
