@@ -115,7 +115,8 @@ bool outlines_overlap(const std::array<Point, 4>& a, const std::array<Point, 4>&
   return x.u0 <= y.u1 && y.u0 <= x.u1 && x.v0 <= y.v1 && y.v0 <= x.v1;
 }
 
-std::vector<Judged> judge(const std::vector<Observation>& observations, const std::set<std::string>& catalogue) {
+std::vector<Judged> judge(const std::vector<Observation>& observations, const std::set<std::string>& catalogue,
+                          bool one_decoder_may_accept) {
   const std::vector<Observation> obs = reconcile_fnc4(observations);
   std::vector<Judged> out;
   std::map<std::string, size_t> group_of;  // main text -> index in out
@@ -170,7 +171,8 @@ std::vector<Judged> judge(const std::vector<Observation>& observations, const st
     // one piece, and the runner then wants a second frame for them.
     const std::string& sym = j.read.symbology;
     const bool needs_both = sym == "UPC-E" || sym == "EAN-8" || !j.read.has_check;
-    const bool confirmed = !zbar_only_code128 && (j.decoders >= 2 || (!needs_both && j.views >= 2));
+    const bool confirmed =
+        !zbar_only_code128 && (j.decoders >= 2 || (one_decoder_may_accept && !needs_both && j.views >= 2));
     j.verdict = j.partial ? CHECKOUT_READ_CONFLICT : confirmed ? CHECKOUT_READ_ACCEPTED : CHECKOUT_READ_UNCONFIRMED;
   }
   // Different valid readings of overlapping outlines: one label read two ways.

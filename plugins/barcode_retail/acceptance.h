@@ -72,7 +72,12 @@ bool is_weak_symbology(const std::string& symbology);
 ///  - zbar drops Code 128 FNC4: its read equal to an overlapping ZXing read with
 ///    the Latin-1 upper half folded down counts as agreeing with ZXing's text.
 /// `catalogue` holds GTIN-14 strings; it only sets Judged::in_catalogue.
-std::vector<Judged> judge(const std::vector<Observation>& observations, const std::set<std::string>& catalogue);
+/// `one_decoder_may_accept` = false: every acceptance needs both decoders (the
+/// sweep, whose views are rotations of one frame, 90 deg multiples the same
+/// pixels to a decoder: sweep 22.5 deg accepted zbar's 2041813002834 for
+/// ean13-1/37.png from rot45/90/180/270).
+std::vector<Judged> judge(const std::vector<Observation>& observations, const std::set<std::string>& catalogue,
+                          bool one_decoder_may_accept = true);
 
 /// True when the padded bounding boxes of two outlines intersect.
 bool outlines_overlap(const std::array<Point, 4>& a, const std::array<Point, 4>& b);

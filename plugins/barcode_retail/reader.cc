@@ -312,7 +312,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
   auto judge_now = [&] {
     mark_partial(gray, views, found, obs, marked);
     marked = obs.size();
-    return judge(obs, config_.catalogue);
+    return judge(obs, config_.catalogue, config_.mode == Mode::kFast);
   };
 
   if (config_.mode == Mode::kSweep) {

@@ -40,6 +40,15 @@ TEST(BarcodeRetailAcceptance, OneDecoderOnTwoViewsIsOnePieceOfEvidence) {
   EXPECT_EQ(j.at(0).views, 2);
 }
 
+TEST(BarcodeRetailAcceptance, InTheSweepOneDecoderNeverAccepts) {
+  const auto j = judge({ean("4006381333931", Decoder::kZbar, 0), ean("4006381333931", Decoder::kZbar, 3),
+                        ean("4006381333931", Decoder::kZbar, 5)},
+                       {}, false);
+  EXPECT_EQ(j.at(0).verdict, CHECKOUT_READ_UNCONFIRMED);
+  const auto both = judge({ean("4006381333931", Decoder::kZbar, 0), ean("4006381333931", Decoder::kZxing, 3)}, {}, false);
+  EXPECT_EQ(both.at(0).verdict, CHECKOUT_READ_ACCEPTED);
+}
+
 TEST(BarcodeRetailAcceptance, SameDecoderSameViewTwiceIsOneConfirmation) {
   const auto j = judge({ean("4006381333931", Decoder::kZbar, 1), ean("4006381333931", Decoder::kZbar, 1)}, {});
   EXPECT_EQ(j.at(0).verdict, CHECKOUT_READ_UNCONFIRMED);
