@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "checkout/artifacts.h"
+#include "checkout/scan_evidence.h"
 
 namespace checkout::runner {
 
@@ -270,15 +271,16 @@ class CheckoutRunner::Run {
     json view;
   };
 
-  // Wrist sweep, then the flip and another sweep; first confirmed read wins.
+  // Wrist sweep, then the flip and another sweep, until the evidence across
+  // views decides (scan_evidence.h): charge, needs_attention, or not found.
   std::optional<Trouble> scan_and_bag() {
-    std::map<std::string, std::set<int>> unconfirmed;  // gtin14 -> views it was read in
-    std::optional<Found> found;
-    std::set<std::string> conflicting;
+    ScanEvidence evidence([this](const std::string& g) { return j().ledger().product(g).has_value(); });
+    std::map<std::pair<int, std::string>, Found> candidates;  // (view, gtin14) -> what to record
+    std::optional<ScanDecision> decided;
     int view = 0;
     const int step = std::clamp(cfg().wrist_step_deg, 1, 360);
-    for (int flipped = 0; flipped <= (cfg().flip ? 1 : 0) && !found; ++flipped) {
-      for (int deg = 0; deg < 360 && !found; deg += step, ++view) {
+    for (int flipped = 0; flipped <= (cfg().flip ? 1 : 0) && !decided; ++flipped) {
+      for (int deg = 0; deg < 360 && !decided; deg += step, ++view) {
         if (auto end = at_safe_point(true)) {
           stop_ = end;
           return std::nullopt;
@@ -291,33 +293,40 @@ class CheckoutRunner::Run {
         }
         const auto reads = r_.plugins_.reader.read(img);
         json seen = json::array();
+        std::vector<ViewRead> frame;
         for (const auto& b : reads) {
-          seen.push_back({{"text", b.text}, {"symbology", b.symbology}, {"gtin14", b.gtin14}, {"verdict", b.verdict}});
-          const std::string gtin = b.gtin14;
-          if (gtin.empty()) continue;
-          bool accept = b.verdict == CHECKOUT_READ_ACCEPTED;
-          if (b.verdict == CHECKOUT_READ_UNCONFIRMED) {
-            // Two unconfirmed reads of one GTIN from different views confirm each other.
-            auto& views = unconfirmed[gtin];
-            views.insert(view);
-            accept = views.size() >= 2;
-          }
-          if (b.verdict == CHECKOUT_READ_CONFLICT) conflicting.insert(gtin);
-          if (accept && !found) found = Found{b, render_barcode_crop(img, b), {{"wrist_deg", deg}, {"flipped", flipped != 0}}};
+          seen.push_back({{"text", b.text}, {"symbology", b.symbology}, {"gtin14", b.gtin14}, {"verdict", b.verdict},
+                          {"confirmations", b.confirmations}});
+          frame.push_back({b.gtin14, b.symbology, b.verdict, b.confirmations});
+          const auto key = std::make_pair(view, std::string(b.gtin14));
+          if (!key.second.empty() && (b.verdict == CHECKOUT_READ_ACCEPTED || b.verdict == CHECKOUT_READ_UNCONFIRMED) &&
+              !candidates.count(key))
+            candidates.emplace(key, Found{b, render_barcode_crop(img, b), {{"wrist_deg", deg}, {"flipped", flipped != 0}}});
         }
+        const ScanDecision d = evidence.add_view(frame);
+        if (d.action == ScanAction::kCharge || d.action == ScanAction::kNeedsAttention) decided = d;
         j().event(id_, "scan.view", {{"view", view}, {"wrist_deg", deg}, {"flipped", flipped != 0},
                                      {"reads", seen}, {"report", json::parse(r_.plugins_.reader.last_report(), nullptr, false)}});
       }
     }
-    if (!found) {
+    if (!decided) decided = evidence.finish();
+    if (decided->action == ScanAction::kNeedsAttention) {
+      // Never a choice between readings, never an unconfirmed unknown item:
+      // the item goes back on the table and a person decides.
+      const checkout_grasp_outcome put = driver().place_back();
+      j().event(id_, "item.placed_back", {{"why", decided->reason}, {"message", put.message}});
+      const std::string kind = decided->reason.rfind("unknown item", 0) == 0 ? "unknown_item" : "conflicting_barcodes";
+      stop_ = needs_person(kind, decided->reason);
+      return std::nullopt;
+    }
+    if (decided->action != ScanAction::kCharge) {
       ++regrasps_;
       ++result_.regrasps;
       const checkout_grasp_outcome put = driver().place_back();
       j().event(id_, "item.placed_back", {{"why", "no barcode read"}, {"regrasp", regrasps_}, {"message", put.message}});
-      std::string msg = "no barcode read in " + std::to_string(view) + " views";
-      if (!conflicting.empty()) msg += " (conflicting reads seen)";
-      return Trouble{"barcode_not_found", msg};
+      return Trouble{"barcode_not_found", decided->reason + " in " + std::to_string(view) + " views"};
     }
+    const std::optional<Found> found = candidates.at({decided->view, decided->gtin14});
     const int64_t line = record_item(*found);
     try {
       driver().drop_in_bag();

@@ -6,14 +6,20 @@
 //   {"delay_ms": 0, "items": [{"gtin": "05012345678900",
 //       "grasps": ["missed", "held"],   // execute_grasp outcomes in order, then "held"
 //       "lifts": ["slipped", "held"],   // lift outcomes in order, then "held"
-//       "read_views": [3],              // views (flipped * 12 + wrist/30deg) showing the code
+//       "read_views": [3],              // views (flipped * 12 + wrist/30deg) showing the code;
+//                                       // default [0, 1]: two neighbouring wrist views
+//       "view_reads": {"2": [["04006381333931", "accepted", 1, "EAN-13"]]},
+//                                       // what fake_reader reports in a view instead: GTIN-14,
+//                                       // verdict (accepted|unconfirmed|conflict|bad_check),
+//                                       // confirmations, symbology; a misread, a conflict
 //       "readable_after_regrasps": 0,   // place-backs needed before it can read
 //       "fault_on_grasp": 1,            // that many execute_grasp calls fault first
 //       "spot": 0,                      // where it lies: patch column spot * 8 (8 cm apart)
 //       "drop_faults": 0,               // drops that fault, the item falling back on the table
 //       "next_after_place_back": false}]} // a place-back sends it behind the others
 // The colour image is 64x8 grey; a readable view carries "GTIN:<14 digits>" in row 0,
-// which fake_reader decodes.
+// which fake_reader decodes; a view in "view_reads" carries "READS:<json>" in the
+// whole buffer instead.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -55,6 +61,7 @@ struct Item {
   std::string gtin;
   std::deque<int32_t> grasps, lifts;
   std::vector<int> read_views;
+  json view_reads = json::object();
   int readable_after_regrasps = 0;
   int regrasps = 0;
   int faults = 0;
@@ -74,7 +81,9 @@ struct Robot : checkout::sdk::Instance {
       it.gtin = e.at("gtin").get<std::string>();
       for (const auto& g : e.value("grasps", json::array())) it.grasps.push_back(parse_result(g.get<std::string>()));
       for (const auto& g : e.value("lifts", json::array())) it.lifts.push_back(parse_result(g.get<std::string>()));
-      it.read_views = e.value("read_views", std::vector<int>{0});
+      it.read_views = e.value("read_views", std::vector<int>{0, 1});
+      it.view_reads = e.value("view_reads", json::object());
+      if (!it.view_reads.is_object()) throw checkout::sdk::InvalidInput("fake_robot: view_reads must be an object");
       it.readable_after_regrasps = e.value("readable_after_regrasps", 0);
       it.faults = e.value("fault_on_grasp", 0);
       it.spot = e.value("spot", 0);
@@ -175,8 +184,13 @@ checkout_status present(void* self, double wrist, int32_t flipped, checkout_colo
     const Item& it = r.items.front();
     const int view = flipped * 12 + static_cast<int>(std::lround(wrist * 180.0 / M_PI / 30.0)) % 12;
     r.image.assign(64 * 8, 0);
-    if (it.regrasps >= it.readable_after_regrasps &&
-        std::find(it.read_views.begin(), it.read_views.end(), view) != it.read_views.end()) {
+    const std::string key = std::to_string(view);
+    if (it.regrasps >= it.readable_after_regrasps && it.view_reads.contains(key)) {
+      const std::string code = "READS:" + it.view_reads[key].dump();
+      if (code.size() >= r.image.size()) throw checkout::sdk::InvalidInput("fake_robot: view_reads too long for the image");
+      std::memcpy(r.image.data(), code.data(), code.size());
+    } else if (it.regrasps >= it.readable_after_regrasps &&
+               std::find(it.read_views.begin(), it.read_views.end(), view) != it.read_views.end()) {
       const std::string code = "GTIN:" + it.gtin;
       std::memcpy(r.image.data(), code.data(), std::min<size_t>(code.size(), 64));
     }
@@ -282,6 +296,27 @@ checkout_status read(void* self, const checkout_color_image* img, checkout_barco
                      uint32_t* count) {
   return guard(self, [&] {
     *count = 0;
+    const std::string all(reinterpret_cast<const char*>(img->data), img->width * img->height);
+    if (all.rfind("READS:", 0) == 0) {
+      const json reads = json::parse(all.substr(6, all.find('\0') - 6));
+      for (const auto& e : reads) {
+        if (*count >= cap) return CHECKOUT_ERR_CAPACITY;
+        checkout_barcode b{};
+        const std::string gtin = e.at(0).get<std::string>(), verdict = e.at(1).get<std::string>();
+        checkout::sdk::copy_cstr(b.gtin14, sizeof b.gtin14, gtin);
+        checkout::sdk::copy_cstr(b.text, sizeof b.text, gtin.substr(1));
+        checkout::sdk::copy_cstr(b.symbology, sizeof b.symbology, e.size() > 3 ? e.at(3).get<std::string>() : "EAN-13");
+        b.verdict = verdict == "accepted"      ? CHECKOUT_READ_ACCEPTED
+                    : verdict == "unconfirmed" ? CHECKOUT_READ_UNCONFIRMED
+                    : verdict == "conflict"    ? CHECKOUT_READ_CONFLICT
+                                               : CHECKOUT_READ_BAD_CHECK;
+        b.confirmations = e.at(2).get<int>();
+        b.corners[1][0] = b.corners[2][0] = 40;
+        b.corners[2][1] = b.corners[3][1] = 8;
+        out[(*count)++] = b;
+      }
+      return CHECKOUT_OK;
+    }
     const std::string row(reinterpret_cast<const char*>(img->data), std::min<uint32_t>(img->width, 64));
     if (row.rfind("GTIN:", 0) != 0 || cap == 0) return CHECKOUT_OK;
     checkout_barcode b{};

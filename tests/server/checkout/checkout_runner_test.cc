@@ -61,7 +61,7 @@ json item(const std::string& gtin, json extra = json::object()) {
 }
 
 TEST(CheckoutRunner, ClearsATableOfReadableItems) {
-  Rig rig(items_scene({item("05012345678900"), item("00012345678905", {{"read_views", {4}}})}));
+  Rig rig(items_scene({item("05012345678900"), item("00012345678905", {{"read_views", {4, 5}}})}));
   std::ofstream(rig.dir / "cat.json") << R"([{"gtin":"5012345678900","name":"Soap","price_cents":199}])";
   rig.ledger.seed_catalogue(rig.dir / "cat.json", "EUR");
   const auto r = rig.run();

@@ -1,0 +1,154 @@
+// The runner's cross-view barcode decision (scan_evidence.h) end to end: the
+// scripted fake robot shows per wrist view what the fake reader reports.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "checkout/checkout_runner.h"
+#include "server/ledger/ledger_test_util.h"
+
+namespace checkout::runner {
+namespace {
+
+using nlohmann::json;
+using ::testing::HasSubstr;
+
+const std::string kSoap = "05012345678900";   // in the catalogue
+const std::string kPills = "04006381333931";  // in the catalogue
+const std::string kUnknown = "00012345678905";
+
+struct Rig {
+  explicit Rig(const json& items)
+      : host({CHECKOUT_FAKE_PLUGIN_DIR}),
+        ledger(dir / "ledger.db"),
+        driver(host.load("fake_robot", CHECKOUT_KIND_ROBOT_DRIVER), json{{"items", items}}.dump()),
+        planner(host.load("fake_planner", CHECKOUT_KIND_GRASP_PLANNER), "{}"),
+        reader(host.load("fake_reader", CHECKOUT_KIND_BARCODE_READER), "{}"),
+        journal(ledger, &bus) {
+    RunnerConfig cfg;
+    cfg.wait_on_needs_attention = false;
+    cfg.max_regrasps = 1;
+    runner = std::make_unique<CheckoutRunner>(journal, RunnerPlugins{driver, planner, reader}, cfg);
+    std::ofstream(dir / "cat.json") << R"([{"gtin":"5012345678900","name":"Soap","price_cents":199},
+                                           {"gtin":"4006381333931","name":"Pills","price_cents":450}])";
+    ledger.seed_catalogue(dir / "cat.json", "EUR");
+    id = ledger.create_checkout("lane-1", {{"lane", "lane-1"}}, "EUR", std::nullopt, "");
+  }
+  RunResult run() { return runner->run(id, control); }
+  std::vector<std::string> charged() {
+    std::vector<std::string> g;
+    for (const auto& li : ledger.line_items(id)) g.push_back(li.gtin14);
+    return g;
+  }
+
+  ledger::testing::TempDir dir;
+  host::PluginHost host;
+  ledger::Ledger ledger;
+  host::RobotDriver driver;
+  host::GraspPlanner planner;
+  host::BarcodeReader reader;
+  EventBus bus;
+  Journal journal;
+  RunControl control;
+  std::unique_ptr<CheckoutRunner> runner;
+  std::string id;
+};
+
+json read(const std::string& gtin, const std::string& verdict, int confirmations,
+          const std::string& sym = "EAN-13") {
+  return json::array({gtin, verdict, confirmations, sym});
+}
+
+TEST(CheckoutRunnerScan, AOneFrameMisreadIsNotCharged) {
+  // View 0: one decoder misreads the soap as the pills (several crops of one
+  // frame); views 1 and 2 read the soap with both decoders.
+  Rig rig(json::array({{{"gtin", kSoap},
+                        {"view_reads",
+                         {{"0", json::array({read(kPills, "accepted", 1)})},
+                          {"1", json::array({read(kSoap, "accepted", 2)})}}}}}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(rig.charged(), std::vector<std::string>{kSoap});
+}
+
+TEST(CheckoutRunnerScan, AMisreadOnlyOneFrameSawIsNeverChargedEvenAlone) {
+  // The misread is all there is: no second view confirms it; the item is
+  // regrasped until its bound and then needs a person, with nothing charged.
+  Rig rig(json::array({{{"gtin", kSoap},
+                        {"read_views", json::array()},
+                        {"view_reads", {{"3", json::array({read(kPills, "accepted", 1)})}}}}}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("one view only"));
+  EXPECT_TRUE(rig.charged().empty());
+}
+
+TEST(CheckoutRunnerScan, ConflictingViewsGoToNeedsAttention) {
+  Rig rig(json::array({{{"gtin", kSoap},
+                        {"view_reads",
+                         {{"0", json::array({read(kUnknown, "accepted", 2)})},
+                          {"1", json::array({read(kSoap, "accepted", 2)})}}}}}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("conflicting"));
+  EXPECT_TRUE(rig.charged().empty());
+  const auto f = rig.ledger.failures(rig.id);
+  ASSERT_FALSE(f.empty());
+  EXPECT_EQ(f.back().kind, "conflicting_barcodes");
+  EXPECT_TRUE(f.back().needs_attention);
+}
+
+TEST(CheckoutRunnerScan, AnUnknownGtinIsConfirmedByASecondView) {
+  Rig rig(json::array({{{"gtin", kUnknown},
+                        {"view_reads",
+                         {{"0", json::array({read(kUnknown, "accepted", 2)})},
+                          {"2", json::array({read(kUnknown, "unconfirmed", 1)})}}}}}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(rig.charged(), std::vector<std::string>{kUnknown});
+  // Views 0, 1 (nothing) and 2 were looked at before the charge.
+  const auto events = rig.ledger.events(rig.id, 0);
+  EXPECT_EQ(std::count_if(events.begin(), events.end(),
+                          [](const auto& e) { return e.type == "scan.view"; }),
+            3);
+}
+
+TEST(CheckoutRunnerScan, AnUnknownGtinNoSecondViewConfirmsIsAnUnknownItem) {
+  Rig rig(json::array({{{"gtin", kUnknown},
+                        {"read_views", json::array()},
+                        {"view_reads", {{"0", json::array({read(kUnknown, "accepted", 2)})}}}}}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("unknown item"));
+  EXPECT_TRUE(rig.charged().empty());
+  EXPECT_EQ(rig.ledger.failures(rig.id).back().kind, "unknown_item");
+}
+
+TEST(CheckoutRunnerScan, AKnownProductBothDecodersReadIsChargedOnOneView) {
+  Rig rig(json::array({{{"gtin", kPills},
+                        {"read_views", json::array()},
+                        {"view_reads", {{"0", json::array({read(kPills, "accepted", 2)})}}}}}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(rig.charged(), std::vector<std::string>{kPills});
+}
+
+TEST(CheckoutRunnerScan, AWeakSymbologyNeedsASecondView) {
+  const std::string upce = "00012345000065";
+  Rig rig(json::array({{{"gtin", upce},
+                        {"read_views", json::array()},
+                        {"view_reads",
+                         {{"0", json::array({read(upce, "accepted", 2, "UPC-E")})},
+                          {"5", json::array({read(upce, "accepted", 1, "UPC-E")})}}}}}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(rig.charged(), std::vector<std::string>{upce});
+  const auto events = rig.ledger.events(rig.id, 0);
+  EXPECT_EQ(std::count_if(events.begin(), events.end(),
+                          [](const auto& e) { return e.type == "scan.view"; }),
+            6);
+}
+
+}  // namespace
+}  // namespace checkout::runner
