@@ -16,6 +16,7 @@ using ::testing::HasSubstr;
 
 const std::string kSoap = "05012345678900";   // in the catalogue
 const std::string kPills = "04006381333931";  // in the catalogue
+// The UPC-E plasters 00012345000065 are in the catalogue too.
 const std::string kUnknown = "00012345678905";
 
 struct Rig {
@@ -31,7 +32,8 @@ struct Rig {
     cfg.max_regrasps = 1;
     runner = std::make_unique<CheckoutRunner>(journal, RunnerPlugins{driver, planner, reader}, cfg);
     std::ofstream(dir / "cat.json") << R"([{"gtin":"5012345678900","name":"Soap","price_cents":199},
-                                           {"gtin":"4006381333931","name":"Pills","price_cents":450}])";
+                                           {"gtin":"4006381333931","name":"Pills","price_cents":450},
+                                           {"gtin":"0012345000065","name":"Plasters","price_cents":99}])";
     ledger.seed_catalogue(dir / "cat.json", "EUR");
     id = ledger.create_checkout("lane-1", {{"lane", "lane-1"}}, "EUR", std::nullopt, "");
   }
@@ -101,6 +103,7 @@ TEST(CheckoutRunnerScan, ConflictingViewsGoToNeedsAttention) {
 
 TEST(CheckoutRunnerScan, AnUnknownGtinIsConfirmedByASecondView) {
   Rig rig(json::array({{{"gtin", kUnknown},
+                        {"read_views", json::array()},
                         {"view_reads",
                          {{"0", json::array({read(kUnknown, "accepted", 2)})},
                           {"2", json::array({read(kUnknown, "unconfirmed", 1)})}}}}}));
@@ -140,14 +143,14 @@ TEST(CheckoutRunnerScan, AWeakSymbologyNeedsASecondView) {
                         {"read_views", json::array()},
                         {"view_reads",
                          {{"0", json::array({read(upce, "accepted", 2, "UPC-E")})},
-                          {"5", json::array({read(upce, "accepted", 1, "UPC-E")})}}}}}));
+                          {"3", json::array({read(upce, "accepted", 1, "UPC-E")})}}}}}));
   const auto r = rig.run();
   EXPECT_EQ(r.state, "completed");
   EXPECT_EQ(rig.charged(), std::vector<std::string>{upce});
   const auto events = rig.ledger.events(rig.id, 0);
   EXPECT_EQ(std::count_if(events.begin(), events.end(),
                           [](const auto& e) { return e.type == "scan.view"; }),
-            6);
+            4);
 }
 
 }  // namespace
