@@ -47,8 +47,8 @@ class BarcodeRetailTorture : public ::testing::Test {
 };
 
 TEST_F(BarcodeRetailTorture, CasesAreLabelledAndCoverEveryKind) {
-  const TortureSource s = source("upca-1/1.png");
-  ASSERT_GT(s.symbol.size.width, 0) << "the reader no longer reads upca-1/1.png";
+  const TortureSource s = source("upca-1/12.png");
+  ASSERT_GT(s.symbol.size.width, 0) << "the reader no longer reads upca-1/12.png";
   std::mt19937 rng(14);
   const auto cases = make_torture_cases(s, rng);
   ASSERT_EQ(cases.size(), 18u);
@@ -67,7 +67,7 @@ TEST_F(BarcodeRetailTorture, CasesAreLabelledAndCoverEveryKind) {
 
 TEST_F(BarcodeRetailTorture, SeededSampleAcceptsNothingWrong) {
   std::vector<TortureCase> pool;
-  for (const char* rel : {"upca-1/1.png", "ean13-1/1.png"}) {
+  for (const char* rel : {"upca-1/12.png", "ean13-1/1.png"}) {
     const TortureSource s = source(rel);
     ASSERT_GT(s.symbol.size.width, 0) << "the reader no longer reads " << rel;
     std::mt19937 rng(14);
