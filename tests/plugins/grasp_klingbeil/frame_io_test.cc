@@ -80,8 +80,10 @@ TEST(GraspKlingbeilFrameIo, PcdIsReadAndIntrinsicsAreFitted) {
 }
 
 // tests/fuzz/frame_io_fuzz: PCL 1.13 crashed (null read) on an unknown header
-// line and on a header without its size fields.
-TEST(GraspKlingbeilFrameIo, PcdHeaderWithAnUnknownFieldIsAnError) {
+// line and on a header without its size fields, and threw std::length_error on
+// absurd sizes. The planner's own PCD reader must name the file and the fault
+// in each case (an unknown line it may skip, as the PCD format allows comments).
+TEST(GraspKlingbeilFrameIo, MalformedPcdHeadersAreNamedErrors) {
   pcl::PointCloud<pcl::PointXYZ> cloud(16, 16);
   for (size_t i = 0; i < cloud.size(); ++i) cloud[i] = {0.01f * (i % 16), 0.01f * (i / 16), 0.6f};
   ASSERT_EQ(pcl::io::savePCDFileASCII(temp("plane.pcd").string(), cloud), 0);
@@ -89,27 +91,26 @@ TEST(GraspKlingbeilFrameIo, PcdHeaderWithAnUnknownFieldIsAnError) {
   std::string text((std::istreambuf_iterator<char>(in)), {});
   text.replace(text.find("VERSION"), 7, "VE\x12SION");
   std::ofstream(temp("unknown-field.pcd")) << text;
-  EXPECT_EQ(error_of(temp("unknown-field.pcd").string(), std::nullopt),
-            temp("unknown-field.pcd").string() + ": PCD header line 2 has an unknown field");
+  EXPECT_EQ(error_of(temp("unknown-field.pcd").string(), std::nullopt), "loaded");
   const std::string unknown = text;
   text = "# .PCD v0.7\nPOINTS 256\n" + text.substr(text.find("DATA"));
   std::ofstream(temp("no-fields.pcd")) << text;
   EXPECT_EQ(error_of(temp("no-fields.pcd").string(), std::nullopt),
-            temp("no-fields.pcd").string() + ": PCD header has no FIELDS line");
-  text = unknown;
+            temp("no-fields.pcd").string() + ": not a PCD file (no FIELDS, WIDTH, HEIGHT or DATA)");
   // A header whose sizes made PCL throw std::length_error (the fuzz input, less its
   // two selector bytes).
   std::ifstream fuzzed("tests/fuzz/regressions/frame_io_fuzz/pcd-header-length-error", std::ios::binary);
   ASSERT_TRUE(fuzzed);
   std::ofstream(temp("length-error.pcd"), std::ios::binary)
       << std::string((std::istreambuf_iterator<char>(fuzzed)), {}).substr(2);
-  EXPECT_EQ(error_of(temp("length-error.pcd").string(), std::nullopt).rfind(temp("length-error.pcd").string() +
-                                                                          ": cannot read PCD file", 0),
-            0u);
+  const std::string length_error = error_of(temp("length-error.pcd").string(), std::nullopt);
+  EXPECT_NE(length_error, "loaded");
+  EXPECT_EQ(length_error.rfind(temp("length-error.pcd").string() + ": ", 0), 0u) << length_error;
+  text = unknown;
   text.erase(text.find("DATA"));
   std::ofstream(temp("no-data.pcd")) << text;
   EXPECT_EQ(error_of(temp("no-data.pcd").string(), std::nullopt),
-            temp("no-data.pcd").string() + ": PCD header has no DATA line");
+            temp("no-data.pcd").string() + ": not a PCD file (no FIELDS, WIDTH, HEIGHT or DATA)");
 }
 
 }  // namespace

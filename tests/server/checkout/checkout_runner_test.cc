@@ -273,7 +273,7 @@ TEST(CheckoutRunner, TwoItemsAreJudgedFromTheOpeningNotTheDriversWord) {
 TEST(CheckoutRunner, ASlipIsJudgedFromTheSignalsWhilePresenting) {
   Rig rig(signals_scene(
       {item("05012345678900",
-            {{"read_views", {5}},
+            {{"read_views", {5, 6}},  // two frames: one frame's read is not charged
              {"present_signals",
               {{{"opening_m", 0.05}, {"opening_min_m", 0.001}, {"pad_force_n", {0.0, 0.0}}}}}})}));
   const auto r = rig.run();
