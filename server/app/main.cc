@@ -126,15 +126,16 @@ int run(const checkout::app::Config& cfg) {
   const std::string url = "http://" + (ep.address().is_v6() ? "[" + ep.address().to_string() + "]"
                                                              : ep.address().to_string()) +
                           ":" + std::to_string(ep.port()) + "/";
-  log(Level::info, "listening", {{"url", url}, {"tokens", cfg.tokens.size()}});
-  std::cout << "checkoutd listening on " << url << std::endl;
-
+  // The handlers exist before the URL is announced: whoever reads the URL may
+  // send SIGTERM at once, and asio queues a signal that comes before run().
   boost::asio::signal_set signals(ioc, SIGINT, SIGTERM);
   signals.async_wait([&](const boost::system::error_code& e, int sig) {
     if (e) return;
     log(Level::info, "stopping", {{"signal", sig}});
     server->stop();
   });
+  log(Level::info, "listening", {{"url", url}, {"tokens", cfg.tokens.size()}});
+  std::cout << "checkoutd listening on " << url << std::endl;
   std::vector<std::thread> io;
   for (size_t i = 1; i < cfg.io_threads; ++i) io.emplace_back([&] { ioc.run(); });
   ioc.run();
