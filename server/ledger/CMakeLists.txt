@@ -3,8 +3,9 @@ file(GLOB schema_files ${CMAKE_SOURCE_DIR}/schema/*.sql)
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/schema_migrations.cc)
 add_custom_command(OUTPUT ${embedded}
   COMMAND ${CMAKE_COMMAND} -DSCHEMA_DIR=${CMAKE_SOURCE_DIR}/schema -DOUT=${embedded}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_schema.cmake
-  DEPENDS ${schema_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_schema.cmake
+          -DHEADER=ledger/migrations.h -DNAMESPACE=checkout::ledger -DTYPE=Migration
+          -DFUNCTION=builtin_migrations -P ${CMAKE_SOURCE_DIR}/cmake/embed_sql.cmake
+  DEPENDS ${schema_files} ${CMAKE_SOURCE_DIR}/cmake/embed_sql.cmake
   COMMENT "Embedding ledger schema migrations")
 
 add_library(checkout_ledger STATIC sqlite.cc migrations.cc ledger.cc ${embedded})

@@ -9,8 +9,9 @@ file(GLOB central_files ${CMAKE_SOURCE_DIR}/schema/central/*.sql)
 set(central_embedded ${CMAKE_CURRENT_BINARY_DIR}/central_migrations.cc)
 add_custom_command(OUTPUT ${central_embedded}
   COMMAND ${CMAKE_COMMAND} -DSCHEMA_DIR=${CMAKE_SOURCE_DIR}/schema/central -DOUT=${central_embedded}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_central.cmake
-  DEPENDS ${central_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_central.cmake
+          -DHEADER=replication/central.h -DNAMESPACE=checkout::replication -DTYPE=CentralMigration
+          -DFUNCTION=central_migrations -P ${CMAKE_SOURCE_DIR}/cmake/embed_sql.cmake
+  DEPENDS ${central_files} ${CMAKE_SOURCE_DIR}/cmake/embed_sql.cmake
   COMMENT "Embedding central schema migrations")
 
 add_library(checkout_replication STATIC pg.cc settings.cc ledger_source.cc central.cc shipper.cc
