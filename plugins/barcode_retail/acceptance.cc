@@ -116,7 +116,7 @@ bool outlines_overlap(const std::array<Point, 4>& a, const std::array<Point, 4>&
 }
 
 std::vector<Judged> judge(const std::vector<Observation>& observations, const std::set<std::string>& catalogue,
-                          bool one_decoder_may_accept) {
+                          bool one_decoder_may_accept, const std::set<size_t>& itf_lengths) {
   const std::vector<Observation> obs = reconcile_fnc4(observations);
   std::vector<Judged> out;
   std::map<std::string, size_t> group_of;  // main text -> index in out
@@ -140,8 +140,10 @@ std::vector<Judged> judge(const std::vector<Observation>& observations, const st
     std::set<std::pair<int, int>> sources;
     std::set<int> decoders;
     std::map<std::string, std::set<std::pair<int, int>>> addon_sources;
+    bool all_deconvolved = true;
     for (int i : j.observations) {
       j.partial = j.partial || obs[i].partial;
+      all_deconvolved = all_deconvolved && obs[i].deconvolved;
       const auto src = std::make_pair(static_cast<int>(obs[i].decoder), obs[i].view);
       sources.insert(src);
       decoders.insert(src.first);
@@ -170,9 +172,15 @@ std::vector<Judged> judge(const std::vector<Observation>& observations, const st
     // and DataBar Limited (one decoder exists) take one decoder's repeats as
     // one piece, and the runner then wants a second frame for them.
     const std::string& sym = j.read.symbology;
-    const bool needs_both = sym == "UPC-E" || sym == "EAN-8" || !j.read.has_check;
-    const bool confirmed =
-        !zbar_only_code128 && (j.decoders >= 2 || (one_decoder_may_accept && !needs_both && j.views >= 2));
+    // Deconvolution rings at sharp steps: next to an occluder's edge it draws
+    // the thin bar an end guard needs. One decoder's reading of such pixels
+    // is not a piece of evidence on its own.
+    const bool needs_both = sym == "UPC-E" || sym == "EAN-8" || !j.read.has_check || all_deconvolved;
+    // A plain ITF of a length not in use is what a short scan of a cut or
+    // covered one decodes as, and nothing in its pixels tells it apart.
+    const bool unlisted_itf = sym == "ITF" && itf_lengths.count(j.read.main_text.size()) == 0;
+    const bool confirmed = !zbar_only_code128 && !unlisted_itf &&
+                           (j.decoders >= 2 || (one_decoder_may_accept && !needs_both && j.views >= 2));
     j.verdict = j.partial ? CHECKOUT_READ_CONFLICT : confirmed ? CHECKOUT_READ_ACCEPTED : CHECKOUT_READ_UNCONFIRMED;
   }
   // Different valid readings of overlapping outlines: one label read two ways.

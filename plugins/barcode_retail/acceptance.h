@@ -24,7 +24,16 @@ struct Observation {
   /// Bars of the same symbol continue past the decoded extent (partial.h): the
   /// read covers part of a longer symbol and supports nothing.
   bool partial = false;
+  /// Read in a deconvolved view (Filter::kDeblur). Deconvolution rings at
+  /// sharp steps (an occluder's edge): it makes edges the photo does not have.
+  bool deconvolved = false;
 };
+
+/// Plain ITF lengths (digits) accepted by default: those of the DEV labels
+/// (ITF-10, 8 digits). ITF has no length field and no check digit; a short
+/// scan of a cut ITF-14 or ITF-10 is a valid shorter ITF (6 digits, the
+/// decoders' shortest, in 5 of the 6 torture-set misreads).
+inline const std::set<size_t> kDefaultItfLengths = {8, 10};
 
 /// A symbol after the acceptance rule, with the observations behind it.
 struct Judged {
@@ -72,12 +81,18 @@ bool is_weak_symbology(const std::string& symbology);
 ///  - zbar drops Code 128 FNC4: its read equal to an overlapping ZXing read with
 ///    the Latin-1 upper half folded down counts as agreeing with ZXing's text.
 /// `catalogue` holds GTIN-14 strings; it only sets Judged::in_catalogue.
+///  - A reading seen only in deconvolved views needs both decoders (the
+///    filter's ringing made ean13-1/3.png, its end painted over, read
+///    8480000823236 by ZXing alone).
+///  - A plain ITF reading (no check digit) is accepted only at a length in
+///    `itf_lengths`.
 /// `one_decoder_may_accept` = false: every acceptance needs both decoders (the
 /// sweep, whose views are rotations of one frame, 90 deg multiples the same
 /// pixels to a decoder: sweep 22.5 deg accepted zbar's 2041813002834 for
 /// ean13-1/37.png from rot45/90/180/270).
 std::vector<Judged> judge(const std::vector<Observation>& observations, const std::set<std::string>& catalogue,
-                          bool one_decoder_may_accept = true);
+                          bool one_decoder_may_accept = true,
+                          const std::set<size_t>& itf_lengths = kDefaultItfLengths);
 
 /// True when the padded bounding boxes of two outlines intersect.
 bool outlines_overlap(const std::array<Point, 4>& a, const std::array<Point, 4>& b);

@@ -109,9 +109,10 @@ bool check_digit_ok(std::string_view ai, std::string_view value) {
 
 // GS1 element values use printable ASCII only (the 82-character set is a subset);
 // a GS or NUL inside one made the joined text parse differently (found by
-// tests/fuzz/gs1_fuzz).
+// tests/fuzz/gs1_fuzz). A space is outside the 82 but printed on labels
+// (rssexpandedstacked-1/47.png: lot "1098 1234") and round-trips.
 bool printable_value(std::string_view value) {
-  return std::all_of(value.begin(), value.end(), [](char c) { return c > 0x20 && c < 0x7f; });
+  return std::all_of(value.begin(), value.end(), [](char c) { return c >= 0x20 && c < 0x7f; });
 }
 
 }  // namespace

@@ -108,6 +108,18 @@ BarRun measure_bar_run(const cv::Mat& gray, Point centre, double theta, double a
     }
   run.bars0 = left;
   run.bars1 = right;
+  // Bars resuming past a gap narrower than an occluder: `dir` +1 right, -1 left.
+  auto resumes_after = [&](double end, int dir) {
+    std::vector<double> d;
+    for (double e : edges)
+      if (dir * (e - end) > 0) d.push_back(dir * (e - end));
+    std::sort(d.begin(), d.end());
+    if (d.empty() || d.front() > kOccluderModules * m) return false;
+    int n = 1;
+    for (size_t i = 1; i < d.size() && d[i] - d[i - 1] < gap; ++i) ++n;
+    return n >= kResumeEdges;
+  };
+  run.resumes = resumes_after(right, 1) || resumes_after(left, -1);
   // A printed mark in the quiet zone (EAN's '>', a digit) is a few edges; a
   // longer symbol's bars are many.
   int right_edges = 0, left_edges = 0;

@@ -23,6 +23,9 @@ struct BarRun {
   double bars0 = 0, bars1 = 0;        ///< where the bars around it end (a gap of quiet zone)
   double module_px = 0;               ///< decoded length / symbol_modules
   bool partial = false;               ///< bars continue past the decoded extent
+  /// Past a gap after either end (a finger, a sticker) at most kOccluderModules
+  /// wide, bars resume: kResumeEdges edges closer than kQuietModules apart.
+  bool resumes = false;
 };
 
 /// Bars past the ends of a read: the read covers only part of a longer symbol
@@ -51,6 +54,12 @@ inline constexpr double kQuietModules = 5.5;
 /// ~4 modules short of the guards, and quiet zones carry printed marks.)
 inline constexpr double kOverhangModules = 8.0;
 inline constexpr int kOverhangEdges = 4;
+/// Bars resuming within this many modules past the end of a read's bars are
+/// the same symbol's behind an occluder (a finger is 10-35 ITF modules wide),
+/// when there are at least kResumeEdges of them (5 bars; a printed digit beside
+/// the quiet zone has 2-4).
+inline constexpr double kOccluderModules = 35.0;
+inline constexpr int kResumeEdges = 10;
 
 }  // namespace checkout::barcode_retail
 

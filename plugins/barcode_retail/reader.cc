@@ -159,6 +159,7 @@ void collect(const RawReads& raws, const View& view, int view_index, std::vector
     o.read = std::move(*n);
     o.decoder = r.decoder;
     o.view = view_index;
+    o.deconvolved = view.filter == Filter::kDeblur;
     for (int i = 0; i < 4; ++i) o.corners[i] = map_point(view.to_image, r.corners[i]);
     out.push_back(std::move(o));
   }
@@ -238,7 +239,10 @@ void mark_partial(const cv::Mat& gray, const std::vector<View>& views, const std
       a0 = std::min(a0, a), a1 = std::max(a1, a);
     }
     if (a1 - a0 < 8) continue;  // no extent to speak of
-    o.partial = measure_bar_run(gray, c, theta, a0, a1, modules).partial;
+    const BarRun run = measure_bar_run(gray, c, theta, a0, a1, modules);
+    // A plain ITF (no check digit) whose bars resume past a finger-wide gap is
+    // a short scan of the symbol behind the occluder.
+    o.partial = run.partial || (o.read.symbology == "ITF" && run.resumes);
   }
 }
 
@@ -282,6 +286,16 @@ ReaderConfig parse_config(const std::string& text) {
         if (!g14) throw std::invalid_argument("barcode_retail config: catalogue entry " + g.dump() + " is not a valid GTIN");
         c.catalogue.insert(*g14);
       }
+    } else if (key == "itf_lengths") {
+      if (!value.is_array())
+        throw std::invalid_argument("barcode_retail config: \"itf_lengths\" must be an array of even digit counts");
+      c.itf_lengths.clear();
+      for (const auto& n : value) {
+        if (!n.is_number_integer() || n.get<int>() < 2 || n.get<int>() > 30 || n.get<int>() % 2 != 0)
+          throw std::invalid_argument("barcode_retail config: itf_lengths entry " + n.dump() +
+                                      " is not an even digit count 2..30");
+        c.itf_lengths.insert(static_cast<size_t>(n.get<int>()));
+      }
     } else {
       throw std::invalid_argument("barcode_retail config: unknown key \"" + key + "\"");
     }
@@ -312,7 +326,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
   auto judge_now = [&] {
     mark_partial(gray, views, found, obs, marked);
     marked = obs.size();
-    return judge(obs, config_.catalogue, config_.mode == Mode::kFast);
+    return judge(obs, config_.catalogue, config_.mode == Mode::kFast, config_.itf_lengths);
   };
 
   if (config_.mode == Mode::kSweep) {

@@ -26,11 +26,13 @@ struct ReaderConfig {
   std::set<std::string> catalogue;    ///< known GTIN-14s: one read of these suffices
   std::string worker_path;            ///< "" = default_worker_path()
   int timeout_ms = 5000;              ///< per decode request
+  /// Plain ITF lengths (digits) accepted; ITF-14 (check digit) is not affected.
+  std::set<size_t> itf_lengths = kDefaultItfLengths;
 };
 
 /// Parses the plugin config JSON: {"mode": "fast"|"sweep", "threads": 1..16,
 /// "catalogue": ["GTIN", ...] (8-14 digits, check digit verified),
-/// "worker_path": "...", "timeout_ms": N}.
+/// "worker_path": "...", "timeout_ms": N, "itf_lengths": [even digit counts 2..30]}.
 /// @throws std::invalid_argument naming the bad key.
 ReaderConfig parse_config(const std::string& json);
 

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "localise.h"
+#include "scoring.h"
 
 namespace checkout::barcode_retail {
 namespace {
@@ -67,6 +69,42 @@ cv::Point2f along(const cv::RotatedRect& r, double t, double s) {
 }
 
 }  // namespace
+
+unsigned torture_case_seed(unsigned seed, const std::string& name) {
+  return seed * 7919u + static_cast<unsigned>(std::hash<std::string>{}(name)&0xffffff);
+}
+
+const char* torture_outcome_name(TortureOutcome o) {
+  switch (o) {
+    case TortureOutcome::kCorrect:
+      return "correct";
+    case TortureOutcome::kAddonMissing:
+      return "addon-missing";
+    case TortureOutcome::kWrong:
+      return "WRONG";
+    case TortureOutcome::kHiddenRight:
+      return "hidden-right";
+    case TortureOutcome::kNothing:
+      return "nothing";
+  }
+  return "?";
+}
+
+TortureOutcome score_torture_case(const std::string& expect, const std::string& photo_text,
+                                  const std::vector<std::string>& accepted) {
+  const Outcome o = score_image(expect.empty() ? photo_text : expect, accepted);
+  switch (o) {
+    case Outcome::kWrong:
+      return TortureOutcome::kWrong;
+    case Outcome::kMissed:
+      return TortureOutcome::kNothing;
+    case Outcome::kCorrect:
+    case Outcome::kAddonMissing:
+      if (expect.empty()) return TortureOutcome::kHiddenRight;
+      return o == Outcome::kCorrect ? TortureOutcome::kCorrect : TortureOutcome::kAddonMissing;
+  }
+  return TortureOutcome::kWrong;
+}
 
 cv::RotatedRect part_of(const cv::RotatedRect& symbol, double from, double to, double across) {
   const cv::Point2f c = along(symbol, 0.5 * (from + to), 0);

@@ -39,6 +39,31 @@ struct TortureSource {
 /// quiet zone or add-on is left to make a complete shorter symbol easy.
 std::vector<TortureCase> make_torture_cases(const TortureSource& src, std::mt19937& rng);
 
+/// The seed of the generator for one photo's cases: the set's `seed` and the
+/// photo's name ("<set>_<stem>"), so that a photo's cases do not depend on
+/// which other photos are in the set.
+unsigned torture_case_seed(unsigned seed, const std::string& name);
+
+/// How one case came out.
+enum class TortureOutcome {
+  kCorrect,       ///< the right text accepted, nothing else
+  kAddonMissing,  ///< the right main number accepted, its add-on not (not a wrong item)
+  kWrong,         ///< any other text accepted
+  kHiddenRight,   ///< must-not-accept case, the photo's own number accepted: the cut or
+                  ///< finger missed the bars (the outline was longer than them)
+  kNothing,       ///< nothing accepted
+};
+
+/// "correct", "addon-missing", "WRONG", "hidden-right", "nothing".
+const char* torture_outcome_name(TortureOutcome o);
+
+/// Scores one case like the DEV photos (scoring.h's score_image): `expect` is
+/// the case's label ("" = must not accept), `photo_text` the photo's expected
+/// text, `accepted` what the reader accepted. On a must-not-accept case the
+/// photo's own main number, with or without its add-on, is kHiddenRight.
+TortureOutcome score_torture_case(const std::string& expect, const std::string& photo_text,
+                                  const std::vector<std::string>& accepted);
+
 /// The symbol's outline cut to the part of its length from `from` to `to`
 /// (fractions 0..1 along the scan; outside 0..1 extends past its ends), and
 /// `across` times its height.

@@ -44,7 +44,7 @@ std::string slurp(const fs::path& p) {
 }
 
 struct KindTally {
-  int images = 0, correct = 0, wrong = 0, hidden_right = 0, nothing = 0;
+  int images = 0, correct = 0, addon_missing = 0, wrong = 0, hidden_right = 0, nothing = 0;
 };
 
 }  // namespace
@@ -150,8 +150,7 @@ int main(int argc, char** argv) {
     }
     src.symbol = sym->region;
     ++sources;
-    std::mt19937 case_rng(seed * 7919u +
-                          static_cast<unsigned>(std::hash<std::string>{}(src.name) & 0xffffff));
+    std::mt19937 case_rng(torture_case_seed(seed, src.name));
     for (TortureCase& c : make_torture_cases(src, case_rng)) {
       ++cases;
       const std::string file = c.name + ".png";
@@ -170,17 +169,27 @@ int main(int argc, char** argv) {
       if (!kind.empty() && kind.back() == '-') kind.pop_back();
       KindTally& t = tally[kind];
       ++t.images;
-      std::string outcome;
-      if (acc.empty()) ++t.nothing, outcome = "nothing";
-      for (const std::string& a : acc) {
-        if (!c.expect.empty() && a == c.expect)
-          ++t.correct, outcome = "correct";
-        else if (c.expect.empty() && a == src.expected)
-          ++t.hidden_right, outcome = "hidden-right";
-        else {
-          ++t.wrong, outcome = "WRONG";
+      const TortureOutcome o = score_torture_case(c.expect, src.expected, acc);
+      const std::string outcome = torture_outcome_name(o);
+      switch (o) {
+        case TortureOutcome::kCorrect:
+          ++t.correct;
+          break;
+        case TortureOutcome::kAddonMissing:
+          ++t.addon_missing;
+          break;
+        case TortureOutcome::kHiddenRight:
+          ++t.hidden_right;
+          break;
+        case TortureOutcome::kNothing:
+          ++t.nothing;
+          break;
+        case TortureOutcome::kWrong: {
+          ++t.wrong;
+          std::string all;
+          for (const std::string& a : acc) all += (all.empty() ? "" : " ") + a;
           std::printf("WRONG %s (%s): accepted %s, expected %s\n", c.name.c_str(), c.kind.c_str(),
-                      a.c_str(), c.expect.empty() ? "nothing" : c.expect.c_str());
+                      all.c_str(), c.expect.empty() ? "nothing" : c.expect.c_str());
           break;
         }
       }
@@ -201,16 +210,16 @@ int main(int argc, char** argv) {
       sources, skipped, cases, out.c_str(), seed);
   if (!run) return 0;
   KindTally all;
-  std::printf("%-16s %7s %8s %7s %13s %8s\n", "kind", "images", "correct", "WRONG", "hidden-right",
-              "nothing");
+  std::printf("%-16s %7s %8s %7s %7s %13s %8s\n", "kind", "images", "correct", "addon-", "WRONG",
+              "hidden-right", "nothing");
   for (const auto& [kind, t] : tally) {
-    std::printf("%-16s %7d %8d %7d %13d %8d\n", kind.c_str(), t.images, t.correct, t.wrong,
-                t.hidden_right, t.nothing);
-    all.images += t.images, all.correct += t.correct, all.wrong += t.wrong,
-        all.hidden_right += t.hidden_right, all.nothing += t.nothing;
+    std::printf("%-16s %7d %8d %7d %7d %13d %8d\n", kind.c_str(), t.images, t.correct,
+                t.addon_missing, t.wrong, t.hidden_right, t.nothing);
+    all.images += t.images, all.correct += t.correct, all.addon_missing += t.addon_missing,
+        all.wrong += t.wrong, all.hidden_right += t.hidden_right, all.nothing += t.nothing;
   }
-  std::printf("%-16s %7d %8d %7d %13d %8d\n", "total", all.images, all.correct, all.wrong,
-              all.hidden_right, all.nothing);
+  std::printf("%-16s %7d %8d %7d %7d %13d %8d\n", "total", all.images, all.correct,
+              all.addon_missing, all.wrong, all.hidden_right, all.nothing);
   if (!json_path.empty())
     std::ofstream(json_path) << nlohmann::json{
         {"seed", seed},

@@ -85,6 +85,52 @@ TEST(BarcodeRetailAcceptance, WeakSymbologiesNeedBothDecoders) {
   EXPECT_EQ(both.at(0).confirmations, 2);
 }
 
+Observation itf(const std::string& text, Decoder d, int view) {
+  RawRead r;
+  r.decoder = d;
+  r.format = d == Decoder::kZxing ? "ITF" : "I2/5";
+  r.text = text;
+  Observation o;
+  o.read = *normalise(r);
+  o.decoder = d;
+  o.view = view;
+  o.corners = {Point{50, 70}, Point{150, 70}, Point{150, 130}, Point{50, 130}};
+  return o;
+}
+
+TEST(BarcodeRetailAcceptance, ReadsOnlyInDeconvolvedViewsNeedBothDecoders) {
+  // ean13-1/3.png with its end painted over: ZXing read 8480000823236 in two
+  // deconvolved views only (the filter's ringing beside the paint's edge).
+  auto a = ean("8480000823236", Decoder::kZxing, 4), b = ean("8480000823236", Decoder::kZxing, 7);
+  a.deconvolved = b.deconvolved = true;
+  EXPECT_EQ(judge({a, b}, {}).at(0).verdict, CHECKOUT_READ_UNCONFIRMED);
+  // The same pixels read without the filter count as before ...
+  auto c = b;
+  c.deconvolved = false;
+  EXPECT_EQ(judge({a, c}, {}).at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  // ... and both decoders in deconvolved views are two pieces (rss14-1/15.png).
+  auto z = ean("8480000823236", Decoder::kZbar, 7);
+  z.deconvolved = true;
+  const auto both = judge({a, z}, {});
+  EXPECT_EQ(both.at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(both.at(0).confirmations, 2);
+}
+
+TEST(BarcodeRetailAcceptance, PlainItfOnlyAtTheLengthsInUse) {
+  // A short scan of a cut ITF-10 (torture set: itf-1/13.png, 70 % visible).
+  const std::vector<Observation> short_scan = {itf("220875", Decoder::kZxing, 0), itf("220875", Decoder::kZbar, 0)};
+  EXPECT_EQ(judge(short_scan, {}).at(0).verdict, CHECKOUT_READ_UNCONFIRMED);
+  EXPECT_EQ(judge(short_scan, {}, true, {6, 10}).at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  const std::vector<Observation> whole = {itf("0829220875", Decoder::kZxing, 0), itf("0829220875", Decoder::kZbar, 0)};
+  EXPECT_EQ(judge(whole, {}).at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(judge(whole, {}, true, {}).at(0).verdict, CHECKOUT_READ_UNCONFIRMED);
+  // ITF-14 has a check digit and is not a plain ITF: the lengths do not apply.
+  const std::vector<Observation> itf14 = {itf("00012345678905", Decoder::kZxing, 0),
+                                          itf("00012345678905", Decoder::kZbar, 0)};
+  EXPECT_EQ(judge(itf14, {}, true, {}).at(0).read.symbology, "ITF-14");
+  EXPECT_EQ(judge(itf14, {}, true, {}).at(0).verdict, CHECKOUT_READ_ACCEPTED);
+}
+
 TEST(BarcodeRetailAcceptance, APartialReadIsRejectedWhateverItsCheckDigit) {
   auto a = ean("4006381333931", Decoder::kZxing, 0), b = ean("4006381333931", Decoder::kZbar, 0);
   b.partial = true;

@@ -78,7 +78,9 @@ TEST(BarcodeRetailGs1, RejectsControlCharactersInValues) {
   EXPECT_EQ(parse_gs1("(30)\x1d\0" "17890D(8120)-123"s), std::nullopt);
   EXPECT_EQ(parse_gs1("(10)AB\x1d" "C"), std::nullopt);
   EXPECT_EQ(parse_gs1("11AB\x1d" "CDE"), std::nullopt);  // fixed 6-character date field
-  EXPECT_EQ(parse_gs1("(10)A B"), std::nullopt);
+  // A space is printable and round-trips: rssexpandedstacked-1/47.png's lot is "1098 1234".
+  ASSERT_TRUE(parse_gs1("(10)1098 1234"));
+  EXPECT_EQ(parse_gs1("(10)1098 1234")->at(0).value, "1098 1234");
   EXPECT_EQ(parse_gs1("(812])-123"), std::nullopt);  // an AI is digits
   const auto ok = parse_gs1("(10)AB-12/x(30)17");
   ASSERT_TRUE(ok);

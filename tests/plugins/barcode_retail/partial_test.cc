@@ -76,6 +76,26 @@ TEST(BarcodeRetailPartial, WorksAlongATurnedScanLine) {
   EXPECT_TRUE(measure_bar_run(img, {c.x, c.y}, t, -0.3 * half, 0.5 * half, 34).partial);
 }
 
+TEST(BarcodeRetailPartial, BarsResumingBehindAFingerAreSeen) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    int x0, x1;
+    cv::Mat img = bars(3, 30, seed, x0, x1);
+    // A whole symbol with a wide quiet zone and a printed mark (2 strokes) in it.
+    cv::rectangle(img, cv::Rect(x1 + 15 * 3, 20, 3, 20), cv::Scalar(60), cv::FILLED);
+    cv::rectangle(img, cv::Rect(x1 + 18 * 3, 20, 3, 20), cv::Scalar(60), cv::FILLED);
+    const Point c{0.5f * (x0 + x1), 30};
+    EXPECT_FALSE(measure_bar_run(img, c, 0.0, x0 - c.u, x1 - c.u, 95).resumes) << "seed " << seed;
+    // A finger-grey band 15 modules wide across modules 50-65; a read of the
+    // first 50 modules ends at it.
+    cv::rectangle(img, cv::Rect(x0 + 50 * 3, 0, 15 * 3, img.rows), cv::Scalar(150), cv::FILLED);
+    const double s1 = x0 + 49 * 3;
+    const Point d{static_cast<float>(0.5 * (x0 + s1)), 30};
+    const BarRun r = measure_bar_run(img, d, 0.0, x0 - d.u, s1 - d.u, 50);
+    EXPECT_FALSE(r.partial) << "seed " << seed;  // the gap ends the bars ...
+    EXPECT_TRUE(r.resumes) << "seed " << seed;   // ... and they go on behind it
+  }
+}
+
 TEST(BarcodeRetailPartial, ModulesPerSymbology) {
   EXPECT_EQ(symbol_modules("EAN-13", 13), 95);
   EXPECT_EQ(symbol_modules("UPC-E", 13), 51);

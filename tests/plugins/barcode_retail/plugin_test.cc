@@ -30,6 +30,8 @@ TEST(BarcodeRetailPlugin, DescriptorAndBadConfig) {
   EXPECT_NE(std::string(err).find("mode"), std::string::npos) << err;
   EXPECT_EQ(p->create("{\"catalogue\": [\"4006381333932\"]}", err, sizeof err), nullptr);
   EXPECT_NE(std::string(err).find("4006381333932"), std::string::npos) << err;
+  EXPECT_EQ(p->create("{\"itf_lengths\": [10, 7]}", err, sizeof err), nullptr);
+  EXPECT_NE(std::string(err).find("itf_lengths entry 7"), std::string::npos) << err;
 }
 
 TEST(BarcodeRetailPlugin, ReadsAnRgbImageThroughTheAbi) {

@@ -46,6 +46,23 @@ class BarcodeRetailTorture : public ::testing::Test {
   std::unique_ptr<Reader> reader_;
 };
 
+TEST(BarcodeRetailTortureScore, ScoredLikeTheDevPhotos) {
+  const std::string upc_addon = "007183100799512";  // UPC-A as EAN-13 + its 2-digit add-on
+  const std::string upc = "0071831007995";
+  EXPECT_EQ(score_torture_case(upc_addon, upc_addon, {upc_addon}), TortureOutcome::kCorrect);
+  // The right GTIN with its add-on hidden: not a wrong item.
+  EXPECT_EQ(score_torture_case(upc_addon, upc_addon, {upc}), TortureOutcome::kAddonMissing);
+  EXPECT_EQ(score_torture_case("", upc_addon, {upc}), TortureOutcome::kHiddenRight);
+  EXPECT_EQ(score_torture_case("", upc, {upc}), TortureOutcome::kHiddenRight);
+  EXPECT_EQ(score_torture_case("", upc, {}), TortureOutcome::kNothing);
+  EXPECT_EQ(score_torture_case(upc, upc, {}), TortureOutcome::kNothing);
+  // Another number, also beside the right one, is wrong.
+  EXPECT_EQ(score_torture_case("", "8480000823274", {"8480000823236"}), TortureOutcome::kWrong);
+  EXPECT_EQ(score_torture_case(upc, upc, {upc, "8480000823236"}), TortureOutcome::kWrong);
+  EXPECT_EQ(score_torture_case("", "0829220875", {"220875"}), TortureOutcome::kWrong);
+  EXPECT_STREQ(torture_outcome_name(TortureOutcome::kAddonMissing), "addon-missing");
+}
+
 TEST_F(BarcodeRetailTorture, CasesAreLabelledAndCoverEveryKind) {
   const TortureSource s = source("upca-1/12.png");
   ASSERT_GT(s.symbol.size.width, 0) << "the reader no longer reads upca-1/12.png";
@@ -63,6 +80,35 @@ TEST_F(BarcodeRetailTorture, CasesAreLabelledAndCoverEveryKind) {
     }
   }
   EXPECT_EQ(must_not, 12);
+}
+
+// The full set's misreads before the deconvolution and plain-ITF rules (seed 1,
+// checkout-barcode-torture's cases): ean13-1/3.png with its last ~10 % painted
+// over read 8480000823236 by ZXing in deconvolved views; a cut ITF-10 read as
+// the plain ITF 220875 and a finger across an ITF-14 as 30712345, both decoders.
+TEST_F(BarcodeRetailTorture, FormerMisreadsOfTheFullSetAreNotAccepted) {
+  const std::vector<std::pair<std::string, std::string>> former = {
+      {"ean13-1/3.png", "cut-right-90"},
+      {"itf-1/13.png", "cut-left-70"},
+      {"itf-1/1.png", "finger-full-1"}};
+  for (const auto& [rel, kind] : former) {
+    TortureSource s = source(rel);
+    ASSERT_GT(s.symbol.size.width, 0) << "the reader no longer reads " << rel;
+    s.name = fs::path(rel).parent_path().string() + "_" + fs::path(rel).stem().string();
+    std::mt19937 rng(torture_case_seed(1, s.name));
+    bool found = false;
+    for (const TortureCase& c : make_torture_cases(s, rng)) {
+      if (c.kind != kind) continue;
+      found = true;
+      ASSERT_TRUE(c.expect.empty()) << c.name;
+      std::vector<std::string> accepted;
+      for (const Symbol& sym : reader_->read(c.image).symbols)
+        if (sym.judged.verdict == CHECKOUT_READ_ACCEPTED) accepted.push_back(sym.judged.read.text);
+      EXPECT_NE(score_torture_case(c.expect, s.expected, accepted), TortureOutcome::kWrong)
+          << c.name << ": accepted " << (accepted.empty() ? "" : accepted.front());
+    }
+    EXPECT_TRUE(found) << rel << " " << kind;
+  }
 }
 
 TEST_F(BarcodeRetailTorture, SeededSampleAcceptsNothingWrong) {
