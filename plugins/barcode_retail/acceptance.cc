@@ -116,7 +116,7 @@ bool outlines_overlap(const std::array<Point, 4>& a, const std::array<Point, 4>&
 }
 
 std::vector<Judged> judge(const std::vector<Observation>& observations, const std::set<std::string>& catalogue,
-                          bool one_decoder_may_accept, const std::set<size_t>& itf_lengths) {
+                          OneDecoder one_decoder, const std::set<size_t>& itf_lengths) {
   const std::vector<Observation> obs = reconcile_fnc4(observations);
   std::vector<Judged> out;
   std::map<std::string, size_t> group_of;  // main text -> index in out
@@ -178,9 +178,12 @@ std::vector<Judged> judge(const std::vector<Observation>& observations, const st
     const bool needs_both = sym == "UPC-E" || sym == "EAN-8" || !j.read.has_check || all_deconvolved;
     // A plain ITF of a length not in use is what a short scan of a cut or
     // covered one decodes as, and nothing in its pixels tells it apart.
+    const bool one_decoder_may =
+        one_decoder == OneDecoder::kAny ||
+        (one_decoder == OneDecoder::kZxingOnly && decoders.count(static_cast<int>(Decoder::kZxing)) > 0);
     const bool unlisted_itf = sym == "ITF" && itf_lengths.count(j.read.main_text.size()) == 0;
     const bool confirmed = !zbar_only_code128 && !unlisted_itf &&
-                           (j.decoders >= 2 || (one_decoder_may_accept && !needs_both && j.views >= 2));
+                           (j.decoders >= 2 || (one_decoder_may && !needs_both && j.views >= 2));
     j.verdict = j.partial ? CHECKOUT_READ_CONFLICT : confirmed ? CHECKOUT_READ_ACCEPTED : CHECKOUT_READ_UNCONFIRMED;
   }
   // Different valid readings of overlapping outlines: one label read two ways.

@@ -35,6 +35,10 @@ struct Observation {
 /// decoders' shortest, in 5 of the 6 torture-set misreads).
 inline const std::set<size_t> kDefaultItfLengths = {8, 10};
 
+/// Which decoder's repeats in several views of one frame may accept a strong
+/// symbology on their own (one piece of evidence, confirmations 1).
+enum class OneDecoder { kAny, kZxingOnly, kNone };
+
 /// A symbol after the acceptance rule, with the observations behind it.
 struct Judged {
   NormalisedRead read;
@@ -86,12 +90,14 @@ bool is_weak_symbology(const std::string& symbology);
 ///    8480000823236 by ZXing alone).
 ///  - A plain ITF reading (no check digit) is accepted only at a length in
 ///    `itf_lengths`.
-/// `one_decoder_may_accept` = false: every acceptance needs both decoders (the
-/// sweep, whose views are rotations of one frame, 90 deg multiples the same
-/// pixels to a decoder: sweep 22.5 deg accepted zbar's 2041813002834 for
-/// ean13-1/37.png from rot45/90/180/270).
+/// `one_decoder` says whose repeats alone may accept a strong symbology:
+/// kZxingOnly in the sweep, whose views are rotations of one frame (90 deg
+/// multiples the same pixels to a decoder: sweep 22.5 deg accepted zbar's
+/// 2041813002834 for ean13-1/37.png from rot45/90/180/270); ZXing's outline
+/// spans the symbol, so its reads are the ones the partial and nested tests
+/// can check. kNone: every acceptance needs both decoders.
 std::vector<Judged> judge(const std::vector<Observation>& observations, const std::set<std::string>& catalogue,
-                          bool one_decoder_may_accept = true,
+                          OneDecoder one_decoder = OneDecoder::kAny,
                           const std::set<size_t>& itf_lengths = kDefaultItfLengths);
 
 /// True when the padded bounding boxes of two outlines intersect.

@@ -326,7 +326,8 @@ ReadResult Reader::read(const cv::Mat& gray) {
   auto judge_now = [&] {
     mark_partial(gray, views, found, obs, marked);
     marked = obs.size();
-    return judge(obs, config_.catalogue, config_.mode == Mode::kFast, config_.itf_lengths);
+    return judge(obs, config_.catalogue, config_.mode == Mode::kFast ? OneDecoder::kAny : OneDecoder::kZxingOnly,
+                 config_.itf_lengths);
   };
 
   if (config_.mode == Mode::kSweep) {

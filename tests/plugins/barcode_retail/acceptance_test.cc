@@ -40,13 +40,24 @@ TEST(BarcodeRetailAcceptance, OneDecoderOnTwoViewsIsOnePieceOfEvidence) {
   EXPECT_EQ(j.at(0).views, 2);
 }
 
-TEST(BarcodeRetailAcceptance, InTheSweepOneDecoderNeverAccepts) {
+TEST(BarcodeRetailAcceptance, InTheSweepZbarAloneNeverAccepts) {
   const auto j = judge({ean("4006381333931", Decoder::kZbar, 0), ean("4006381333931", Decoder::kZbar, 3),
                         ean("4006381333931", Decoder::kZbar, 5)},
-                       {}, false);
+                       {}, OneDecoder::kZxingOnly);
   EXPECT_EQ(j.at(0).verdict, CHECKOUT_READ_UNCONFIRMED);
-  const auto both = judge({ean("4006381333931", Decoder::kZbar, 0), ean("4006381333931", Decoder::kZxing, 3)}, {}, false);
+  const auto both = judge({ean("4006381333931", Decoder::kZbar, 0), ean("4006381333931", Decoder::kZxing, 3)}, {},
+                          OneDecoder::kNone);
   EXPECT_EQ(both.at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  // ZXing's repeats may accept in the sweep (its outline is the one the partial test can check).
+  const auto zxing = judge({ean("4006381333931", Decoder::kZxing, 0), ean("4006381333931", Decoder::kZxing, 3)}, {},
+                           OneDecoder::kZxingOnly);
+  EXPECT_EQ(zxing.at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(zxing.at(0).confirmations, 1);
+  EXPECT_EQ(judge({ean("4006381333931", Decoder::kZxing, 0), ean("4006381333931", Decoder::kZxing, 3)}, {},
+                  OneDecoder::kNone)
+                .at(0)
+                .verdict,
+            CHECKOUT_READ_UNCONFIRMED);
 }
 
 TEST(BarcodeRetailAcceptance, SameDecoderSameViewTwiceIsOneConfirmation) {
@@ -120,15 +131,15 @@ TEST(BarcodeRetailAcceptance, PlainItfOnlyAtTheLengthsInUse) {
   // A short scan of a cut ITF-10 (torture set: itf-1/13.png, 70 % visible).
   const std::vector<Observation> short_scan = {itf("220875", Decoder::kZxing, 0), itf("220875", Decoder::kZbar, 0)};
   EXPECT_EQ(judge(short_scan, {}).at(0).verdict, CHECKOUT_READ_UNCONFIRMED);
-  EXPECT_EQ(judge(short_scan, {}, true, {6, 10}).at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(judge(short_scan, {}, OneDecoder::kAny, {6, 10}).at(0).verdict, CHECKOUT_READ_ACCEPTED);
   const std::vector<Observation> whole = {itf("0829220875", Decoder::kZxing, 0), itf("0829220875", Decoder::kZbar, 0)};
   EXPECT_EQ(judge(whole, {}).at(0).verdict, CHECKOUT_READ_ACCEPTED);
-  EXPECT_EQ(judge(whole, {}, true, {}).at(0).verdict, CHECKOUT_READ_UNCONFIRMED);
+  EXPECT_EQ(judge(whole, {}, OneDecoder::kAny, {}).at(0).verdict, CHECKOUT_READ_UNCONFIRMED);
   // ITF-14 has a check digit and is not a plain ITF: the lengths do not apply.
   const std::vector<Observation> itf14 = {itf("00012345678905", Decoder::kZxing, 0),
                                           itf("00012345678905", Decoder::kZbar, 0)};
-  EXPECT_EQ(judge(itf14, {}, true, {}).at(0).read.symbology, "ITF-14");
-  EXPECT_EQ(judge(itf14, {}, true, {}).at(0).verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(judge(itf14, {}, OneDecoder::kAny, {}).at(0).read.symbology, "ITF-14");
+  EXPECT_EQ(judge(itf14, {}, OneDecoder::kAny, {}).at(0).verdict, CHECKOUT_READ_ACCEPTED);
 }
 
 TEST(BarcodeRetailAcceptance, APartialReadIsRejectedWhateverItsCheckDigit) {
