@@ -268,6 +268,10 @@ std::optional<std::string> decode_databar_limited_runs(const double* r) {
   return g + gs1_check_digit(g);
 }
 
+// Rows each side of a scan line that are filtered with it (>= the Gaussian's
+// 3 plus the mean's 1).
+constexpr int kStripHalf = 8;
+
 RawReads read_databar_limited(const cv::Mat& gray, bool aligned) {
   RawReads out;
   if (gray.empty() || gray.type() != CV_8UC1) return out;
@@ -278,23 +282,28 @@ RawReads read_databar_limited(const cv::Mat& gray, bool aligned) {
   for (int pass = 0; pass < (aligned ? 1 : 2); ++pass) {
     cv::Mat img;
     if (pass == 0)
-      gray.convertTo(img, CV_32F);
+      img = gray;
     else
-      cv::transpose(gray, img), img.convertTo(img, CV_32F);
+      cv::transpose(gray, img);
     if (img.cols < kLimitedModules) continue;
-    // The local mean over a window a few characters long is the threshold.
-    cv::Mat smooth, mean;
-    cv::GaussianBlur(img, smooth, {0, 0}, 0.7, 0.7);
     const int win = std::max(15, img.cols / 6) | 1;
-    cv::blur(smooth, mean, cv::Size(win, 3));
     std::map<std::string, Seen> seen;
     std::vector<double> runs;
     std::vector<bool> dark;
     const int lines = 24;
     for (int k = 1; k < lines; ++k) {
       const int y = img.rows * k / lines;
+      // Only a strip around the scan line is filtered (the whole 2 MP frame
+      // cost ~200 ms per view): the Gaussian reaches 3 rows, the mean 1 more,
+      // so the line's values equal those of filtering the whole image.
+      const int y0 = std::max(0, y - kStripHalf), y1 = std::min(img.rows, y + kStripHalf + 1);
+      cv::Mat strip, smooth, mean;
+      img.rowRange(y0, y1).convertTo(strip, CV_32F);
+      cv::GaussianBlur(strip, smooth, {0, 0}, 0.7, 0.7);
+      // The local mean over a window a few characters long is the threshold.
+      cv::blur(smooth, mean, cv::Size(win, 3));
       double origin = 0;
-      runs_of_line(smooth.ptr<float>(y), mean.ptr<float>(y), img.cols, runs, dark, origin);
+      runs_of_line(smooth.ptr<float>(y - y0), mean.ptr<float>(y - y0), img.cols, runs, dark, origin);
       if (runs.size() < 45) continue;
       // At each bar: the symbol as printed, or mirrored (guard bar and space
       // first, the characters reversed): the same runs read backwards.
