@@ -303,7 +303,8 @@ RawReads read_databar_limited(const cv::Mat& gray, bool aligned) {
       // The local mean over a window a few characters long is the threshold.
       cv::blur(smooth, mean, cv::Size(win, 3));
       double origin = 0;
-      runs_of_line(smooth.ptr<float>(y - y0), mean.ptr<float>(y - y0), img.cols, runs, dark, origin);
+      runs_of_line(smooth.ptr<float>(y - y0), mean.ptr<float>(y - y0), img.cols, runs, dark,
+                   origin);
       if (runs.size() < 45) continue;
       // At each bar: the symbol as printed, or mirrored (guard bar and space
       // first, the characters reversed): the same runs read backwards.
