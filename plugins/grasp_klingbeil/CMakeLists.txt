@@ -1,8 +1,9 @@
 # grasp_klingbeil: Klingbeil et al. 2011 grasp selection as a grasp-planner plugin,
 # its command-line tool checkout-grasp and an evaluation tool for labelled scenes.
-find_package(PCL 1.13 REQUIRED COMPONENTS common features segmentation)
+find_package(PCL 1.13 REQUIRED COMPONENTS common segmentation)
 
-# The planner algorithm; PCL only inside surface_normals.cc.
+# The planner algorithm, without PCL (its normals are computed as PCL's integral-image
+# AVERAGE_DEPTH_CHANGE, surface_normals.cc; a test compares the two).
 add_library(grasp_klingbeil_core STATIC
   planner_config.cc
   planning_image.cc
@@ -16,10 +17,9 @@ add_library(grasp_klingbeil_core STATIC
   top_down_view.cc
   support_plane.cc)
 target_include_directories(grasp_klingbeil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(grasp_klingbeil_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(grasp_klingbeil_core
   PUBLIC Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json pcl_common pcl_features Threads::Threads)
+  PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 
 # Files in and pictures out (for the tools, tests and benchmarks; not the plugin).
 # PCD files are read by our own reader: PCL's I/O library pulls in VTK.

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <exception>
 #include <limits>
 #include <stdexcept>
 #include <thread>
@@ -399,8 +400,11 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   bool top_down = pose_known && c.approach_view != "camera";
   bool camera = !top_down || c.approach_view == "both";
 
+  // The top-down view is rendered and planned on one thread while the camera
+  // view is planned on the caller's (threads >= 2): the camera view does not
+  // need the render, so the render no longer delays both views.
   TopDownView td;
-  if (top_down) {
+  auto render = [&] {
     const auto t = Clock::now();
     // The table's surroundings only (walls, floor, the room beyond): the
     // top-down image stays small and its virtual camera above the table.
@@ -412,6 +416,7 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
       keep.max() += Eigen::Vector3d(0.10, 0.10, c.max_item_height + 0.15);
       keep_ptr = &keep;
     }
+    bool ok = true;
     try {
       // Real frames (the table found in them) have veil points at depth edges.
       td = render_top_down(frame.xyz, frame.width, frame.height, planning.camera_pose,
@@ -420,12 +425,12 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
       report_.top_down_pixels = td.seen_pixels;
     } catch (const std::invalid_argument& e) {
       if (!report_.plane_estimated) throw;
-      top_down = false;  // e.g. no points above the table's extent: the camera view remains
-      camera = true;
+      ok = false;  // e.g. no points above the table's extent: the camera view remains
       report_.support.note += std::string(report_.support.note.empty() ? "" : "; ") + e.what();
     }
     report_.times.render_ms = ms_since(t);
-  }
+    return ok;
+  };
 
   // Both views on the plugin's threads at once: each gets half of them.
   const bool parallel = top_down && camera && c.threads >= 2;
@@ -463,10 +468,28 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
     }
   };
   if (parallel) {
-    std::thread worker([&] { run(1); });
-    run(0);
+    // The worker touches report_'s render fields and results[1] only.
+    std::exception_ptr failure;
+    std::thread worker([&] {
+      try {
+        if (render()) run(1);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    });
+    try {
+      run(0);
+    } catch (...) {
+      worker.join();
+      throw;
+    }
     worker.join();
+    if (failure) std::rethrow_exception(failure);
   } else {
+    if (top_down && !render()) {
+      top_down = false;
+      camera = true;
+    }
     if (camera) run(0);
     if (top_down) run(1);
   }

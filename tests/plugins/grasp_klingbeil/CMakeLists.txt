@@ -8,7 +8,12 @@ checkout_add_test(grasp_klingbeil_top_down_view_test
   SOURCES top_down_view_test.cc synthetic_frames.cc
   LIBS grasp_klingbeil_core)
 
-find_package(PCL 1.13 REQUIRED COMPONENTS common io)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io features)
+# The planner's normals against PCL's, which they replace.
+checkout_add_test(grasp_klingbeil_surface_normals_test
+  SOURCES surface_normals_test.cc synthetic_frames.cc
+  LIBS grasp_klingbeil_io pcl_common pcl_features)
+target_include_directories(grasp_klingbeil_surface_normals_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 checkout_add_test(grasp_klingbeil_frame_io_test
   SOURCES frame_io_test.cc synthetic_frames.cc
   LIBS grasp_klingbeil_io pcl_common pcl_io opencv_imgcodecs)
