@@ -63,7 +63,8 @@ struct ItemRegion {
 
 // One organized cloud to plan in, with its optical frame in the base frame.
 struct ViewInput {
-  const float* xyz;
+  const float* xyz;    // organized cloud, or null and then
+  const float* depth;  // a depth image (the top-down view's)
   int width, height;
   Intrinsics intrinsics;
   Eigen::Isometry3d pose;
@@ -226,7 +227,9 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   c.threads = in.threads;
 
   auto t = Clock::now();
-  PlanningImage img = make_planning_image(in.xyz, in.width, in.height, in.intrinsics, c);
+  PlanningImage img =
+      in.xyz ? make_planning_image(in.xyz, in.width, in.height, in.intrinsics, c)
+             : make_planning_image_from_depth(in.depth, in.width, in.height, in.intrinsics, c);
   if (region.plane) {
     // The table (base z = 0) in this view's frame: height = base z.
     const Eigen::Vector3d n = in.pose.linear().row(2).transpose();
@@ -439,6 +442,7 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   auto run = [&](int which) {
     if (which == 0) {
       const ViewInput in{frame.xyz,
+                         nullptr,
                          frame.width,
                          frame.height,
                          frame.intrinsics,
@@ -452,7 +456,8 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
                          false};
       results[0] = plan_view(in, planning, region, c, lines_[0]);
     } else {
-      const ViewInput in{td.xyz.data(),
+      const ViewInput in{nullptr,
+                         td.depth.data(),
                          td.width,
                          td.height,
                          td.intrinsics,

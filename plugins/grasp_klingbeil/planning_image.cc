@@ -50,8 +50,13 @@ int fill_line(PlanningImage& img, const std::vector<float>& src_z, int first, in
 
 }  // namespace
 
-PlanningImage make_planning_image(const float* xyz, int width, int height, const Intrinsics& k,
-                                  const PlannerConfig& c) {
+namespace {
+
+// The reduction of make_planning_image over any organized source: point(i, out)
+// writes the full-resolution pixel i's point and returns false where there is none.
+template <class PointAt>
+PlanningImage reduce(int width, int height, const Intrinsics& k, const PlannerConfig& c,
+                     PointAt&& point) {
   const int f = c.downsample;
   PlanningImage img;
   img.scale = f;
@@ -71,26 +76,51 @@ PlanningImage make_planning_image(const float* xyz, int width, int height, const
     for (int u = 0; u < img.width; ++u) {
       int best = -1;
       float best_z = std::numeric_limits<float>::infinity();
+      float best_p[3];
       for (int dv = 0; dv < f; ++dv) {
-        const float* row = xyz + 3 * static_cast<size_t>((v * f + dv) * width + u * f);
         for (int du = 0; du < f; ++du) {
-          const float* p = row + 3 * du;
-          if (!(p[2] > 0)) continue;  // NaN or behind the camera
+          const int j = (v * f + dv) * width + u * f + du;
+          float p[3];
+          if (!point(j, p) || !(p[2] > 0)) continue;  // NaN or behind the camera
           const float r2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
           if (r2 < r2min || r2 > r2max || p[2] >= best_z) continue;
           best_z = p[2];
-          best = (v * f + dv) * width + u * f + du;
+          best = j;
+          for (int a = 0; a < 3; ++a) best_p[a] = p[a];
         }
       }
       if (best < 0) continue;
       const size_t i = static_cast<size_t>(v) * img.width + u;
       img.source[i] = best;
-      for (int a = 0; a < 3; ++a) img.xyz[3 * i + a] = xyz[3 * static_cast<size_t>(best) + a];
+      for (int a = 0; a < 3; ++a) img.xyz[3 * i + a] = best_p[a];
       ++valid;
     }
   }
   if (valid == 0) throw std::invalid_argument("depth frame has no valid depth in range");
   return img;
+}
+
+}  // namespace
+
+PlanningImage make_planning_image(const float* xyz, int width, int height, const Intrinsics& k,
+                                  const PlannerConfig& c) {
+  return reduce(width, height, k, c, [xyz](int j, float* p) {
+    for (int a = 0; a < 3; ++a) p[a] = xyz[3 * static_cast<size_t>(j) + a];
+    return true;
+  });
+}
+
+PlanningImage make_planning_image_from_depth(const float* depth, int width, int height,
+                                             const Intrinsics& k, const PlannerConfig& c) {
+  return reduce(width, height, k, c, [&](int j, float* p) {
+    const float z = depth[j];
+    if (!std::isfinite(z)) return false;
+    const int u = j % width, v = j / width;
+    p[0] = static_cast<float>((u - k.cx) / k.fx) * z;
+    p[1] = static_cast<float>((v - k.cy) / k.fy) * z;
+    p[2] = z;
+    return true;
+  });
 }
 
 int densify(PlanningImage& img, const PlannerConfig& c) {

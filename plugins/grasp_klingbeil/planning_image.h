@@ -69,6 +69,15 @@ struct PlanningImage {
 PlanningImage make_planning_image(const float* xyz, int width, int height,
                                   const Intrinsics& intrinsics, const PlannerConfig& config);
 
+/// The same for a depth image (depth along the optical axis per pixel, not
+/// finite = none), each pixel's point taken as x = (u - cx) / fx * z,
+/// y = (v - cy) / fy * z: the top-down view's, without building its full cloud.
+/// @pre depth holds width*height floats; intrinsics fx, fy > 0.
+/// @throws std::invalid_argument when no pixel has valid depth in range.
+PlanningImage make_planning_image_from_depth(const float* depth, int width, int height,
+                                             const Intrinsics& intrinsics,
+                                             const PlannerConfig& config);
+
 /// Fills holes up to config.max_hole_px long, row-wise then column-wise. A hole
 /// whose two ends lie on one surface is interpolated; one whose ends straddle a
 /// depth edge is filled with the farther end's depth (it is the sensor's shadow of

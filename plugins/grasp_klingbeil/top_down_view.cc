@@ -79,17 +79,24 @@ TopDownView render_top_down(const float* xyz, int width, int height,
   }
   if (q.size() < 100) throw std::invalid_argument("top-down view: fewer than 100 points in range");
 
-  std::vector<float> xs(q.size()), ys(q.size()), zs(q.size());
-  for (size_t i = 0; i < q.size(); ++i) {
-    xs[i] = q[i].x();
-    ys[i] = q[i].y();
-    zs[i] = q[i].z();
-  }
-  const double x0 = quantile(xs, 0.01) - kMargin, x1 = quantile(xs, 0.99) + kMargin;
-  const double y0 = quantile(ys, 0.01) - kMargin, y1 = quantile(ys, 0.99) + kMargin;
+  // The window's extent and height: exact quantiles, in one scratch buffer.
+  std::vector<float> scratch(q.size());
+  auto quantile_of = [&](int axis, double lo, double hi, double* a, double* b) {
+    for (size_t i = 0; i < q.size(); ++i) scratch[i] = q[i][axis];
+    *a = quantile(scratch, lo);
+    if (b) *b = quantile(scratch, hi);
+  };
+  double x0, x1, y0, y1, z_median;
+  quantile_of(0, 0.01, 0.99, &x0, &x1);
+  quantile_of(1, 0.01, 0.99, &y0, &y1);
+  quantile_of(2, 0.5, 0, &z_median, nullptr);
+  x0 -= kMargin;
+  x1 += kMargin;
+  y0 -= kMargin;
+  y1 += kMargin;
   const double range = quantile(ranges, 0.5);
   // q.z grows downward; the camera sits `range` above the median surface.
-  const double cam_z = quantile(zs, 0.5) - range;
+  const double cam_z = z_median - range;
   const double pitch = std::max({range / k.fx, (x1 - x0) / kMaxSide, (y1 - y0) / kMaxSide});
 
   TopDownView view;
@@ -102,30 +109,29 @@ TopDownView render_top_down(const float* xyz, int width, int height,
   view.pose.translation() = R * cam_q;
 
   const int w = view.width, h = view.height;
-  std::vector<float> depth(static_cast<size_t>(w) * h, std::numeric_limits<float>::infinity());
+  view.depth.assign(static_cast<size_t>(w) * h, std::numeric_limits<float>::infinity());
   const Intrinsics& vk = view.intrinsics;
   for (const Eigen::Vector3f& p : q) {
     const double d = p.z() - cam_z;
     if (d <= 0) continue;
     const double u = vk.fx * (p.x() - cam_q.x()) / d + vk.cx;
     const double v = vk.fy * (p.y() - cam_q.y()) / d + vk.cy;
+    // Nearest pixel; far outside (or NaN) is dropped before rounding.
+    if (!(u > -1.0 && v > -1.0 && u < w + 1.0 && v < h + 1.0)) continue;
     const int uu = static_cast<int>(std::lround(u)), vv = static_cast<int>(std::lround(v));
     if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
-    float& z = depth[static_cast<size_t>(vv) * w + uu];
+    float& z = view.depth[static_cast<size_t>(vv) * w + uu];
+    if (std::isinf(z)) ++view.seen_pixels;
     z = std::min(z, static_cast<float>(d));
   }
-  view.xyz.assign(3 * depth.size(), std::numeric_limits<float>::quiet_NaN());
-  for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u) {
-      const size_t i = static_cast<size_t>(v) * w + u;
-      const float z = depth[i];
-      if (!std::isfinite(z)) continue;
-      view.xyz[3 * i] = static_cast<float>((u - vk.cx) / vk.fx) * z;
-      view.xyz[3 * i + 1] = static_cast<float>((v - vk.cy) / vk.fy) * z;
-      view.xyz[3 * i + 2] = z;
-      ++view.seen_pixels;
-    }
   return view;
+}
+
+Eigen::Vector3f TopDownView::point(int u, int row) const {
+  const float z = depth[static_cast<size_t>(row) * width + u];
+  if (!std::isfinite(z)) return Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  return {static_cast<float>((u - intrinsics.cx) / intrinsics.fx) * z,
+          static_cast<float>((row - intrinsics.cy) / intrinsics.fy) * z, z};
 }
 
 void widen_toward_unseen(const PlanningImage& img, const PlannerConfig& c, RobustGrasp* g) {

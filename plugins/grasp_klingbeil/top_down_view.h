@@ -18,11 +18,18 @@ namespace checkout::grasp_klingbeil {
 struct TopDownView {
   int width = 0, height = 0;
   Intrinsics intrinsics;
-  std::vector<float> xyz;  ///< width*height*3, virtual optical frame, NaN = not seen
+  /// width*height depths along the virtual optical axis, +infinity = not seen.
+  /// The planner reduces it to its planning image directly
+  /// (make_planning_image_from_depth), so no full-size cloud is built.
+  std::vector<float> depth;
   /// Virtual optical frame in the robot base frame: z = -base z (down), x = the
   /// real camera's x projected on the table plane.
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   int seen_pixels = 0;  ///< pixels that received a real point
+
+  /// The point pixel (u, row) sees, in the virtual optical frame; NaN if none.
+  /// @pre 0 <= u < width, 0 <= row < height.
+  Eigen::Vector3f point(int u, int row) const;
 };
 
 /// Renders the real frame's points (those within [min_range, max_range] of the

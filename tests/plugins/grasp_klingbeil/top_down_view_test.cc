@@ -24,8 +24,7 @@ TopDownView top_down_of(const SyntheticFrame& f) {
 }
 
 Eigen::Vector3d world_point(const TopDownView& v, int u, int row) {
-  const float* p = &v.xyz[3 * (static_cast<size_t>(row) * v.width + u)];
-  return v.pose * Eigen::Vector3d(p[0], p[1], p[2]);
+  return v.pose * v.point(u, row).cast<double>();
 }
 
 // The pixel of the top-down view that looks at world (x, y).
@@ -45,7 +44,7 @@ TEST(GraspKlingbeilTopDownView, LooksStraightDownAndSeesTheTableFlat) {
   int checked = 0;
   for (int row = 0; row < v.height; row += 7)
     for (int u = 0; u < v.width; u += 7) {
-      if (std::isnan(v.xyz[3 * (static_cast<size_t>(row) * v.width + u) + 2])) continue;
+      if (std::isnan(v.point(u, row).z())) continue;
       EXPECT_NEAR(world_point(v, u, row).z(), 0.0, 1e-4) << "pixel " << u << "," << row;
       ++checked;
     }
@@ -57,13 +56,13 @@ TEST(GraspKlingbeilTopDownView, BoxTopIsSeenAndItsShadowIsLeftUnknown) {
   const SyntheticFrame f = render(0.9, kTilt, SceneBox{{0, 0, 0.10}, {0.07, 0.05}}, std::nullopt);
   const TopDownView v = top_down_of(f);
   const auto [u_top, v_top] = pixel_of(v, 0.0, 0.0);
-  ASSERT_FALSE(std::isnan(v.xyz[3 * (static_cast<size_t>(v_top) * v.width + u_top) + 2]));
+  ASSERT_FALSE(std::isnan(v.point(u_top, v_top).z()));
   EXPECT_NEAR(world_point(v, u_top, v_top).z(), 0.10, 2e-3);
   // The shadow reaches 0.10 * tan(43 deg) = 9.3 cm past the far face.
   const auto [u_sh, v_sh] = pixel_of(v, 0.0, 0.025 + 0.05);
-  EXPECT_TRUE(std::isnan(v.xyz[3 * (static_cast<size_t>(v_sh) * v.width + u_sh) + 2]));
+  EXPECT_TRUE(std::isnan(v.point(u_sh, v_sh).z()));
   const auto [u_far, v_far] = pixel_of(v, 0.0, 0.025 + 0.12);
-  ASSERT_FALSE(std::isnan(v.xyz[3 * (static_cast<size_t>(v_far) * v.width + u_far) + 2]));
+  ASSERT_FALSE(std::isnan(v.point(u_far, v_far).z()));
   EXPECT_NEAR(world_point(v, u_far, v_far).z(), 0.0, 2e-3);
 }
 
