@@ -10,6 +10,8 @@ packages=(
   # fixed by the design card
   libeigen3-dev libopencv-dev libpcl-dev libboost-dev libboost-system-dev
   nlohmann-json3-dev libsqlite3-dev sqlite3
+  # checkout-grasp reads/writes PNG and TIFF itself (not through OpenCV imgcodecs)
+  libpng-dev libtiff-dev
   # barcode decoders
   libzxing-dev libzbar-dev
   # physics; mujoco's CMake target also needs qhull (not pulled in by libmujoco-dev)

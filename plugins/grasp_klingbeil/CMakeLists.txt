@@ -22,11 +22,15 @@ target_link_libraries(grasp_klingbeil_core
   PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 
 # Files in and pictures out (for the tools, tests and benchmarks; not the plugin).
-# PCD files are read by our own reader: PCL's I/O library pulls in VTK.
-add_library(grasp_klingbeil_io STATIC frame_io.cc pcd_reader.cc overlay.cc grasp_json.cc cli_args.cc)
+# PCD files are read by our own reader: PCL's I/O library pulls in VTK. Images go
+# through libpng/libtiff directly: Debian's OpenCV imgcodecs loads ~120 libraries.
+find_package(PNG REQUIRED)
+find_package(TIFF REQUIRED)
+add_library(grasp_klingbeil_io STATIC
+  frame_io.cc pcd_reader.cc image_files.cc overlay.cc grasp_json.cc cli_args.cc)
 target_link_libraries(grasp_klingbeil_io
   PUBLIC grasp_klingbeil_core
-  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgproc PNG::PNG TIFF::TIFF)
 
 # Ground truth of the DEV scenes (PCL RANSAC planes) for the evaluation tool and tests.
 add_library(grasp_klingbeil_eval STATIC scene_check.cc)

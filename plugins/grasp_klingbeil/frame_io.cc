@@ -5,8 +5,7 @@
 #include <filesystem>
 #include <limits>
 
-#include <opencv2/imgcodecs.hpp>
-
+#include "image_files.h"
 #include "pcd_reader.h"
 
 namespace checkout::grasp_klingbeil {
@@ -45,28 +44,19 @@ LoadedFrame load_pcd(const std::string& path) {
 }
 
 LoadedFrame load_depth_image(const std::string& path, const Intrinsics& k) {
-  const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH);
-  if (img.empty()) throw FrameError(path + ": cannot read image");
-  if (img.channels() != 1) throw FrameError(path + ": depth image must have one channel");
-  check_size(path, img.cols, img.rows);
-  float to_m = 0;
-  if (img.depth() == CV_16U) {
-    to_m = 0.001f;
-  } else if (img.depth() == CV_32F) {
-    to_m = 1.0f;
-  } else {
-    throw FrameError(path + ": depth image must be 16-bit (mm) or 32-bit float (m)");
-  }
+  const GrayImage img = read_gray_image(path);
+  check_size(path, img.width, img.height);
   LoadedFrame f;
-  f.width = img.cols;
-  f.height = img.rows;
+  f.width = img.width;
+  f.height = img.height;
   f.intrinsics = k;
   f.xyz.assign(3 * static_cast<size_t>(f.width) * f.height, kNaN);
   for (int v = 0; v < f.height; ++v) {
     for (int u = 0; u < f.width; ++u) {
-      const float z = img.depth() == CV_16U ? img.at<uint16_t>(v, u) * to_m : img.at<float>(v, u);
+      const size_t i = static_cast<size_t>(v) * f.width + u;
+      const float z = img.is_float ? img.f32[i] : img.u16[i] * 0.001f;  // mm in 16 bits
       if (!(z > 0) || !std::isfinite(z)) continue;
-      float* p = &f.xyz[3 * (static_cast<size_t>(v) * f.width + u)];
+      float* p = &f.xyz[3 * i];
       p[0] = static_cast<float>((u - k.cx) / k.fx) * z;
       p[1] = static_cast<float>((v - k.cy) / k.fy) * z;
       p[2] = z;
@@ -111,14 +101,16 @@ Intrinsics fit_intrinsics(const float* xyz, int width, int height) {
   k.cx = (su - k.fx * sa) / n;
   k.fy = (n * svb - sb * sv) / db;
   k.cy = (sv - k.fy * sb) / n;
-  if (!(k.fx > 0) || !(k.fy > 0)) throw FrameError("fitted intrinsics are not a camera (fx or fy <= 0)");
+  if (!(k.fx > 0) || !(k.fy > 0))
+    throw FrameError("fitted intrinsics are not a camera (fx or fy <= 0)");
   return k;
 }
 
 LoadedFrame load_frame(const std::string& path, const std::optional<Intrinsics>& intrinsics) {
   if (!std::filesystem::exists(path)) throw FrameError(path + ": no such file");
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return std::tolower(ch); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return std::tolower(ch); });
   LoadedFrame f;
   if (ext == ".pcd") {
     f = load_pcd(path);

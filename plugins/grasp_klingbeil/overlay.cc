@@ -3,8 +3,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "image_files.h"
 
 namespace checkout::grasp_klingbeil {
 namespace {
@@ -119,13 +120,16 @@ void write_overlay_png(const std::string& path, const LoadedFrame& frame,
   }
   if (!caption.empty()) draw_text(img, caption, {8, 20});
   if (report) draw_text(img, support_line(*report, grasps.size()), {8, 40});
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, img);
-  } catch (const cv::Exception& e) {
-    throw FrameError(path + ": cannot write PNG: " + e.what());
-  }
-  if (!ok) throw FrameError(path + ": cannot write PNG");
+  std::vector<uint8_t> rgb(static_cast<size_t>(img.rows) * img.cols * 3);
+  for (int v = 0; v < img.rows; ++v)
+    for (int u = 0; u < img.cols; ++u) {
+      const cv::Vec3b& px = img.at<cv::Vec3b>(v, u);
+      uint8_t* out = &rgb[3 * (static_cast<size_t>(v) * img.cols + u)];
+      out[0] = px[2];
+      out[1] = px[1];
+      out[2] = px[0];
+    }
+  write_rgb_png(path, img.cols, img.rows, rgb.data());
 }
 
 }  // namespace checkout::grasp_klingbeil

@@ -19,6 +19,10 @@ checkout_add_test(grasp_klingbeil_frame_io_test
   LIBS grasp_klingbeil_io pcl_common pcl_io opencv_imgcodecs)
 target_include_directories(grasp_klingbeil_frame_io_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
+checkout_add_test(grasp_klingbeil_image_files_test
+  SOURCES image_files_test.cc
+  LIBS grasp_klingbeil_io opencv_core opencv_imgcodecs)
+
 checkout_add_test(grasp_klingbeil_scenes_test
   SOURCES scenes_test.cc
   LIBS grasp_klingbeil_eval)
