@@ -45,9 +45,11 @@ if(CHECKOUT_FUZZ)
 endif()
 if(TARGET grasp_klingbeil_io)
   set(grasp ${CMAKE_SOURCE_DIR}/plugins/grasp_klingbeil)
+  find_package(PNG REQUIRED)
+  find_package(TIFF REQUIRED)
   checkout_add_fuzz(frame_io_fuzz SOURCES frame_io_fuzz.cc LIBS grasp_klingbeil_io
-    FUZZ_SOURCES ${grasp}/frame_io.cc
-    FUZZ_LIBS Eigen3::Eigen pcl_common pcl_io opencv_core opencv_imgcodecs)
+    FUZZ_SOURCES ${grasp}/frame_io.cc ${grasp}/pcd_reader.cc ${grasp}/image_files.cc
+    FUZZ_LIBS Eigen3::Eigen PNG::PNG TIFF::TIFF)
   if(CHECKOUT_FUZZ)
     find_package(PCL 1.13 REQUIRED COMPONENTS common io)
     target_include_directories(frame_io_fuzz PRIVATE ${grasp})

@@ -1,5 +1,5 @@
-// libFuzzer target: grasp_klingbeil's frame loader (PCD through PCL, 16-bit PNG
-// and float TIFF through OpenCV). Byte 0 picks the file type, byte 1 whether
+// libFuzzer target: grasp_klingbeil's frame loader (PCD by its own reader, 16-bit
+// PNG and float TIFF through libpng/libtiff). Byte 0 picks the file type, byte 1 whether
 // intrinsics are given; the rest is the file. A bad file must be a FrameError.
 
 #include <unistd.h>
