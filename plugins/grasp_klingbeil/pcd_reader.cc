@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -162,21 +163,24 @@ PcdCloud read_pcd(const std::string& path) {
     return out;
   }
 
-  std::vector<uint8_t> raw(point_bytes * n);
+  // Not zero-filled: read or decompressed over in full (in a fresh process zero
+  // filling these ~8 MB first cost as much as decoding them).
+  const size_t raw_size = point_bytes * n;
+  const std::unique_ptr<uint8_t[]> raw(new uint8_t[raw_size]);
   bool columns = false;  // binary_compressed stores each field's values together
   if (data == "binary") {
-    f.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size()));
-    if (static_cast<size_t>(f.gcount()) != raw.size()) fail(path, "PCD data is truncated");
+    f.read(reinterpret_cast<char*>(raw.get()), static_cast<std::streamsize>(raw_size));
+    if (static_cast<size_t>(f.gcount()) != raw_size) fail(path, "PCD data is truncated");
   } else if (data == "binary_compressed") {
     uint8_t sizes[8];
     f.read(reinterpret_cast<char*>(sizes), 8);
     if (f.gcount() != 8) fail(path, "PCD data is truncated");
     const uint32_t packed = read_u32(sizes), unpacked = read_u32(sizes + 4);
-    if (unpacked != raw.size()) fail(path, "PCD compressed data has the wrong size");
-    std::vector<uint8_t> comp(packed);
-    f.read(reinterpret_cast<char*>(comp.data()), packed);
+    if (unpacked != raw_size) fail(path, "PCD compressed data has the wrong size");
+    const std::unique_ptr<uint8_t[]> comp(new uint8_t[packed]);
+    f.read(reinterpret_cast<char*>(comp.get()), packed);
     if (static_cast<uint32_t>(f.gcount()) != packed) fail(path, "PCD data is truncated");
-    if (!lzf_decompress(comp.data(), comp.size(), raw.data(), raw.size()))
+    if (!lzf_decompress(comp.get(), packed, raw.get(), raw_size))
       fail(path, "PCD compressed data is corrupt");
     columns = true;
   } else {
@@ -184,8 +188,8 @@ PcdCloud read_pcd(const std::string& path) {
   }
   // Byte address of field fd of point i.
   auto at = [&](const Field& fd, size_t i) {
-    return columns ? raw.data() + fd.offset * n + i * static_cast<size_t>(fd.size) * fd.count
-                   : raw.data() + i * point_bytes + fd.offset;
+    return columns ? raw.get() + fd.offset * n + i * static_cast<size_t>(fd.size) * fd.count
+                   : raw.get() + i * point_bytes + fd.offset;
   };
   for (size_t i = 0; i < n; ++i) {
     std::memcpy(&out.xyz[3 * i], at(*fx, i), 4);
