@@ -256,8 +256,10 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   // Top-down views change size with the scene: keep the cache small.
   if (!lines_cache.count(size) && lines_cache.size() >= 4) lines_cache.clear();
   std::vector<SearchLines>& lines = lines_cache[size];
-  if (lines.empty())
+  if (lines.empty()) {
+    lines.reserve(c.search_angles_deg.size());
     for (double a : c.search_angles_deg) lines.emplace_back(img.width, img.height, a);
+  }
   std::vector<AnglePlanarGrasps> planar(lines.size());
   parallel_for(static_cast<int>(lines.size()), c.threads, [&](int a) {
     planar[a] = find_planar_grasps(img, normals, edge_normals, lines[a], c);

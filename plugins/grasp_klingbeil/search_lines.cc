@@ -33,6 +33,10 @@ SearchLines::SearchLines(int width, int height, double angle_deg) : angle_deg_(a
   pu_ /= pl;
   pv_ /= pl;
 
+  // Every pixel lies on exactly one line.
+  pixels_.reserve(static_cast<size_t>(width) * height);
+  begin_.reserve(static_cast<size_t>(offset1 - offset0_) + 2);
+  first_pos_.reserve(static_cast<size_t>(offset1 - offset0_) + 1);
   begin_.push_back(0);
   for (int o = offset0_; o <= offset1; ++o) {
     int first = 0;
