@@ -50,7 +50,10 @@ bool lzf_decompress(const uint8_t* in, size_t in_size, uint8_t* out, size_t out_
       len += 2;
       if (back + 1 > op || op + len > out_size) return false;
       const size_t ref = op - back - 1;
-      for (size_t k = 0; k < len; ++k) out[op + k] = out[ref + k];  // may overlap
+      if (ref + len <= op)
+        std::memcpy(out + op, out + ref, len);
+      else
+        for (size_t k = 0; k < len; ++k) out[op + k] = out[ref + k];  // overlapping: a repeat
       op += len;
     }
   }
