@@ -30,9 +30,9 @@ struct FrameError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Reads `path`: .pcd through pcl::io::loadPCDFile (must be organized; without
-/// `intrinsics` they are fitted to the points), .png (16-bit, mm) or .tif/.tiff
-/// (32-bit float, m), which need `intrinsics`.
+/// Reads `path`: .pcd by read_pcd (must be organized; without `intrinsics` they
+/// are fitted to the points), .png (16-bit, mm) or .tif/.tiff (16-bit mm or
+/// 32-bit float m) by read_gray_image, which need `intrinsics`.
 /// @throws FrameError on a missing or unreadable file, an unorganized cloud, a
 ///   wrong size or pixel type, missing intrinsics, or no valid depth.
 LoadedFrame load_frame(const std::string& path, const std::optional<Intrinsics>& intrinsics);

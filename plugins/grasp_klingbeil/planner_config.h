@@ -94,7 +94,7 @@ struct PlannerConfig {
   double min_range = 0.3;
   double max_range = 2.0;
 
-  // ---- normals (PCL integral-image normal estimation) ----
+  // ---- normals (integral-image estimation as PCL's, surface_normals.h) ----
   /// Smoothing window of the integral-image normals, pixels of the planning image.
   double normal_smoothing_size = 6.0;
   /// PCL's max depth change factor: stops normal smoothing across depth edges.
