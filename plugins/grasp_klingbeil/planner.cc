@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <exception>
 #include <limits>
 #include <stdexcept>
 #include <thread>
@@ -62,7 +63,8 @@ struct ItemRegion {
 
 // One organized cloud to plan in, with its optical frame in the base frame.
 struct ViewInput {
-  const float* xyz;
+  const float* xyz;    // organized cloud, or null and then
+  const float* depth;  // a depth image (the top-down view's)
   int width, height;
   Intrinsics intrinsics;
   Eigen::Isometry3d pose;
@@ -225,7 +227,9 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   c.threads = in.threads;
 
   auto t = Clock::now();
-  PlanningImage img = make_planning_image(in.xyz, in.width, in.height, in.intrinsics, c);
+  PlanningImage img =
+      in.xyz ? make_planning_image(in.xyz, in.width, in.height, in.intrinsics, c)
+             : make_planning_image_from_depth(in.depth, in.width, in.height, in.intrinsics, c);
   if (region.plane) {
     // The table (base z = 0) in this view's frame: height = base z.
     const Eigen::Vector3d n = in.pose.linear().row(2).transpose();
@@ -252,8 +256,10 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   // Top-down views change size with the scene: keep the cache small.
   if (!lines_cache.count(size) && lines_cache.size() >= 4) lines_cache.clear();
   std::vector<SearchLines>& lines = lines_cache[size];
-  if (lines.empty())
+  if (lines.empty()) {
+    lines.reserve(c.search_angles_deg.size());
     for (double a : c.search_angles_deg) lines.emplace_back(img.width, img.height, a);
+  }
   std::vector<AnglePlanarGrasps> planar(lines.size());
   parallel_for(static_cast<int>(lines.size()), c.threads, [&](int a) {
     planar[a] = find_planar_grasps(img, normals, edge_normals, lines[a], c);
@@ -399,8 +405,11 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   bool top_down = pose_known && c.approach_view != "camera";
   bool camera = !top_down || c.approach_view == "both";
 
+  // The top-down view is rendered and planned on one thread while the camera
+  // view is planned on the caller's (threads >= 2): the camera view does not
+  // need the render, so the render no longer delays both views.
   TopDownView td;
-  if (top_down) {
+  auto render = [&] {
     const auto t = Clock::now();
     // The table's surroundings only (walls, floor, the room beyond): the
     // top-down image stays small and its virtual camera above the table.
@@ -412,6 +421,7 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
       keep.max() += Eigen::Vector3d(0.10, 0.10, c.max_item_height + 0.15);
       keep_ptr = &keep;
     }
+    bool ok = true;
     try {
       // Real frames (the table found in them) have veil points at depth edges.
       td = render_top_down(frame.xyz, frame.width, frame.height, planning.camera_pose,
@@ -420,12 +430,12 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
       report_.top_down_pixels = td.seen_pixels;
     } catch (const std::invalid_argument& e) {
       if (!report_.plane_estimated) throw;
-      top_down = false;  // e.g. no points above the table's extent: the camera view remains
-      camera = true;
+      ok = false;  // e.g. no points above the table's extent: the camera view remains
       report_.support.note += std::string(report_.support.note.empty() ? "" : "; ") + e.what();
     }
     report_.times.render_ms = ms_since(t);
-  }
+    return ok;
+  };
 
   // Both views on the plugin's threads at once: each gets half of them.
   const bool parallel = top_down && camera && c.threads >= 2;
@@ -434,6 +444,7 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   auto run = [&](int which) {
     if (which == 0) {
       const ViewInput in{frame.xyz,
+                         nullptr,
                          frame.width,
                          frame.height,
                          frame.intrinsics,
@@ -447,7 +458,8 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
                          false};
       results[0] = plan_view(in, planning, region, c, lines_[0]);
     } else {
-      const ViewInput in{td.xyz.data(),
+      const ViewInput in{nullptr,
+                         td.depth.data(),
                          td.width,
                          td.height,
                          td.intrinsics,
@@ -463,10 +475,28 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
     }
   };
   if (parallel) {
-    std::thread worker([&] { run(1); });
-    run(0);
+    // The worker touches report_'s render fields and results[1] only.
+    std::exception_ptr failure;
+    std::thread worker([&] {
+      try {
+        if (render()) run(1);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    });
+    try {
+      run(0);
+    } catch (...) {
+      worker.join();
+      throw;
+    }
     worker.join();
+    if (failure) std::rethrow_exception(failure);
   } else {
+    if (top_down && !render()) {
+      top_down = false;
+      camera = true;
+    }
     if (camera) run(0);
     if (top_down) run(1);
   }
