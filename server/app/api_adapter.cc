@@ -148,29 +148,29 @@ std::optional<http::Checkout> ApiAdapter::get_checkout(const std::string& id) {
 }
 
 std::optional<http::Checkout> ApiAdapter::get_checkout_unguarded(const std::string& id) {
-  const auto c = ledger_.checkout(id);
-  if (!c) return std::nullopt;
+  if (auto cached = finished_.get(id)) return cached;
+  const auto d = ledger_.checkout_detail(id);
+  if (!d) return std::nullopt;
+  const ledger::CheckoutSummary& c = d->summary;
   http::Checkout h;
-  h.id = c->id;
-  h.lane = c->lane;
-  h.started_by = c->started_by;
-  h.state = c->state;
-  h.reason = c->reason;
-  h.created_at = c->created_at;
-  h.updated_at = c->state_at;
-  h.last_seq = c->last_seq;
-  h.items = to_http(ledger_.line_items(id));
-  for (const auto& f : ledger_.failures(id)) h.failures.push_back(to_http(f));
-  for (const auto& e : ledger_.events(id, 0, 100000)) {
-    if (!e.payload.is_object() || !e.payload.contains("artifact")) continue;
-    const std::string kind = e.type == "grasp.planned" ? "grasp_overlay" : "barcode_crop";
-    h.artifacts.push_back({e.payload["artifact"].get<std::string>(), kind, "image/png", e.seq});
-  }
-  h.total_cents = c->total_cents;
-  h.currency = c->currency;
-  h.request = c->request;
+  h.id = c.id;
+  h.lane = c.lane;
+  h.started_by = c.started_by;
+  h.state = c.state;
+  h.reason = c.reason;
+  h.created_at = c.created_at;
   // updated_at is the newest event of any kind, not only the newest state change.
-  if (auto last = ledger_.events(id, c->last_seq - 1, 1); !last.empty()) h.updated_at = last[0].at;
+  h.updated_at = d->updated_at;
+  h.last_seq = c.last_seq;
+  h.items = to_http(d->items);
+  for (const auto& f : d->failures) h.failures.push_back(to_http(f));
+  for (const auto& a : d->artifacts)
+    h.artifacts.push_back(
+        {a.name, a.event_type == "grasp.planned" ? "grasp_overlay" : "barcode_crop", "image/png", a.event_seq});
+  h.total_cents = c.total_cents;
+  h.currency = c.currency;
+  h.request = c.request;
+  finished_.put(h);
   return h;
 }
 

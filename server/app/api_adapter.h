@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include "app/finished_cache.h"
 #include "checkout/event_bus.h"
 #include "checkout/lane_manager.h"
 #include "http/api_backend.h"
@@ -21,6 +22,7 @@ class ApiAdapter : public http::ApiBackend {
              const host::PluginHost& host, std::filesystem::path artifacts_root, std::string version);
 
   http::Health health() override;
+  std::optional<std::uint64_t> data_version() override { return ledger_.generation(); }
   http::StartResult start_checkout(const http::StartRequest& request) override;
   std::optional<http::Checkout> get_checkout(const std::string& id) override;
   http::CancelResult cancel_checkout(const std::string& id, const std::string& principal) override;
@@ -55,6 +57,7 @@ class ApiAdapter : public http::ApiBackend {
   std::filesystem::path artifacts_root_;
   std::string version_;
   const replication::Shipper* shipper_ = nullptr;
+  FinishedCache finished_{4096};  // a few KB each: a busy store's day of checkouts
 };
 
 }  // namespace checkout::app

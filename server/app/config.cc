@@ -298,7 +298,7 @@ Options:
 
 Config file fields (all optional):
   listen, ledger, catalogue, currency, web_root, artifacts_dir, log_level,
-  io_threads, handler_threads      as the flags above
+  io_threads [1], handler_threads [one per core, at least 2]
   plugin_dirs: ["DIR", ...]
   plugins: {"robot_driver": NAME | {"name": NAME, "config": {...}},
             "grasp_planner": ..., "barcode_reader": ...}    defaults for every lane

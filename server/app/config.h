@@ -2,10 +2,13 @@
 #ifndef CHECKOUT_SERVER_APP_CONFIG_H_
 #define CHECKOUT_SERVER_APP_CONFIG_H_
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "checkout/lane_manager.h"
@@ -38,8 +41,11 @@ struct Config {
   std::chrono::milliseconds cancel_grace{10000};
   runner::RunnerConfig runner;
   std::string log_level = "info";  ///< debug | info | warning | error
+  /// One I/O thread carries a store's traffic; the handlers do the SQLite reads
+  /// and the JSON, so there is one per core (at least 2, so one slow read never
+  /// holds up every request).
   size_t io_threads = 1;
-  size_t handler_threads = 2;
+  size_t handler_threads = std::max<size_t>(2, std::thread::hardware_concurrency());
   bool check_only = false;  ///< --check-config: validate, print, exit
   /// Ledger shipping to the chain's central database; none when absent.
   std::optional<replication::Settings> replication;

@@ -10,6 +10,7 @@ add_library(checkout_http STATIC
   metrics.cc
   openapi.cc
   problem.cc
+  response_cache.cc
   router.cc
   server.cc
   server_context.cc

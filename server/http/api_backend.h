@@ -258,6 +258,12 @@ class ApiBackend {
   /// Version, ledger state and loaded plugins. Must not block long: probes call it.
   virtual Health health() = 0;
 
+  /// A number that moves whenever anything the checkout and ledger GETs show may
+  /// have changed (the ledger's writes); GET bodies made at one value are reused
+  /// while it stays. nullopt (the default): unknown, every GET reads afresh.
+  /// Must be cheap and must not throw.
+  virtual std::optional<std::uint64_t> data_version() { return std::nullopt; }
+
   /// Starts a checkout, applying the Idempotency-Key rules (see StartResult).
   /// @throws BackendInvalidRequest for a body the runner cannot accept.
   virtual StartResult start_checkout(const StartRequest& request);

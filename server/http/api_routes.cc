@@ -7,6 +7,7 @@
 
 #include "http/json_codec.h"
 #include "http/openapi.h"
+#include "http/response_cache.h"
 #include "http/server_context.h"
 
 namespace checkout::http {
@@ -141,6 +142,49 @@ json parse_json_body(const Request& req, std::size_t max_depth) {
   } catch (const json::exception& e) {
     throw ProblemError(ProblemType::malformed_request, std::string("body is not valid JSON: ") + e.what());
   }
+}
+
+// If-None-Match (RFC 9110 13.1.2): "*" or a list of tags, compared weakly.
+bool none_match_hits(const Request& req, const std::string& tag) {
+  const auto it = req.find(beast_http::field::if_none_match);
+  if (it == req.end()) return false;
+  const std::string_view v(it->value().data(), it->value().size());
+  const std::size_t first = v.find_first_not_of(" \t");
+  if (first != std::string_view::npos && v.substr(first) == "*") return true;
+  std::size_t at = 0;
+  while ((at = v.find('"', at)) != std::string_view::npos) {
+    const std::size_t end = v.find('"', at + 1);
+    if (end == std::string_view::npos) return false;
+    if (v.substr(at, end - at + 1) == tag) return true;
+    at = end + 1;
+  }
+  return false;
+}
+
+// A GET of ledger data (a checkout, the ledger lists): polled by every POS,
+// operator page and report, so the body is made once per state of the ledger
+// (while the backend's data version stays, identical requests share it), carries
+// an ETag, and is 304 Not Modified, without a body, for a client that has it.
+Response ledger_response(ServerContext& s, ResponseCache& cache, const Request& req,
+                         const std::function<json()>& make) {
+  const std::optional<std::uint64_t> version = s.backend->data_version();  // before the data: see ResponseCache
+  const std::string target(req.target());
+  std::shared_ptr<const TaggedBody> tagged = version ? cache.get(target, *version) : nullptr;
+  if (!tagged) {
+    std::string body = dump(make());
+    tagged = version ? cache.put(target, *version, std::move(body))
+                     : std::make_shared<const TaggedBody>(TaggedBody{body, entity_tag(body)});
+  }
+  const bool unchanged = none_match_hits(req, tagged->etag);
+  Response res{unchanged ? status::not_modified : status::ok, req.version()};
+  res.set(beast_http::field::etag, tagged->etag);
+  // Sales data: no shared caches; a client may keep it but must revalidate.
+  res.set(beast_http::field::cache_control, "private, no-cache");
+  if (!unchanged) {
+    res.set(beast_http::field::content_type, "application/json");
+    res.body() = tagged->body;
+  }
+  return res;
 }
 
 Checkout require_checkout(ServerContext& s, const std::string& id) {
@@ -337,6 +381,8 @@ std::int64_t parse_count(const std::string& name, const std::string& value) {
 
 void add_api_routes(Router& r, ServerContext& s) {
   auto in_flight = std::make_shared<InFlightKeys>();
+  // 64 bodies of up to a few hundred KB (a 1000-item ledger page): bounded memory.
+  auto cache = std::make_shared<ResponseCache>(64);
 
   r.add(verb::get, "/v1/health", Access::open, [&s](RequestContext& ctx) {
     const Health h = s.backend->health();
@@ -361,12 +407,13 @@ void add_api_routes(Router& r, ServerContext& s) {
 
   r.add(verb::post, "/v1/checkouts", Access::write,
         [&s, in_flight](RequestContext& ctx) { return start_checkout(s, *in_flight, ctx); });
-  r.add(verb::get, "/v1/checkouts", Access::read, [&s](RequestContext& ctx) {
-    return json_response(status::ok, {{"checkouts", array_of(s.backend->list_checkouts(parse_filter(ctx)))}},
-                         ctx.request);
+  r.add(verb::get, "/v1/checkouts", Access::read, [&s, cache](RequestContext& ctx) {
+    return ledger_response(s, *cache, ctx.request, [&] {
+      return json{{"checkouts", array_of(s.backend->list_checkouts(parse_filter(ctx)))}};
+    });
   });
-  r.add(verb::get, "/v1/checkouts/{id}", Access::read, [&s](RequestContext& ctx) {
-    return json_response(status::ok, to_json(require_checkout(s, ctx.param("id"))), ctx.request);
+  r.add(verb::get, "/v1/checkouts/{id}", Access::read, [&s, cache](RequestContext& ctx) {
+    return ledger_response(s, *cache, ctx.request, [&] { return to_json(require_checkout(s, ctx.param("id"))); });
   });
   r.add(verb::post, "/v1/checkouts/{id}:cancel", Access::write,
         [&s](RequestContext& ctx) { return cancel_checkout(s, ctx); });
@@ -396,19 +443,22 @@ void add_api_routes(Router& r, ServerContext& s) {
   r.add(verb::get, "/v1/checkouts/{id}/stream", Access::read, upgrade_only);
   r.add(verb::get, "/v1/lanes/{lane}/stream", Access::read, upgrade_only);
 
-  r.add(verb::get, "/v1/ledger/items", Access::read, [&s](RequestContext& ctx) {
-    return json_response(status::ok, {{"items", array_of(s.backend->ledger_items(parse_filter(ctx)))}}, ctx.request);
+  r.add(verb::get, "/v1/ledger/items", Access::read, [&s, cache](RequestContext& ctx) {
+    return ledger_response(s, *cache, ctx.request, [&] {
+      return json{{"items", array_of(s.backend->ledger_items(parse_filter(ctx)))}};
+    });
   });
-  r.add(verb::get, "/v1/ledger/failures", Access::read, [&s](RequestContext& ctx) {
-    return json_response(status::ok, {{"failures", array_of(s.backend->ledger_failures(parse_filter(ctx)))}},
-                         ctx.request);
+  r.add(verb::get, "/v1/ledger/failures", Access::read, [&s, cache](RequestContext& ctx) {
+    return ledger_response(s, *cache, ctx.request, [&] {
+      return json{{"failures", array_of(s.backend->ledger_failures(parse_filter(ctx)))}};
+    });
   });
-  r.add(verb::get, "/v1/ledger/totals", Access::read, [&s](RequestContext& ctx) {
+  r.add(verb::get, "/v1/ledger/totals", Access::read, [&s, cache](RequestContext& ctx) {
     const std::string by = ctx.query("by").value_or("day");
     if (by != "day") throw ProblemError(ProblemType::malformed_request, "by must be day, got '" + by + "'");
-    return json_response(status::ok,
-                         {{"by", by}, {"rows", array_of(s.backend->ledger_totals_by_day(parse_filter(ctx)))}},
-                         ctx.request);
+    return ledger_response(s, *cache, ctx.request, [&] {
+      return json{{"by", by}, {"rows", array_of(s.backend->ledger_totals_by_day(parse_filter(ctx)))}};
+    });
   });
   r.add(verb::get, "/v1/lanes", Access::read, [&s](RequestContext& ctx) {
     return json_response(status::ok, {{"lanes", array_of(s.backend->lanes())}}, ctx.request);

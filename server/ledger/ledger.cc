@@ -84,8 +84,12 @@ constexpr const char* kSummarySelect = R"sql(
     (SELECT count(*) FROM line_items li WHERE li.checkout_id = c.id AND price_cents IS NULL
        AND voids_line IS NULL),
     (SELECT max(seq) FROM events e WHERE e.checkout_id = c.id), s.reason
-  FROM checkouts c JOIN checkout_states s ON s.checkout_id = c.id
+  FROM checkouts c CROSS JOIN checkout_states s ON s.checkout_id = c.id
 )sql";
+// CROSS JOIN keeps checkouts as the outer loop (SQLite's documented way to fix a
+// join order): filtered by id, lane or time through its own indexes, then the
+// state of each one found. Left to itself, without statistics, SQLite would walk
+// every state event of the ledger to find one lane's checkouts.
 
 CheckoutSummary summary_from(const Statement& s) {
   CheckoutSummary c;
@@ -129,6 +133,28 @@ constexpr const char* kFailureSelect =
 Failure failure_from(const Statement& s) {
   return Failure{s.text(0), s.text(1), s.int64(2), s.text(3), s.text(4), s.int64(5) != 0, s.text(6)};
 }
+
+// The reads of one checkout, named for explain_reads().
+const std::string kCheckoutById = std::string(kSummarySelect) + " WHERE c.id = ?";
+const std::string kItemsOfCheckout = std::string(kItemSelect) + "WHERE li.checkout_id = ? ORDER BY li.line_no";
+const std::string kFailuresOfCheckout = std::string(kFailureSelect) + "WHERE f.checkout_id = ? ORDER BY f.id";
+const std::string kEventsOfCheckout =
+    std::string(kEventSelect) + "WHERE e.checkout_id = ? AND e.seq > ? ORDER BY e.seq LIMIT ?";
+constexpr const char* kArtifactsOfCheckout =
+    "SELECT seq, type, json_extract(payload, '$.artifact') FROM events "
+    "WHERE checkout_id = ? AND json_type(payload, '$.artifact') = 'text' ORDER BY seq";
+constexpr const char* kNewestEventOfCheckout = "SELECT at FROM events WHERE checkout_id = ? ORDER BY seq DESC LIMIT 1";
+// Ledger lists, newest first. By time rather than by id: the time index then
+// gives both the range of a since/until filter and the order, so a query for
+// today's few items never walks the whole table to find that there are no more.
+std::string items_sql(const std::string& where) {
+  return std::string(kItemSelect) + where + " ORDER BY li.at DESC, li.id DESC LIMIT ?";
+}
+std::string failures_sql(const std::string& where) {
+  return std::string(kFailureSelect) + where + " ORDER BY f.at DESC, f.id DESC LIMIT ?";
+}
+const std::string kCheckoutsOfLane =
+    std::string(kSummarySelect) + " WHERE c.lane = ? ORDER BY c.created_at DESC, c.id DESC LIMIT ?";
 
 // Appends "AND <col> <op> ?" for each present filter value; binds in order later.
 struct Where {
@@ -195,6 +221,7 @@ class Ledger::ReadLease {
     l_.readers_.push_back(std::move(c_));
   }
   Connection* operator->() { return c_.get(); }
+  Connection& operator*() { return *c_; }
 
  private:
   Ledger& l_;
@@ -219,6 +246,13 @@ auto Ledger::write(F&& f) -> decltype(f()) {
     std::lock_guard h(health_mu_);
     write_error_ = error;
   };
+  // A failed write may still have committed part of its work (COMMIT is the last
+  // step, but a caller's f may run several transactions): move the generation
+  // either way, a spurious move costs readers one fresh read.
+  struct Bump {
+    std::atomic<uint64_t>& g;
+    ~Bump() { g.fetch_add(1, std::memory_order_release); }
+  } bump{generation_};
   try {
     if constexpr (std::is_void_v<decltype(f())>) {
       f();
@@ -481,10 +515,88 @@ std::optional<IdempotencyRecord> Ledger::find_idempotency_key(const std::string&
 
 std::optional<CheckoutSummary> Ledger::checkout(const std::string& id) {
   auto r = read();
-  auto s = r->prepare(std::string(kSummarySelect) + " WHERE c.id = ?");
+  auto s = r->prepare(kCheckoutById);
   s.bind(1, std::string_view(id));
   if (!s.step()) return std::nullopt;
   return summary_from(s);
+}
+
+namespace {
+// BEGIN ... COMMIT on a read connection: every statement inside sees one snapshot.
+class ReadSnapshot {
+ public:
+  explicit ReadSnapshot(Connection& c) : c_(c) { c_.exec("BEGIN"); }
+  ReadSnapshot(const ReadSnapshot&) = delete;
+  ReadSnapshot& operator=(const ReadSnapshot&) = delete;
+  ~ReadSnapshot() {
+    try {
+      c_.exec("COMMIT");
+    } catch (...) {
+      // A read transaction has nothing to lose; the next BEGIN starts afresh.
+    }
+  }
+
+ private:
+  Connection& c_;
+};
+}  // namespace
+
+std::optional<CheckoutDetail> Ledger::checkout_detail(const std::string& id) {
+  auto r = read();
+  ReadSnapshot snapshot(*r);
+  CheckoutDetail d;
+  {
+    auto s = r->prepare(kCheckoutById);
+    s.bind(1, std::string_view(id));
+    if (!s.step()) return std::nullopt;
+    d.summary = summary_from(s);
+  }
+  {
+    auto s = r->prepare(kItemsOfCheckout);
+    s.bind(1, std::string_view(id));
+    while (s.step()) d.items.push_back(item_from(s));
+  }
+  {
+    auto s = r->prepare(kFailuresOfCheckout);
+    s.bind(1, std::string_view(id));
+    while (s.step()) d.failures.push_back(failure_from(s));
+  }
+  {
+    auto s = r->prepare(kArtifactsOfCheckout);
+    s.bind(1, std::string_view(id));
+    while (s.step()) d.artifacts.push_back(ArtifactRef{s.int64(0), s.text(1), s.text(2)});
+  }
+  {
+    auto s = r->prepare(kNewestEventOfCheckout);
+    s.bind(1, std::string_view(id));
+    d.updated_at = s.step() ? s.text(0) : d.summary.state_at;
+  }
+  return d;
+}
+
+std::vector<ReadPlan> Ledger::explain_reads() {
+  const std::pair<const char*, std::string> reads[] = {
+      {"checkout by id", kCheckoutById},
+      {"items of a checkout", kItemsOfCheckout},
+      {"failures of a checkout", kFailuresOfCheckout},
+      {"events of a checkout", kEventsOfCheckout},
+      {"artifacts of a checkout", kArtifactsOfCheckout},
+      {"newest event of a checkout", kNewestEventOfCheckout},
+      {"items of a lane", items_sql(" WHERE c.lane = ?")},
+      {"items since a time", items_sql(" WHERE li.at >= ?")},
+      {"items of a lane since a time", items_sql(" WHERE li.at >= ? AND c.lane = ?")},
+      {"failures since a time", failures_sql(" WHERE f.at >= ?")},
+      {"checkouts of a lane", kCheckoutsOfLane},
+  };
+  auto r = read();
+  std::vector<ReadPlan> out;
+  for (const auto& [name, sql] : reads) {
+    ReadPlan p{name, sql, {}};
+    auto s = r->prepare("EXPLAIN QUERY PLAN " + sql);
+    while (s.step()) p.plan.push_back(s.text(3));
+    out.push_back(std::move(p));
+  }
+  return out;
 }
 
 std::vector<CheckoutSummary> Ledger::checkouts(const CheckoutFilter& f) {
@@ -494,9 +606,9 @@ std::vector<CheckoutSummary> Ledger::checkouts(const CheckoutFilter& f) {
   w.add(f.since, "c.created_at >= ?");
   w.add(f.until, "c.created_at < ?");
   auto r = read();
-  auto s = r->prepare(std::string(kSummarySelect) + w.sql + " ORDER BY c.created_at DESC, c.id DESC LIMIT " +
-                      std::to_string(std::max<int64_t>(0, f.limit)));
+  auto s = r->prepare(std::string(kSummarySelect) + w.sql + " ORDER BY c.created_at DESC, c.id DESC LIMIT ?");
   w.bind(s);
+  s.bind(static_cast<int>(w.args.size() + 1), std::max<int64_t>(0, f.limit));
   std::vector<CheckoutSummary> out;
   while (s.step()) out.push_back(summary_from(s));
   return out;
@@ -513,7 +625,7 @@ std::vector<CheckoutSummary> Ledger::unfinished_checkouts() {
 
 std::vector<Event> Ledger::events(const std::string& checkout_id, int64_t after_seq, int64_t limit) {
   auto r = read();
-  auto s = r->prepare(std::string(kEventSelect) + "WHERE e.checkout_id = ? AND e.seq > ? ORDER BY e.seq LIMIT ?");
+  auto s = r->prepare(kEventsOfCheckout);
   s.bind(1, std::string_view(checkout_id)).bind(2, after_seq).bind(3, limit);
   std::vector<Event> out;
   while (s.step()) out.push_back(event_from(s));
@@ -531,7 +643,7 @@ std::vector<Event> Ledger::lane_events(const std::string& lane, int64_t after_gs
 
 std::vector<LineItem> Ledger::line_items(const std::string& checkout_id) {
   auto r = read();
-  auto s = r->prepare(std::string(kItemSelect) + "WHERE li.checkout_id = ? ORDER BY li.line_no");
+  auto s = r->prepare(kItemsOfCheckout);
   s.bind(1, std::string_view(checkout_id));
   std::vector<LineItem> out;
   while (s.step()) out.push_back(item_from(s));
@@ -545,8 +657,9 @@ std::vector<LineItem> Ledger::line_items(const TimeFilter& f) {
   w.add(f.lane, "c.lane = ?");
   w.add(f.checkout_id, "li.checkout_id = ?");
   auto r = read();
-  auto s = r->prepare(std::string(kItemSelect) + w.sql + " ORDER BY li.id DESC LIMIT " + std::to_string(f.limit));
+  auto s = r->prepare(items_sql(w.sql));
   w.bind(s);
+  s.bind(static_cast<int>(w.args.size() + 1), f.limit);
   std::vector<LineItem> out;
   while (s.step()) out.push_back(item_from(s));
   return out;
@@ -554,7 +667,7 @@ std::vector<LineItem> Ledger::line_items(const TimeFilter& f) {
 
 std::vector<Failure> Ledger::failures(const std::string& checkout_id) {
   auto r = read();
-  auto s = r->prepare(std::string(kFailureSelect) + "WHERE f.checkout_id = ? ORDER BY f.id");
+  auto s = r->prepare(kFailuresOfCheckout);
   s.bind(1, std::string_view(checkout_id));
   std::vector<Failure> out;
   while (s.step()) out.push_back(failure_from(s));
@@ -568,8 +681,9 @@ std::vector<Failure> Ledger::failures(const TimeFilter& f) {
   w.add(f.lane, "c.lane = ?");
   w.add(f.checkout_id, "f.checkout_id = ?");
   auto r = read();
-  auto s = r->prepare(std::string(kFailureSelect) + w.sql + " ORDER BY f.id DESC LIMIT " + std::to_string(f.limit));
+  auto s = r->prepare(failures_sql(w.sql));
   w.bind(s);
+  s.bind(static_cast<int>(w.args.size() + 1), f.limit);
   std::vector<Failure> out;
   while (s.step()) out.push_back(failure_from(s));
   return out;
@@ -586,8 +700,9 @@ std::vector<DayTotal> Ledger::totals_by_day(const TimeFilter& f) {
       "count(*) FILTER (WHERE li.voids_line IS NULL) - count(*) FILTER (WHERE li.voids_line IS NOT NULL), "
       "coalesce(sum(CASE WHEN li.voids_line IS NULL THEN li.price_cents ELSE -li.price_cents END), 0) "
       "FROM line_items li JOIN checkouts c ON c.id = li.checkout_id" +
-      w.sql + " GROUP BY day, c.lane, c.currency ORDER BY day DESC, c.lane LIMIT " + std::to_string(f.limit));
+      w.sql + " GROUP BY day, c.lane, c.currency ORDER BY day DESC, c.lane LIMIT ?");
   w.bind(s);
+  s.bind(static_cast<int>(w.args.size() + 1), f.limit);
   std::vector<DayTotal> out;
   while (s.step()) out.push_back(DayTotal{s.text(0), s.text(1), s.text(2), s.int64(3), s.int64(4), s.int64(5)});
   return out;

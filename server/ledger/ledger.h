@@ -81,6 +81,29 @@ struct CheckoutSummary {
   int64_t last_seq = 0;
 };
 
+/// An image a checkout step wrote (grasp overlay, barcode crop), named by its event.
+struct ArtifactRef {
+  int64_t event_seq = 0;
+  std::string event_type;  ///< grasp.planned, scan.view, ...
+  std::string name;        ///< file name inside the checkout's artifact folder
+};
+
+/// Everything a client sees of one checkout, read as one snapshot.
+struct CheckoutDetail {
+  CheckoutSummary summary;
+  std::vector<LineItem> items;     ///< by line number, voids included
+  std::vector<Failure> failures;   ///< in order
+  std::vector<ArtifactRef> artifacts;
+  std::string updated_at;          ///< time of the newest event of any kind
+};
+
+/// How SQLite runs one of the ledger's reads (EXPLAIN QUERY PLAN, one line per step).
+struct ReadPlan {
+  std::string name;  ///< e.g. "items of a checkout"
+  std::string sql;
+  std::vector<std::string> plan;
+};
+
 struct CheckoutFilter {
   std::optional<std::string> lane, state, since, until;  ///< since/until: ISO 8601 prefixes
   int64_t limit = 100;
@@ -133,6 +156,11 @@ class Ledger {
   bool healthy();
   /// Default 10 minutes; tests shorten it.
   void set_quick_check_interval(std::chrono::milliseconds interval);
+  /// Moves after every committed write of this Ledger (which is the ledger file's
+  /// only writer by design), never otherwise: readers that saw one value may reuse
+  /// what they read while it stays. Lock-free.
+  uint64_t generation() const { return generation_.load(std::memory_order_acquire); }
+
   /// How many quick_checks ran (for tests and metrics).
   int64_t quick_checks_run() const { return quick_checks_run_.load(); }
 
@@ -171,6 +199,11 @@ class Ledger {
   /// (principal "") matches any principal.
   std::optional<IdempotencyRecord> find_idempotency_key(const std::string& principal, const std::string& key);
   std::optional<CheckoutSummary> checkout(const std::string& id);
+  /// The checkout with its items, failures and artifacts from one read transaction,
+  /// so the state, the total and the items are of the same moment (separate reads
+  /// during a running checkout could show an item without its total).
+  /// @throws LedgerError when the file cannot be read.
+  std::optional<CheckoutDetail> checkout_detail(const std::string& id);
   std::vector<CheckoutSummary> checkouts(const CheckoutFilter& f);
   /// Checkouts whose state is not terminal (completed, canceled, aborted).
   std::vector<CheckoutSummary> unfinished_checkouts();
@@ -184,6 +217,9 @@ class Ledger {
   /// Per day (UTC), lane and currency, newest day first.
   std::vector<DayTotal> totals_by_day(const TimeFilter& f);
   std::optional<Product> product(const std::string& gtin14);
+  /// The query plans of the reads the API serves most, for tests and for an
+  /// operator who wonders why a ledger got slow: each should search an index.
+  std::vector<ReadPlan> explain_reads();
 
  private:
   class ReadLease;
@@ -209,6 +245,7 @@ class Ledger {
   std::chrono::milliseconds quick_check_interval_{std::chrono::minutes(10)};
   std::mutex check_mu_;  // one quick_check at a time
   std::atomic<int64_t> quick_checks_run_{0};
+  std::atomic<uint64_t> generation_{1};
 };
 
 /// `text` with every byte sequence that is not UTF-8 replaced by U+FFFD.

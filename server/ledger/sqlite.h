@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 
 namespace checkout::ledger {
 
@@ -47,21 +48,38 @@ class Connection {
 
   /// Runs one or more statements without results. @throws LedgerError.
   void exec(std::string_view sql);
+  /// A statement for `sql`. Statements are compiled once per connection and reused
+  /// (the ledger's reads run the same few statements thousands of times a second);
+  /// `sql` should bind its values rather than embed them, or each text is a new
+  /// entry (at most kStatementCache are kept; beyond that they are compiled per call).
+  /// @throws LedgerError when `sql` does not compile.
   Statement prepare(std::string_view sql);
+  static constexpr std::size_t kStatementCache = 64;
   int64_t last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
   sqlite3* raw() const { return db_; }
   const std::filesystem::path& file() const { return file_; }
 
  private:
+  struct Cached {
+    sqlite3_stmt* stmt = nullptr;
+    bool in_use = false;  // a Statement holds it now; a second user compiles its own
+  };
   std::filesystem::path file_;
   sqlite3* db_ = nullptr;
+  std::unordered_map<std::string, Cached> cache_;  // node-based: &in_use stays valid
 };
 
 /// A prepared statement; bind with 1-based indices, step, read columns 0-based.
 class Statement {
  public:
+  /// Compiles `sql` for this statement alone. @throws LedgerError.
   Statement(sqlite3* db, std::string_view sql);
-  Statement(Statement&& o) noexcept : db_(o.db_), stmt_(o.stmt_) { o.stmt_ = nullptr; }
+  /// Uses a connection's cached `stmt`; the destructor resets it and clears `*in_use`.
+  Statement(sqlite3* db, sqlite3_stmt* stmt, bool* in_use) : db_(db), stmt_(stmt), in_use_(in_use) {}
+  Statement(Statement&& o) noexcept : db_(o.db_), stmt_(o.stmt_), in_use_(o.in_use_) {
+    o.stmt_ = nullptr;
+    o.in_use_ = nullptr;
+  }
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
   ~Statement();
@@ -86,6 +104,7 @@ class Statement {
   [[noreturn]] void fail(const char* what) const;
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
+  bool* in_use_ = nullptr;  // set for a cached statement: reset, not finalized
 };
 
 /// BEGIN IMMEDIATE ... COMMIT, rolled back by the destructor unless committed.

@@ -70,6 +70,7 @@ void report(benchmark::State& state, const HttpLoadResult& r) {
   state.counters["p99_us"] = r.latency_us.p99;
   state.counters["errors"] = static_cast<double>(r.errors);
   state.SetIterationTime(r.seconds);
+  if (r.errors) state.SetLabel("first error: " + r.first_error);
 }
 
 void BM_GetCheckout(benchmark::State& state) {
@@ -80,6 +81,21 @@ void BM_GetCheckout(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_GetCheckout)->ArgName("connections")->Arg(1)->Arg(8)->Arg(32)->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+// A POS polling a checkout it has already seen: If-None-Match with its ETag, 304.
+void BM_RevalidateCheckout(benchmark::State& state) {
+  Fixture& f = fixture();
+  // Its own connection is closed before the load's 32 (the per-client limit).
+  const std::string tag = testing::Client(f.proc.endpoint)
+                              .get("/v1/checkouts/" + f.checkout_id, integration::kReadToken)
+                              .header(bhttp::field::etag);
+  if (tag.empty()) state.SkipWithError("GET /v1/checkouts/{id} has no ETag");
+  for (auto _ : state) {
+    report(state, run_http_load(f.proc.endpoint, "/v1/checkouts/" + f.checkout_id, integration::kReadToken,
+                                static_cast<int>(state.range(0)), std::chrono::milliseconds(2000), tag));
+  }
+}
+BENCHMARK(BM_RevalidateCheckout)->ArgName("connections")->Arg(32)->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 void BM_LedgerItems(benchmark::State& state) {
   Fixture& f = fixture();

@@ -37,12 +37,12 @@ struct HttpWorker : std::enable_shared_from_this<HttpWorker> {
              HttpLoadResult& result, std::vector<double>& lat)
       : stream(ioc), ep(ep), req(std::move(req)), end(end), result(result), lat(lat) {}
 
+  void fail(const std::string& what) {
+    if (result.errors++ == 0) result.first_error = what;
+  }
   void start() {
     stream.async_connect(ep, [self = shared_from_this()](beast::error_code ec) {
-      if (ec) {
-        ++self->result.errors;
-        return;
-      }
+      if (ec) return self->fail("connect: " + ec.message());
       self->send();
     });
   }
@@ -50,26 +50,22 @@ struct HttpWorker : std::enable_shared_from_this<HttpWorker> {
     if (Clock::now() >= end) return;
     t0 = Clock::now();
     bhttp::async_write(stream, req, [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      if (ec) {
-        ++self->result.errors;
-        return;
-      }
+      if (ec) return self->fail("write: " + ec.message());
       self->res = {};
       bhttp::async_read(self->stream, self->buffer, self->res, [self](beast::error_code ec2, std::size_t) {
-        if (ec2) {
-          ++self->result.errors;
-          return;
-        }
-        if (self->res.result_int() / 100 == 2) {
+        if (ec2) return self->fail("read: " + ec2.message());
+        const bool revalidated = self->accept_304 && self->res.result() == bhttp::status::not_modified;
+        if (self->res.result_int() / 100 == 2 || revalidated) {
           ++self->result.requests;
           self->lat.push_back(std::chrono::duration<double, std::micro>(Clock::now() - self->t0).count());
         } else {
-          ++self->result.errors;
+          self->fail("status " + std::to_string(self->res.result_int()) + ": " + self->res.body().substr(0, 200));
         }
         self->send();
       });
     });
   }
+  bool accept_304 = false;
 
   beast::tcp_stream stream;
   tcp::endpoint ep;
@@ -144,7 +140,7 @@ struct WsWorker : std::enable_shared_from_this<WsWorker> {
 }  // namespace
 
 HttpLoadResult run_http_load(const tcp::endpoint& ep, const std::string& target, const std::string& token,
-                             int connections, std::chrono::milliseconds duration) {
+                             int connections, std::chrono::milliseconds duration, const std::string& if_none_match) {
   asio::io_context ioc;
   HttpLoadResult result;
   std::vector<double> lat;
@@ -153,7 +149,12 @@ HttpLoadResult run_http_load(const tcp::endpoint& ep, const std::string& target,
   if (!token.empty()) req.set(bhttp::field::authorization, "Bearer " + token);
   const auto t0 = Clock::now();
   const auto end = t0 + duration;
-  for (int i = 0; i < connections; ++i) std::make_shared<HttpWorker>(ioc, ep, req, end, result, lat)->start();
+  if (!if_none_match.empty()) req.set(bhttp::field::if_none_match, if_none_match);
+  for (int i = 0; i < connections; ++i) {
+    auto w = std::make_shared<HttpWorker>(ioc, ep, req, end, result, lat);
+    w->accept_304 = !if_none_match.empty();
+    w->start();
+  }
   ioc.run();
   result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   result.latency_us = percentiles(std::move(lat));

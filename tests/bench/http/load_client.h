@@ -21,16 +21,19 @@ struct Percentiles {
 Percentiles percentiles(std::vector<double> samples_us);
 
 struct HttpLoadResult {
-  std::uint64_t requests = 0;  ///< answered 2xx
+  std::uint64_t requests = 0;  ///< answered 2xx (or 304 when revalidating)
   std::uint64_t errors = 0;    ///< other status or broken connection
+  std::string first_error;     ///< what the first error was
   double seconds = 0;
   Percentiles latency_us;
   double requests_per_second() const { return seconds > 0 ? requests / seconds : 0; }
 };
 
-/// `connections` clients GET `target` back to back for `duration`.
+/// `connections` clients GET `target` back to back for `duration`. With
+/// `if_none_match`, every request carries it and 304 counts as an answer.
 HttpLoadResult run_http_load(const boost::asio::ip::tcp::endpoint& ep, const std::string& target,
-                             const std::string& token, int connections, std::chrono::milliseconds duration);
+                             const std::string& token, int connections, std::chrono::milliseconds duration,
+                             const std::string& if_none_match = "");
 
 struct StreamLoadResult {
   int clients = 0;

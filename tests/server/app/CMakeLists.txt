@@ -1,2 +1,3 @@
 checkout_add_test(config_test SOURCES config_test.cc LIBS checkout_app)
 checkout_add_test(config_hardening_test SOURCES config_hardening_test.cc LIBS checkout_app)
+checkout_add_test(finished_cache_test SOURCES finished_cache_test.cc LIBS checkout_app)

@@ -1,6 +1,7 @@
 // API v1 over loopback against the in-memory backend: idempotency, auth,
 // validation, resources, OpenAPI coverage, static files.
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 
@@ -138,6 +139,79 @@ TEST(Api, GetCancelAndEvents) {
   EXPECT_EQ(late.status, 409u);
   EXPECT_EQ(late.problem(), "checkout-final");
   EXPECT_EQ(c.request(verb::post, "/v1/checkouts/zz:cancel", kPosToken).status, 404u);
+}
+
+TEST(Api, ACheckoutCarriesAnETagAndAnswers304WhileUnchanged) {
+  ServerFixture f;
+  Client c = f.client();
+  const std::string id = start(c, "k").json()["id"];
+  const std::string url = "/v1/checkouts/" + id;
+  Reply first = c.get(url, kReadToken);
+  ASSERT_EQ(first.status, 200u);
+  const std::string tag = first.header(bhttp::field::etag);
+  ASSERT_FALSE(tag.empty());
+  EXPECT_EQ(tag.front(), '"') << "a strong tag is quoted: " << tag;
+  EXPECT_EQ(first.header(bhttp::field::cache_control), "private, no-cache");
+
+  Reply same = c.request(verb::get, url, kReadToken, "", {{"If-None-Match", tag}});
+  EXPECT_EQ(same.status, 304u);
+  EXPECT_TRUE(same.body.empty());
+  EXPECT_EQ(same.header(bhttp::field::etag), tag);
+  EXPECT_EQ(c.request(verb::get, url, kReadToken, "", {{"If-None-Match", "\"other\", " + tag}}).status, 304u);
+  EXPECT_EQ(c.request(verb::get, url, kReadToken, "", {{"If-None-Match", "W/" + tag}}).status, 304u)
+      << "If-None-Match compares weakly";
+  EXPECT_EQ(c.request(verb::get, url, kReadToken, "", {{"If-None-Match", "*"}}).status, 304u);
+  EXPECT_EQ(c.request(verb::get, url, kReadToken, "", {{"If-None-Match", "\"other\""}}).status, 200u);
+  EXPECT_EQ(c.request(verb::get, url, kReadToken, "", {{"If-None-Match", "\"unterminated"}}).status, 200u);
+
+  f.backend->append(id, "item.added", {{"gtin14", "05012345678900"}, {"name", "Tea"}, {"price_cents", 349}});
+  Reply changed = c.request(verb::get, url, kReadToken, "", {{"If-None-Match", tag}});
+  EXPECT_EQ(changed.status, 200u) << "a new event changes the checkout";
+  EXPECT_NE(changed.header(bhttp::field::etag), tag);
+  EXPECT_EQ(changed.json()["items"][0]["name"], "Tea");
+  EXPECT_EQ(c.request(verb::get, url, "", "", {{"If-None-Match", tag}}).status, 401u)
+      << "a tag is no way around the token";
+}
+
+// A backend that says when its data changed, as the real adapter does (the
+// ledger's generation): GETs are then made once per version.
+class VersionedFakeBackend : public FakeApiBackend {
+ public:
+  std::optional<std::uint64_t> data_version() override { return version.load(); }
+  std::atomic<std::uint64_t> version{1};
+};
+
+TEST(Api, LedgerGetsAreMadeOncePerDataVersion) {
+  auto backend = std::make_shared<VersionedFakeBackend>();
+  ServerFixture f(test_config(), backend);
+  Client c = f.client();
+  const std::string id = start(c, "k").json()["id"];
+  f.backend->append(id, "item.added", {{"gtin14", "05012345678900"}, {"name", "Tea"}, {"price_cents", 349}});
+  const std::string items = "/v1/ledger/items?lane=lane-1&limit=10";
+
+  Reply first = c.get(items, kReadToken);
+  ASSERT_EQ(first.status, 200u);
+  const int calls = backend->calls();
+  Reply again = c.get(items, kReadToken);
+  EXPECT_EQ(again.status, 200u);
+  EXPECT_EQ(again.body, first.body);
+  EXPECT_EQ(again.header(bhttp::field::etag), first.header(bhttp::field::etag));
+  EXPECT_EQ(backend->calls(), calls) << "the same version: served without asking the backend";
+  EXPECT_EQ(c.request(verb::get, items, kReadToken, "", {{"If-None-Match", first.header(bhttp::field::etag)}}).status,
+            304u);
+
+  c.get("/v1/ledger/items?lane=lane-1&limit=11", kReadToken);
+  EXPECT_GT(backend->calls(), calls) << "another query is read afresh";
+
+  backend->version = 2;
+  const int before = backend->calls();
+  EXPECT_EQ(c.get(items, kReadToken).status, 200u);
+  EXPECT_GT(backend->calls(), before) << "a new version is read afresh";
+
+  EXPECT_EQ(c.get("/v1/ledger/items?limit=0", kReadToken).status, 400u) << "bad filters are still refused";
+  EXPECT_EQ(c.get("/v1/ledger/items?limit=0", kReadToken).status, 400u) << "and never cached";
+  EXPECT_EQ(c.get(items, "").status, 401u) << "a cached body still needs a token";
+  EXPECT_EQ(c.get("/v1/checkouts/nope", kReadToken).status, 404u);
 }
 
 TEST(Api, OnlyAnOperatorResumesAndOnlyAWaitingCheckout) {

@@ -1,3 +1,5 @@
 checkout_add_test(ledger_test SOURCES ledger_test.cc LIBS checkout_ledger)
 checkout_add_test(ledger_crash_test SOURCES ledger_crash_test.cc LIBS checkout_ledger)
 checkout_add_test(ledger_hardening_test SOURCES ledger_hardening_test.cc LIBS checkout_ledger)
+checkout_add_test(ledger_sqlite_test SOURCES sqlite_test.cc LIBS checkout_ledger)
+checkout_add_test(ledger_reads_test SOURCES ledger_reads_test.cc LIBS checkout_ledger)
