@@ -42,14 +42,48 @@ struct Reader {
     if (!v.is_boolean()) fail(path, "expected true or false, got " + std::string(v.type_name()));
     return v.get<bool>();
   }
+  // A role's plugin: NAME or {"name", "config", "process", "timeout_ms"}; the
+  // robot driver and grasp planner run isolated unless told otherwise.
   runner::PluginChoice plugin(const json& v, const std::string& path) const {
-    if (v.is_string()) return {v.get<std::string>(), json::object()};
-    only_keys(v, path, {"name", "config"});
+    const bool role_isolated = path.ends_with("robot_driver") || path.ends_with("grasp_planner");
+    if (v.is_string()) return {v.get<std::string>(), json::object(), role_isolated};
+    only_keys(v, path, {"name", "config", "process", "timeout_ms"});
     if (!v.contains("name")) fail(path + ".name", "missing");
-    runner::PluginChoice c{str(v["name"], path + ".name"), json::object()};
+    runner::PluginChoice c{str(v["name"], path + ".name"), json::object(), role_isolated};
     if (v.contains("config")) {
       if (!v["config"].is_object()) fail(path + ".config", "expected an object");
       c.config = v["config"];
+    }
+    if (v.contains("process")) {
+      const std::string p = str(v["process"], path + ".process");
+      if (p != "isolated" && p != "in_process")
+        fail(path + ".process", "expected \"isolated\" or \"in_process\"");
+      c.isolated = p == "isolated";
+    }
+    if (v.contains("timeout_ms")) {
+      const json& t = v["timeout_ms"];
+      const std::string tp = path + ".timeout_ms";
+      if (t.is_number()) {
+        c.default_timeout_ms = static_cast<int>(integer(t, tp, 1, 3600000));
+      } else if (t.is_object()) {
+        static const std::set<std::string> kOps = {
+            "create",      "capture_scene", "execute_grasp", "lift",        "present",
+            "place_back",  "drop_in_bag",   "table_empty",   "gripper_signals", "reset_scene",
+            "status_json", "plan",          "read",          "default"};
+        for (const auto& [op, ms] : t.items()) {
+          if (!kOps.count(op))
+            fail(tp + "." + op,
+                 "unknown operation (known: create, capture_scene, execute_grasp, lift, present, "
+                 "place_back, drop_in_bag, table_empty, gripper_signals, reset_scene, status_json, "
+                 "plan, read, default)");
+          const int x = static_cast<int>(integer(ms, tp + "." + op, 1, 3600000));
+          (op == "default" ? c.default_timeout_ms : c.timeout_ms[op]) = x;
+        }
+      } else {
+        fail(tp, "expected milliseconds or an object of milliseconds per operation");
+      }
+      if (!c.isolated)
+        fail(tp, "only an isolated plugin has deadlines (set \"process\": \"isolated\")");
     }
     return c;
   }
@@ -106,7 +140,9 @@ Config default_config(const fs::path& argv0) {
     c.web_root = prefix / "share" / "checkoutd" / "web";
   else if (fs::is_directory(fs::path(CHECKOUT_SOURCE_DIR) / "web", ec))
     c.web_root = fs::path(CHECKOUT_SOURCE_DIR) / "web";
-  c.lanes = numbered_lanes(1, runner::LaneConfig{});
+  runner::LaneConfig lane;
+  lane.robot_driver.isolated = lane.grasp_planner.isolated = true;
+  c.lanes = numbered_lanes(1, lane);
   return c;
 }
 
@@ -300,8 +336,16 @@ Config file fields (all optional):
   listen, ledger, catalogue, currency, web_root, artifacts_dir, log_level,
   io_threads, handler_threads      as the flags above
   plugin_dirs: ["DIR", ...]
-  plugins: {"robot_driver": NAME | {"name": NAME, "config": {...}},
+  plugins: {"robot_driver": NAME | {"name": NAME, "config": {...},
+                                     "process": "isolated" | "in_process",
+                                     "timeout_ms": MS | {"execute_grasp": MS, ...}},
             "grasp_planner": ..., "barcode_reader": ...}    defaults for every lane
+           process ["isolated" for robot_driver and grasp_planner, "in_process"
+           for barcode_reader]: isolated runs the plugin in a
+           checkout-plugin-worker process; a crash, a call past its timeout_ms
+           (default 30000, create 60000) or a malformed answer kills the worker,
+           is a driver fault / plugin error for the checkout, and the next call
+           starts a new worker.
   lanes: N | [{"name": "lane-1", "robot_driver": ..., ...}, ...]
   tokens: [{"name": "pos-1", "role": "pos", "secret": "..."}]
   limits: {body_bytes, header_bytes, websocket_message_bytes, websocket_queue_events,
@@ -383,8 +427,8 @@ Invocation parse_command_line(int argc, const char* const* argv) {
       c.currency = value(i);
       if (c.currency.size() != 3) throw ConfigError("--currency: expected a 3-letter ISO 4217 code");
     } else if (a == "--plugin-dir") extra_dirs.push_back(value(i));
-    else if (a == "--robot-driver") { const auto v = value(i); for (auto& l : c.lanes) l.robot_driver = {v, json::object()}; }
-    else if (a == "--grasp-planner") { const auto v = value(i); for (auto& l : c.lanes) l.grasp_planner = {v, json::object()}; }
+    else if (a == "--robot-driver") { const auto v = value(i); for (auto& l : c.lanes) l.robot_driver = {v, json::object(), true}; }
+    else if (a == "--grasp-planner") { const auto v = value(i); for (auto& l : c.lanes) l.grasp_planner = {v, json::object(), true}; }
     else if (a == "--barcode-reader") { const auto v = value(i); for (auto& l : c.lanes) l.barcode_reader = {v, json::object()}; }
     else if (a == "--lanes") {
       const std::string v = value(i);
@@ -420,12 +464,21 @@ void validate(const Config& c) {
 }
 
 json describe(const Config& c) {
+  auto plugin = [](const runner::PluginChoice& p) {
+    json j{{"name", p.name}, {"config", p.config}, {"process", p.isolated ? "isolated" : "in_process"}};
+    if (p.isolated) {
+      json t{{"default", p.default_timeout_ms}};
+      for (const auto& [op, ms] : p.timeout_ms) t[op] = ms;
+      j["timeout_ms"] = t;
+    }
+    return j;
+  };
   json lanes = json::array();
   for (const auto& l : c.lanes)
     lanes.push_back({{"name", l.name},
-                     {"robot_driver", {{"name", l.robot_driver.name}, {"config", l.robot_driver.config}}},
-                     {"grasp_planner", {{"name", l.grasp_planner.name}, {"config", l.grasp_planner.config}}},
-                     {"barcode_reader", {{"name", l.barcode_reader.name}, {"config", l.barcode_reader.config}}}});
+                     {"robot_driver", plugin(l.robot_driver)},
+                     {"grasp_planner", plugin(l.grasp_planner)},
+                     {"barcode_reader", plugin(l.barcode_reader)}});
   json tokens = json::array();
   for (const auto& t : c.tokens)
     tokens.push_back({{"name", t.name}, {"role", std::string(http::role_name(t.role))}, {"secret", "***"}});

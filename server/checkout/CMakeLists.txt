@@ -12,3 +12,5 @@ target_include_directories(checkout_runner PUBLIC ${CMAKE_SOURCE_DIR}/server)
 target_link_libraries(checkout_runner PUBLIC checkout_perception checkout_ledger checkout_plugin_host Threads::Threads
   PRIVATE ${OpenCV_LIBS})
 target_include_directories(checkout_runner SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# Lanes start checkout-plugin-worker for isolated plugins: build it with them.
+add_dependencies(checkout_runner checkout-plugin-worker)

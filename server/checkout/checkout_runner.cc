@@ -107,7 +107,7 @@ class CheckoutRunner::Run {
         trouble = one_item(done);
         if (stop_) return *stop_;
         if (done) return finish("completed", "");
-      } catch (const host::RobotDriver::DriverFault& e) {
+      } catch (const host::RobotDriverInterface::DriverFault& e) {
         trouble = Trouble{"driver_fault", e.what()};
         ++faults_;
       } catch (const host::PluginError& e) {
@@ -122,7 +122,7 @@ class CheckoutRunner::Run {
  private:
   Journal& j() { return r_.journal_; }
   const RunnerConfig& cfg() const { return r_.config_; }
-  host::RobotDriver& driver() { return r_.plugins_.driver; }
+  host::RobotDriverInterface& driver() { return r_.plugins_.driver; }
 
   // Records the trouble, and when its bound is used up asks for a person.
   std::optional<RunResult> handle(const Trouble& t) {
@@ -319,7 +319,7 @@ class CheckoutRunner::Run {
 
   Judged from_driver(const checkout_grasp_outcome& o) {
     if (o.result == CHECKOUT_GRASP_UNJUDGED)
-      throw host::PluginError(driver().library().name() +
+      throw host::PluginError(driver().plugin_name() +
                               ": leaves the grasp unjudged but reports no gripper signals");
     return {o.result,
             o.message[0] ? o.message : result_name(o.result),
@@ -443,7 +443,7 @@ class CheckoutRunner::Run {
     const int64_t line = record_item(*found);
     try {
       driver().drop_in_bag();
-    } catch (const host::RobotDriver::DriverFault&) {
+    } catch (const host::RobotDriverInterface::DriverFault&) {
       // Sold but not in the bag (it slipped on the way): take the line back, so
       // that reading it again when it is picked up does not charge it twice.
       void_item(*found, line);

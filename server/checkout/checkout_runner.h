@@ -82,10 +82,11 @@ struct RunResult {
 };
 
 /// The plugin instances one runner drives; all used from the runner's thread only.
+/// In process (plugin_host.h) or isolated (isolated_plugins.h) alike.
 struct RunnerPlugins {
-  host::RobotDriver& driver;
-  host::GraspPlanner& planner;
-  host::BarcodeReader& reader;
+  host::RobotDriverInterface& driver;
+  host::GraspPlannerInterface& planner;
+  host::BarcodeReaderInterface& reader;
 };
 
 class CheckoutRunner {

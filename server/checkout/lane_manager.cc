@@ -1,6 +1,9 @@
 #include "checkout/lane_manager.h"
 
 #include <iostream>
+#include <type_traits>
+
+#include "plugin_host/isolated_plugins.h"
 
 namespace checkout::runner {
 
@@ -18,6 +21,9 @@ struct LaneManager::Lane {
   std::optional<std::chrono::steady_clock::time_point> stop_asked;
   bool abandoned = false;  // left in a hung plugin call; the thread is detached
   bool finished = false;   // the thread has returned
+  // The lane's plugins while its thread runs, for interrupt().
+  std::vector<host::Interruptible*> live;
+  bool interrupted = false;  // the current stop killed the workers already
   std::vector<LoadedPlugin> plugins;
   std::thread thread;
 };
@@ -41,32 +47,62 @@ LaneManager::LaneManager(ledger::Ledger& ledger, EventBus& bus, const host::Plug
     // The thread owns a reference: once abandoned it may outlive the manager's
     // vector (it can never outlive the process's ledger and bus: main exits).
     lane->thread = std::thread([this, l = lane, &host] {
-      std::unique_ptr<host::RobotDriver> driver;
-      std::unique_ptr<host::GraspPlanner> planner;
-      std::unique_ptr<host::BarcodeReader> reader;
+      std::unique_ptr<host::RobotDriverInterface> driver;
+      std::unique_ptr<host::GraspPlannerInterface> planner;
+      std::unique_ptr<host::BarcodeReaderInterface> reader;
       std::vector<LoadedPlugin> loaded;
       std::string error;
+      const auto& c = l->config;
+      // One arena per lane: the isolated planner and reader read the isolated
+      // driver's frames and images where the driver's worker wrote them.
+      std::shared_ptr<host::SharedArena> arena;
       // Each role on its own so one bad plugin is reported by name and the
       // others still show as loaded.
-      auto load = [&](const PluginChoice& c, checkout_plugin_kind kind, auto make) {
+      auto load = [&](const PluginChoice& choice, checkout_plugin_kind kind, auto& out) {
+        using Interface = typename std::remove_reference_t<decltype(out)>::element_type;
         try {
-          auto lib = host.load(c.name, kind);
-          make(lib, c.config.dump());
-          loaded.push_back(describe(lib));
+          if (!choice.isolated) {
+            auto lib = host.load(choice.name, kind);
+            if constexpr (std::is_same_v<Interface, host::RobotDriverInterface>)
+              out = std::make_unique<host::RobotDriver>(lib, choice.config.dump());
+            else if constexpr (std::is_same_v<Interface, host::GraspPlannerInterface>)
+              out = std::make_unique<host::GraspPlanner>(lib, choice.config.dump());
+            else
+              out = std::make_unique<host::BarcodeReader>(lib, choice.config.dump());
+            loaded.push_back(describe(lib));
+            return;
+          }
+          if (!arena) arena = std::make_shared<host::SharedArena>();
+          host::IsolationOptions o{options_.plugin_worker, choice.timeout_ms,
+                                   choice.default_timeout_ms, arena};
+          const auto path = host.find(choice.name, kind);
+          auto adopt = [&](auto p) {
+            loaded.push_back(LoadedPlugin{p->name(), std::string(host::kind_name(kind)),
+                                          p->version(), p->library().string(), "", true});
+            out = std::move(p);
+          };
+          const std::string cfg = choice.config.dump();
+          if constexpr (std::is_same_v<Interface, host::RobotDriverInterface>)
+            adopt(std::make_unique<host::IsolatedRobotDriver>(path, cfg, o));
+          else if constexpr (std::is_same_v<Interface, host::GraspPlannerInterface>)
+            adopt(std::make_unique<host::IsolatedGraspPlanner>(path, cfg, o));
+          else
+            adopt(std::make_unique<host::IsolatedBarcodeReader>(path, cfg, o));
         } catch (const std::exception& e) {
-          loaded.push_back(LoadedPlugin{c.name, std::string(host::kind_name(kind)), "", "", e.what(), false});
+          loaded.push_back(LoadedPlugin{choice.name, std::string(host::kind_name(kind)), "", "",
+                                        e.what(), false});
           if (error.empty()) error = e.what();
         }
       };
-      load(l->config.robot_driver, CHECKOUT_KIND_ROBOT_DRIVER,
-           [&](auto lib, const std::string& j) { driver = std::make_unique<host::RobotDriver>(lib, j); });
-      load(l->config.grasp_planner, CHECKOUT_KIND_GRASP_PLANNER,
-           [&](auto lib, const std::string& j) { planner = std::make_unique<host::GraspPlanner>(lib, j); });
-      load(l->config.barcode_reader, CHECKOUT_KIND_BARCODE_READER,
-           [&](auto lib, const std::string& j) { reader = std::make_unique<host::BarcodeReader>(lib, j); });
+      load(c.robot_driver, CHECKOUT_KIND_ROBOT_DRIVER, driver);
+      load(c.grasp_planner, CHECKOUT_KIND_GRASP_PLANNER, planner);
+      load(c.barcode_reader, CHECKOUT_KIND_BARCODE_READER, reader);
       {
         std::lock_guard g(l->mu);
         l->plugins = loaded;
+        for (host::Interruptible* p :
+             std::initializer_list<host::Interruptible*>{driver.get(), planner.get(), reader.get()})
+          if (p) l->live.push_back(p);
         l->state = error.empty() ? "idle" : "fault";
         l->message = error;
         l->cv.notify_all();
@@ -112,6 +148,7 @@ LaneManager::LaneManager(ledger::Ledger& ledger, EventBus& bus, const host::Plug
         std::lock_guard g(l->mu);
         if (l->abandoned) break;
         l->stop_asked.reset();
+        l->interrupted = false;
         l->current.reset();
         l->control.reset();
         l->state = "idle";
@@ -119,6 +156,7 @@ LaneManager::LaneManager(ledger::Ledger& ledger, EventBus& bus, const host::Plug
         l->cv.notify_all();
       }
       std::lock_guard g(l->mu);
+      l->live.clear();  // the plugins die with this thread's locals
       l->finished = true;
       l->cv.notify_all();
     });
@@ -158,8 +196,11 @@ void LaneManager::shutdown() {
     {
       std::unique_lock g(l->mu);
       const auto deadline = l->stop_asked.value_or(now) + options_.stop_grace;
-      l->cv.wait_until(g, deadline, [&] { return l->finished || l->abandoned; });
-      if (!l->finished && !l->abandoned) hung = abandon(*l, true);
+      auto back = [&] { return l->finished || l->abandoned; };
+      l->cv.wait_until(g, deadline, back);
+      if (!back() && interrupt(*l, true))
+        l->cv.wait_until(g, std::chrono::steady_clock::now() + options_.stop_grace, back);
+      if (!back()) hung = abandon(*l, true);
     }
     if (!hung.empty()) close_abandoned(l->config.name, hung, true);
     // Not abandoned means finished (the wait above), so join returns at once.
@@ -177,6 +218,20 @@ void LaneManager::shutdown() {
     watch_cv_.notify_all();
   }
   if (watchdog_.joinable()) watchdog_.join();
+}
+
+bool LaneManager::interrupt(Lane& l, bool shutdown) {
+  if (l.interrupted) return false;
+  const std::string why =
+      std::string(shutdown ? "checkoutd shut down" : "the checkout was canceled") +
+      " and the call did not return within " + std::to_string(options_.stop_grace.count()) + " ms";
+  bool any = false;
+  for (host::Interruptible* p : l.live) any = p->interrupt(why) || any;
+  if (!any) return false;
+  l.interrupted = true;
+  l.stop_asked = std::chrono::steady_clock::now();
+  log_error("lane " + l.config.name + ": killed its plugin workers: " + why);
+  return true;
 }
 
 std::string LaneManager::abandon(Lane& l, bool shutdown) {
@@ -263,7 +318,7 @@ void LaneManager::watch() {
         std::lock_guard g(l->mu);
         if (l->current && l->stop_asked && !l->abandoned && now - *l->stop_asked >= options_.stop_grace) {
           by_shutdown = l->control && l->control->shutdown_requested();
-          hung = abandon(*l, by_shutdown);
+          if (!interrupt(*l, by_shutdown)) hung = abandon(*l, by_shutdown);
         }
       }
       if (!hung.empty()) close_abandoned(l->config.name, hung, by_shutdown);

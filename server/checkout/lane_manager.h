@@ -24,6 +24,13 @@ namespace checkout::runner {
 struct PluginChoice {
   std::string name;
   nlohmann::json config = nlohmann::json::object();
+  /// Run it in a checkout-plugin-worker process (isolated_plugins.h) rather
+  /// than in checkoutd (config plugins.<role>.process: "isolated" | "in_process").
+  bool isolated = false;
+  /// Isolated only: deadline per operation in ms (config plugins.<role>.timeout_ms);
+  /// operations not named get default_timeout_ms.
+  std::map<std::string, int> timeout_ms;
+  int default_timeout_ms = 30000;
 };
 
 struct LaneConfig {
@@ -58,16 +65,21 @@ enum class CancelOutcome { accepted, already_final, not_found };
 /// How lanes bound what they wait for.
 struct LaneOptions {
   /// A cancel or shutdown waits this long for the checkout to reach a safe point.
-  /// After it the plugin call the lane is in counts as hung and is abandoned (an
-  /// in-process call cannot be interrupted): the checkout ends aborted with a
-  /// failure that needs a person (the item may be in the gripper), the lane goes
-  /// to fault until checkoutd restarts, and shutdown stops waiting for it.
+  /// Then the lane's isolated plugins' workers are killed, which ends the call
+  /// the lane is in with a fault (the checkout then ends canceled or aborted and
+  /// the lane stays in service), and the lane gets as long again. A lane still
+  /// not back (an in-process call cannot be interrupted) is abandoned: the
+  /// checkout ends aborted with a failure that needs a person (the item may be
+  /// in the gripper), the lane goes to fault until checkoutd restarts, and
+  /// shutdown stops waiting for it.
   std::chrono::milliseconds stop_grace{10000};
   /// How often the watchdog looks at the lanes.
   std::chrono::milliseconds watch_period{100};
   /// A checkout whose end could not be written (the ledger failed) is closed as
   /// aborted by the watchdog once the ledger takes writes again; tries this often.
   std::chrono::milliseconds retry_period{1000};
+  /// checkout-plugin-worker for isolated plugins; empty = host::default_worker_path().
+  std::string plugin_worker;
   /// One line for every error a lane cannot answer to anyone (default: stderr).
   std::function<void(const std::string&)> log_error;
 };
@@ -118,6 +130,8 @@ class LaneManager {
   struct Lane;
   void log_error(const std::string& message) const;
   void watch();
+  // Kills the lane's isolated workers, once per stop; true if any was. Lane locked.
+  bool interrupt(Lane& l, bool shutdown);
   // Marks the lane abandoned and out of service; returns its checkout. Lane locked.
   std::string abandon(Lane& l, bool shutdown);
   void close_abandoned(const std::string& lane, const std::string& id, bool shutdown);

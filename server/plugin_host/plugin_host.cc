@@ -111,7 +111,11 @@ std::vector<PluginManifest> PluginHost::list(std::vector<std::string>* problems)
 }
 
 std::shared_ptr<PluginLibrary> PluginHost::load(std::string_view name, checkout_plugin_kind kind) const {
-  if (name.find('/') != std::string_view::npos) return PluginLibrary::open(fs::path(name), kind);
+  return PluginLibrary::open(find(name, kind), kind);
+}
+
+fs::path PluginHost::find(std::string_view name, checkout_plugin_kind kind) const {
+  if (name.find('/') != std::string_view::npos) return fs::path(name);
   std::string searched;
   for (const auto& folder : folders_) {
     fs::path lib = folder / ("lib" + std::string(name) + ".so");
@@ -124,7 +128,7 @@ std::shared_ptr<PluginLibrary> PluginHost::load(std::string_view name, checkout_
         throw PluginError("plugin manifest " + manifest.string() + ": " + e.what());
       }
     }
-    if (fs::exists(lib)) return PluginLibrary::open(lib, kind);
+    if (fs::exists(lib)) return lib;
     searched += (searched.empty() ? "" : ", ") + folder.string();
   }
   throw PluginError("plugin '" + std::string(name) + "' (" + std::string(kind_name(kind)) +

@@ -10,15 +10,9 @@
 #include <vector>
 
 #include "checkout/plugin.h"
+#include "plugin_host/plugin_interfaces.h"
 
 namespace checkout::host {
-
-/// A plugin could not be loaded, created or called. what() names the file or
-/// plugin and what was wrong.
-class PluginError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// "grasp_planner", "barcode_reader", "robot_driver" (the manifest's spelling).
 std::string_view kind_name(int32_t kind);
@@ -75,6 +69,10 @@ class PluginHost {
   /// @throws PluginError when not found in any folder (folders listed) or when
   ///   PluginLibrary::open refuses it.
   std::shared_ptr<PluginLibrary> load(std::string_view name, checkout_plugin_kind kind) const;
+  /// Where load() would find plugin `name`, without loading it (an isolated
+  /// plugin is loaded by its worker only). @throws PluginError as load() does
+  ///   when it is not found or its manifest is unreadable.
+  std::filesystem::path find(std::string_view name, checkout_plugin_kind kind) const;
 
   const std::vector<std::filesystem::path>& folders() const { return folders_; }
 
@@ -107,53 +105,47 @@ class PluginInstance {
   void* self_ = nullptr;
 };
 
-/// A grasp-planner plugin instance.
-class GraspPlanner : public PluginInstance {
+/// A grasp-planner plugin instance in this process.
+class GraspPlanner : public PluginInstance, public GraspPlannerInterface {
  public:
   /// @throws PluginError when the library is not a grasp planner or create fails.
   GraspPlanner(std::shared_ptr<PluginLibrary> library, const std::string& config_json);
-  /// Grasps best first, at most `max_grasps`. @throws PluginError on a plugin error.
-  std::vector<checkout_grasp> plan(const checkout_depth_frame& frame, uint32_t max_grasps = 16);
+  std::string plugin_name() const override { return library().name(); }
+  std::string last_report() const override { return PluginInstance::last_report(); }
+  std::vector<checkout_grasp> plan(const checkout_depth_frame& frame,
+                                   uint32_t max_grasps = 16) override;
 };
 
-/// A barcode-reader plugin instance.
-class BarcodeReader : public PluginInstance {
+/// A barcode-reader plugin instance in this process.
+class BarcodeReader : public PluginInstance, public BarcodeReaderInterface {
  public:
   BarcodeReader(std::shared_ptr<PluginLibrary> library, const std::string& config_json);
-  /// Every candidate with its verdict. @throws PluginError on a plugin error.
-  std::vector<checkout_barcode> read(const checkout_color_image& image);
+  std::string plugin_name() const override { return library().name(); }
+  std::string last_report() const override { return PluginInstance::last_report(); }
+  std::vector<checkout_barcode> read(const checkout_color_image& image) override;
 };
 
-/// A robot-driver plugin instance. Every motion throws PluginError on a driver
-/// error; a CHECKOUT_ERR_FAULT is reported as DriverFault so callers can tell a
-/// robot fault from a plugin bug.
-class RobotDriver : public PluginInstance {
+/// A robot-driver plugin instance in this process. A CHECKOUT_ERR_FAULT is
+/// reported as DriverFault so callers can tell a robot fault from a plugin bug.
+class RobotDriver : public PluginInstance, public RobotDriverInterface {
  public:
-  class DriverFault : public PluginError {
-   public:
-    using PluginError::PluginError;
-  };
-
   RobotDriver(std::shared_ptr<PluginLibrary> library, const std::string& config_json);
-  /// The frame's buffers are the driver's, valid until the next capture.
-  checkout_depth_frame capture_scene();
-  checkout_grasp_outcome execute_grasp(const checkout_grasp& grasp);
-  checkout_grasp_outcome lift();
-  /// Image valid until the next present; `held` is the slip check.
-  checkout_color_image present(double wrist_angle, bool flipped, checkout_grasp_outcome* held);
-  checkout_grasp_outcome place_back();
-  void drop_in_bag();
-  /// Deprecated (ABI 1.1): the driver's own knowledge of the table, for
-  /// experiments only; the runner decides "table clear" from the depth frame.
-  bool table_empty();
-  /// True when the plugin (ABI minor >= 1) reports gripper signals.
-  bool has_gripper_signals() const;
-  /// What the gripper and wrist sensors measured in the last motion.
+  std::string plugin_name() const override { return library().name(); }
+  std::string last_report() const override { return PluginInstance::last_report(); }
+  checkout_depth_frame capture_scene() override;
+  checkout_grasp_outcome execute_grasp(const checkout_grasp& grasp) override;
+  checkout_grasp_outcome lift() override;
+  checkout_color_image present(double wrist_angle, bool flipped,
+                               checkout_grasp_outcome* held) override;
+  checkout_grasp_outcome place_back() override;
+  void drop_in_bag() override;
+  bool table_empty() override;
+  bool has_gripper_signals() const override;
   /// @throws PluginError when the driver does not report them (see
   ///   has_gripper_signals) or fails.
-  checkout_gripper_signals gripper_signals();
-  void reset_scene(const std::string& scene_json);
-  std::string status_json();
+  checkout_gripper_signals gripper_signals() override;
+  void reset_scene(const std::string& scene_json) override;
+  std::string status_json() override;
 
  private:
   void check_driver(checkout_status status, const char* op) const;

@@ -23,6 +23,14 @@
 //       "present_signals": [{...}]}],    //   then signals that match the scripted outcome
 //    "signals": false,          // ABI 1.1: report gripper signals and leave outcomes UNJUDGED
 //    "camera_pose": "known"}    // "unknown": identity pose, the table plane cannot be placed
+// Misbehaviour (create config only, so that a restarted worker misbehaves again),
+// for the isolation tests; in process it would take the test down with it:
+//   {"misbehave": {"op": "execute_grasp", "how": "crash" | "hang" | "garbage"}}
+// crash raises SIGSEGV, hang sleeps an hour, garbage answers what no plugin may:
+// a grasp result of 77 with a non-UTF-8 message (motions), a 2^20 x 2^20 frame
+// (capture_scene), an image of pixel format 9 (present), a grasp count over the
+// capacity (plan), a barcode text that is not UTF-8 (read). "op" for fake_planner
+// is "plan", for fake_reader "read".
 // The depth frame looks down from 1 m above (0.6, 0, 0) of the base frame; the item
 // to handle next is a 3x8 px patch 5 cm above the table (z = 0), the rest has no
 // depth. The colour image is 64x8 grey; a readable view carries "GTIN:<14 digits>"
@@ -31,6 +39,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
@@ -139,6 +148,33 @@ checkout_gripper_signals parse_signals(const json& j) {
   return s;
 }
 
+// What a fake does wrong, and in which operation.
+struct Misbehave {
+  std::string op, how;
+  explicit Misbehave(const char* config) {
+    const json j = json::parse(config);
+    if (!j.contains("misbehave")) return;
+    op = j["misbehave"].at("op").get<std::string>();
+    how = j["misbehave"].at("how").get<std::string>();
+    if (how != "crash" && how != "hang" && how != "garbage")
+      throw checkout::sdk::InvalidInput("fake: misbehave.how must be crash, hang or garbage");
+  }
+  // Crashes or hangs when `now` is the op; true when the op must answer garbage.
+  bool at(const char* now) const {
+    if (op != now) return false;
+    if (how == "crash") std::raise(SIGSEGV);
+    if (how == "hang") std::this_thread::sleep_for(std::chrono::hours(1));
+    return how == "garbage";
+  }
+};
+
+// A grasp outcome no driver may send.
+void garbage_outcome(checkout_grasp_outcome* o) {
+  o->result = 77;
+  static const char kBad[] = "\xff\xfe not UTF-8";
+  std::memcpy(o->message, kBad, sizeof kBad);
+}
+
 struct Item {
   std::string gtin;
   std::deque<checkout_gripper_signals> close_signals, lift_signals, present_signals;
@@ -155,7 +191,8 @@ struct Item {
 };
 
 struct Robot : checkout::sdk::Instance {
-  explicit Robot(const char* config) { load(json::parse(config)); }
+  explicit Robot(const char* config) : bad(config) { load(json::parse(config)); }
+  Misbehave bad;
 
   void load(const json& j) {
     delay_ms = j.value("delay_ms", 0);
@@ -224,6 +261,13 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
     auto& r = self_as<Robot>(self);
     r.pause();
     r.xyz.assign(kW * kH * 3, std::nanf(""));
+    if (r.bad.at("capture_scene")) {
+      *out = checkout_depth_frame{};
+      out->width = out->height = 1u << 20;
+      out->xyz = r.xyz.data();
+      out->camera_pose.orientation[0] = 1;
+      return CHECKOUT_OK;
+    }
     // One valid patch, where the item the robot will handle next lies, so the
     // fake planner grasps there.
     if (!r.items.empty()) {
@@ -258,6 +302,10 @@ checkout_status execute_grasp(void* self, const checkout_grasp*, checkout_grasp_
   return guard(self, [&] {
     auto& r = self_as<Robot>(self);
     r.pause();
+    if (r.bad.at("execute_grasp")) {
+      garbage_outcome(out);
+      return CHECKOUT_OK;
+    }
     if (r.items.empty()) {
       r.last_signals = signals_for(CHECKOUT_GRASP_MISSED);
       fill_outcome(out, r.verdict(CHECKOUT_GRASP_MISSED), "nothing on the table");
@@ -284,6 +332,10 @@ checkout_status lift(void* self, checkout_grasp_outcome* out) {
   return guard(self, [&] {
     auto& r = self_as<Robot>(self);
     r.pause();
+    if (r.bad.at("lift")) {
+      garbage_outcome(out);
+      return CHECKOUT_OK;
+    }
     Item& it = r.items.front();
     int32_t res = CHECKOUT_GRASP_HELD;
     if (!it.lifts.empty()) {
@@ -309,6 +361,12 @@ checkout_status present(void* self, double wrist, int32_t flipped, checkout_colo
   return guard(self, [&] {
     auto& r = self_as<Robot>(self);
     r.pause();
+    if (r.bad.at("present")) {
+      r.image.assign(64 * 8, 0);
+      *img = checkout_color_image{64, 8, 64, static_cast<checkout_pixel_format>(9), r.image.data()};
+      fill_outcome(held, CHECKOUT_GRASP_HELD, "");
+      return CHECKOUT_OK;
+    }
     if (!r.held) throw checkout::sdk::InvalidInput("fake_robot: present with nothing in the hand");
     const Item& it = r.items.front();
     const int view = flipped * 12 + static_cast<int>(std::lround(wrist * 180.0 / M_PI / 30.0)) % 12;
@@ -400,7 +458,8 @@ const char* status_json(void* self) {
 }
 
 struct Planner : checkout::sdk::Instance {
-  explicit Planner(const char*) {}
+  explicit Planner(const char* config) : bad(config) {}
+  Misbehave bad;
 };
 
 // Five grasps 5 cm apart at the first valid patch: distinct enough for the
@@ -409,6 +468,10 @@ checkout_status plan(void* self, const checkout_depth_frame* f, checkout_grasp* 
   return guard(self, [&] {
     if (f == nullptr || f->xyz == nullptr) throw checkout::sdk::InvalidInput("fake_planner: no frame");
     *count = 0;
+    if (self_as<Planner>(self).bad.at("plan")) {
+      *count = cap + 1000;
+      return CHECKOUT_OK;
+    }
     for (uint32_t i = 0; i < f->width * f->height; ++i) {
       if (!std::isfinite(f->xyz[i * 3 + 2])) continue;
       for (uint32_t k = 0; k < 5 && k < cap; ++k) {
@@ -435,13 +498,21 @@ checkout_status plan(void* self, const checkout_depth_frame* f, checkout_grasp* 
 }
 
 struct Reader : checkout::sdk::Instance {
-  explicit Reader(const char*) {}
+  explicit Reader(const char* config) : bad(config) {}
+  Misbehave bad;
 };
 
 checkout_status read(void* self, const checkout_color_image* img, checkout_barcode* out, uint32_t cap,
                      uint32_t* count) {
   return guard(self, [&] {
     *count = 0;
+    if (self_as<Reader>(self).bad.at("read")) {
+      if (cap == 0) return CHECKOUT_ERR_CAPACITY;
+      out[0] = checkout_barcode{};
+      std::memcpy(out[0].text, "\xc3\x28", 2);
+      *count = 1;
+      return CHECKOUT_OK;
+    }
     const std::string all(reinterpret_cast<const char*>(img->data), img->width * img->height);
     if (all.rfind("READS:", 0) == 0) {
       const json reads = json::parse(all.substr(6, all.find('\0') - 6));

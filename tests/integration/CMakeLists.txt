@@ -24,3 +24,6 @@ if(TARGET robot_sim AND TARGET grasp_klingbeil AND TARGET barcode_retail)
     CHECKOUT_PLUGIN_DIR="${CHECKOUT_PLUGIN_DIR}"
     CHECKOUT_FAKE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/fakes")
 endif()
+# Isolated plugins that crash, hang and answer garbage, per kind (issue 13, finding 2).
+checkout_add_test(checkoutd_isolation_test SOURCES isolation_test.cc LIBS checkout_http)
+add_dependencies(checkoutd_isolation_test checkoutd checkout-plugin-worker fake_plugins)

@@ -46,10 +46,13 @@ json lane(Client& c, const std::string& name) {
   return nullptr;
 }
 
-// A config whose cancel grace is short, so a hung call is given up quickly.
+// A config whose cancel grace is short, so a hung call is given up quickly. The
+// driver runs in process: an isolated one's worker would be killed instead
+// (isolation_test.cc), and this is the bound for what cannot be killed.
 json hung_config(const fs::path& dir) {
   json cfg = fake_config(dir);
   cfg["limits"]["cancel_grace_ms"] = 500;
+  cfg["plugins"]["robot_driver"]["process"] = "in_process";
   return cfg;
 }
 

@@ -55,6 +55,42 @@ TEST(Config, FlagsOverrideTheFileWhateverTheirOrder) {
   EXPECT_EQ(inv.config.lanes[1].robot_driver.config["delay_ms"], 5);
 }
 
+TEST(Config, DriverAndPlannerRunIsolatedByDefaultWithDeadlinesPerOperation) {
+  const auto def = parse({});
+  EXPECT_TRUE(def.config.lanes[0].robot_driver.isolated);
+  EXPECT_TRUE(def.config.lanes[0].grasp_planner.isolated);
+  EXPECT_FALSE(def.config.lanes[0].barcode_reader.isolated);
+  ledger::testing::TempDir dir;
+  std::ofstream(dir / "c.json") << R"({"plugins": {
+      "robot_driver": {"name": "fake_robot", "timeout_ms": {"execute_grasp": 1500, "default": 900}},
+      "grasp_planner": {"name": "fake_planner", "process": "in_process"},
+      "barcode_reader": {"name": "fake_reader", "process": "isolated", "timeout_ms": 700}},
+    "lanes": [{"name": "a"}, {"name": "b", "robot_driver": "fake_robot"}]})";
+  const auto inv = parse({"--config", (dir / "c.json").string()});
+  const auto& a = inv.config.lanes[0];
+  EXPECT_TRUE(a.robot_driver.isolated);
+  EXPECT_EQ(a.robot_driver.timeout_ms.at("execute_grasp"), 1500);
+  EXPECT_EQ(a.robot_driver.default_timeout_ms, 900);
+  EXPECT_FALSE(a.grasp_planner.isolated);
+  EXPECT_TRUE(a.barcode_reader.isolated);
+  EXPECT_EQ(a.barcode_reader.default_timeout_ms, 700);
+  EXPECT_TRUE(inv.config.lanes[1].robot_driver.isolated);  // a bare name keeps the role's default
+  EXPECT_EQ(describe(inv.config)["lanes"][0]["grasp_planner"]["process"], "in_process");
+
+  std::ofstream(dir / "p.json")
+      << R"({"plugins": {"robot_driver": {"name": "x", "process": "forked"}}})";
+  EXPECT_THAT(error_of({"--config", (dir / "p.json").string()}),
+              HasSubstr("plugins.robot_driver.process"));
+  std::ofstream(dir / "t.json")
+      << R"({"plugins": {"robot_driver": {"name": "x", "timeout_ms": {"grab": 5}}}})";
+  EXPECT_THAT(error_of({"--config", (dir / "t.json").string()}),
+              HasSubstr("plugins.robot_driver.timeout_ms.grab: unknown operation"));
+  std::ofstream(dir / "i.json")
+      << R"({"plugins": {"barcode_reader": {"name": "x", "timeout_ms": 5}}})";
+  EXPECT_THAT(error_of({"--config", (dir / "i.json").string()}),
+              HasSubstr("only an isolated plugin"));
+}
+
 TEST(Config, ABadFieldIsNamed) {
   ledger::testing::TempDir dir;
   std::ofstream(dir / "typo.json") << R"({"listn": "0.0.0.0:9000"})";

@@ -1,2 +1,5 @@
 checkout_add_test(plugin_host_test SOURCES plugin_host_test.cc LIBS checkout_plugin_host)
 add_dependencies(plugin_host_test fake_plugins)
+checkout_add_test(isolated_plugins_test SOURCES isolated_plugins_test.cc LIBS checkout_plugin_host nlohmann_json::nlohmann_json)
+add_dependencies(isolated_plugins_test fake_plugins checkout-plugin-worker)
+checkout_add_test(worker_protocol_test SOURCES worker_protocol_test.cc LIBS checkout_plugin_host)

@@ -1,0 +1,91 @@
+// What the runner needs of each plugin kind, whether the plugin runs in this
+// process (plugin_host.h) or in a checkout-plugin-worker child (isolated_plugins.h).
+#ifndef CHECKOUT_SERVER_PLUGIN_HOST_PLUGIN_INTERFACES_H_
+#define CHECKOUT_SERVER_PLUGIN_HOST_PLUGIN_INTERFACES_H_
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "checkout/plugin.h"
+
+namespace checkout::host {
+
+/// A plugin could not be loaded, created or called. what() names the file or
+/// plugin and what was wrong.
+class PluginError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Something that can stop a plugin call running on another thread (an isolated
+/// plugin kills its worker). Thread-safe.
+class Interruptible {
+ public:
+  virtual ~Interruptible() = default;
+  /// Ends the call in progress, if any, which then throws naming `why`.
+  /// Returns false when this plugin cannot be interrupted (it runs in process).
+  virtual bool interrupt(const std::string& why) = 0;
+};
+
+/// A grasp planner as the runner uses it. Not thread-safe (one caller thread).
+class GraspPlannerInterface : public Interruptible {
+ public:
+  /// The plugin's name (its descriptor's).
+  virtual std::string plugin_name() const = 0;
+  /// JSON of the plugin's last_report ("{}" when it has none).
+  virtual std::string last_report() const = 0;
+  /// Grasps best first, at most `max_grasps`. @throws PluginError on a plugin error.
+  virtual std::vector<checkout_grasp> plan(const checkout_depth_frame& frame,
+                                           uint32_t max_grasps = 16) = 0;
+  bool interrupt(const std::string&) override { return false; }
+};
+
+/// A barcode reader as the runner uses it. Not thread-safe (one caller thread).
+class BarcodeReaderInterface : public Interruptible {
+ public:
+  virtual std::string plugin_name() const = 0;
+  virtual std::string last_report() const = 0;
+  /// Every candidate with its verdict. @throws PluginError on a plugin error.
+  virtual std::vector<checkout_barcode> read(const checkout_color_image& image) = 0;
+  bool interrupt(const std::string&) override { return false; }
+};
+
+/// A robot driver as the runner uses it. Every motion throws PluginError on a
+/// driver error; a robot fault (CHECKOUT_ERR_FAULT, or an isolated driver that
+/// crashed, hung or answered garbage: its state is then unknown) is a
+/// DriverFault. Not thread-safe (one caller thread).
+class RobotDriverInterface : public Interruptible {
+ public:
+  class DriverFault : public PluginError {
+   public:
+    using PluginError::PluginError;
+  };
+
+  virtual std::string plugin_name() const = 0;
+  virtual std::string last_report() const = 0;
+  /// The frame's buffers are the driver's, valid until the next capture.
+  virtual checkout_depth_frame capture_scene() = 0;
+  virtual checkout_grasp_outcome execute_grasp(const checkout_grasp& grasp) = 0;
+  virtual checkout_grasp_outcome lift() = 0;
+  /// Image valid until the next present; `held` is the slip check.
+  virtual checkout_color_image present(double wrist_angle, bool flipped,
+                                       checkout_grasp_outcome* held) = 0;
+  virtual checkout_grasp_outcome place_back() = 0;
+  virtual void drop_in_bag() = 0;
+  /// Deprecated (ABI 1.1): the driver's own knowledge of the table, for
+  /// experiments only; the runner decides "table clear" from the depth frame.
+  virtual bool table_empty() = 0;
+  /// True when the plugin (ABI minor >= 1) reports gripper signals.
+  virtual bool has_gripper_signals() const = 0;
+  /// What the gripper and wrist sensors measured in the last motion.
+  /// @throws PluginError when the driver does not report them or fails.
+  virtual checkout_gripper_signals gripper_signals() = 0;
+  virtual void reset_scene(const std::string& scene_json) = 0;
+  virtual std::string status_json() = 0;
+  bool interrupt(const std::string&) override { return false; }
+};
+
+}  // namespace checkout::host
+
+#endif  // CHECKOUT_SERVER_PLUGIN_HOST_PLUGIN_INTERFACES_H_

@@ -1,0 +1,204 @@
+// checkoutd as a process with isolated plugins that crash, hang and answer
+// garbage (issue 13, finding 2): per plugin kind, each misbehaving lane's
+// checkout ends in needs_attention after its bounded, retried faults, while
+// another lane completes a checkout and /v1/health answers throughout. Cancel
+// and SIGTERM kill a hung worker rather than abandon the lane.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <map>
+#include <optional>
+#include <thread>
+
+#include "integration/checkoutd_process.h"
+#include "server/http/test_client.h"
+
+namespace checkout::integration {
+namespace {
+
+using http::testing::Client;
+using http::testing::Reply;
+using nlohmann::json;
+namespace bhttp = boost::beast::http;
+
+const json kItems = json::array({{{"gtin", "05012345678900"}}});
+
+Reply start(Client& c, const json& body, const std::string& key) {
+  return c.request(bhttp::verb::post, "/v1/checkouts", kPosToken, body.dump(),
+                   {{"Idempotency-Key", key}});
+}
+
+// Polls the checkout until its state is one of `states` (bounded: 60 s).
+json wait_state(Client& c, const std::string& id, std::initializer_list<const char*> states) {
+  json co;
+  for (int i = 0; i < 1200; ++i) {
+    co = c.get("/v1/checkouts/" + id, kReadToken).json();
+    for (const char* s : states)
+      if (co["state"] == s) return co;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return co;
+}
+
+json lane(Client& c, const std::string& name) {
+  const json lanes = c.get("/v1/lanes", kReadToken).json();
+  for (const auto& l : lanes["lanes"])
+    if (l["name"] == name) return l;
+  return nullptr;
+}
+
+// The role's plugin, isolated, misbehaving in `op` as `how`; its deadline for
+// `op` short (the hang sleeps an hour). The driver's items are in its create
+// config, so that a restarted worker has the same table.
+json misbehaving(const std::string& role, const std::string& op, const std::string& how) {
+  const std::map<std::string, std::string> fake{{"robot_driver", "fake_robot"},
+                                                {"grasp_planner", "fake_planner"},
+                                                {"barcode_reader", "fake_reader"}};
+  json config = {{"misbehave", {{"op", op}, {"how", how}}}};
+  if (role == "robot_driver") config["items"] = kItems;
+  return {{"name", fake.at(role)},
+          {"config", config},
+          {"process", "isolated"},
+          {"timeout_ms", {{op, 400}}}};
+}
+
+// Four lanes: three with `role` crashing, hanging and answering garbage in `op`,
+// one well-behaved.
+json config_for(const fs::path& dir, const std::string& role, const std::string& op) {
+  json cfg = fake_config(dir);
+  cfg["plugins"]["robot_driver"]["config"]["items"] = kItems;
+  cfg["plugins"]["barcode_reader"]["process"] = "isolated";
+  cfg["lanes"] = json::array({{{"name", "good"}}});
+  for (const char* how : {"crash", "hang", "garbage"})
+    cfg["lanes"].push_back({{"name", how}, {role, misbehaving(role, op, how)}});
+  return cfg;
+}
+
+struct Expect {
+  std::string role, op, failure_kind;
+};
+
+class Misbehaving : public ::testing::TestWithParam<Expect> {};
+
+TEST_P(Misbehaving, EachCheckoutNeedsAttentionWhileAnotherLaneCompletesAndHealthAnswers) {
+  const Expect e = GetParam();
+  TempDir dir;
+  CheckoutdProcess p(dir.path, config_for(dir.path, e.role, e.op));
+  Client c(p.endpoint);
+  // Health is polled on its own connection for as long as the checkouts run.
+  std::atomic<bool> done{false};
+  std::atomic<int> health_ok{0}, health_other{0};
+  std::thread prober([&] {
+    Client h(p.endpoint);
+    while (!done) {
+      try {
+        (h.get("/v1/health").status == 200 ? health_ok : health_other)++;
+      } catch (const std::exception&) {
+        health_other++;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  std::map<std::string, std::string> ids;
+  for (const char* l : {"crash", "hang", "garbage"}) {
+    const Reply r = start(c, {{"lane", l}}, std::string("bad-") + l);
+    ASSERT_EQ(r.status, 202u) << r.body;
+    ids[l] = r.json()["id"];
+  }
+  const Reply good = start(c, {{"lane", "good"}}, "good-1");
+  ASSERT_EQ(good.status, 202u) << good.body;
+  EXPECT_EQ(wait_state(c, good.json()["id"], {"completed", "aborted", "needs_attention"})["state"],
+            "completed");
+
+  const std::map<std::string, std::string> cause{
+      {"crash", "crashed with signal 11"},
+      {"hang", "did not answer " + e.op + " within 400 ms"},
+      {"garbage", "answered garbage"}};
+  for (const auto& [how, id] : ids) {
+    SCOPED_TRACE(how);
+    const json co = wait_state(c, id, {"needs_attention", "completed", "aborted", "canceled"});
+    ASSERT_EQ(co["state"], "needs_attention") << co.dump();
+    // The fault was retried (recorded without a person) before the bound asked for one.
+    int retried = 0;
+    bool named = false;
+    for (const auto& f : co["failures"]) {
+      if (f["kind"] != e.failure_kind) continue;
+      const std::string m = f["message"];
+      named |= m.find("." + e.op + ": worker ") != std::string::npos &&
+               m.find(cause.at(how)) != std::string::npos;
+      retried += f["needs_person"] == false;
+    }
+    EXPECT_TRUE(named) << co["failures"].dump();
+    EXPECT_GE(retried, 1) << co["failures"].dump();
+    // The lane is in service: the person cancels, the lane is idle again.
+    EXPECT_EQ(c.request(bhttp::verb::post, "/v1/checkouts/" + id + ":cancel", kPosToken).status,
+              202u);
+    EXPECT_EQ(wait_state(c, id, {"canceled", "aborted"})["state"], "canceled");
+    EXPECT_NE(lane(c, how)["state"], "fault");
+  }
+  // And the good lane takes another checkout after all that.
+  const Reply again = start(c, {{"lane", "good"}}, "good-2");
+  ASSERT_EQ(again.status, 202u) << again.body;
+  EXPECT_EQ(wait_state(c, again.json()["id"], {"completed", "aborted", "needs_attention"})["state"],
+            "completed");
+  done = true;
+  prober.join();
+  EXPECT_GT(health_ok.load(), 0);
+  EXPECT_EQ(health_other.load(), 0);
+  EXPECT_EQ(p.stop(), 0) << p.log_text();
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryKind, Misbehaving,
+                         ::testing::Values(Expect{"robot_driver", "execute_grasp", "driver_fault"},
+                                           Expect{"grasp_planner", "plan", "plugin_error"},
+                                           Expect{"barcode_reader", "read", "plugin_error"}),
+                         [](const auto& info) { return info.param.role; });
+
+// A lane whose isolated driver hangs with a deadline far away.
+json hung_config(const fs::path& dir) {
+  json cfg = fake_config(dir);
+  cfg["limits"]["cancel_grace_ms"] = 500;
+  json hung = misbehaving("robot_driver", "execute_grasp", "hang");
+  hung["timeout_ms"] = {{"execute_grasp", 3600000}};
+  cfg["lanes"] = json::array({{{"name", "lane-1"}, {"robot_driver", hung}}, {{"name", "lane-2"}}});
+  return cfg;
+}
+
+// Issue 13 "cancel always finishes": out of process the hung call is killed,
+// not abandoned; the checkout is canceled and the lane stays in service.
+TEST(CheckoutdIsolation, CancelOfAHungIsolatedCallKillsTheWorkerAndTheLaneServes) {
+  TempDir dir;
+  CheckoutdProcess p(dir.path, hung_config(dir.path));
+  Client c(p.endpoint);
+  Reply r = start(c, {{"lane", "lane-1"}}, "hung-1");
+  ASSERT_EQ(r.status, 202u) << r.body;
+  const std::string id = r.json()["id"];
+  // Wait for the grasp to be under way (the hang is in execute_grasp).
+  bool planned = false;
+  for (int i = 0; i < 600 && !planned; ++i) {
+    const json events = c.get("/v1/checkouts/" + id + "/events", kReadToken).json();
+    for (const auto& ev : events["events"]) planned |= ev["type"] == "grasp.planned";
+    if (!planned) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(planned);
+  EXPECT_EQ(c.request(bhttp::verb::post, "/v1/checkouts/" + id + ":cancel", kPosToken).status,
+            202u);
+  const json co = wait_state(c, id, {"canceled", "aborted", "completed"});
+  EXPECT_EQ(co["state"], "canceled") << co.dump();
+  bool killed = false;
+  for (const auto& f : co["failures"]) {
+    const std::string m = f["message"];
+    killed |= m.find("the checkout was canceled") != std::string::npos;
+    EXPECT_NE(f["kind"], "plugin_hung") << "the lane was abandoned, not its worker killed";
+  }
+  EXPECT_TRUE(killed) << co["failures"].dump();
+  EXPECT_EQ(lane(c, "lane-1")["state"], "idle");
+  EXPECT_EQ(start(c, {{"lane", "lane-1"}}, "hung-2").status, 202u)
+      << "the lane is still in service";
+  // SIGTERM with that second hung call: the worker is killed, checkoutd exits 0.
+  EXPECT_EQ(p.stop(), 0) << p.log_text();
+}
+
+}  // namespace
+}  // namespace checkout::integration
