@@ -29,7 +29,7 @@ struct PluginChoice {
   bool isolated = false;
   /// Isolated only: deadline per operation in ms (config plugins.<role>.timeout_ms);
   /// operations not named get default_timeout_ms.
-  std::map<std::string, int> timeout_ms;
+  std::map<std::string, int> timeout_ms = {};
   int default_timeout_ms = 30000;
 };
 

@@ -149,7 +149,12 @@ TEST(CheckoutdHardening, ReadOnlyLedgerRefusesToStartWithExit3) {
 // written, a new checkout is 503 (finding 5: was 500), reads still work.
 TEST(CheckoutdHardening, FullDiskAtStartServesWithHealth503) {
   TempDir dir;
-  const json cfg = fake_config(dir.path);
+  json cfg = fake_config(dir.path);
+  // The full disk below is `ulimit -f`, which also refuses to grow the memfd
+  // isolated plugins pass frames through (a real full disk does not: a memfd is
+  // memory); plugins in process keep this test about the ledger.
+  cfg["plugins"]["robot_driver"]["process"] = "in_process";
+  cfg["plugins"]["grasp_planner"]["process"] = "in_process";
   std::string id;
   {
     CheckoutdProcess p(dir.path, cfg);
