@@ -182,6 +182,9 @@ class CheckoutdProcess {
     return std::string(std::istreambuf_iterator<char>(in), {});
   }
 
+  /// The server's pid while it runs, else -1.
+  pid_t pid() const { return pid_; }
+
   boost::asio::ip::tcp::endpoint endpoint;
 
  private:

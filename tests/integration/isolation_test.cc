@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <fstream>
 #include <map>
 #include <optional>
 #include <thread>
@@ -155,6 +156,17 @@ INSTANTIATE_TEST_SUITE_P(EveryKind, Misbehaving,
                                            Expect{"barcode_reader", "read", "plugin_error"}),
                          [](const auto& info) { return info.param.role; });
 
+// Waits (bounded: 30 s) until the checkout has planned a grasp.
+bool wait_planned(Client& c, const std::string& id) {
+  for (int i = 0; i < 600; ++i) {
+    const json events = c.get("/v1/checkouts/" + id + "/events", kReadToken).json();
+    for (const auto& ev : events["events"])
+      if (ev["type"] == "grasp.planned") return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
 // A lane whose isolated driver hangs with a deadline far away.
 json hung_config(const fs::path& dir) {
   json cfg = fake_config(dir);
@@ -174,14 +186,7 @@ TEST(CheckoutdIsolation, CancelOfAHungIsolatedCallKillsTheWorkerAndTheLaneServes
   Reply r = start(c, {{"lane", "lane-1"}}, "hung-1");
   ASSERT_EQ(r.status, 202u) << r.body;
   const std::string id = r.json()["id"];
-  // Wait for the grasp to be under way (the hang is in execute_grasp).
-  bool planned = false;
-  for (int i = 0; i < 600 && !planned; ++i) {
-    const json events = c.get("/v1/checkouts/" + id + "/events", kReadToken).json();
-    for (const auto& ev : events["events"]) planned |= ev["type"] == "grasp.planned";
-    if (!planned) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  ASSERT_TRUE(planned);
+  ASSERT_TRUE(wait_planned(c, id));  // the hang is in execute_grasp
   EXPECT_EQ(c.request(bhttp::verb::post, "/v1/checkouts/" + id + ":cancel", kPosToken).status,
             202u);
   const json co = wait_state(c, id, {"canceled", "aborted", "completed"});
@@ -198,6 +203,39 @@ TEST(CheckoutdIsolation, CancelOfAHungIsolatedCallKillsTheWorkerAndTheLaneServes
       << "the lane is still in service";
   // SIGTERM with that second hung call: the worker is killed, checkoutd exits 0.
   EXPECT_EQ(p.stop(), 0) << p.log_text();
+}
+
+// The checkout-plugin-worker processes started by `parent` (their argv[3]).
+std::vector<pid_t> workers_of(pid_t parent) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "cmdline");
+    std::vector<std::string> argv;
+    for (std::string a; std::getline(in, a, '\0');) argv.push_back(a);
+    if (argv.size() == 4 && argv[0].ends_with("checkout-plugin-worker") &&
+        argv[3] == std::to_string(parent))
+      out.push_back(std::stoi(name));
+  }
+  return out;
+}
+
+// PR_SET_PDEATHSIG: a checkoutd killed outright leaves no plugin running, not
+// even one stuck in a call (an idle worker ends at the socket's EOF anyway).
+TEST(CheckoutdIsolation, WorkersDieWithAKilledCheckoutd) {
+  TempDir dir;
+  CheckoutdProcess p(dir.path, hung_config(dir.path));
+  Client c(p.endpoint);
+  const pid_t server = p.pid();
+  EXPECT_EQ(workers_of(server).size(), 4u) << "two lanes, each an isolated driver and planner";
+  const Reply r = start(c, {{"lane", "lane-1"}}, "hung-kill");
+  ASSERT_EQ(r.status, 202u) << r.body;
+  ASSERT_TRUE(wait_planned(c, r.json()["id"]));  // lane-1's driver now sleeps in execute_grasp
+  p.kill(SIGKILL);
+  for (int i = 0; i < 200 && !workers_of(server).empty(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_TRUE(workers_of(server).empty());
 }
 
 }  // namespace
