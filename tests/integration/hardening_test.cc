@@ -46,10 +46,13 @@ json lane(Client& c, const std::string& name) {
   return nullptr;
 }
 
-// A config whose cancel grace is short, so a hung call is given up quickly.
+// A config whose cancel grace is short, so a hung call is given up quickly. The
+// driver runs in process: an isolated one's worker would be killed instead
+// (isolation_test.cc), and this is the bound for what cannot be killed.
 json hung_config(const fs::path& dir) {
   json cfg = fake_config(dir);
   cfg["limits"]["cancel_grace_ms"] = 500;
+  cfg["plugins"]["robot_driver"]["process"] = "in_process";
   return cfg;
 }
 
@@ -146,7 +149,12 @@ TEST(CheckoutdHardening, ReadOnlyLedgerRefusesToStartWithExit3) {
 // written, a new checkout is 503 (finding 5: was 500), reads still work.
 TEST(CheckoutdHardening, FullDiskAtStartServesWithHealth503) {
   TempDir dir;
-  const json cfg = fake_config(dir.path);
+  json cfg = fake_config(dir.path);
+  // The full disk below is `ulimit -f`, which also refuses to grow the memfd
+  // isolated plugins pass frames through (a real full disk does not: a memfd is
+  // memory); plugins in process keep this test about the ledger.
+  cfg["plugins"]["robot_driver"]["process"] = "in_process";
+  cfg["plugins"]["grasp_planner"]["process"] = "in_process";
   std::string id;
   {
     CheckoutdProcess p(dir.path, cfg);
