@@ -20,10 +20,17 @@ struct Driver : sdk::Instance {
   ColorImage image;
   std::string status;
   uint64_t frames = 0;
+  /// Wall time and calls per operation since the driver was made (status_json's
+  /// "op_wall_ms": the per-stage table of an experiment).
+  nlohmann::json op_totals = nlohmann::json::object();
 
   void report(const char* op, std::chrono::steady_clock::time_point t0) {
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     last_report = nlohmann::json{{"op", op}, {"wall_ms", ms}, {"sim_time_s", robot.sim_time()}}.dump();
+    nlohmann::json& t = op_totals[op];
+    if (t.is_null()) t = {{"ms", 0.0}, {"calls", 0}};
+    t["ms"] = t["ms"].get<double>() + ms;
+    t["calls"] = t["calls"].get<int>() + 1;
   }
 };
 
@@ -188,7 +195,9 @@ checkout_status gripper_signals(void* self, checkout_gripper_signals* out) {
 const char* status_json(void* self) {
   auto& d = self_as<Driver>(self);
   try {
-    d.status = d.robot.status_json();
+    nlohmann::json j = nlohmann::json::parse(d.robot.status_json());
+    j["op_wall_ms"] = d.op_totals;
+    d.status = j.dump();
   } catch (const std::exception& e) {
     d.status = nlohmann::json{{"fault", std::string("status failed: ") + e.what()}}.dump();
   }

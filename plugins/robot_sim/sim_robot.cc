@@ -120,6 +120,7 @@ SimConfig SimConfig::parse(const std::string& text) {
     c.grip_force_n = j.value("grip_force_n", c.grip_force_n);
     c.depth_noise = j.value("depth_noise", c.depth_noise);
     c.color_noise = j.value("color_noise", c.color_noise);
+    c.color_crop = j.value("color_crop", c.color_crop);
     c.noise_seed = j.value("noise_seed", c.noise_seed);
     c.items_path = j.value("items", c.items_path);
     c.hide_truth = j.value("hide_truth", c.hide_truth);
@@ -150,7 +151,7 @@ SimRobot::SimRobot(const SimConfig& config, std::shared_ptr<const Catalogue> cat
       depth_(look_at(config.head_camera, config.head_look_at), Pinhole{},
              KinectNoise{.enabled = config.depth_noise}),
       color_(look_at(layout::kPresentPoint - Eigen::Vector3d(layout::kPresentDistance, 0, 0), layout::kPresentPoint),
-             ColorCameraModel{.noise = config.color_noise}),
+             ColorCameraModel{.noise = config.color_noise, .crop = config.color_crop}),
       noise_rng_(config.noise_seed) {
   reset_scene(SceneSpec{});
 }

@@ -60,6 +60,9 @@ struct SimConfig {
   double grip_force_n = 40.0;  ///< finger force limit
   bool depth_noise = true;
   bool color_noise = true;
+  /// The colour camera hands out only the region with the item and hand in it
+  /// (ColorCameraModel::crop).
+  bool color_crop = false;
   uint64_t noise_seed = 7;
   std::string items_path;      ///< empty = Catalogue::default_path()
   double contact_scale = 1.0;  ///< times the calibrated torsional/rolling friction (sensitivity runs)
@@ -69,7 +72,7 @@ struct SimConfig {
   /// CHECKOUT_GRASP_UNJUDGED with no item names, status_json has no item lists,
   /// table_empty is unsupported. The physics is the same either way.
   bool hide_truth = false;
-  /// Parses {"grip_force_n", "depth_noise", "color_noise", "noise_seed", "items", "hide_truth",
+  /// Parses {"grip_force_n", "depth_noise", "color_noise", "color_crop", "noise_seed", "items", "hide_truth",
   /// "contact_scale", "head_camera": [x, y, z], "head_look_at": [x, y, z]}.
   /// @throws std::invalid_argument naming the bad field.
   static SimConfig parse(const std::string& json);

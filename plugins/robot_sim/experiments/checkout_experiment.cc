@@ -20,6 +20,9 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
   int good_items = 0, total_items = 0, good_trials = 0, believed_ok = 0, disagreements = 0, false_clear = 0;
   std::vector<std::string> disagreement_list;
   const auto wall0 = std::chrono::steady_clock::now();
+  // Per stage, wall ms and calls: the driver's own operations (its status_json's
+  // op_wall_ms), the planner and the reader from the runner's events.
+  std::map<std::string, std::pair<double, int>> stages;
   for (int trial = 0; trial < e.trials; ++trial) {
     bar.update(trial, e.scenario + " #" + std::to_string(trial));
     const uint64_t scene_seed = e.seed * 100003 + trial;
@@ -41,11 +44,22 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
       if (!voided.count(line)) scanned.insert(gtin);
     // Believed: the runner's own record, lines it sold and "item.bagged" events.
     std::multiset<std::string> believed_bagged;
-    for (const auto& ev : ledger.events(id, 0, 100000))
+    for (const auto& ev : ledger.events(id, 0, 100000)) {
+      if (ev.type == "grasp.planned" && ev.payload.contains("timing")) {
+        const nlohmann::json t = ev.payload["timing"].value("timings_ms", nlohmann::json::object());
+        stages["planner"].first += t.value("total", 0.0);
+        ++stages["planner"].second;
+      }
+      if (ev.type == "scan.view" && ev.payload.contains("report") && ev.payload["report"].is_object()) {
+        const nlohmann::json t = ev.payload["report"].value("timing_ms", nlohmann::json::object());
+        stages["reader"].first += t.value("total", 0.0);
+        ++stages["reader"].second;
+      }
       if (ev.type == "item.bagged" && ev.payload.contains("line_no")) {
         const int64_t line = ev.payload["line_no"].get<int64_t>();
         if (line_gtin.count(line) && !voided.count(line)) believed_bagged.insert(line_gtin[line]);
       }
+    }
     std::multiset<std::string> bagged(after["bagged_items"].begin(), after["bagged_items"].end());
     nlohmann::json items = nlohmann::json::array();
     int ok = 0;
@@ -119,6 +133,11 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
   for (const std::string& d : disagreement_list) std::printf("  disagree: %s\n", d.c_str());
   std::printf("paper: 49/50 single-item checkouts (Table II), 46/50 items in cluttered scenes (Table III)\n");
   std::printf("wall time %.1f s\n", wall);
+  const nlohmann::json ops = nlohmann::json::parse(driver.status_json()).value("op_wall_ms", nlohmann::json::object());
+  for (const auto& [op, t] : ops.items()) stages["driver " + op] = {t.value("ms", 0.0), t.value("calls", 0)};
+  std::printf("per stage (wall, all trials):       total s   calls   ms/call\n");
+  for (const auto& [name, t] : stages)
+    std::printf("  %-30s %9.1f %7d %9.1f\n", name.c_str(), t.first / 1000, t.second, t.second ? t.first / t.second : 0.0);
   if (!e.json_path.empty()) {
     std::ofstream out(e.json_path);
     if (!out) throw std::runtime_error("cannot write " + e.json_path);

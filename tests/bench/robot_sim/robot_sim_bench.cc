@@ -36,8 +36,11 @@ GraspCommand centre_grasp(const World& w) {
   return g;
 }
 
+// state.range(0) = 1: the crop around the item and hand (color_crop), else the whole frame.
 void BM_ColorFrame2MP(benchmark::State& state) {
-  SimRobot robot(SimConfig{});
+  SimConfig config;
+  config.color_crop = state.range(0) == 1;
+  SimRobot robot(config);
   robot.reset_scene(SceneSpec{"single", 2, {"soap_bar"}});
   robot.execute_grasp(centre_grasp(robot.world()));
   robot.lift();
@@ -51,7 +54,7 @@ void BM_ColorFrame2MP(benchmark::State& state) {
     benchmark::DoNotOptimize(img.rgb.data());
   }
 }
-BENCHMARK(BM_ColorFrame2MP)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ColorFrame2MP)->ArgName("crop")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_GraspTrial(benchmark::State& state) {
   SimRobot robot(SimConfig{});

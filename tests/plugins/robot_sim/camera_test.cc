@@ -104,6 +104,97 @@ TEST(ColorCameraTest, FacingLabelDecodesAndEightyDegreesDoesNot) {
   EXPECT_EQ(decode_label_at(80.0 * M_PI / 180), "");
 }
 
+// A labelled box before the lens, a tilted capsule half out of the frame and a
+// table-like slab that reaches behind the camera (its corners behind the lens).
+std::vector<Primitive> crop_scene(const Catalogue& cat) {
+  const Item& soap = cat.find("soap_bar");
+  Primitive box;
+  box.type = Shape::kBox;
+  box.half = Eigen::Vector3d(soap.half[0], soap.half[1], soap.half[2]);
+  box.label = &soap.label;
+  box.rot = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  box.pos = Eigen::Vector3d(0.01, -0.02, 0.22);
+  box.bound = box.half.norm();
+  Primitive cap;
+  cap.type = Shape::kCapsule;
+  cap.half = Eigen::Vector3d(0.02, 0.05, 0);
+  cap.rot = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  cap.pos = Eigen::Vector3d(0.16, 0.03, 0.3);
+  cap.bound = 0.07;
+  Primitive slab;
+  slab.type = Shape::kBox;
+  slab.half = Eigen::Vector3d(0.3, 0.01, 1.2);
+  slab.pos = Eigen::Vector3d(0, 0.35, 0.8);
+  slab.bound = slab.half.norm();
+  return {box, cap, slab};
+}
+
+TEST(ColorCameraTest, ScreenRectHoldsEveryPixelThatSeesSomething) {
+  const Catalogue cat = Catalogue::load(Catalogue::default_path());
+  const Pinhole k{200, 150, 162.5, 162.5, 99.5, 74.5};
+  const std::vector<Primitive> all = crop_scene(cat);
+  for (const std::vector<Primitive>& prims : {all, std::vector<Primitive>{all[0]}, std::vector<Primitive>{all[1]}}) {
+    const PixelRect r = screen_rect(prims, Eigen::Isometry3d::Identity(), k, 0);
+    ASSERT_FALSE(r.empty());
+    int hits_inside = 0;
+    for (int v = 0; v < k.height; ++v)
+      for (int u = 0; u < k.width; ++u) {
+        const Eigen::Vector3d d = Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0).normalized();
+        Hit h;
+        const bool hit = cast_ray(prims, Eigen::Vector3d::Zero(), d, 1e9, &h);
+        const bool inside = u >= r.u0 && u < r.u1 && v >= r.v0 && v < r.v1;
+        EXPECT_FALSE(hit && !inside) << "pixel " << u << ", " << v << " sees primitive " << h.prim << " outside the rect";
+        hits_inside += hit && inside;
+      }
+    EXPECT_GT(hits_inside, 0);
+  }
+  // The slab reaches behind the lens and covers the lower part of the frame to its edges.
+  const PixelRect slab = screen_rect({all[2]}, Eigen::Isometry3d::Identity(), k, 0);
+  EXPECT_EQ(slab.v1, k.height);
+  EXPECT_EQ(slab.u0, 0);
+  EXPECT_EQ(slab.u1, k.width);
+  // The label box alone is a small part of the frame.
+  const PixelRect box = screen_rect({all[0]}, Eigen::Isometry3d::Identity(), k, 0);
+  EXPECT_LT((box.u1 - box.u0) * (box.v1 - box.v0), k.width * k.height / 2);
+  // A box wholly outside the frame (a table below it, reaching behind the lens)
+  // does not widen the rect.
+  Primitive below = all[2];
+  below.pos.y() = 2.0;
+  below.half.y() = 0.01;
+  EXPECT_TRUE(screen_rect({below}, Eigen::Isometry3d::Identity(), k, 0).empty());
+  const PixelRect both = screen_rect({all[0], below}, Eigen::Isometry3d::Identity(), k, 0);
+  EXPECT_EQ(both.v1, box.v1);
+  EXPECT_EQ(both.u0, box.u0);
+  // Behind the camera: nothing to cast.
+  Primitive behind = all[0];
+  behind.pos.z() = -0.3;
+  EXPECT_TRUE(screen_rect({behind}, Eigen::Isometry3d::Identity(), k, 0).empty());
+}
+
+TEST(ColorCameraTest, CropIsTheWholeFramesPixelsWhereItLies) {
+  const Catalogue cat = Catalogue::load(Catalogue::default_path());
+  const std::vector<Primitive> prims = crop_scene(cat);
+  ColorCameraModel model;
+  model.k = Pinhole{400, 300, 325, 325, 199.5, 149.5};
+  model.noise = false;
+  ColorImage full, crop;
+  std::mt19937_64 rng(5);
+  ColorCamera(Eigen::Isometry3d::Identity(), model).render({prims[0], prims[1]}, rng, &full);
+  model.crop = true;
+  ColorCamera(Eigen::Isometry3d::Identity(), model).render({prims[0], prims[1]}, rng, &crop);
+  ASSERT_EQ(full.width, 400);
+  ASSERT_EQ(full.height, 300);
+  EXPECT_LT(crop.width * crop.height, full.width * full.height);
+  ASSERT_LE(crop.x0 + crop.width, full.width);
+  ASSERT_LE(crop.y0 + crop.height, full.height);
+  int differ = 0;
+  for (int v = 0; v < crop.height; ++v)
+    for (int i = 0; i < crop.width * 3; ++i)
+      differ += crop.rgb[(static_cast<size_t>(v) * crop.width) * 3 + i] !=
+                full.rgb[(static_cast<size_t>(v + crop.y0) * full.width + crop.x0) * 3 + i];
+  EXPECT_EQ(differ, 0);
+}
+
 TEST(RayCasterTest, CompoundItemsAreSeenPartByPartWithTheLabelOnItsPart) {
   const Catalogue cat = Catalogue::load(CHECKOUT_ROBOT_SIM_NOVEL_ITEMS);
   World w(cat, {cat.index_of("mug")});
