@@ -681,6 +681,12 @@ std::string SimRobot::status_json() const {
   j["sim_time_s"] = sim_time();
   j["grip_force_n"] = config_.grip_force_n;
   j["hide_truth"] = config_.hide_truth;
+  // High-water marks of MuJoCo's preallocated contact and constraint arrays in this
+  // scene (sizes in world.cc): the margin to the limits.
+  j["physics_use"] = {
+      {"contacts", world_->data()->maxuse_con},    {"contacts_max", world_->model()->nconmax},
+      {"constraints", world_->data()->maxuse_efc}, {"constraints_max", world_->model()->njmax},
+      {"stack", world_->data()->maxuse_stack},     {"stack_max", world_->model()->nstack}};
   if (config_.hide_truth) return j.dump();
   j["last_outcome"] = {{"result", to_string(last_truth_.result)}, {"message", last_truth_.message}};
   j["held"] = held_ >= 0 ? nlohmann::json::parse(item_json_name(*world_, held_)) : nlohmann::json(nullptr);

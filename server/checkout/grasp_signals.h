@@ -21,8 +21,12 @@ struct GraspSignalConfig {
   double min_pad_force_n = 0.3;
   /// Two items: the fingers stopped wider than the planned spread by more than this.
   /// It must stay below how far past the spread the driver opens (robot_sim: 20 mm)
-  /// and above the planner's spread error on one item.
-  double two_items_extra_m = 0.006;
+  /// and above the planner's spread error on one item: on the work seeds 2-5 (184
+  /// true single-item holds, checkout-sim grasp --trials 5) the fingers stopped
+  /// opening - spread = -19 to +17.5 mm wider, p95 10.7, p99 13.5 mm (the depth
+  /// frame places a curved item's contacts inside its silhouette). 6 mm, set from
+  /// one hand-placed box, called 37 of those 184 two items; 14 mm calls 1.
+  double two_items_extra_m = 0.014;
   /// Slipped: during lift or present the opening fell by more than this below the
   /// opening the grasp closed at (the item slid or turned toward a thinner part).
   double slip_opening_drop_m = 0.010;

@@ -7,7 +7,7 @@ endif()
 
 add_library(robot_sim_experiments STATIC grasp_experiment.cc experiment_report.cc)
 target_include_directories(robot_sim_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(robot_sim_experiments PUBLIC robot_sim_core checkout_plugin_host nlohmann_json::nlohmann_json
+target_link_libraries(robot_sim_experiments PUBLIC robot_sim_core checkout_plugin_host checkout_perception nlohmann_json::nlohmann_json
   opencv_core opencv_imgproc opencv_imgcodecs)
 if(TARGET checkout_runner)
   target_sources(robot_sim_experiments PRIVATE checkout_experiment.cc)

@@ -112,12 +112,21 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
     good_items += ok;
     total_items += n_items;
     good_trials += ok == n_items && scanned.empty();
-    records.push_back({{"trial", trial}, {"seed", scene_seed}, {"scenario", e.scenario}, {"checkout_id", id},
-                       {"state", rr.state}, {"reason", rr.reason}, {"grasp_attempts", rr.grasp_attempts},
-                       {"regrasps", rr.regrasps}, {"items", items}, {"failures", failures},
+    records.push_back({{"trial", trial},
+                       {"seed", scene_seed},
+                       {"scenario", e.scenario},
+                       {"checkout_id", id},
+                       {"state", rr.state},
+                       {"reason", rr.reason},
+                       {"grasp_attempts", rr.grasp_attempts},
+                       {"regrasps", rr.regrasps},
+                       {"items", items},
+                       {"failures", failures},
                        {"extra_scans", std::vector<std::string>(scanned.begin(), scanned.end())},
-                       {"sim_time_s", after["sim_time_s"]}, {"believed_table_clear", rr.state == "completed"},
-                       {"true_left_on_table", after["on_table"]}});
+                       {"sim_time_s", after["sim_time_s"]},
+                       {"believed_table_clear", rr.state == "completed"},
+                       {"true_left_on_table", after["on_table"]},
+                       {"physics_use", after.value("physics_use", nlohmann::json())}});
   }
   bar.update(e.trials, "done");
   bar.finish();

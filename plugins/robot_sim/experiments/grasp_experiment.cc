@@ -69,15 +69,43 @@ int run_grasp_experiment(const GraspExperiment& e, host::RobotDriver& driver, ho
         nlohmann::json at{{"grasp", grasp_json(g)}};
         const checkout_grasp_outcome o = driver.execute_grasp(g);
         at["execute"] = {{"result", result_name(o.result)}, {"message", o.message}};
-        std::string final_result = result_name(o.result);
+        // Believed: what the runner infers from the gripper signals, as in a checkout
+        // (the driver's verdict only when it reports no signals).
+        const bool signals = driver.has_gripper_signals();
+        const checkout_gripper_signals closed =
+            signals ? driver.gripper_signals() : checkout_gripper_signals{};
+        const bool judged = signals && runner::can_judge(closed);
+        int32_t believed_result = o.result;
+        if (judged) {
+          const runner::GraspVerdict v = runner::judge_closed(closed, g.spread, e.signals);
+          believed_result = v.result;
+          at["closed"] = {{"result", result_name(v.result)},
+                          {"why", v.reason},
+                          {"signals", runner::signals_json(closed)}};
+        }
+        std::string final_result = result_name(believed_result);
+        // Lifted when the driver reports the grasp closed on the item, as before the
+        // runner's inference was reported here: the true column judges the grasp
+        // whatever the runner would have believed.
         if (o.result == CHECKOUT_GRASP_HELD) {
           const checkout_grasp_outcome l = driver.lift();
           at["lift"] = {{"result", result_name(l.result)}, {"message", l.message}};
-          final_result = result_name(l.result);
+          int32_t lifted = l.result;
+          if (judged && believed_result != CHECKOUT_GRASP_HELD) {
+            lifted = believed_result;
+          } else if (judged) {
+            const checkout_gripper_signals s = driver.gripper_signals();
+            const runner::GraspVerdict v = runner::judge_holding(s, closed, e.signals);
+            lifted = v.result;
+            at["held"] = {{"result", result_name(v.result)},
+                          {"why", v.reason},
+                          {"signals", runner::signals_json(s)}};
+          }
+          final_result = result_name(lifted);
         }
         const nlohmann::json status = nlohmann::json::parse(driver.status_json());
         at["status"] = status;
-        // Believed: what the driver reported. True: the simulator's judge of the lift.
+        // Believed: the runner's inference. True: the simulator's judge of the lift.
         const bool believed = final_result == "HELD";
         const nlohmann::json truth = status.contains("truth") ? status["truth"].value("lift", nlohmann::json()) : nlohmann::json();
         const std::string true_result = truth.is_object() ? truth["outcome"].get<std::string>() : "NOT_LIFTED";
@@ -132,8 +160,10 @@ int run_grasp_experiment(const GraspExperiment& e, host::RobotDriver& driver, ho
               "outcome = the simulator's judge)" +
                   (e.title.empty() ? std::string() : "\n" + e.title),
               e.items, tallies);
-  std::printf("believed HELD (driver) %d, true HELD (judge) %d, disagreements %d\n", believed_held, total_success,
-              disagreements);
+  std::printf(
+      "believed HELD (runner's inference from gripper signals) %d, true HELD (judge) %d, "
+      "disagreements %d\n",
+      believed_held, total_success, disagreements);
   for (const std::string& d : disagreement_list) std::printf("  disagree: %s\n", d.c_str());
   if (!rotations.empty()) {
     std::sort(rotations.begin(), rotations.end());

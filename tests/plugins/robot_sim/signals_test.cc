@@ -161,14 +161,18 @@ TEST_F(SignalsTest, GraspBesideTheBoxIsJudgedMissed) {
   EXPECT_EQ(c, "missed");
 }
 
-TEST_F(SignalsTest, ACardCaughtBesideTheBoxIsTwoItemsFromTheOpening) {
+TEST_F(SignalsTest, ACardCaughtBesideTheBoxIsTwoItemsFromTheOpeningOnlyWithAnExactPlan) {
   // The box is 50 mm along y; a 15 mm block stands 0.5 mm off its +y face. The
   // plan is for the box alone (spread 50 mm); the fingers open 20 mm wider and,
-  // 7.75 mm off the box's centre, enclose both.
+  // 7.75 mm off the box's centre, enclose both: they stop 7.8 mm past the plan.
+  // The planner's spread error on one item reaches 17.5 mm on the work seeds
+  // (grasp_signals.h), so the default threshold (14 mm) cannot see it; a plan
+  // known to 6 mm could.
+  cfg_.two_items_extra_m = 0.006;
   place({"small_box", "card"}, {{0.6, 0.0, 0}, {0.6, 0.025 + 0.008, 0}});
   const auto [c, l] = run("two_items_card", top_down({0.6, 0.00775, 0.02}, 0.05));
   EXPECT_EQ(truth_close_, "two_items");
-  EXPECT_EQ(c, "two_items");
+  EXPECT_EQ(c, "two_items");  // the default's verdict on these signals: grasp_signals_test
 }
 
 TEST_F(SignalsTest, AKiloBoxInAWeakGripIsJudgedSlippedFromTheOpening) {

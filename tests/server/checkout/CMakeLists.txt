@@ -5,5 +5,6 @@ add_dependencies(lane_manager_test fake_plugins)
 checkout_add_test(table_check_test SOURCES table_check_test.cc LIBS checkout_perception)
 checkout_add_test(grasp_signals_test SOURCES grasp_signals_test.cc LIBS checkout_perception)
 target_compile_definitions(grasp_signals_test PRIVATE
-  CHECKOUT_SIGNAL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures/robot_sim_signals.json")
+  CHECKOUT_SIGNAL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures/robot_sim_signals.json"
+  CHECKOUT_SINGLE_ITEM_CLOSES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures/robot_sim_single_item_closes.json")
 checkout_add_test(scan_evidence_test SOURCES scan_evidence_test.cc LIBS checkout_runner)

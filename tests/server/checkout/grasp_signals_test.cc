@@ -46,15 +46,62 @@ GraspVerdict after_lift(const json& c) {
                        GraspSignalConfig{});
 }
 
+// Single-item closes recorded on work seeds 2-5 (the widest twelve and one
+// typical per item): what the planner's spread error on one item looks like.
+const json& single_item_closes() {
+  static const json j = [] {
+    std::ifstream in(CHECKOUT_SINGLE_ITEM_CLOSES);
+    if (!in) throw std::runtime_error("cannot read " CHECKOUT_SINGLE_ITEM_CLOSES);
+    return json::parse(in);
+  }();
+  return j.at("cases");
+}
+
+TEST(GraspSignals, OneItemIsNotTwoAlthoughTheFingersStopWiderThanThePlan) {
+  int two_items = 0, old_two_items = 0;
+  GraspSignalConfig old;
+  old.two_items_extra_m = 0.006;  // the default before it was checked on these seeds
+  for (const auto& c : single_item_closes()) {
+    const checkout_gripper_signals s = signals_from_json(c.at("close"));
+    const double spread = c.at("spread_m").get<double>();
+    const GraspVerdict v = judge_closed(s, spread, GraspSignalConfig{});
+    EXPECT_TRUE(v.result == CHECKOUT_GRASP_HELD || v.result == CHECKOUT_GRASP_TWO_ITEMS)
+        << c.at("case") << ": " << v.reason;
+    if (v.result == CHECKOUT_GRASP_TWO_ITEMS) {
+      ++two_items;
+      // The one false alarm left: cotton rounds closed 17.5 mm past the plan.
+      EXPECT_EQ(c.at("item"), "cotton_rounds") << v.reason;
+    }
+    old_two_items += judge_closed(s, spread, old).result == CHECKOUT_GRASP_TWO_ITEMS;
+  }
+  EXPECT_EQ(two_items, 1);
+  EXPECT_GE(old_two_items, 12);
+}
+
 TEST(GraspSignals, TwoItemsFromTheGripperOpening) {
-  const json& c = recorded("two_items_card");
-  ASSERT_EQ(c.at("true_close"), "two_items");
-  const GraspVerdict v = at_close(c);
+  // A second item as thick as 15 mm beside a recorded single-item hold that closed
+  // 11.8 mm past its plan: the fingers stop 26.8 mm past it.
+  const json* widest = nullptr;
+  for (const auto& c : single_item_closes())
+    if (c.at("item") == "tums" && (!widest || c.at("extra_mm") > widest->at("extra_mm")))
+      widest = &c;
+  ASSERT_NE(widest, nullptr);
+  json close = widest->at("close");
+  close["opening_m"] = close["opening_m"].get<double>() + 0.015;
+  close["opening_min_m"] = close["opening_m"];
+  const GraspVerdict v =
+      judge_closed(signals_from_json(close), widest->at("spread_m").get<double>(), {});
   EXPECT_EQ(v.result, CHECKOUT_GRASP_TWO_ITEMS) << v.reason;
-  // The same signals with a plan as wide as what the fingers hold: one item.
-  const double opening = c.at("close").at("opening_m").get<double>();
-  EXPECT_EQ(judge_closed(signals_from_json(c.at("close")), opening, {}).result,
-            CHECKOUT_GRASP_HELD);
+  // The recorded card caught beside a 50 mm box adds 7.8 mm: less than one item's
+  // spread error on these seeds, so the opening cannot tell it (the reader sees
+  // two labels, or the bag gets both); a plan known to 6 mm would.
+  const json& card = recorded("two_items_card");
+  ASSERT_EQ(card.at("true_close"), "two_items");
+  EXPECT_EQ(at_close(card).result, CHECKOUT_GRASP_HELD);
+  GraspSignalConfig tight;
+  tight.two_items_extra_m = 0.006;
+  EXPECT_EQ(judge_closed(signals_from_json(card.at("close")), 0.05, tight).result,
+            CHECKOUT_GRASP_TWO_ITEMS);
 }
 
 TEST(GraspSignals, ASlipFromTheOpeningDuringTheLift) {
@@ -107,6 +154,8 @@ TEST(GraspSignals, CollisionFromTheDriversMotionFaultOrTheWrist) {
 
 TEST(GraspSignals, EveryRecordedCaseAgreesWithWhatReallyHappened) {
   for (const auto& c : fixtures()) {
+    if (c.at("case") == "two_items_card")
+      continue;  // below the opening's resolution: see TwoItems above
     EXPECT_EQ(at_close(c).result, result_of(c.at("true_close"))) << c.at("case");
     if (c.contains("lift")) {
       EXPECT_EQ(after_lift(c).result, result_of(c.at("true_lift"))) << c.at("case");
