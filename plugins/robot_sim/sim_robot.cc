@@ -272,6 +272,15 @@ bool SimRobot::descend_until_contact(const Eigen::Isometry3d& target, double spe
 }
 
 void SimRobot::check_stable(const char* op) {
+  // MuJoCo truncates contacts and constraints past nconmax / njmax with a warning
+  // (different physics, silently); the stack is sized with a margin (world.cc).
+  const mjData* d = world_->data();
+  if (d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0 ||
+      d->maxuse_stack > world_->model()->nstack / 2) {
+    fault_ = std::string("physics arrays full during ") + op + " (contacts " + std::to_string(d->maxuse_con) +
+             ", constraints " + std::to_string(d->maxuse_efc) + ", stack " + std::to_string(d->maxuse_stack) + ")";
+    throw sdk::Fault(*fault_);
+  }
   if (!world_->unstable()) return;
   fault_ = std::string("physics went unstable during ") + op + " (MuJoCo reset the state)";
   throw sdk::Fault(*fault_);

@@ -72,7 +72,10 @@ std::string World::mjcf(const Catalogue& catalogue, const std::vector<int>& item
     // from creeping; condim 4 adds torsional friction at the pads (facts.md).
     << "  <option timestep=\"0.002\" cone=\"elliptic\" impratio=\"10\" gravity=\"0 0 -9.81\">\n"
     << "    <flag multiccd=\"enable\"/>\n  </option>\n"
-    << "  <size njmax=\"3000\" nconmax=\"800\"/>\n"
+    // MuJoCo 2.2.2 sizes the solver's stack from njmax when nstack is not given:
+    // 46 M numbers (371 MB), cleared twice per scene, for a measured use of at most
+    // 7.4 k (a very-cluttered scene, status_json's physics_use); 2 M is 270 times that.
+    << "  <size njmax=\"3000\" nconmax=\"800\" nstack=\"2000000\"/>\n"
     << "  <default><geom condim=\"4\" friction=\"0.1 0.004 0.0001\"/></default>\n"
     << "  <worldbody>\n"
     // The table top collides as a plane (MuJoCo 2.2.2's analytic plane colliders; its
