@@ -150,7 +150,8 @@ SimRobot::SimRobot(const SimConfig& config, std::shared_ptr<const Catalogue> cat
       catalogue_(std::move(catalogue)),
       depth_(look_at(config.head_camera, config.head_look_at), Pinhole{},
              KinectNoise{.enabled = config.depth_noise}),
-      color_(look_at(layout::kPresentPoint - Eigen::Vector3d(layout::kPresentDistance, 0, 0), layout::kPresentPoint),
+      color_(look_at(layout::kPresentPoint - Eigen::Vector3d(layout::kPresentDistance, 0, 0),
+                     layout::kPresentPoint),
              ColorCameraModel{.noise = config.color_noise, .crop = config.color_crop}),
       noise_rng_(config.noise_seed) {
   reset_scene(SceneSpec{});
@@ -277,8 +278,9 @@ void SimRobot::check_stable(const char* op) {
   const mjData* d = world_->data();
   if (d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0 ||
       d->maxuse_stack > world_->model()->nstack / 2) {
-    fault_ = std::string("physics arrays full during ") + op + " (contacts " + std::to_string(d->maxuse_con) +
-             ", constraints " + std::to_string(d->maxuse_efc) + ", stack " + std::to_string(d->maxuse_stack) + ")";
+    fault_ = std::string("physics arrays full during ") + op + " (contacts " +
+             std::to_string(d->maxuse_con) + ", constraints " + std::to_string(d->maxuse_efc) +
+             ", stack " + std::to_string(d->maxuse_stack) + ")";
     throw sdk::Fault(*fault_);
   }
   if (!world_->unstable()) return;

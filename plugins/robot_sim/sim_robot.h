@@ -72,8 +72,8 @@ struct SimConfig {
   /// CHECKOUT_GRASP_UNJUDGED with no item names, status_json has no item lists,
   /// table_empty is unsupported. The physics is the same either way.
   bool hide_truth = false;
-  /// Parses {"grip_force_n", "depth_noise", "color_noise", "color_crop", "noise_seed", "items", "hide_truth",
-  /// "contact_scale", "head_camera": [x, y, z], "head_look_at": [x, y, z]}.
+  /// Parses {"grip_force_n", "depth_noise", "color_noise", "color_crop", "noise_seed", "items",
+  /// "hide_truth", "contact_scale", "head_camera": [x, y, z], "head_look_at": [x, y, z]}.
   /// @throws std::invalid_argument naming the bad field.
   static SimConfig parse(const std::string& json);
 };

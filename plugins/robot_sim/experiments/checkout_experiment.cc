@@ -50,7 +50,8 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
         stages["planner"].first += t.value("total", 0.0);
         ++stages["planner"].second;
       }
-      if (ev.type == "scan.view" && ev.payload.contains("report") && ev.payload["report"].is_object()) {
+      if (ev.type == "scan.view" && ev.payload.contains("report") &&
+          ev.payload["report"].is_object()) {
         const nlohmann::json t = ev.payload["report"].value("timing_ms", nlohmann::json::object());
         stages["reader"].first += t.value("total", 0.0);
         ++stages["reader"].second;
@@ -142,11 +143,14 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
   for (const std::string& d : disagreement_list) std::printf("  disagree: %s\n", d.c_str());
   std::printf("paper: 49/50 single-item checkouts (Table II), 46/50 items in cluttered scenes (Table III)\n");
   std::printf("wall time %.1f s\n", wall);
-  const nlohmann::json ops = nlohmann::json::parse(driver.status_json()).value("op_wall_ms", nlohmann::json::object());
-  for (const auto& [op, t] : ops.items()) stages["driver " + op] = {t.value("ms", 0.0), t.value("calls", 0)};
+  const nlohmann::json ops =
+      nlohmann::json::parse(driver.status_json()).value("op_wall_ms", nlohmann::json::object());
+  for (const auto& [op, t] : ops.items())
+    stages["driver " + op] = {t.value("ms", 0.0), t.value("calls", 0)};
   std::printf("per stage (wall, all trials):       total s   calls   ms/call\n");
   for (const auto& [name, t] : stages)
-    std::printf("  %-30s %9.1f %7d %9.1f\n", name.c_str(), t.first / 1000, t.second, t.second ? t.first / t.second : 0.0);
+    std::printf("  %-30s %9.1f %7d %9.1f\n", name.c_str(), t.first / 1000, t.second,
+                t.second ? t.first / t.second : 0.0);
   if (!e.json_path.empty()) {
     std::ofstream out(e.json_path);
     if (!out) throw std::runtime_error("cannot write " + e.json_path);

@@ -133,17 +133,20 @@ TEST(ColorCameraTest, ScreenRectHoldsEveryPixelThatSeesSomething) {
   const Catalogue cat = Catalogue::load(Catalogue::default_path());
   const Pinhole k{200, 150, 162.5, 162.5, 99.5, 74.5};
   const std::vector<Primitive> all = crop_scene(cat);
-  for (const std::vector<Primitive>& prims : {all, std::vector<Primitive>{all[0]}, std::vector<Primitive>{all[1]}}) {
+  for (const std::vector<Primitive>& prims :
+       {all, std::vector<Primitive>{all[0]}, std::vector<Primitive>{all[1]}}) {
     const PixelRect r = screen_rect(prims, Eigen::Isometry3d::Identity(), k, 0);
     ASSERT_FALSE(r.empty());
     int hits_inside = 0;
     for (int v = 0; v < k.height; ++v)
       for (int u = 0; u < k.width; ++u) {
-        const Eigen::Vector3d d = Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0).normalized();
+        const Eigen::Vector3d d =
+            Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0).normalized();
         Hit h;
         const bool hit = cast_ray(prims, Eigen::Vector3d::Zero(), d, 1e9, &h);
         const bool inside = u >= r.u0 && u < r.u1 && v >= r.v0 && v < r.v1;
-        EXPECT_FALSE(hit && !inside) << "pixel " << u << ", " << v << " sees primitive " << h.prim << " outside the rect";
+        EXPECT_FALSE(hit && !inside)
+            << "pixel " << u << ", " << v << " sees primitive " << h.prim << " outside the rect";
         hits_inside += hit && inside;
       }
     EXPECT_GT(hits_inside, 0);
