@@ -120,6 +120,7 @@ SimConfig SimConfig::parse(const std::string& text) {
     c.grip_force_n = j.value("grip_force_n", c.grip_force_n);
     c.depth_noise = j.value("depth_noise", c.depth_noise);
     c.color_noise = j.value("color_noise", c.color_noise);
+    c.color_crop = j.value("color_crop", c.color_crop);
     c.noise_seed = j.value("noise_seed", c.noise_seed);
     c.items_path = j.value("items", c.items_path);
     c.hide_truth = j.value("hide_truth", c.hide_truth);
@@ -149,8 +150,9 @@ SimRobot::SimRobot(const SimConfig& config, std::shared_ptr<const Catalogue> cat
       catalogue_(std::move(catalogue)),
       depth_(look_at(config.head_camera, config.head_look_at), Pinhole{},
              KinectNoise{.enabled = config.depth_noise}),
-      color_(look_at(layout::kPresentPoint - Eigen::Vector3d(layout::kPresentDistance, 0, 0), layout::kPresentPoint),
-             ColorCameraModel{.noise = config.color_noise}),
+      color_(look_at(layout::kPresentPoint - Eigen::Vector3d(layout::kPresentDistance, 0, 0),
+                     layout::kPresentPoint),
+             ColorCameraModel{.noise = config.color_noise, .crop = config.color_crop}),
       noise_rng_(config.noise_seed) {
   reset_scene(SceneSpec{});
 }
@@ -271,6 +273,16 @@ bool SimRobot::descend_until_contact(const Eigen::Isometry3d& target, double spe
 }
 
 void SimRobot::check_stable(const char* op) {
+  // MuJoCo truncates contacts and constraints past nconmax / njmax with a warning
+  // (different physics, silently); the stack is sized with a margin (world.cc).
+  const mjData* d = world_->data();
+  if (d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0 ||
+      d->maxuse_stack > world_->model()->nstack / 2) {
+    fault_ = std::string("physics arrays full during ") + op + " (contacts " +
+             std::to_string(d->maxuse_con) + ", constraints " + std::to_string(d->maxuse_efc) +
+             ", stack " + std::to_string(d->maxuse_stack) + ")";
+    throw sdk::Fault(*fault_);
+  }
   if (!world_->unstable()) return;
   fault_ = std::string("physics went unstable during ") + op + " (MuJoCo reset the state)";
   throw sdk::Fault(*fault_);
@@ -680,6 +692,12 @@ std::string SimRobot::status_json() const {
   j["sim_time_s"] = sim_time();
   j["grip_force_n"] = config_.grip_force_n;
   j["hide_truth"] = config_.hide_truth;
+  // High-water marks of MuJoCo's preallocated contact and constraint arrays in this
+  // scene (sizes in world.cc): the margin to the limits.
+  j["physics_use"] = {
+      {"contacts", world_->data()->maxuse_con},    {"contacts_max", world_->model()->nconmax},
+      {"constraints", world_->data()->maxuse_efc}, {"constraints_max", world_->model()->njmax},
+      {"stack", world_->data()->maxuse_stack},     {"stack_max", world_->model()->nstack}};
   if (config_.hide_truth) return j.dump();
   j["last_outcome"] = {{"result", to_string(last_truth_.result)}, {"message", last_truth_.message}};
   j["held"] = held_ >= 0 ? nlohmann::json::parse(item_json_name(*world_, held_)) : nlohmann::json(nullptr);
