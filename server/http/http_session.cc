@@ -242,6 +242,26 @@ void HttpSession::do_close() {
   closed_ = true;
   beast::error_code ec;
   stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  if (!ec) do_linger();
+}
+
+// A lingering close (as HTTP servers have long done): a client may still be
+// sending, e.g. the rest of a body we refused with 413 or 431. Closing with its
+// bytes unread would make the kernel reset the connection, and a reset can
+// destroy our answer in the client's receive buffer before it reads it. So read
+// and drop what still comes, until the client closes, for at most a second and
+// 256 KB; then close.
+void HttpSession::do_linger() {
+  if (lingered_ == 0) stream_.expires_after(std::chrono::seconds(1));
+  stream_.async_read_some(asio::buffer(discard_),
+                          beast::bind_front_handler(&HttpSession::on_linger, shared_from_this()));
+}
+
+void HttpSession::on_linger(beast::error_code ec, std::size_t bytes) {
+  lingered_ += bytes;
+  if (!ec && lingered_ < 256 * 1024) return do_linger();
+  beast::error_code ignored;
+  stream_.socket().close(ignored);
 }
 
 }  // namespace checkout::http

@@ -6,6 +6,7 @@
 /// writes responses from a bounded queue (pipelining). A WebSocket upgrade
 /// moves the socket to a WebsocketSession.
 
+#include <array>
 #include <deque>
 #include <memory>
 #include <optional>
@@ -45,6 +46,8 @@ class HttpSession : public SessionBase, public std::enable_shared_from_this<Http
   void do_upgrade(Request req, UpgradeDecision decision);
   void close_when_idle();
   void do_close();
+  void do_linger();
+  void on_linger(boost::beast::error_code ec, std::size_t bytes);
 
   boost::beast::tcp_stream stream_;
   // Bounded: the parser's header and body limits do not cover chunk extensions
@@ -59,6 +62,8 @@ class HttpSession : public SessionBase, public std::enable_shared_from_this<Http
   bool writing_ = false;
   bool closing_ = false;  // no more requests; close once the queue is written
   bool closed_ = false;
+  std::size_t lingered_ = 0;  // bytes read and dropped after our FIN
+  std::array<char, 16 * 1024> discard_{};
 };
 
 }  // namespace checkout::http

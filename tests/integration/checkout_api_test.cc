@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "integration/api_steps.h"
 #include "integration/checkoutd_process.h"
 #include "server/http/test_client.h"
 
@@ -17,28 +18,6 @@ using http::testing::Reply;
 using http::testing::WsClient;
 using nlohmann::json;
 namespace bhttp = boost::beast::http;
-
-json item(const std::string& gtin, json extra = json::object()) {
-  extra["gtin"] = gtin;
-  return extra;
-}
-
-Reply start(Client& c, const json& body, const std::string& key, const std::string& token = kPosToken) {
-  return c.request(bhttp::verb::post, "/v1/checkouts", token, body.dump(), {{"Idempotency-Key", key}});
-}
-
-// Polls the checkout until its state is one of `states` (bounded: 30 s).
-json wait_state(Client& c, const std::string& id, std::initializer_list<const char*> states) {
-  json co;
-  for (int i = 0; i < 600; ++i) {
-    co = c.get("/v1/checkouts/" + id, kReadToken).json();
-    for (const char* s : states) {
-      if (co["state"] == s) return co;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return co;
-}
 
 struct Server {
   Server() : dir(), proc(dir.path, fake_config(dir.path)) {}

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "integration/api_steps.h"
 #include "integration/checkoutd_process.h"
 #include "server/http/test_client.h"
 
@@ -18,33 +19,6 @@ using http::testing::Client;
 using http::testing::Reply;
 using nlohmann::json;
 namespace bhttp = boost::beast::http;
-
-json item(const std::string& gtin) { return {{"gtin", gtin}}; }
-
-Reply start(Client& c, const json& body, const std::string& key) {
-  return c.request(bhttp::verb::post, "/v1/checkouts", kPosToken, body.dump(),
-                   {{"Idempotency-Key", key}});
-}
-
-// Polls the checkout until its state is one of `states` (bounded: 30 s).
-json wait_state(Client& c, const std::string& id, std::initializer_list<const char*> states) {
-  json co;
-  for (int i = 0; i < 600; ++i) {
-    co = c.get("/v1/checkouts/" + id, kReadToken).json();
-    for (const char* s : states) {
-      if (co["state"] == s) return co;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return co;
-}
-
-json lane(Client& c, const std::string& name) {
-  const json lanes = c.get("/v1/lanes", kReadToken).json();
-  for (const auto& l : lanes["lanes"])
-    if (l["name"] == name) return l;
-  return nullptr;
-}
 
 // A config whose cancel grace is short, so a hung call is given up quickly. The
 // driver runs in process: an isolated one's worker would be killed instead

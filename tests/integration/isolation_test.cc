@@ -12,6 +12,7 @@
 #include <optional>
 #include <thread>
 
+#include "integration/api_steps.h"
 #include "integration/checkoutd_process.h"
 #include "server/http/test_client.h"
 
@@ -25,29 +26,6 @@ namespace bhttp = boost::beast::http;
 
 const json kItems = json::array({{{"gtin", "05012345678900"}}});
 
-Reply start(Client& c, const json& body, const std::string& key) {
-  return c.request(bhttp::verb::post, "/v1/checkouts", kPosToken, body.dump(),
-                   {{"Idempotency-Key", key}});
-}
-
-// Polls the checkout until its state is one of `states` (bounded: 60 s).
-json wait_state(Client& c, const std::string& id, std::initializer_list<const char*> states) {
-  json co;
-  for (int i = 0; i < 1200; ++i) {
-    co = c.get("/v1/checkouts/" + id, kReadToken).json();
-    for (const char* s : states)
-      if (co["state"] == s) return co;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return co;
-}
-
-json lane(Client& c, const std::string& name) {
-  const json lanes = c.get("/v1/lanes", kReadToken).json();
-  for (const auto& l : lanes["lanes"])
-    if (l["name"] == name) return l;
-  return nullptr;
-}
 
 // The role's plugin, isolated, misbehaving in `op` as `how`; its deadline for
 // `op` short (the hang sleeps an hour). The driver's items are in its create
