@@ -1,33 +1,22 @@
 #include "app/finished_cache.h"
 
-#include <stdexcept>
-
 #include "ledger/ledger.h"
 
 namespace checkout::app {
 
-FinishedCache::FinishedCache(std::size_t capacity) : capacity_(capacity) {
-  if (capacity == 0) throw std::logic_error("FinishedCache needs a capacity of at least 1");
-}
+FinishedCache::FinishedCache(std::size_t capacity) : entries_(capacity) {}
 
 std::optional<http::Checkout> FinishedCache::get(const std::string& id) {
   std::lock_guard lock(mu_);
-  auto it = entries_.find(id);
-  if (it == entries_.end()) return std::nullopt;
-  order_.splice(order_.begin(), order_, it->second.position);
-  return it->second.checkout;
+  const http::Checkout* c = entries_.find(id);
+  if (!c) return std::nullopt;
+  return *c;
 }
 
 void FinishedCache::put(const http::Checkout& c) {
   if (!ledger::is_terminal_state(c.state)) return;
   std::lock_guard lock(mu_);
-  if (entries_.count(c.id)) return;
-  order_.push_front(c.id);
-  entries_.emplace(c.id, Entry{c, order_.begin()});
-  if (entries_.size() > capacity_) {
-    entries_.erase(order_.back());
-    order_.pop_back();
-  }
+  if (!entries_.find(c.id)) entries_.put(c.id, c);
 }
 
 std::size_t FinishedCache::size() const {

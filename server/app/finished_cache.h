@@ -3,13 +3,12 @@
 #define CHECKOUT_SERVER_APP_FINISHED_CACHE_H_
 
 #include <cstddef>
-#include <list>
 #include <mutex>
 #include <optional>
 #include <string>
-#include <unordered_map>
 
 #include "http/api_backend.h"
+#include "http/lru_map.h"
 
 namespace checkout::app {
 
@@ -19,7 +18,7 @@ namespace checkout::app {
 /// entries go first. Thread-safe.
 class FinishedCache {
  public:
-  /// @pre capacity >= 1.
+  /// @throws std::logic_error when capacity is 0.
   explicit FinishedCache(std::size_t capacity);
 
   std::optional<http::Checkout> get(const std::string& id);
@@ -28,15 +27,8 @@ class FinishedCache {
   std::size_t size() const;
 
  private:
-  using Order = std::list<std::string>;  // most recently used first
-  struct Entry {
-    http::Checkout checkout;
-    Order::iterator position;
-  };
-  const std::size_t capacity_;
   mutable std::mutex mu_;
-  Order order_;
-  std::unordered_map<std::string, Entry> entries_;
+  http::LruMap<http::Checkout> entries_;
 };
 
 }  // namespace checkout::app

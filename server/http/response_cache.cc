@@ -1,7 +1,6 @@
 #include "http/response_cache.h"
 
 #include <cstdio>
-#include <stdexcept>
 
 namespace checkout::http {
 
@@ -16,35 +15,21 @@ std::string entity_tag(const std::string& body) {
   return tag;
 }
 
-ResponseCache::ResponseCache(std::size_t capacity) : capacity_(capacity) {
-  if (capacity == 0) throw std::logic_error("ResponseCache needs a capacity of at least 1");
-}
+ResponseCache::ResponseCache(std::size_t capacity) : entries_(capacity) {}
 
 std::shared_ptr<const TaggedBody> ResponseCache::get(const std::string& target,
                                                      std::uint64_t version) {
   std::lock_guard lock(mu_);
-  auto it = entries_.find(target);
-  if (it == entries_.end() || it->second.version != version) return nullptr;
-  order_.splice(order_.begin(), order_, it->second.position);
-  return it->second.body;
+  const Entry* e = entries_.find(target);
+  return e && e->version == version ? e->body : nullptr;
 }
 
 std::shared_ptr<const TaggedBody> ResponseCache::put(const std::string& target,
                                                      std::uint64_t version, std::string body) {
-  auto tagged = std::make_shared<const TaggedBody>(TaggedBody{body, entity_tag(body)});
+  std::string etag = entity_tag(body);
+  auto tagged = std::make_shared<const TaggedBody>(TaggedBody{std::move(body), std::move(etag)});
   std::lock_guard lock(mu_);
-  if (auto it = entries_.find(target); it != entries_.end()) {
-    it->second.version = version;
-    it->second.body = tagged;
-    order_.splice(order_.begin(), order_, it->second.position);
-    return tagged;
-  }
-  order_.push_front(target);
-  entries_.emplace(target, Entry{version, tagged, order_.begin()});
-  if (entries_.size() > capacity_) {
-    entries_.erase(order_.back());
-    order_.pop_back();
-  }
+  entries_.put(target, Entry{version, tagged});
   return tagged;
 }
 

@@ -6,11 +6,11 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <list>
 #include <memory>
 #include <mutex>
 #include <string>
-#include <unordered_map>
+
+#include "http/lru_map.h"
 
 namespace checkout::http {
 
@@ -31,7 +31,7 @@ std::string entity_tag(const std::string& body);
 /// Thread-safe.
 class ResponseCache {
  public:
-  /// @pre capacity >= 1.
+  /// @throws std::logic_error when capacity is 0.
   explicit ResponseCache(std::size_t capacity);
 
   /// The entry for `target` made at `version`, or null.
@@ -42,16 +42,12 @@ class ResponseCache {
   std::size_t size() const;
 
  private:
-  using Order = std::list<std::string>;  // most recently used first
   struct Entry {
     std::uint64_t version;
     std::shared_ptr<const TaggedBody> body;
-    Order::iterator position;
   };
-  const std::size_t capacity_;
   mutable std::mutex mu_;
-  Order order_;
-  std::unordered_map<std::string, Entry> entries_;
+  LruMap<Entry> entries_;
 };
 
 }  // namespace checkout::http

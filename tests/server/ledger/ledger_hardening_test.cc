@@ -19,16 +19,8 @@ namespace checkout::ledger {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::item;
 using testing::TempDir;
-
-LineItemInput item(const std::string& gtin, int64_t price) {
-  LineItemInput i;
-  i.gtin14 = gtin;
-  i.symbology = "EAN-13";
-  i.raw_text = gtin.substr(1);
-  i.price_cents = price;
-  return i;
-}
 
 // Runs SQL on a plain connection, as the sqlite3 shell would: no
 // recursive_triggers, nothing checkoutd sets. Returns SQLite's error or "".

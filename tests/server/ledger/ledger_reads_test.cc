@@ -12,16 +12,8 @@ namespace checkout::ledger {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::item;
 using testing::TempDir;
-
-LineItemInput item(const std::string& gtin, std::optional<int64_t> price) {
-  LineItemInput li;
-  li.gtin14 = gtin;
-  li.symbology = "EAN-13";
-  li.raw_text = gtin.substr(1);
-  li.price_cents = price;
-  return li;
-}
 
 TEST(LedgerReads, CheckoutDetailHasEverythingTheSeparateReadsHave) {
   TempDir dir;

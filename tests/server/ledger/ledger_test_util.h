@@ -6,9 +6,22 @@
 
 #include <atomic>
 #include <filesystem>
+#include <optional>
 #include <string>
 
+#include "ledger/ledger.h"
+
 namespace checkout::ledger::testing {
+
+/// An EAN-13 line item of `gtin` (14 digits), priced or not.
+inline LineItemInput item(const std::string& gtin, std::optional<int64_t> price) {
+  LineItemInput li;
+  li.gtin14 = gtin;
+  li.symbology = "EAN-13";
+  li.raw_text = gtin.substr(1);
+  li.price_cents = price;
+  return li;
+}
 
 class TempDir {
  public:
