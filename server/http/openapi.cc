@@ -274,6 +274,17 @@ std::map<Key, json> operations() {
       read_op("Lanes and their state", json::array(), {{"200", ok("Lanes.", object({{"lanes", array(ref("Lane"))}}))}});
   ops[{"get", "/v1/plugins"}] = read_op("Plugins found, loaded or not", json::array(),
                                         {{"200", ok("Plugins.", object({{"plugins", array(ref("Plugin"))}}))}});
+  // The ledger GETs carry a strong ETag and answer a current If-None-Match with 304.
+  for (const char* path :
+       {"/v1/checkouts", "/v1/checkouts/{id}", "/v1/ledger/items", "/v1/ledger/failures", "/v1/ledger/totals"}) {
+    json& op = ops[{"get", path}];
+    op["parameters"].push_back({{"name", "If-None-Match"},
+                                {"in", "header"},
+                                {"required", false},
+                                {"description", "ETags the client holds (or *): 304 while one is current"},
+                                {"schema", str()}});
+    op["responses"]["304"] = {{"description", "Not Modified: the client's copy (its ETag) is current; no body."}};
+  }
   for (auto& [key, op] : ops) {
     if (!op.contains("security")) {
       op["responses"]["503"] = problem("Backend part not available.", {ProblemType::unavailable});
