@@ -263,6 +263,33 @@ cv::Mat aligned_crop(const cv::Mat& gray, const cv::RotatedRect& box, double mar
   return out;
 }
 
+int count_bar_edges(const cv::Mat& gray, const cv::RotatedRect& box, int min_swing) {
+  cv::Matx23d m;
+  const cv::Mat crop = aligned_crop(gray, box, 0.0, 32, 0.0, m);  // photo resolution along the scan
+  int best = 0;
+  constexpr int kLines = 9;
+  for (int k = 0; k < kLines; ++k) {
+    // Scan lines over the middle 60 % across the region, each 3 rows averaged.
+    const int y = static_cast<int>(crop.rows * (0.2 + 0.6 * k / (kLines - 1)));
+    const int y0 = std::clamp(y - 1, 0, crop.rows - 1), y1 = std::clamp(y + 1, 0, crop.rows - 1);
+    cv::Mat line;
+    cv::reduce(crop.rowRange(y0, y1 + 1), line, 0, cv::REDUCE_AVG, CV_32F);
+    const float* v = line.ptr<float>(0);
+    int edges = 0, dir = 0;  // dir: +1 rising, -1 falling, 0 not yet known
+    float lo = v[0], hi = v[0];
+    for (int x = 1; x < line.cols; ++x) {
+      hi = std::max(hi, v[x]), lo = std::min(lo, v[x]);
+      if (dir >= 0 && hi - v[x] > min_swing) {  // fell from a peak
+        ++edges, dir = -1, lo = v[x];
+      } else if (dir <= 0 && v[x] - lo > min_swing) {  // rose from a trough
+        ++edges, dir = 1, hi = v[x];
+      }
+    }
+    best = std::max(best, edges);
+  }
+  return best;
+}
+
 cv::Mat rotate_expand(const cv::Mat& gray, double deg, cv::Matx23d& to_image) {
   const cv::Point2f c(gray.cols / 2.0f, gray.rows / 2.0f);
   cv::Mat r = cv::getRotationMatrix2D(c, deg, 1.0);

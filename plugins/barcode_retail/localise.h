@@ -41,6 +41,14 @@ std::vector<Candidate> localise_barcodes(const cv::Mat& gray, const LocaliserOpt
 /// @pre gray is CV_8UC1 and non-empty.
 std::vector<Candidate> localise_within(const cv::Mat& gray, const Candidate& parent, const LocaliserOptions& options = {});
 
+/// The most bar edges along any of a few scan lines through `box`, at photo
+/// resolution: intensity swings of more than `min_swing` grey levels (with
+/// hysteresis, so noise on a flat surface counts nothing). The smallest linear
+/// symbol has 30-odd edges; a region made of one or two object edges, which
+/// the localiser also finds coherent, has a handful.
+/// @pre gray is CV_8UC1 and non-empty.
+int count_bar_edges(const cv::Mat& gray, const cv::RotatedRect& box, int min_swing = 8);
+
 /// An upright crop of `gray` around `box`, rotated so that the scan direction is
 /// horizontal, widened by quiet-zone margins and scaled so decoders get enough
 /// pixels (at least `min_rows` rows, about `target_len` px along the scan).

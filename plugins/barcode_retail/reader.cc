@@ -24,6 +24,10 @@ constexpr int kMinRows = 32;
 // Frames above this are only decoded through localised crops in fast mode:
 // a full 2 MP decode costs 25-60 ms per decoder.
 constexpr double kFullFrameMaxPixels = 1.0e6;
+// Fewest bar edges (count_bar_edges) for a region to enter the enhancement
+// round. The shortest symbol (UPC-E) has 34 edges; set well below on the DEV
+// photos so that blurred or half-hidden symbols keep their round.
+constexpr int kMinBarEdges = 12;
 
 struct View {
   cv::Mat image;
@@ -319,7 +323,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
   std::vector<View> views;
   std::vector<Observation> obs;
   double localise_ms = 0, decode_ms = 0, confirm_ms = 0, enhance_ms = 0;
-  int candidates = 0;
+  int candidates = 0, enhance_skipped = 0;
   std::vector<Candidate> found;
   // Reads are checked for being partial before each judgement.
   size_t marked = 0;
@@ -390,8 +394,15 @@ ReadResult Reader::read(const cv::Mat& gray) {
 
     // Enhanced views of kDeblur are cut from the deconvolved photo (made on
     // entry to the enhancement round), all others from the photo itself.
+    // Views that need it before the enhancement round made it (a lone read's
+    // re-reads when no region passed the bar-edge gate) deconvolve every region.
     cv::Mat deblurred;
-    auto source = [&](Filter f) -> const cv::Mat& { return f == Filter::kDeblur ? deblurred : gray; };
+    auto source = [&](Filter f) -> const cv::Mat& {
+      if (f != Filter::kDeblur) return gray;
+      if (deblurred.empty())
+        deblurred = deblurred_photo(gray, found, gray.total() <= kFullFrameMaxPixels / 2);
+      return deblurred;
+    };
 
     // Confirmation round: a read seen in one view only is re-read from a crop
     // cut around what the decoder itself reported. Only reads from views at or
@@ -462,8 +473,19 @@ ReadResult Reader::read(const cv::Mat& gray) {
         const std::vector<Candidate> inner = localise_within(gray, found[i]);
         if (!inner.empty()) found.push_back(inner.front());
       }
+      // Only regions with bar edges are worth the finer, filtered looks: the
+      // localiser also finds one or two coherent object edges (a gripper
+      // finger, a box side) on views where no label faces the camera, and
+      // their filtered views cost most of a miss (README "Bar-edge gate").
+      std::vector<size_t> barred;
+      for (size_t i = 0; i < found.size(); ++i) {
+        if (count_bar_edges(gray, found[i].box) >= kMinBarEdges) barred.push_back(i);
+      }
+      enhance_skipped = static_cast<int>(found.size() - barred.size());
+      std::vector<Candidate> barred_regions;
+      for (size_t i : barred) barred_regions.push_back(found[i]);
       const bool up2 = gray.total() <= kFullFrameMaxPixels / 2;
-      deblurred = deblurred_photo(gray, found, up2);
+      if (up2 || !barred.empty()) deblurred = deblurred_photo(gray, barred_regions, up2);
       for (Filter f : {Filter::kNone, Filter::kUnsharp, Filter::kLocalContrast, Filter::kDeblur}) {
         if (up2) {
           const View whole = full_view(source(f));
@@ -475,17 +497,16 @@ ReadResult Reader::read(const cv::Mat& gray) {
           up.fine = true;
           views.push_back(filtered(up, f));
         }
-        for (size_t i = 0; i < found.size(); ++i) {
+        for (size_t i : barred) {
           View fine = crop_view(source(f), found[i].box, 0.25, 1200, "fine" + std::to_string(i));
           fine.fine = true;
           fine.candidate = static_cast<int>(i);
           views.push_back(filtered(fine, f));
         }
       }
-      if (views.size() > first_enhanced) {
+      if (views.size() > first_enhanced)
         decode_views(pool_, views, first_enhanced, obs, result.crashes);
-        confirm_round(first_enhanced);
-      }
+      confirm_round(first_enhanced);
     }
     enhance_ms = ms_since(t4);
   }
@@ -523,12 +544,21 @@ ReadResult Reader::read(const cv::Mat& gray) {
       {"views", views.size()},
       {"decodes", 2 * views.size()},
       {"candidates", candidates},
-      {"timing_ms", {{"localise", localise_ms}, {"decode", decode_ms}, {"confirm", confirm_ms}, {"enhance", enhance_ms}, {"total", result.total_ms}}},
+      {"enhance_regions_skipped", enhance_skipped},
+      {"timing_ms",
+       {{"localise", localise_ms},
+        {"decode", decode_ms},
+        {"confirm", confirm_ms},
+        {"enhance", enhance_ms},
+        {"total", result.total_ms}}},
       {"crashes_contained", result.crashes.crashes},
       {"timeouts", result.crashes.timeouts},
       {"worker_restarts", result.crashes.restarts},
       {"crash_details", result.crashes.details},
-      {"lifetime", {{"crashes_contained", lifetime_.crashes}, {"timeouts", lifetime_.timeouts}, {"worker_restarts", lifetime_.restarts}}},
+      {"lifetime",
+       {{"crashes_contained", lifetime_.crashes},
+        {"timeouts", lifetime_.timeouts},
+        {"worker_restarts", lifetime_.restarts}}},
   };
   result.report_json = rep.dump();
   return result;

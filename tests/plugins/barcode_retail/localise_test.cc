@@ -61,5 +61,26 @@ TEST(BarcodeRetailLocalise, WithinALargeRegionFindsTheSymbol) {
   EXPECT_LT(b.size.area(), 0.5 * parent.box.size.area());
 }
 
+TEST(BarcodeRetailLocalise, CountsTheEdgesOfBarsAtAnyAngle) {
+  const cv::Mat frame = frame_with_bars({320, 240}, 20);
+  const std::vector<Candidate> found = localise_barcodes(frame);
+  ASSERT_FALSE(found.empty());
+  // 150 px of 1-4 px random bars: dozens of edges.
+  EXPECT_GE(count_bar_edges(frame, found.front().box), 30);
+}
+
+TEST(BarcodeRetailLocalise, AnObjectEdgeHasAFewBarEdgesOnly) {
+  // A dark box side against a smooth grey gradient (a rendered view with no
+  // label): one step along the scan, however coherent its gradient is.
+  cv::Mat frame(480, 640, CV_8UC1);
+  for (int y = 0; y < frame.rows; ++y) frame.row(y).setTo(90 + y / 8);
+  frame(cv::Rect(300, 0, 200, 480)).setTo(30);
+  const cv::RotatedRect across_the_edge({300, 240}, {160, 120}, 0);
+  EXPECT_LE(count_bar_edges(frame, across_the_edge), 2);
+  // The same box with a field of bars on it counts them.
+  const cv::Mat bars = frame_with_bars({320, 240}, 0);
+  EXPECT_GE(count_bar_edges(bars, cv::RotatedRect({320, 240}, {150, 60}, 0)), 30);
+}
+
 }  // namespace
 }  // namespace checkout::barcode_retail
