@@ -76,20 +76,16 @@ View filtered(const View& v, Filter f) {
   return out;
 }
 
-// The photo deconvolved where enhanced views are cut from it: all of a small
-// frame, each region's surroundings in a large one (deconvolution is the
-// expensive filter; at photo resolution its kernel is a few pixels wide).
-cv::Mat deblurred_photo(const cv::Mat& gray, const std::vector<Candidate>& found, bool whole) {
-  if (whole) return deconvolve_gaussian(gray, kDeblurSigma, kDeblurIterations);
-  cv::Mat out = gray.clone();
-  const cv::Rect frame(0, 0, gray.cols, gray.rows);
-  for (const Candidate& c : found) {
-    cv::RotatedRect grown = c.box;
-    grown.size.width *= 1.8f, grown.size.height = grown.size.height * 1.8f + 16;
-    const cv::Rect roi = grown.boundingRect() & frame;
-    if (roi.area() > 0) deconvolve_gaussian(gray(roi), kDeblurSigma, kDeblurIterations).copyTo(out(roi));
-  }
-  return out;
+// Deconvolves `gray` around `c` into `out` (the photo deconvolved where
+// enhanced views are cut from it; deconvolution is the expensive filter, and at
+// photo resolution its kernel is a few pixels wide). Overlaps are taken from
+// `gray` again, so the order of regions does not matter.
+void deblur_region(const cv::Mat& gray, const Candidate& c, cv::Mat& out) {
+  cv::RotatedRect grown = c.box;
+  grown.size.width *= 1.8f, grown.size.height = grown.size.height * 1.8f + 16;
+  const cv::Rect roi = grown.boundingRect() & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (roi.area() > 0)
+    deconvolve_gaussian(gray(roi), kDeblurSigma, kDeblurIterations).copyTo(out(roi));
 }
 
 View padded_view(const View& full) {
@@ -394,13 +390,27 @@ ReadResult Reader::read(const cv::Mat& gray) {
 
     // Enhanced views of kDeblur are cut from the deconvolved photo (made on
     // entry to the enhancement round), all others from the photo itself.
-    // Views that need it before the enhancement round made it (a lone read's
-    // re-reads when no region passed the bar-edge gate) deconvolve every region.
+    // The deconvolved photo: all of a small frame, the surroundings of the
+    // regions asked for so far in a large one (the enhancement round asks for
+    // those past the bar-edge gate, a lone read's deblur re-read for all).
+    const bool small_deblur = gray.total() <= kFullFrameMaxPixels / 2;
     cv::Mat deblurred;
+    std::vector<bool> deblurred_region;
+    auto deblur = [&](const std::vector<size_t>& which) {
+      if (deblurred.empty())
+        deblurred = small_deblur ? deconvolve_gaussian(gray, kDeblurSigma, kDeblurIterations)
+                                 : gray.clone();
+      if (small_deblur) return;
+      deblurred_region.resize(found.size(), false);
+      for (size_t i : which)
+        if (!deblurred_region[i])
+          deblur_region(gray, found[i], deblurred), deblurred_region[i] = true;
+    };
     auto source = [&](Filter f) -> const cv::Mat& {
       if (f != Filter::kDeblur) return gray;
-      if (deblurred.empty())
-        deblurred = deblurred_photo(gray, found, gray.total() <= kFullFrameMaxPixels / 2);
+      std::vector<size_t> all(found.size());
+      for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+      deblur(all);
       return deblurred;
     };
 
@@ -482,13 +492,14 @@ ReadResult Reader::read(const cv::Mat& gray) {
         if (count_bar_edges(gray, found[i].box) >= kMinBarEdges) barred.push_back(i);
       }
       enhance_skipped = static_cast<int>(found.size() - barred.size());
-      std::vector<Candidate> barred_regions;
-      for (size_t i : barred) barred_regions.push_back(found[i]);
-      const bool up2 = gray.total() <= kFullFrameMaxPixels / 2;
-      if (up2 || !barred.empty()) deblurred = deblurred_photo(gray, barred_regions, up2);
+      const bool up2 = small_deblur;
+      if (up2 || !barred.empty()) deblur(barred);
+      auto fine_source = [&](Filter f) -> const cv::Mat& {
+        return f == Filter::kDeblur ? deblurred : gray;
+      };
       for (Filter f : {Filter::kNone, Filter::kUnsharp, Filter::kLocalContrast, Filter::kDeblur}) {
         if (up2) {
-          const View whole = full_view(source(f));
+          const View whole = full_view(fine_source(f));
           View up;
           cv::resize(whole.image, up.image, cv::Size(), 2, 2, cv::INTER_CUBIC);
           const cv::Matx23d& m = whole.to_image;
@@ -498,7 +509,8 @@ ReadResult Reader::read(const cv::Mat& gray) {
           views.push_back(filtered(up, f));
         }
         for (size_t i : barred) {
-          View fine = crop_view(source(f), found[i].box, 0.25, 1200, "fine" + std::to_string(i));
+          View fine =
+              crop_view(fine_source(f), found[i].box, 0.25, 1200, "fine" + std::to_string(i));
           fine.fine = true;
           fine.candidate = static_cast<int>(i);
           views.push_back(filtered(fine, f));
