@@ -318,7 +318,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
   ReadResult result;
   std::vector<View> views;
   std::vector<Observation> obs;
-  double localise_ms = 0, decode_ms = 0, confirm_ms = 0, enhance_ms = 0;
+  double localise_ms = 0, decode_ms = 0, fallback_ms = 0, confirm_ms = 0, enhance_ms = 0;
   int candidates = 0, enhance_skipped = 0;
   std::vector<Candidate> found;
   // Reads are checked for being partial before each judgement.
@@ -384,8 +384,10 @@ ReadResult Reader::read(const cv::Mat& gray) {
     bool any_valid = false;
     for (const Observation& o : obs) any_valid = any_valid || o.read.check_ok;
     if (!any_valid && views.front().name != "full") {
+      const auto tf = Clock::now();
       views.push_back(full_view(gray));
       decode_views(pool_, views, views.size() - 1, obs, result.crashes);
+      fallback_ms = ms_since(tf);
     }
 
     // Enhanced views of kDeblur are cut from the deconvolved photo (made on
@@ -560,6 +562,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
       {"timing_ms",
        {{"localise", localise_ms},
         {"decode", decode_ms},
+        {"fallback", fallback_ms},
         {"confirm", confirm_ms},
         {"enhance", enhance_ms},
         {"total", result.total_ms}}},
