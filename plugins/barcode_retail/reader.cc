@@ -24,6 +24,10 @@ constexpr int kMinRows = 32;
 // Frames above this are only decoded through localised crops in fast mode:
 // a full 2 MP decode costs 25-60 ms per decoder.
 constexpr double kFullFrameMaxPixels = 1.0e6;
+// Fewest bar edges (count_bar_edges) for a region to enter the enhancement
+// round. The shortest symbol (UPC-E) has 34 edges; set well below on the DEV
+// photos so that blurred or half-hidden symbols keep their round.
+constexpr int kMinBarEdges = 12;
 
 struct View {
   cv::Mat image;
@@ -72,20 +76,16 @@ View filtered(const View& v, Filter f) {
   return out;
 }
 
-// The photo deconvolved where enhanced views are cut from it: all of a small
-// frame, each region's surroundings in a large one (deconvolution is the
-// expensive filter; at photo resolution its kernel is a few pixels wide).
-cv::Mat deblurred_photo(const cv::Mat& gray, const std::vector<Candidate>& found, bool whole) {
-  if (whole) return deconvolve_gaussian(gray, kDeblurSigma, kDeblurIterations);
-  cv::Mat out = gray.clone();
-  const cv::Rect frame(0, 0, gray.cols, gray.rows);
-  for (const Candidate& c : found) {
-    cv::RotatedRect grown = c.box;
-    grown.size.width *= 1.8f, grown.size.height = grown.size.height * 1.8f + 16;
-    const cv::Rect roi = grown.boundingRect() & frame;
-    if (roi.area() > 0) deconvolve_gaussian(gray(roi), kDeblurSigma, kDeblurIterations).copyTo(out(roi));
-  }
-  return out;
+// Deconvolves `gray` around `c` into `out` (the photo deconvolved where
+// enhanced views are cut from it; deconvolution is the expensive filter, and at
+// photo resolution its kernel is a few pixels wide). Overlaps are taken from
+// `gray` again, so the order of regions does not matter.
+void deblur_region(const cv::Mat& gray, const Candidate& c, cv::Mat& out) {
+  cv::RotatedRect grown = c.box;
+  grown.size.width *= 1.8f, grown.size.height = grown.size.height * 1.8f + 16;
+  const cv::Rect roi = grown.boundingRect() & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (roi.area() > 0)
+    deconvolve_gaussian(gray(roi), kDeblurSigma, kDeblurIterations).copyTo(out(roi));
 }
 
 View padded_view(const View& full) {
@@ -318,8 +318,8 @@ ReadResult Reader::read(const cv::Mat& gray) {
   ReadResult result;
   std::vector<View> views;
   std::vector<Observation> obs;
-  double localise_ms = 0, decode_ms = 0, confirm_ms = 0, enhance_ms = 0;
-  int candidates = 0;
+  double localise_ms = 0, decode_ms = 0, fallback_ms = 0, confirm_ms = 0, enhance_ms = 0;
+  int candidates = 0, enhance_skipped = 0;
   std::vector<Candidate> found;
   // Reads are checked for being partial before each judgement.
   size_t marked = 0;
@@ -384,14 +384,37 @@ ReadResult Reader::read(const cv::Mat& gray) {
     bool any_valid = false;
     for (const Observation& o : obs) any_valid = any_valid || o.read.check_ok;
     if (!any_valid && views.front().name != "full") {
+      const auto tf = Clock::now();
       views.push_back(full_view(gray));
       decode_views(pool_, views, views.size() - 1, obs, result.crashes);
+      fallback_ms = ms_since(tf);
     }
 
     // Enhanced views of kDeblur are cut from the deconvolved photo (made on
     // entry to the enhancement round), all others from the photo itself.
+    // The deconvolved photo: all of a small frame, the surroundings of the
+    // regions asked for so far in a large one (the enhancement round asks for
+    // those past the bar-edge gate, a lone read's deblur re-read for all).
+    const bool small_deblur = gray.total() <= kFullFrameMaxPixels / 2;
     cv::Mat deblurred;
-    auto source = [&](Filter f) -> const cv::Mat& { return f == Filter::kDeblur ? deblurred : gray; };
+    std::vector<bool> deblurred_region;
+    auto deblur = [&](const std::vector<size_t>& which) {
+      if (deblurred.empty())
+        deblurred = small_deblur ? deconvolve_gaussian(gray, kDeblurSigma, kDeblurIterations)
+                                 : gray.clone();
+      if (small_deblur) return;
+      deblurred_region.resize(found.size(), false);
+      for (size_t i : which)
+        if (!deblurred_region[i])
+          deblur_region(gray, found[i], deblurred), deblurred_region[i] = true;
+    };
+    auto source = [&](Filter f) -> const cv::Mat& {
+      if (f != Filter::kDeblur) return gray;
+      std::vector<size_t> all(found.size());
+      for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+      deblur(all);
+      return deblurred;
+    };
 
     // Confirmation round: a read seen in one view only is re-read from a crop
     // cut around what the decoder itself reported. Only reads from views at or
@@ -462,11 +485,23 @@ ReadResult Reader::read(const cv::Mat& gray) {
         const std::vector<Candidate> inner = localise_within(gray, found[i]);
         if (!inner.empty()) found.push_back(inner.front());
       }
-      const bool up2 = gray.total() <= kFullFrameMaxPixels / 2;
-      deblurred = deblurred_photo(gray, found, up2);
+      // Only regions with bar edges are worth the finer, filtered looks: the
+      // localiser also finds one or two coherent object edges (a gripper
+      // finger, a box side) on views where no label faces the camera, and
+      // their filtered views cost most of a miss (README "Bar-edge gate").
+      std::vector<size_t> barred;
+      for (size_t i = 0; i < found.size(); ++i) {
+        if (count_bar_edges(gray, found[i].box) >= kMinBarEdges) barred.push_back(i);
+      }
+      enhance_skipped = static_cast<int>(found.size() - barred.size());
+      const bool up2 = small_deblur;
+      if (up2 || !barred.empty()) deblur(barred);
+      auto fine_source = [&](Filter f) -> const cv::Mat& {
+        return f == Filter::kDeblur ? deblurred : gray;
+      };
       for (Filter f : {Filter::kNone, Filter::kUnsharp, Filter::kLocalContrast, Filter::kDeblur}) {
         if (up2) {
-          const View whole = full_view(source(f));
+          const View whole = full_view(fine_source(f));
           View up;
           cv::resize(whole.image, up.image, cv::Size(), 2, 2, cv::INTER_CUBIC);
           const cv::Matx23d& m = whole.to_image;
@@ -475,17 +510,17 @@ ReadResult Reader::read(const cv::Mat& gray) {
           up.fine = true;
           views.push_back(filtered(up, f));
         }
-        for (size_t i = 0; i < found.size(); ++i) {
-          View fine = crop_view(source(f), found[i].box, 0.25, 1200, "fine" + std::to_string(i));
+        for (size_t i : barred) {
+          View fine =
+              crop_view(fine_source(f), found[i].box, 0.25, 1200, "fine" + std::to_string(i));
           fine.fine = true;
           fine.candidate = static_cast<int>(i);
           views.push_back(filtered(fine, f));
         }
       }
-      if (views.size() > first_enhanced) {
+      if (views.size() > first_enhanced)
         decode_views(pool_, views, first_enhanced, obs, result.crashes);
-        confirm_round(first_enhanced);
-      }
+      confirm_round(first_enhanced);
     }
     enhance_ms = ms_since(t4);
   }
@@ -523,12 +558,22 @@ ReadResult Reader::read(const cv::Mat& gray) {
       {"views", views.size()},
       {"decodes", 2 * views.size()},
       {"candidates", candidates},
-      {"timing_ms", {{"localise", localise_ms}, {"decode", decode_ms}, {"confirm", confirm_ms}, {"enhance", enhance_ms}, {"total", result.total_ms}}},
+      {"enhance_regions_skipped", enhance_skipped},
+      {"timing_ms",
+       {{"localise", localise_ms},
+        {"decode", decode_ms},
+        {"fallback", fallback_ms},
+        {"confirm", confirm_ms},
+        {"enhance", enhance_ms},
+        {"total", result.total_ms}}},
       {"crashes_contained", result.crashes.crashes},
       {"timeouts", result.crashes.timeouts},
       {"worker_restarts", result.crashes.restarts},
       {"crash_details", result.crashes.details},
-      {"lifetime", {{"crashes_contained", lifetime_.crashes}, {"timeouts", lifetime_.timeouts}, {"worker_restarts", lifetime_.restarts}}},
+      {"lifetime",
+       {{"crashes_contained", lifetime_.crashes},
+        {"timeouts", lifetime_.timeouts},
+        {"worker_restarts", lifetime_.restarts}}},
   };
   result.report_json = rep.dump();
   return result;
