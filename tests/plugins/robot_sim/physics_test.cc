@@ -34,18 +34,8 @@ class PhysicsTest : public ::testing::Test {
     settle(w, 2.0);
   }
 
-  /// Top-down grasp (approach -z) at `centre`, closing along base y.
   static GraspCommand top_down(const Eigen::Vector3d& centre, double spread, double depth) {
-    GraspCommand g;
-    Eigen::Matrix3d r;
-    r.col(0) = -Eigen::Vector3d::UnitZ();
-    r.col(1) = Eigen::Vector3d::UnitY();
-    r.col(2) = r.col(0).cross(r.col(1));
-    g.pose.linear() = r;
-    g.pose.translation() = centre;
-    g.spread = spread;
-    g.grasp_depth = depth;
-    return g;
+    return testing::top_down_grasp(centre, spread, depth);
   }
 
   GraspResult grasp_and_lift(const GraspCommand& g) {

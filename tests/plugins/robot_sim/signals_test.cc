@@ -12,6 +12,7 @@
 #include "checkout/grasp_signals.h"
 #include "scene.h"
 #include "sim_robot.h"
+#include "test_items.h"
 
 namespace checkout::robot_sim {
 namespace {
@@ -54,20 +55,13 @@ const char* name(int32_t r) {
   return "?";
 }
 
-// Two test boxes and a thin card; the kilo box slips below 9.8 N of grip.
+// The two test boxes and a thin card; the kilo box slips below 9.8 N of grip.
 std::string write_items() {
-  const auto path = std::filesystem::temp_directory_path() / "robot_sim_signal_items.json";
-  std::ofstream(path) << R"({"items": [
-    {"name": "kilo_box", "shape": "box", "size_m": [0.06, 0.06, 0.06], "mass_kg": 1.0,
-     "friction": 0.5, "color_rgb": [200, 200, 200], "gtin": "4006381333931", "symbology": "EAN-13",
-     "label": {"face": "+x", "module_mm": 0.33, "bar_height_mm": 20}, "price_cents": 100},
-    {"name": "small_box", "shape": "box", "size_m": [0.03, 0.05, 0.04], "mass_kg": 0.1,
-     "friction": 0.6, "color_rgb": [200, 100, 100], "gtin": "036000291452", "symbology": "UPC-A",
-     "label": {"face": "+y", "module_mm": 0.33, "bar_height_mm": 20}, "price_cents": 100},
+  return testing::write_test_items(R"(,
     {"name": "card", "shape": "box", "size_m": [0.05, 0.015, 0.03], "mass_kg": 0.05,
      "friction": 0.6, "color_rgb": [100, 200, 100], "gtin": "5012345678900", "symbology": "EAN-13",
-     "label": {"face": "+x", "module_mm": 0.33, "bar_height_mm": 20}, "price_cents": 100}]})";
-  return path.string();
+     "label": {"face": "+x", "module_mm": 0.33, "bar_height_mm": 20}, "price_cents": 100})",
+                                   "robot_sim_signal_items.json");
 }
 
 class SignalsTest : public ::testing::Test {
@@ -96,16 +90,7 @@ class SignalsTest : public ::testing::Test {
   }
 
   static GraspCommand top_down(const Eigen::Vector3d& centre, double spread) {
-    GraspCommand g;
-    Eigen::Matrix3d r;
-    r.col(0) = -Eigen::Vector3d::UnitZ();
-    r.col(1) = Eigen::Vector3d::UnitY();
-    r.col(2) = r.col(0).cross(r.col(1));
-    g.pose.linear() = r;
-    g.pose.translation() = centre;
-    g.spread = spread;
-    g.grasp_depth = 0.02;
-    return g;
+    return testing::top_down_grasp(centre, spread);
   }
 
   // Executes `g` (and lifts when the truth says held), judges the signals, and

@@ -1,4 +1,5 @@
-// A tiny catalogue of test solids written to a temporary file.
+// What the robot_sim tests share: a tiny catalogue of test solids written to a
+// temporary file, and a top-down grasp.
 #ifndef CHECKOUT_TESTS_ROBOT_SIM_TEST_ITEMS_H_
 #define CHECKOUT_TESTS_ROBOT_SIM_TEST_ITEMS_H_
 
@@ -6,20 +7,44 @@
 #include <fstream>
 #include <string>
 
+#include <Eigen/Geometry>
+
+#include "sim_robot.h"
+
 namespace checkout::robot_sim::testing {
 
-/// Writes a catalogue with "kilo_box" (1 kg, mu 0.5, 6 cm cube) and "small_box"
-/// (0.1 kg, mu 0.6, 30 x 50 x 40 mm) and returns its path.
-inline std::string write_test_items() {
-  const auto path = std::filesystem::temp_directory_path() / "robot_sim_test_items.json";
-  std::ofstream(path) << R"({"items": [
+/// "kilo_box" (1 kg, mu 0.5, 6 cm cube) and "small_box" (0.1 kg, mu 0.6,
+/// 30 x 50 x 40 mm), as entries of a catalogue's "items" array.
+inline constexpr const char* kTestBoxes = R"(
     {"name": "kilo_box", "shape": "box", "size_m": [0.06, 0.06, 0.06], "mass_kg": 1.0,
      "friction": 0.5, "color_rgb": [200, 200, 200], "gtin": "4006381333931", "symbology": "EAN-13",
      "label": {"face": "+x", "module_mm": 0.33, "bar_height_mm": 20}, "price_cents": 100},
     {"name": "small_box", "shape": "box", "size_m": [0.03, 0.05, 0.04], "mass_kg": 0.1,
      "friction": 0.6, "color_rgb": [200, 100, 100], "gtin": "036000291452", "symbology": "UPC-A",
-     "label": {"face": "+y", "module_mm": 0.33, "bar_height_mm": 20}, "price_cents": 100}]})";
+     "label": {"face": "+y", "module_mm": 0.33, "bar_height_mm": 20}, "price_cents": 100})";
+
+/// Writes a catalogue of the test boxes plus `extra_items` (more entries, each
+/// starting with a comma) to `file_name` in the temporary folder; returns its path.
+inline std::string write_test_items(const std::string& extra_items = "",
+                                    const std::string& file_name = "robot_sim_test_items.json") {
+  const auto path = std::filesystem::temp_directory_path() / file_name;
+  std::ofstream(path) << R"({"items": [)" << kTestBoxes << extra_items << "]}";
   return path.string();
+}
+
+/// Top-down grasp (approach -z) at `centre`, closing along base y.
+inline GraspCommand top_down_grasp(const Eigen::Vector3d& centre, double spread,
+                                   double depth = 0.02) {
+  GraspCommand g;
+  Eigen::Matrix3d r;
+  r.col(0) = -Eigen::Vector3d::UnitZ();
+  r.col(1) = Eigen::Vector3d::UnitY();
+  r.col(2) = r.col(0).cross(r.col(1));
+  g.pose.linear() = r;
+  g.pose.translation() = centre;
+  g.spread = spread;
+  g.grasp_depth = depth;
+  return g;
 }
 
 }  // namespace checkout::robot_sim::testing
