@@ -5,6 +5,8 @@
 #include <set>
 #include <sstream>
 
+#include "http/response_cache.h"
+
 namespace checkout::app {
 using nlohmann::json;
 
@@ -88,13 +90,8 @@ ApiAdapter::ApiAdapter(ledger::Ledger& ledger, runner::LaneManager& lanes, runne
       version_(std::move(version)) {}
 
 std::string ApiAdapter::request_hash(const json& body) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char ch : body.dump()) {
-    h ^= ch;
-    h *= 1099511628211ull;
-  }
   std::ostringstream s;
-  s << std::hex << h;
+  s << std::hex << http::fnv1a(body.dump());
   return s.str();
 }
 

@@ -4,14 +4,18 @@
 
 namespace checkout::http {
 
-std::string entity_tag(const std::string& body) {
+std::uint64_t fnv1a(std::string_view bytes) {
   std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char ch : body) {
+  for (unsigned char ch : bytes) {
     h ^= ch;
     h *= 1099511628211ull;
   }
+  return h;
+}
+
+std::string entity_tag(const std::string& body) {
   char tag[20];
-  std::snprintf(tag, sizeof tag, "\"%016llx\"", static_cast<unsigned long long>(h));
+  std::snprintf(tag, sizeof tag, "\"%016llx\"", static_cast<unsigned long long>(fnv1a(body)));
   return tag;
 }
 

@@ -2,13 +2,14 @@
 
 /// @file
 /// Bodies of GET responses kept while the data under them is unchanged
-/// (internal to checkout_http).
+/// (checkout_http; fnv1a also fingerprints request bodies in the app).
 
 #include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 #include "http/lru_map.h"
 
@@ -19,6 +20,10 @@ struct TaggedBody {
   std::string body;
   std::string etag;  ///< quoted, e.g. "\"3f2a...\""
 };
+
+/// FNV-1a (64 bit) of `bytes`: a fast, stable hash (the same on every build and
+/// machine), for tags and request fingerprints, not for security.
+std::uint64_t fnv1a(std::string_view bytes);
 
 /// The tag of a body: FNV-1a (64 bit) of its bytes, quoted. It changes exactly
 /// when the representation does (new data, or another server's JSON shape).
