@@ -26,12 +26,30 @@ namespace bhttp = beast::http;
 namespace websocket = beast::websocket;
 using tcp = asio::ip::tcp;
 
-/// Beast's stream timeouts apply to async operations only: a synchronous read
-/// needs the kernel's receive timeout, or a test could block forever.
+/// Bounds raw ::send / ::recv calls on `s`'s native handle. It does NOT bound
+/// Asio's synchronous reads and writes (after EAGAIN they poll without a
+/// timeout): use run_with_timeout for those.
 inline void set_socket_timeout(tcp::socket& s, std::chrono::milliseconds t) {
   timeval tv{static_cast<time_t>(t.count() / 1000), static_cast<suseconds_t>((t.count() % 1000) * 1000)};
   ::setsockopt(s.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   ::setsockopt(s.native_handle(), SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+}
+
+/// Runs one async operation on `ioc` to its end under `stream`'s timeout and
+/// returns its error (beast::error::timeout when the time ran out; the stream
+/// is closed then). Every read and write here goes through this: a kernel
+/// SO_RCVTIMEO does not bound Asio's synchronous reads (after EAGAIN they poll
+/// without a timeout), so a test or the kill test could block for ever.
+template <class Start>
+beast::error_code run_with_timeout(asio::io_context& ioc, beast::tcp_stream& stream,
+                                   std::chrono::milliseconds timeout, Start start) {
+  beast::error_code ec = asio::error::would_block;
+  stream.expires_after(timeout);
+  start([&ec](beast::error_code e, std::size_t) { ec = e; });
+  ioc.restart();
+  ioc.run();
+  stream.expires_never();
+  return ec;
 }
 
 /// A received response.
@@ -59,7 +77,6 @@ class Client {
   explicit Client(tcp::endpoint ep, std::chrono::milliseconds timeout = std::chrono::seconds(10))
       : stream_(ioc_), timeout_(timeout), ep_(ep) {
     stream_.connect(ep);
-    set_socket_timeout(stream_.socket(), timeout_);
   }
 
   Reply request(bhttp::verb method, const std::string& target, const std::string& token = "",
@@ -73,7 +90,9 @@ class Client {
       req.body() = body;
     }
     req.prepare_payload();
-    bhttp::write(stream_, req);
+    const beast::error_code ec = run_with_timeout(
+        ioc_, stream_, timeout_, [&](auto done) { bhttp::async_write(stream_, req, done); });
+    if (ec) throw beast::system_error(ec, "writing " + target);
     return read();
   }
 
@@ -83,14 +102,20 @@ class Client {
 
   /// Sends raw bytes (for malformed requests).
   void send_raw(const std::string& bytes) {
-    asio::write(stream_.socket(), asio::buffer(bytes));
+    const beast::error_code ec = run_with_timeout(ioc_, stream_, timeout_, [&](auto done) {
+      asio::async_write(stream_, asio::buffer(bytes), done);
+    });
+    if (ec) throw beast::system_error(ec, "sending raw bytes");
   }
 
   /// Reads one response (throws on EOF / timeout).
   Reply read() {
     bhttp::response_parser<bhttp::string_body> parser;
     parser.body_limit(64 * 1024 * 1024);
-    bhttp::read(stream_, buffer_, parser);
+    const beast::error_code ec = run_with_timeout(ioc_, stream_, timeout_, [&](auto done) {
+      bhttp::async_read(stream_, buffer_, parser, done);
+    });
+    if (ec) throw beast::system_error(ec, "reading a response");
     auto res = parser.release();
     Reply r;
     r.status = res.result_int();
@@ -102,9 +127,10 @@ class Client {
 
   /// True once the server has closed the connection (reads EOF).
   bool closed_by_server() {
-    beast::error_code ec;
     char c;
-    stream_.socket().read_some(asio::buffer(&c, 1), ec);
+    const beast::error_code ec = run_with_timeout(ioc_, stream_, timeout_, [&](auto done) {
+      stream_.async_read_some(asio::buffer(&c, 1), done);
+    });
     return ec == asio::error::eof || ec == asio::error::connection_reset;
   }
 
@@ -149,16 +175,14 @@ class WsClient {
       return;
     }
     beast::get_lowest_layer(ws_).expires_never();
-    set_socket_timeout(beast::get_lowest_layer(ws_).socket(), std::chrono::seconds(10));
   }
 
   /// The next message as JSON, or nullopt when the server closed the stream
   /// (close_code then says why) or nothing came within `timeout`.
   std::optional<nlohmann::json> next(std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
     beast::flat_buffer buf;
-    beast::error_code ec;
-    set_socket_timeout(beast::get_lowest_layer(ws_).socket(), timeout);
-    ws_.read(buf, ec);
+    const beast::error_code ec = run_with_timeout(ioc_, beast::get_lowest_layer(ws_), timeout,
+                                                  [&](auto done) { ws_.async_read(buf, done); });
     if (ec) {
       if (ec == websocket::error::closed) close_code = static_cast<int>(ws_.reason().code);
       else error = ec.message();
