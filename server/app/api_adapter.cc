@@ -244,12 +244,13 @@ std::vector<http::PluginInfo> ApiAdapter::plugins() {
   std::vector<http::PluginInfo> out;
   std::set<std::string> seen;
   for (const auto& p : lanes_.plugins()) {
-    out.push_back({p.name, p.kind, p.version, p.file, p.loaded, p.error});
+    out.push_back({p.name, p.kind, p.version, p.file, p.loaded, p.error, p.process});
     seen.insert(p.name);
   }
   // Plugins installed but not used by any lane, from their manifests.
   for (const auto& m : host_.list())
-    if (!seen.count(m.name)) out.push_back({m.name, m.kind, m.version, m.library.string(), false, ""});
+    if (!seen.count(m.name))
+      out.push_back({m.name, m.kind, m.version, m.library.string(), false, "", ""});
   return out;
 }
 

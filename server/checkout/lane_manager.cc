@@ -78,7 +78,8 @@ LaneManager::LaneManager(ledger::Ledger& ledger, EventBus& bus, const host::Plug
           const auto path = host.find(choice.name, kind);
           auto adopt = [&](auto p) {
             loaded.push_back(LoadedPlugin{p->name(), std::string(host::kind_name(kind)),
-                                          p->version(), p->library().string(), "", true});
+                                          p->version(), p->library().string(), "", true,
+                                          "isolated"});
             out = std::move(p);
           };
           const std::string cfg = choice.config.dump();
@@ -90,7 +91,8 @@ LaneManager::LaneManager(ledger::Ledger& ledger, EventBus& bus, const host::Plug
             adopt(std::make_unique<host::IsolatedBarcodeReader>(path, cfg, o));
         } catch (const std::exception& e) {
           loaded.push_back(LoadedPlugin{choice.name, std::string(host::kind_name(kind)), "", "",
-                                        e.what(), false});
+                                        e.what(), false,
+                                        choice.isolated ? "isolated" : "in_process"});
           if (error.empty()) error = e.what();
         }
       };
@@ -443,7 +445,8 @@ std::vector<LoadedPlugin> LaneManager::plugins() const {
     std::lock_guard g(l->mu);
     for (const auto& p : l->plugins) {
       bool seen = false;
-      for (const auto& o : out) seen = seen || (o.name == p.name && o.kind == p.kind);
+      for (const auto& o : out)
+        seen = seen || (o.name == p.name && o.kind == p.kind && o.process == p.process);
       if (!seen) out.push_back(p);
     }
   }

@@ -51,6 +51,8 @@ struct LaneStatus {
 struct LoadedPlugin {
   std::string name, kind, version, file, error;
   bool loaded = false;
+  /// Where its calls run: "in_process" or "isolated" (a checkout-plugin-worker).
+  std::string process = "in_process";
 };
 
 struct StartOutcome {

@@ -216,6 +216,8 @@ struct PluginInfo {
   std::string file;
   bool loaded = false;
   std::string error;            ///< why it did not load, else empty
+  /// "in_process" | "isolated" (its own worker process); empty when no lane uses it.
+  std::string process;
 };
 
 /// GET /v1/health: 200 when ledger_ok and no problems, else 503.

@@ -125,8 +125,13 @@ json to_json(const Lane& l) {
 }
 
 json to_json(const PluginInfo& p) {
-  return {{"name", p.name}, {"kind", p.kind},     {"version", p.version},
-          {"file", p.file}, {"loaded", p.loaded}, {"error", p.error}};
+  return {{"name", p.name},
+          {"kind", p.kind},
+          {"version", p.version},
+          {"file", p.file},
+          {"loaded", p.loaded},
+          {"error", p.error},
+          {"process", p.process.empty() ? json(nullptr) : json(p.process)}};
 }
 
 json to_json(const Health& h) {

@@ -102,12 +102,16 @@ json schemas() {
                       {"current_checkout", nullable(str())},
                       {"message", str()},
                       {"stream", str()}});
-  s["Plugin"] = object({{"name", str()},
-                        {"kind", {{"type", "string"}, {"enum", {"grasp_planner", "barcode_reader", "robot_driver"}}}},
-                        {"version", str()},
-                        {"file", str()},
-                        {"loaded", boolean()},
-                        {"error", str()}});
+  s["Plugin"] =
+      object({{"name", str()},
+              {"kind",
+               {{"type", "string"}, {"enum", {"grasp_planner", "barcode_reader", "robot_driver"}}}},
+              {"version", str()},
+              {"file", str()},
+              {"loaded", boolean()},
+              {"error", str()},
+              // Where its calls run; null when no lane uses it.
+              {"process", nullable({{"type", "string"}, {"enum", {"in_process", "isolated"}}})}});
   s["Health"] = object({{"status", {{"type", "string"}, {"enum", {"ok", "degraded"}}}},
                         {"version", str()},
                         {"ledger", object({{"ok", boolean()}, {"writable", boolean()}, {"message", str()}})},

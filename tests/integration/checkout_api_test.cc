@@ -3,6 +3,8 @@
 // auth, bad requests, stream resume, crash recovery, graceful stop.
 
 #include <future>
+#include <map>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -196,6 +198,23 @@ TEST(Checkoutd, TokensAndRoles) {
   EXPECT_EQ(c.get("/v1/health").status, 200u);
   WsClient ws(s.proc.endpoint, "/v1/lanes/lane-1/stream");
   EXPECT_EQ(ws.handshake_status, 401u);
+}
+
+TEST(Checkoutd, PluginListSaysWhereEachPluginRuns) {
+  Server s;
+  Client c = s.client();
+  // Lanes load their plugins on their own threads; a finished checkout means loaded.
+  const Reply r = start(c, {{"lane", "lane-1"}}, "where-1");
+  ASSERT_EQ(r.status, 202u) << r.body;
+  wait_state(c, r.json()["id"], {"completed", "aborted", "needs_attention"});
+  // The defaults: driver and planner isolated, the reader in checkoutd.
+  const json plugins = c.get("/v1/plugins", kReadToken).json()["plugins"];
+  std::map<std::string, std::string> process;
+  for (const json& p : plugins)
+    if (p["loaded"] == true) process[p["kind"]] = p["process"];
+  EXPECT_EQ(process["robot_driver"], "isolated") << plugins.dump();
+  EXPECT_EQ(process["grasp_planner"], "isolated") << plugins.dump();
+  EXPECT_EQ(process["barcode_reader"], "in_process") << plugins.dump();
 }
 
 TEST(Checkoutd, OversizeAndMalformedRequestsAreProblemsAndTheServerServes) {

@@ -121,6 +121,24 @@ TEST_P(Misbehaving, EachCheckoutNeedsAttentionWhileAnotherLaneCompletesAndHealth
   ASSERT_EQ(again.status, 202u) << again.body;
   EXPECT_EQ(wait_state(c, again.json()["id"], {"completed", "aborted", "needs_attention"})["state"],
             "completed");
+  // /v1/plugins says where each plugin runs: the barcode reader was configured
+  // isolated on every lane, the misbehaving role's fake is isolated too.
+  int readers = 0, readers_isolated = 0;
+  bool misbehaving_listed = false;
+  const json plugins = c.get("/v1/plugins", kReadToken).json()["plugins"];
+  for (const json& pl : plugins) {
+    if (pl["process"].is_null()) continue;  // installed, used by no lane
+    if (pl["kind"] == "barcode_reader") {
+      readers++;
+      readers_isolated += pl["process"] == "isolated";
+    }
+    misbehaving_listed |= pl["kind"] == e.role &&
+                          pl["name"] == misbehaving(e.role, e.op, "crash")["name"] &&
+                          pl["process"] == "isolated" && pl["loaded"] == true;
+  }
+  EXPECT_GE(readers, 1) << plugins.dump();
+  EXPECT_EQ(readers_isolated, readers) << plugins.dump();
+  EXPECT_TRUE(misbehaving_listed) << plugins.dump();
   done = true;
   prober.join();
   EXPECT_GT(health_ok.load(), 0);
