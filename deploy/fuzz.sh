@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of tests/fuzz (clang, ASan + UBSan) and runs each
-# for a given time, one after another, under nice.
+# for a given time, one after another, under nice (CHECKOUT_FUZZ_NICE, default 10).
 #
-#   deploy/fuzz.sh TARGET|all SECONDS
+#   deploy/fuzz.sh TARGET|all SECONDS [RUNS]
 #
+# RUNS (optional): stop a target after that many executions (libFuzzer -runs),
+# whichever of the two limits comes first.
 # TARGET: http_request_fuzz, config_fuzz, frame_io_fuzz, worker_protocol_fuzz,
 # gs1_fuzz. Corpora grow in $CHECKOUT_FUZZ_CORPUS (default build-fuzz/corpus/TARGET,
 # seeded by fuzz_make_seeds and, for frames, ../shared/data's small PCD/PNG/TIFF
@@ -14,8 +16,9 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${CHECKOUT_FUZZ_BUILD_DIR:-$root/build-fuzz}"
-target="${1:?usage: deploy/fuzz.sh TARGET|all SECONDS}"
-seconds="${2:?usage: deploy/fuzz.sh TARGET|all SECONDS}"
+target="${1:?usage: deploy/fuzz.sh TARGET|all SECONDS [RUNS]}"
+seconds="${2:?usage: deploy/fuzz.sh TARGET|all SECONDS [RUNS]}"
+runs="${3:--1}"
 all=(http_request_fuzz config_fuzz frame_io_fuzz worker_protocol_fuzz gs1_fuzz)
 if [ "$target" = all ]; then targets=("${all[@]}"); else targets=("$target"); fi
 
@@ -59,10 +62,15 @@ for t in "${targets[@]}"; do
     done < <(tail -n +2 "$shared/barcodes/manifest.tsv")
     extra+=("$build/seeds-shared/$t")
   fi
+  # http_request_fuzz keeps one server context over 256 inputs and config_fuzz
+  # parses into process-wide state, so every input looks like a leak to
+  # libFuzzer's per-input check, which then scans the heap (4x slower). Leaks
+  # there are found by ASan's check at exit instead.
+  case "$t" in http_request_fuzz|config_fuzz) extra_flags=(-detect_leaks=0);; *) extra_flags=();; esac
   log="$build/findings/$t.log"
   echo "== $t: ${seconds}s"
-  (cd "$findings" && nice -n 10 "$build/fuzz/$t" "$corpus" "$build/seeds/$t" "${extra[@]}" \
-      -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+  (cd "$findings" && nice -n "${CHECKOUT_FUZZ_NICE:-10}" "$build/fuzz/$t" "$corpus" "$build/seeds/$t" "${extra[@]}" \
+      -max_total_time="$seconds" -runs="$runs" "${extra_flags[@]}" -max_len=65536 -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
       -artifact_prefix="$findings/" >"$log" 2>&1) || true
   execs=$(grep -m1 'stat::number_of_executed_units' "$log" | awk '{print $2}')
   crashes=$(find "$findings" -maxdepth 1 -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l)

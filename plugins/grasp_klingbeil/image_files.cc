@@ -32,7 +32,9 @@ void png_error_fn(png_structp png, png_const_charp msg) {
 void png_warning_fn(png_structp, png_const_charp) {}
 
 // Fills `img` from an open PNG; returns an empty string or what was wrong.
-// Only trivially destructible locals live across setjmp here.
+// Only trivially destructible locals live across setjmp here, and the one set
+// after it is volatile: a longjmp may restore a non-volatile local's stale value
+// (the fuzzer found `rows` leaked on a truncated image that way).
 std::string read_png(FILE* f, GrayImage* img) {
   PngError err;
   png_structp png =
@@ -43,7 +45,7 @@ std::string read_png(FILE* f, GrayImage* img) {
     png_destroy_read_struct(&png, nullptr, nullptr);
     return "out of memory";
   }
-  std::vector<png_bytep>* rows = nullptr;
+  std::vector<png_bytep>* volatile rows = nullptr;
   if (setjmp(png_jmpbuf(png))) {
     delete rows;
     png_destroy_read_struct(&png, &info, nullptr);

@@ -95,8 +95,9 @@ PcdCloud read_pcd(const std::string& path) {
   }
   if (data.empty() || fields.empty() || width <= 0 || height <= 0)
     fail(path, "not a PCD file (no FIELDS, WIDTH, HEIGHT or DATA)");
-  if (points >= 0 && points != width * height) fail(path, "PCD header: POINTS is not WIDTH*HEIGHT");
+  // The size bound first: WIDTH * HEIGHT of two huge values overflows (found by frame_io_fuzz).
   if (width > 10000 || height > 10000) fail(path, "PCD is larger than 10000 px per side");
+  if (points >= 0 && points != width * height) fail(path, "PCD header: POINTS is not WIDTH*HEIGHT");
   size_t point_bytes = 0;
   int column = 0;
   for (Field& fd : fields) {

@@ -32,13 +32,16 @@ function(checkout_add_fuzz name)
 endfunction()
 
 set(http ${CMAKE_SOURCE_DIR}/server/http)
+# checkout_http has no dependency beyond Boost and nlohmann-json, so the fuzz build
+# links the library itself (compiled with the fuzz flags like everything there):
+# a list of its sources here went stale once already.
 checkout_add_fuzz(http_request_fuzz SOURCES http_request_fuzz.cc LIBS checkout_http
-  FUZZ_SOURCES ${http}/api_backend.cc ${http}/api_routes.cc ${http}/auth.cc ${http}/json_codec.cc
-               ${http}/metrics.cc ${http}/openapi.cc ${http}/problem.cc ${http}/router.cc
-               ${http}/server_context.cc ${http}/static_files.cc
-  FUZZ_LIBS Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+  FUZZ_LIBS checkout_http)
 checkout_add_fuzz(config_fuzz SOURCES config_fuzz.cc LIBS checkout_app
   FUZZ_SOURCES ${CMAKE_SOURCE_DIR}/server/app/config.cc ${http}/auth.cc
+               ${CMAKE_SOURCE_DIR}/server/checkout/grasp_signals.cc
+               ${CMAKE_SOURCE_DIR}/server/checkout/table_check.cc
+               ${CMAKE_SOURCE_DIR}/server/replication/settings.cc
   FUZZ_LIBS Boost::boost nlohmann_json::nlohmann_json Eigen3::Eigen)
 if(CHECKOUT_FUZZ)
   target_compile_definitions(config_fuzz PRIVATE CHECKOUT_VERSION="${PROJECT_VERSION}")
