@@ -408,7 +408,7 @@ Invocation parse_command_line(int argc, const char* const* argv) {
     json j;
     try {
       j = json::parse(in);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // also out_of_range: a number beyond double (config_fuzz)
       throw ConfigError("config " + file + ": not valid JSON: " + e.what());
     }
     apply_config_json(c, j, "config " + file);

@@ -123,6 +123,15 @@ TEST(Config, AFlagValueThatIsNotUtf8IsNamed) {
   EXPECT_THAT(error_of({"--currency", "EU\xff"}), HasSubstr("--currency: value is not valid UTF-8"));
 }
 
+// tests/fuzz/config_fuzz: a number beyond a double is nlohmann's out_of_range,
+// not a parse_error; it escaped parse_command_line and aborted checkoutd.
+TEST(Config, AConfigFileWithANumberBeyondADoubleIsNamed) {
+  ledger::testing::TempDir dir;
+  std::ofstream(dir / "big.json") << R"({"lanes": 17e5454})";
+  EXPECT_THAT(error_of({"--config", (dir / "big.json").string()}),
+              HasSubstr("big.json: not valid JSON"));
+}
+
 TEST(Config, TokensFromFlagsKeepColonsInTheSecret) {
   const auto inv = parse({"--token", "pos-1:pos:abc:def:0123456789abcdef"});
   ASSERT_EQ(inv.config.tokens.size(), 1u);
