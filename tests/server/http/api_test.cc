@@ -282,6 +282,7 @@ TEST(Api, ArtifactsLanesPluginsAndStreamWithoutUpgrade) {
   EXPECT_EQ(lanes.json()["lanes"][0]["state"], "busy");
   EXPECT_EQ(lanes.json()["lanes"][0]["current_checkout"], id);
   EXPECT_EQ(c.get("/v1/plugins", kReadToken).json()["plugins"][0]["kind"], "grasp_planner");
+  EXPECT_EQ(c.get("/v1/plugins", kReadToken).json()["plugins"][0]["process"], "in_process");
   Reply s = c.get("/v1/checkouts/" + id + "/stream", kReadToken);
   EXPECT_EQ(s.status, 426u);
   EXPECT_EQ(s.problem(), "upgrade-required");

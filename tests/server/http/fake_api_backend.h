@@ -167,7 +167,7 @@ class FakeApiBackend : public ApiBackend {
 
   std::vector<PluginInfo> plugins() override {
     tick();
-    return {{"fake_grasp", "grasp_planner", "1.0", "libfake_grasp.so", true, ""}};
+    return {{"fake_grasp", "grasp_planner", "1.0", "libfake_grasp.so", true, "", "in_process"}};
   }
 
   std::optional<Artifact> artifact(const std::string& id, const std::string& name) override {
