@@ -15,7 +15,8 @@ add_library(grasp_klingbeil_core STATIC
   gripper_collision.cc
   planner.cc
   top_down_view.cc
-  support_plane.cc)
+  support_plane.cc
+  work_sharing.cc)
 target_include_directories(grasp_klingbeil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grasp_klingbeil_core
   PUBLIC Eigen3::Eigen

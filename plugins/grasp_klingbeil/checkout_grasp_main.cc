@@ -1,4 +1,6 @@
 // checkout-grasp: runs the grasp planner on a depth file and prints the grasps.
+#include <malloc.h>
+
 #include <charconv>
 #include <cstdio>
 #include <fstream>
@@ -102,6 +104,12 @@ const char* view_name(gk::GraspView v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Freed buffers (the cloud's, each stage's) stay in the heap for the next ones
+  // instead of going back to the kernel: a one-shot process otherwise first-touches
+  // every buffer afresh, and fresh pages cost more than the planning (issue 15:
+  // ~4 ms per MB on the 2-core test machine).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   try {
     const Args args = parse(argc, argv);
     gk::PlannerConfig config =

@@ -1,5 +1,11 @@
 #include "pcd_reader.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -20,6 +26,41 @@ struct Field {
   throw std::runtime_error(path + ": " + what);
 }
 
+// A whole file mapped read-only (empty files map to nothing).
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) fail(path, "cannot open file");
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) {
+      ::close(fd);
+      fail(path, "cannot stat file");
+    }
+    size_ = static_cast<size_t>(st.st_size);
+    if (size_ > 0) {
+      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+      if (p == MAP_FAILED) {
+        ::close(fd);
+        fail(path, "cannot map file");
+      }
+      data_ = static_cast<const uint8_t*>(p);
+    }
+    ::close(fd);
+  }
+  ~MappedFile() {
+    if (data_) ::munmap(const_cast<uint8_t*>(data_), size_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  const uint8_t* data() const { return data_; }
+  size_t size() const { return size_; }
+
+ private:
+  const uint8_t* data_ = nullptr;
+  size_t size_ = 0;
+};
+
 uint32_t read_u32(const uint8_t* p) {
   uint32_t v;
   std::memcpy(&v, p, 4);
@@ -28,14 +69,30 @@ uint32_t read_u32(const uint8_t* p) {
 
 }  // namespace
 
-bool lzf_decompress(const uint8_t* in, size_t in_size, uint8_t* out, size_t out_size) {
-  size_t ip = 0, op = 0;
+// The longest output of one LZF token (a back reference of 7 + 255 + 2 bytes),
+// and the farthest it reaches back.
+constexpr size_t kMaxToken = 264;
+constexpr size_t kMaxBack = 8192;
+
+bool lzf_decompress_stream(const uint8_t* in, size_t in_size, size_t out_size,
+                           const std::function<void(const uint8_t*, size_t, size_t)>& sink) {
+  constexpr size_t kWindow = size_t{1} << 16;
+  const std::unique_ptr<uint8_t[]> buf(new uint8_t[kWindow]);
+  size_t ip = 0, op = 0, base = 0;  // buf[0] holds output byte `base`
   while (ip < in_size) {
+    if (op + kMaxToken > kWindow) {
+      // Hand on all but the last kMaxBack bytes (rounded to 4-byte output offsets).
+      const size_t keep = kMaxBack + ((base + op - kMaxBack) & 3);
+      sink(buf.get(), base, op - keep);
+      std::memmove(buf.get(), buf.get() + op - keep, keep);
+      base += op - keep;
+      op = keep;
+    }
     const unsigned ctrl = in[ip++];
     if (ctrl < 32) {  // a literal run of ctrl + 1 bytes
       const size_t len = ctrl + 1;
-      if (ip + len > in_size || op + len > out_size) return false;
-      std::memcpy(out + op, in + ip, len);
+      if (ip + len > in_size || base + op + len > out_size) return false;
+      std::memcpy(buf.get() + op, in + ip, len);
       ip += len;
       op += len;
     } else {  // a back reference
@@ -48,16 +105,26 @@ bool lzf_decompress(const uint8_t* in, size_t in_size, uint8_t* out, size_t out_
       if (ip >= in_size) return false;
       back += in[ip++];
       len += 2;
-      if (back + 1 > op || op + len > out_size) return false;
-      const size_t ref = op - back - 1;
-      if (ref + len <= op)
-        std::memcpy(out + op, out + ref, len);
+      if (back + 1 > op || base + op + len > out_size) return false;
+      uint8_t* out = buf.get() + op;
+      const uint8_t* ref = out - back - 1;
+      if (back + 1 >= len)
+        std::memcpy(out, ref, len);
       else
-        for (size_t k = 0; k < len; ++k) out[op + k] = out[ref + k];  // overlapping: a repeat
+        for (size_t k = 0; k < len; ++k) out[k] = ref[k];  // overlapping: a repeat
       op += len;
     }
   }
-  return op == out_size;
+  if (base + op != out_size) return false;
+  sink(buf.get(), base, op);
+  return true;
+}
+
+bool lzf_decompress(const uint8_t* in, size_t in_size, uint8_t* out, size_t out_size) {
+  return lzf_decompress_stream(in, in_size, out_size,
+                               [&](const uint8_t* data, size_t offset, size_t len) {
+                                 std::memcpy(out + offset, data, len);
+                               });
 }
 
 PcdCloud read_pcd(const std::string& path) {
@@ -166,40 +233,80 @@ PcdCloud read_pcd(const std::string& path) {
     return out;
   }
 
-  // Not zero-filled: read or decompressed over in full (in a fresh process zero
-  // filling these ~8 MB first cost as much as decoding them).
+  // The file is mapped, not read into a buffer: its pages are the page cache's,
+  // while fresh memory costs more to first touch than decoding it (issue 15).
+  const std::streamoff data_start = f.tellg();
+  if (data_start < 0) fail(path, "PCD data is truncated");
+  const MappedFile file(path);
+  const size_t start = static_cast<size_t>(data_start);
+  const uint8_t* data_bytes = file.data() + std::min(start, file.size());
+  const size_t data_size = file.size() - std::min(start, file.size());
   const size_t raw_size = point_bytes * n;
-  const std::unique_ptr<uint8_t[]> raw(new uint8_t[raw_size]);
-  bool columns = false;  // binary_compressed stores each field's values together
+
+  // One field's first 4 bytes of point i (x, y, z, colour or label) into `out`.
+  enum Kind { kX, kY, kZ, kColour, kLabel };
+  auto store = [&](Kind kind, size_t i, const uint8_t* p) {
+    switch (kind) {
+      case kX:
+      case kY:
+      case kZ:
+        std::memcpy(&out.xyz[3 * i + kind], p, 4);
+        break;
+      case kColour:
+        set_colour(i, read_u32(p));
+        break;
+      case kLabel:
+        out.label[i] = read_u32(p);
+        break;
+    }
+  };
+  struct Wanted {
+    const Field* field;
+    Kind kind;
+  };
+  std::vector<Wanted> wanted = {{fx, kX}, {fy, kY}, {fz, kZ}};
+  if (fc) wanted.push_back({fc, kColour});
+  if (fl) wanted.push_back({fl, kLabel});
+
   if (data == "binary") {
-    f.read(reinterpret_cast<char*>(raw.get()), static_cast<std::streamsize>(raw_size));
-    if (static_cast<size_t>(f.gcount()) != raw_size) fail(path, "PCD data is truncated");
+    if (data_size < raw_size) fail(path, "PCD data is truncated");
+    for (size_t i = 0; i < n; ++i)
+      for (const Wanted& w : wanted)
+        store(w.kind, i, data_bytes + i * point_bytes + w.field->offset);
   } else if (data == "binary_compressed") {
-    uint8_t sizes[8];
-    f.read(reinterpret_cast<char*>(sizes), 8);
-    if (f.gcount() != 8) fail(path, "PCD data is truncated");
-    const uint32_t packed = read_u32(sizes), unpacked = read_u32(sizes + 4);
+    if (data_size < 8) fail(path, "PCD data is truncated");
+    const uint32_t packed = read_u32(data_bytes), unpacked = read_u32(data_bytes + 4);
     if (unpacked != raw_size) fail(path, "PCD compressed data has the wrong size");
-    const std::unique_ptr<uint8_t[]> comp(new uint8_t[packed]);
-    f.read(reinterpret_cast<char*>(comp.get()), packed);
-    if (static_cast<uint32_t>(f.gcount()) != packed) fail(path, "PCD data is truncated");
-    if (!lzf_decompress(comp.get(), packed, raw.get(), raw_size))
-      fail(path, "PCD compressed data is corrupt");
-    columns = true;
+    if (data_size - 8 < packed) fail(path, "PCD data is truncated");
+    // Each field's values are stored together (columns): field fd's column starts
+    // at byte fd.offset * n, with a stride of its size * count.
+    bool aligned = true;
+    for (const Wanted& w : wanted)
+      aligned = aligned && (w.field->offset * n) % 4 == 0 &&
+                (static_cast<size_t>(w.field->size) * w.field->count) % 4 == 0;
+    auto columns_into_out = [&](const uint8_t* piece, size_t offset, size_t len) {
+      for (const Wanted& w : wanted) {
+        const size_t stride = static_cast<size_t>(w.field->size) * w.field->count;
+        const size_t col = w.field->offset * n, col_end = col + stride * n;
+        const size_t a = std::max(offset, col), b = std::min(offset + len, col_end);
+        if (a >= b) continue;
+        // First point whose value starts in [a, b); with 4-aligned pieces and
+        // strides no value's first 4 bytes are split between pieces.
+        for (size_t i = (a - col + stride - 1) / stride; col + i * stride + 4 <= b; ++i)
+          store(w.kind, i, piece + (col + i * stride - offset));
+      }
+    };
+    bool ok;
+    if (aligned) {
+      ok = lzf_decompress_stream(data_bytes + 8, packed, raw_size, columns_into_out);
+    } else {
+      const std::unique_ptr<uint8_t[]> raw(new uint8_t[raw_size]);
+      ok = lzf_decompress(data_bytes + 8, packed, raw.get(), raw_size);
+      if (ok) columns_into_out(raw.get(), 0, raw_size);
+    }
+    if (!ok) fail(path, "PCD compressed data is corrupt");
   } else {
     fail(path, "PCD DATA '" + data + "' is not ascii, binary or binary_compressed");
-  }
-  // Byte address of field fd of point i.
-  auto at = [&](const Field& fd, size_t i) {
-    return columns ? raw.get() + fd.offset * n + i * static_cast<size_t>(fd.size) * fd.count
-                   : raw.get() + i * point_bytes + fd.offset;
-  };
-  for (size_t i = 0; i < n; ++i) {
-    std::memcpy(&out.xyz[3 * i], at(*fx, i), 4);
-    std::memcpy(&out.xyz[3 * i + 1], at(*fy, i), 4);
-    std::memcpy(&out.xyz[3 * i + 2], at(*fz, i), 4);
-    if (fc) set_colour(i, read_u32(at(*fc, i)));
-    if (fl) out.label[i] = read_u32(at(*fl, i));
   }
   return out;
 }

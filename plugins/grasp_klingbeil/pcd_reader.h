@@ -3,7 +3,9 @@
 #ifndef CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PCD_READER_H_
 #define CHECKOUT_PLUGINS_GRASP_KLINGBEIL_PCD_READER_H_
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,14 @@ PcdCloud read_pcd(const std::string& path);
 /// LZF decompression (the PCD binary_compressed codec).
 /// @returns false if `in` is corrupt or does not decompress to exactly out_size bytes.
 bool lzf_decompress(const uint8_t* in, size_t in_size, uint8_t* out, size_t out_size);
+
+/// The same, handing the output on in pieces through a 64 KiB window instead of
+/// one out_size buffer: sink(data, offset, length) receives output bytes
+/// [offset, offset + length), in order; every piece but the last starts and ends
+/// at a multiple of 4. Nothing is handed on past a corrupt token.
+/// @returns false if `in` is corrupt or does not decompress to exactly out_size bytes.
+bool lzf_decompress_stream(const uint8_t* in, size_t in_size, size_t out_size,
+                           const std::function<void(const uint8_t*, size_t, size_t)>& sink);
 
 }  // namespace checkout::grasp_klingbeil
 

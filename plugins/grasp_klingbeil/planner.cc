@@ -1,7 +1,6 @@
 #include "planner.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -17,6 +16,7 @@
 #include "robust_grasps.h"
 #include "surface_normals.h"
 #include "top_down_view.h"
+#include "work_sharing.h"
 
 namespace checkout::grasp_klingbeil {
 namespace {
@@ -35,19 +35,6 @@ void check_frame(const DepthFrameView& f) {
   const Intrinsics& k = f.intrinsics;
   if (!(k.fx > 0) || !(k.fy > 0) || !std::isfinite(k.cx) || !std::isfinite(k.cy))
     throw std::invalid_argument("depth frame intrinsics need fx, fy > 0 and finite cx, cy");
-}
-
-// Runs job(i) for i in [0, n) on `threads` threads (the caller's included).
-template <class Job>
-void parallel_for(int n, int threads, Job&& job) {
-  std::atomic<int> next{0};
-  auto worker = [&] {
-    for (int i = next++; i < n; i = next++) job(i);
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
 }
 
 // Where contacts may lie. Base frame = the frame the views' poses are given in
@@ -217,7 +204,8 @@ struct ViewResult {
 
 ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const ItemRegion& region,
                      const PlannerConfig& config,
-                     std::map<std::pair<int, int>, std::vector<SearchLines>>& lines_cache) {
+                     std::map<std::pair<int, int>, std::vector<SearchLines>>& lines_cache,
+                     WorkSharing& sharing) {
   const auto t_view = Clock::now();
   ViewResult res;
   PlanReport& rep = res.report;
@@ -261,7 +249,7 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
     for (double a : c.search_angles_deg) lines.emplace_back(img.width, img.height, a);
   }
   std::vector<AnglePlanarGrasps> planar(lines.size());
-  parallel_for(static_cast<int>(lines.size()), c.threads, [&](int a) {
+  sharing.parallel_for(static_cast<int>(lines.size()), c.threads, [&](int a) {
     planar[a] = find_planar_grasps(img, normals, edge_normals, lines[a], c);
   });
   for (size_t a = 0; a < planar.size(); ++a) {
@@ -275,8 +263,8 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   const int max_candidates = in.collision_free_first ? c.candidate_factor * c.top_n : c.top_n;
   // The base frame's up axis (the table normal) seen from this view.
   const Eigen::Vector3d table_normal = in.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
-  std::vector<RobustGrasp> robust = find_robust_grasps(img, planar, c, max_candidates, &st,
-                                                       in.pose_known ? &table_normal : nullptr);
+  std::vector<RobustGrasp> robust = find_robust_grasps(
+      img, planar, c, max_candidates, &st, in.pose_known ? &table_normal : nullptr, &sharing);
   rep.samples += st.samples;
   rep.no_partner += st.no_partner;
   rep.infeasible += st.infeasible;
@@ -437,9 +425,11 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
     return ok;
   };
 
-  // Both views on the plugin's threads at once: each gets half of them.
+  // Both views on the plugin's threads at once: each gets half of them, and the
+  // view done first lends its thread to the other's angle search and sampling.
   const bool parallel = top_down && camera && c.threads >= 2;
   const int view_threads = parallel ? std::max(1, c.threads / 2) : c.threads;
+  WorkSharing sharing(parallel ? 2 : 1);
   std::vector<ViewResult> results(2);
   auto run = [&](int which) {
     if (which == 0) {
@@ -456,7 +446,7 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
                          view_threads,
                          free_first,
                          false};
-      results[0] = plan_view(in, planning, region, c, lines_[0]);
+      results[0] = plan_view(in, planning, region, c, lines_[0], sharing);
     } else {
       const ViewInput in{nullptr,
                          td.depth.data(),
@@ -471,11 +461,13 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
                          view_threads,
                          free_first,
                          report_.plane_estimated};
-      results[1] = plan_view(in, planning, region, c, lines_[1]);
+      results[1] = plan_view(in, planning, region, c, lines_[1], sharing);
     }
   };
   if (parallel) {
-    // The worker touches report_'s render fields and results[1] only.
+    // The worker touches report_'s render fields and results[1] only. Each
+    // thread lends itself to the other's loops once its own view is done (or
+    // failed), so neither waits for a participant that never comes.
     std::exception_ptr failure;
     std::thread worker([&] {
       try {
@@ -483,14 +475,17 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
       } catch (...) {
         failure = std::current_exception();
       }
+      sharing.lend_until_all_done();
     });
+    std::exception_ptr own_failure;
     try {
       run(0);
     } catch (...) {
-      worker.join();
-      throw;
+      own_failure = std::current_exception();
     }
+    sharing.lend_until_all_done();
     worker.join();
+    if (own_failure) std::rethrow_exception(own_failure);
     if (failure) std::rethrow_exception(failure);
   } else {
     if (top_down && !render()) {

@@ -1,11 +1,9 @@
 #include "robust_grasps.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <numbers>
 #include <random>
-#include <thread>
 
 #include "paper_orientation.h"
 
@@ -238,7 +236,8 @@ bool distinct(const RobustGrasp& a, const RobustGrasp& b, const PlannerConfig& c
 std::vector<RobustGrasp> find_robust_grasps(const PlanningImage& img,
                                             const std::vector<AnglePlanarGrasps>& angles,
                                             const PlannerConfig& c, int max_count, SamplingStats* stats,
-                                            const Eigen::Vector3d* table_normal) {
+                                            const Eigen::Vector3d* table_normal,
+                                            WorkSharing* sharing) {
   SamplingStats total;
   std::vector<RobustGrasp> result;
   Sampler sampler(img, angles, c);
@@ -249,18 +248,11 @@ std::vector<RobustGrasp> find_robust_grasps(const PlanningImage& img,
   const int blocks = (c.iterations + kBlock - 1) / kBlock;
   std::vector<std::vector<Candidate>> found(blocks);
   std::vector<SamplingStats> block_stats(blocks);
-  std::atomic<int> next{0};
-  auto worker = [&] {
-    for (int b = next++; b < blocks; b = next++) {
-      const int n = std::min(kBlock, c.iterations - b * kBlock);
-      sampler.run_block(b, n, &found[b], &block_stats[b]);
-    }
-  };
-  const int workers = std::min(c.threads, blocks);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < workers; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  WorkSharing own;
+  (sharing ? *sharing : own).parallel_for(blocks, c.threads, [&](int b) {
+    const int n = std::min(kBlock, c.iterations - b * kBlock);
+    sampler.run_block(b, n, &found[b], &block_stats[b]);
+  });
 
   std::vector<Candidate> all;
   for (int b = 0; b < blocks; ++b) {

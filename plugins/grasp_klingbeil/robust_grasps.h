@@ -12,6 +12,7 @@
 #include "planar_grasps.h"
 #include "planner_config.h"
 #include "planning_image.h"
+#include "work_sharing.h"
 
 namespace checkout::grasp_klingbeil {
 
@@ -44,12 +45,15 @@ struct SamplingStats {
 /// Distinct: centres at least distinct_distance apart, or closing axes at least
 /// distinct_angle_deg apart. With `table_normal` (unit, camera frame; nullptr =
 /// unknown) grasps whose closing axis is within max_closing_tilt_deg of the table
-/// plane come first, J_G order within each group.
+/// plane come first, J_G order within each group. The sampling blocks run on
+/// config.threads threads and on any thread lending itself through `sharing`
+/// (nullptr = none).
 std::vector<RobustGrasp> find_robust_grasps(const PlanningImage& image,
                                             const std::vector<AnglePlanarGrasps>& angles,
                                             const PlannerConfig& config, int max_count,
                                             SamplingStats* stats,
-                                            const Eigen::Vector3d* table_normal = nullptr);
+                                            const Eigen::Vector3d* table_normal = nullptr,
+                                            WorkSharing* sharing = nullptr);
 
 }  // namespace checkout::grasp_klingbeil
 

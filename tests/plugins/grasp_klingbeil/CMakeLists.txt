@@ -38,3 +38,12 @@ endif()
 checkout_add_test(grasp_klingbeil_paper_orientation_test
   SOURCES paper_orientation_test.cc
   LIBS grasp_klingbeil_core)
+
+checkout_add_test(grasp_klingbeil_work_sharing_test
+  SOURCES work_sharing_test.cc
+  LIBS grasp_klingbeil_core)
+
+checkout_add_test(grasp_klingbeil_pcd_reader_test
+  SOURCES pcd_reader_test.cc
+  LIBS grasp_klingbeil_io pcl_common pcl_io)
+target_include_directories(grasp_klingbeil_pcd_reader_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
