@@ -37,6 +37,12 @@ if [ -x "$build/bench/grasp_klingbeil_bench" ]; then
   plan=$("$build/bench/grasp_klingbeil_bench" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
     --benchmark_filter='PlanWithPose/both/2' 2>/dev/null | grep _median || true)
   add_row "plan with pose, both views, 2 threads (ms)" "$(awk '{print $2}' <<<"$plan" | head -1)" "<= 30" "load $l"
+  # The same on a DEV frame without a pose: the table found in it, both views (issue 12).
+  l=$(load)
+  dev=$("$build/bench/grasp_klingbeil_bench" --benchmark_repetitions=7 --benchmark_report_aggregates_only=true \
+    --benchmark_filter='BM_Plan/downsample2' 2>/dev/null | grep _median || true)
+  add_row "plan on a DEV frame, no pose, 1 thread (ms)" "$(grep 'downsample2/1/' <<<"$dev" | awk '{print $2}')" "<= 30" "load $l"
+  add_row "plan on a DEV frame, no pose, 2 threads (ms)" "$(grep 'downsample2/2/' <<<"$dev" | awk '{print $2}')" "<= 30" "load $l"
 fi
 
 # 3. checkout-grasp as a whole process on a DEV cloud, 7 runs.

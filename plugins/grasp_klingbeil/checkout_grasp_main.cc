@@ -1,4 +1,5 @@
 // checkout-grasp: runs the grasp planner on a depth file and prints the grasps.
+#include <dlfcn.h>
 #include <malloc.h>
 
 #include <charconv>
@@ -12,7 +13,7 @@
 #include "cli_args.h"
 #include "frame_io.h"
 #include "grasp_json.h"
-#include "overlay.h"
+#include "overlay_module.h"
 #include "planner.h"
 
 namespace gk = checkout::grasp_klingbeil;
@@ -101,6 +102,21 @@ const char* view_name(gk::GraspView v) {
   return v == gk::GraspView::kTopDown ? "top_down" : "camera";
 }
 
+// Draws the overlay through the module, loaded only now: the tool itself does
+// not link OpenCV (issue 15: ~20 ms of loading in every process).
+void write_overlay(const std::string& path, const gk::LoadedFrame& frame,
+                   const std::vector<gk::Grasp>& grasps, const std::string& caption,
+                   const gk::PlanReport& report, const gk::PlannerConfig& config) {
+  void* module = dlopen(gk::kOverlayModule, RTLD_NOW | RTLD_LOCAL);
+  if (!module)
+    throw std::runtime_error(std::string("--png: cannot load the overlay module: ") + dlerror());
+  const auto draw = reinterpret_cast<gk::WriteOverlayFn>(dlsym(module, gk::kOverlaySymbol));
+  if (!draw)
+    throw std::runtime_error(std::string("--png: overlay module without its entry point: ") +
+                             dlerror());
+  draw(path, frame, grasps, caption, &report, &config);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -119,7 +135,8 @@ int main(int argc, char** argv) {
     if (args.seed) config.seed = *args.seed;
     if (args.workspace) config.workspace = *args.workspace;
     gk::Planner planner(config);
-    const gk::LoadedFrame frame = gk::load_frame(args.input, args.intrinsics);
+    // Colour only for the overlay's background.
+    const gk::LoadedFrame frame = gk::load_frame(args.input, args.intrinsics, !args.png.empty());
     gk::DepthFrameView view = frame.view();
     if (args.camera_pose) view.camera_pose = *args.camera_pose;
     const std::vector<gk::Grasp> grasps = planner.plan(view);
@@ -131,7 +148,7 @@ int main(int argc, char** argv) {
       if (!f) throw std::runtime_error(args.json + ": cannot write JSON");
     }
     if (!args.png.empty())
-      gk::write_overlay_png(args.png, frame, grasps, args.input, &rep, &planner.config());
+      write_overlay(args.png, frame, grasps, args.input, rep, planner.config());
 
     const char* frame_name = args.camera_pose ? "base frame" : "camera frame";
     if (args.camera_pose) {

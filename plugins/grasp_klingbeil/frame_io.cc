@@ -19,10 +19,10 @@ void check_size(const std::string& path, long width, long height) {
                      " (need 16..10000 px per side)");
 }
 
-LoadedFrame load_pcd(const std::string& path) {
+LoadedFrame load_pcd(const std::string& path, bool colour_and_labels) {
   PcdCloud cloud;
   try {
-    cloud = read_pcd(path);
+    cloud = read_pcd(path, colour_and_labels);
   } catch (const std::runtime_error& e) {
     throw FrameError(e.what());
   }
@@ -106,14 +106,15 @@ Intrinsics fit_intrinsics(const float* xyz, int width, int height) {
   return k;
 }
 
-LoadedFrame load_frame(const std::string& path, const std::optional<Intrinsics>& intrinsics) {
+LoadedFrame load_frame(const std::string& path, const std::optional<Intrinsics>& intrinsics,
+                       bool colour_and_labels) {
   if (!std::filesystem::exists(path)) throw FrameError(path + ": no such file");
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char ch) { return std::tolower(ch); });
   LoadedFrame f;
   if (ext == ".pcd") {
-    f = load_pcd(path);
+    f = load_pcd(path, colour_and_labels);
     if (intrinsics) {
       f.intrinsics = *intrinsics;
     } else {

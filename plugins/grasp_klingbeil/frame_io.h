@@ -33,9 +33,12 @@ struct FrameError : std::runtime_error {
 /// Reads `path`: .pcd by read_pcd (must be organized; without `intrinsics` they
 /// are fitted to the points), .png (16-bit, mm) or .tif/.tiff (16-bit mm or
 /// 32-bit float m) by read_gray_image, which need `intrinsics`.
+/// Without `colour_and_labels` a PCD's rgb and label fields are not read (rgb,
+/// label stay empty): a one-shot tool that draws nothing saves their first touch.
 /// @throws FrameError on a missing or unreadable file, an unorganized cloud, a
 ///   wrong size or pixel type, missing intrinsics, or no valid depth.
-LoadedFrame load_frame(const std::string& path, const std::optional<Intrinsics>& intrinsics);
+LoadedFrame load_frame(const std::string& path, const std::optional<Intrinsics>& intrinsics,
+                       bool colour_and_labels = true);
 
 /// Least-squares pinhole fit u = fx x/z + cx, v = fy y/z + cy over valid pixels.
 /// @throws FrameError when fewer than 100 pixels have depth.

@@ -127,7 +127,7 @@ bool lzf_decompress(const uint8_t* in, size_t in_size, uint8_t* out, size_t out_
                                });
 }
 
-PcdCloud read_pcd(const std::string& path) {
+PcdCloud read_pcd(const std::string& path, bool colour_and_label) {
   std::ifstream f(path, std::ios::binary);
   if (!f) fail(path, "cannot open file");
   std::vector<Field> fields;
@@ -187,8 +187,8 @@ PcdCloud read_pcd(const std::string& path) {
       fail(path, "PCD field " + fd->name + " is not a 4-byte float");
   const Field* fc = find("rgb") ? find("rgb") : find("rgba");
   const Field* fl = find("label");
-  if (fc && fc->size != 4) fc = nullptr;
-  if (fl && (fl->size != 4 || fl->type == 'F')) fl = nullptr;
+  if (fc && (fc->size != 4 || !colour_and_label)) fc = nullptr;
+  if (fl && (fl->size != 4 || fl->type == 'F' || !colour_and_label)) fl = nullptr;
 
   PcdCloud out;
   out.width = static_cast<int>(width);

@@ -23,7 +23,8 @@ struct PcdCloud {
 /// 0x00RRGGBB, float or unsigned); label an unsigned or signed integer of 4 bytes.
 /// @throws std::runtime_error naming the file and the problem (missing file,
 ///   malformed header, unsupported field type, truncated or corrupt data).
-PcdCloud read_pcd(const std::string& path);
+/// Without `colour_and_label` those fields are skipped (rgb, label stay empty).
+PcdCloud read_pcd(const std::string& path, bool colour_and_label = true);
 
 /// LZF decompression (the PCD binary_compressed codec).
 /// @returns false if `in` is corrupt or does not decompress to exactly out_size bytes.

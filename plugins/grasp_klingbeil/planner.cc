@@ -416,6 +416,8 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
                            frame.intrinsics, c, keep_ptr,
                            report_.plane_estimated ? c.top_down_max_view_angle_deg : 90.0);
       report_.top_down_pixels = td.seen_pixels;
+      report_.top_down_width = td.width;
+      report_.top_down_height = td.height;
     } catch (const std::invalid_argument& e) {
       if (!report_.plane_estimated) throw;
       ok = false;  // e.g. no points above the table's extent: the camera view remains
@@ -553,6 +555,7 @@ std::string Planner::last_report_json() const {
                      {"cpu", s.cpu_ms}};
   j["counts"] = {{"valid_pixels", report_.valid_pixels},
                  {"top_down_pixels", report_.top_down_pixels},
+                 {"top_down_size", {report_.top_down_width, report_.top_down_height}},
                  {"filled_pixels", report_.filled_pixels},
                  {"item_pixels", report_.item_pixels},
                  {"planar_per_angle", report_.planar_per_angle},

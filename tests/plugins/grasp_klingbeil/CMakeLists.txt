@@ -47,3 +47,10 @@ checkout_add_test(grasp_klingbeil_pcd_reader_test
   SOURCES pcd_reader_test.cc
   LIBS grasp_klingbeil_io pcl_common pcl_io)
 target_include_directories(grasp_klingbeil_pcd_reader_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
+checkout_add_test(grasp_klingbeil_overlay_module_test
+  SOURCES overlay_module_test.cc synthetic_frames.cc
+  LIBS grasp_klingbeil_draw ${CMAKE_DL_LIBS})
+target_compile_definitions(grasp_klingbeil_overlay_module_test PRIVATE
+  GRASP_KLINGBEIL_OVERLAY_MODULE="$<TARGET_FILE:grasp_klingbeil_overlay>")
+add_dependencies(grasp_klingbeil_overlay_module_test grasp_klingbeil_overlay)

@@ -80,7 +80,12 @@ TEST(GraspKlingbeilPcdReader, EveryFormatReadsAsPclWritesIt) {
     SCOPED_TRACE(name);
     pcl::PointCloud<pcl::PointXYZRGBL> back;
     ASSERT_EQ(pcl::io::loadPCDFile(temp(name).string(), back), 0);
-    expect_same(back, read_pcd(temp(name).string()));
+    const PcdCloud all = read_pcd(temp(name).string());
+    expect_same(back, all);
+    const PcdCloud depth_only = read_pcd(temp(name).string(), false);
+    EXPECT_TRUE(depth_only.rgb.empty());
+    EXPECT_TRUE(depth_only.label.empty());
+    EXPECT_TRUE(std::memcmp(depth_only.xyz.data(), all.xyz.data(), 4 * all.xyz.size()) == 0);
   }
   pcl::PointCloud<pcl::PointXYZRGBL> back;
   ASSERT_EQ(pcl::io::loadPCDFile(temp("a.pcd").string(), back), 0);
