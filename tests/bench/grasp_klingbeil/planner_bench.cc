@@ -40,14 +40,23 @@ void BM_Plan(benchmark::State& state, int downsample) {
     auto grasps = planner.plan(frame->view());
     benchmark::DoNotOptimize(grasps);
     const gk::StageTimes& t = planner.last_report().times;
+    sum.plane_ms += t.plane_ms;
+    sum.render_ms += t.render_ms;
     sum.prepare_ms += t.prepare_ms + t.densify_ms;
     sum.normals_ms += t.normals_ms;
     sum.planar_ms += t.planar_ms;
     sum.robust_ms += t.robust_ms;
     sum.collision_ms += t.collision_ms;
+    sum.camera_view_ms += t.camera_view_ms;
+    sum.top_down_view_ms += t.top_down_view_ms;
     sum.cpu_ms += t.cpu_ms;
   }
+  // No pose on a DEV frame: the table is found in it, then both views (issue 12).
   const double n = static_cast<double>(state.iterations());
+  state.counters["plane_ms"] = sum.plane_ms / n;
+  state.counters["render_ms"] = sum.render_ms / n;
+  state.counters["camera_view_ms"] = sum.camera_view_ms / n;
+  state.counters["top_down_view_ms"] = sum.top_down_view_ms / n;
   state.counters["prepare_densify_ms"] = sum.prepare_ms / n;
   state.counters["normals_ms"] = sum.normals_ms / n;
   state.counters["planar_ms"] = sum.planar_ms / n;
