@@ -79,8 +79,10 @@ TopDownView render_top_down(const float* xyz, int width, int height,
   }
   if (q.size() < 100) throw std::invalid_argument("top-down view: fewer than 100 points in range");
 
-  // The window's extent and height: exact quantiles, in one scratch buffer.
-  std::vector<float> scratch(q.size());
+  // The median range first: then its buffer is the scratch buffer of the
+  // window's extent and height (exact quantiles), not a second fresh one.
+  const double range = quantile(ranges, 0.5);
+  std::vector<float>& scratch = ranges;
   auto quantile_of = [&](int axis, double lo, double hi, double* a, double* b) {
     for (size_t i = 0; i < q.size(); ++i) scratch[i] = q[i][axis];
     *a = quantile(scratch, lo);
@@ -94,7 +96,6 @@ TopDownView render_top_down(const float* xyz, int width, int height,
   x1 += kMargin;
   y0 -= kMargin;
   y1 += kMargin;
-  const double range = quantile(ranges, 0.5);
   // q.z grows downward; the camera sits `range` above the median surface.
   const double cam_z = z_median - range;
   const double pitch = std::max({range / k.fx, (x1 - x0) / kMaxSide, (y1 - y0) / kMaxSide});
