@@ -487,6 +487,7 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
     }
     sharing.lend_until_all_done();
     worker.join();
+    report_.lent_jobs = sharing.lent_jobs();
     if (own_failure) std::rethrow_exception(own_failure);
     if (failure) std::rethrow_exception(failure);
   } else {
@@ -556,6 +557,7 @@ std::string Planner::last_report_json() const {
   j["counts"] = {{"valid_pixels", report_.valid_pixels},
                  {"top_down_pixels", report_.top_down_pixels},
                  {"top_down_size", {report_.top_down_width, report_.top_down_height}},
+                 {"lent_jobs", report_.lent_jobs},
                  {"filled_pixels", report_.filled_pixels},
                  {"item_pixels", report_.item_pixels},
                  {"planar_per_angle", report_.planar_per_angle},

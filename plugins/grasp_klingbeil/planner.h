@@ -84,6 +84,9 @@ struct PlanReport {
   int valid_pixels = 0;
   int top_down_pixels = 0;  ///< pixels of the top-down view that a real point reached
   int top_down_width = 0, top_down_height = 0;  ///< the top-down view's size (0 = none)
+  /// Angle-search and sampling jobs of one view run by the other view's thread
+  /// once that was done (threads >= 2, both views).
+  int lent_jobs = 0;
   int item_pixels = 0;      ///< planning pixels a contact may lie on (with a table or workspace)
   /// The table looked for in the frame (pose unknown); plane_estimated = it was
   /// found and planned with, as if it gave the pose.

@@ -69,12 +69,18 @@ void WorkSharing::lend_until_all_done() {
         break;
       }
     if (open) {
+      ++lent_;
       run(*open, index, lock);
       continue;
     }
     if (active_ == 0) return;
     changed_.wait(lock);
   }
+}
+
+int WorkSharing::lent_jobs() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return lent_;
 }
 
 }  // namespace checkout::grasp_klingbeil

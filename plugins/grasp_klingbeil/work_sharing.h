@@ -33,6 +33,9 @@ class WorkSharing {
   /// @pre called once per participant.
   void lend_until_all_done();
 
+  /// Jobs run by lending participants so far (for the plan's report).
+  int lent_jobs() const;
+
  private:
   struct Loop {
     int n = 0;
@@ -46,10 +49,11 @@ class WorkSharing {
   // Runs job `index` of `loop` with mutex_ released, then counts it done.
   void run(Loop& loop, int index, std::unique_lock<std::mutex>& lock);
 
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::condition_variable changed_;
   std::vector<Loop*> loops_;  // loops with jobs possibly left
   int active_;                // participants still on their own work
+  int lent_ = 0;              // jobs run in lend_until_all_done
 };
 
 }  // namespace checkout::grasp_klingbeil

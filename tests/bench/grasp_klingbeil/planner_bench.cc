@@ -36,9 +36,11 @@ void BM_Plan(benchmark::State& state, int downsample) {
   config.downsample = downsample;
   gk::Planner planner(config);
   gk::StageTimes sum;
+  double lent = 0;
   for (auto _ : state) {
     auto grasps = planner.plan(frame->view());
     benchmark::DoNotOptimize(grasps);
+    lent += planner.last_report().lent_jobs;
     const gk::StageTimes& t = planner.last_report().times;
     sum.plane_ms += t.plane_ms;
     sum.render_ms += t.render_ms;
@@ -63,6 +65,7 @@ void BM_Plan(benchmark::State& state, int downsample) {
   state.counters["robust_ms"] = sum.robust_ms / n;
   state.counters["collision_ms"] = sum.collision_ms / n;
   state.counters["process_cpu_ms"] = sum.cpu_ms / n;
+  state.counters["lent_jobs"] = lent / n;
 }
 
 // A 7 x 5 x 10 cm box from a head camera 43 deg off straight down (robot_sim's).
@@ -76,9 +79,11 @@ void BM_PlanWithPose(benchmark::State& state, const char* approach_view) {
   gk::DepthFrameView view = f.view();
   view.camera_pose = f.world_from_camera;
   gk::StageTimes sum;
+  double lent = 0;
   for (auto _ : state) {
     auto grasps = planner.plan(view);
     benchmark::DoNotOptimize(grasps);
+    lent += planner.last_report().lent_jobs;
     const gk::StageTimes& t = planner.last_report().times;
     sum.render_ms += t.render_ms;
     sum.prepare_ms += t.prepare_ms + t.densify_ms;
@@ -101,6 +106,8 @@ void BM_PlanWithPose(benchmark::State& state, const char* approach_view) {
   state.counters["camera_view_ms"] = sum.camera_view_ms / n;
   state.counters["top_down_view_ms"] = sum.top_down_view_ms / n;
   state.counters["process_cpu_ms"] = sum.cpu_ms / n;
+  // Jobs of one view run by the other view's thread (work sharing, 2 threads).
+  state.counters["lent_jobs"] = lent / n;
 }
 
 }  // namespace

@@ -54,6 +54,7 @@ TEST(WorkSharing, AParticipantDoneFirstRunsTheOthersJobs) {
   lender.join();
   EXPECT_FALSE(timed_out);
   EXPECT_NE(ran_on[0], ran_on[1]);
+  EXPECT_EQ(sharing.lent_jobs(), 1);
 }
 
 TEST(WorkSharing, AJobsExceptionReachesTheOwnerAfterAllJobs) {
