@@ -36,24 +36,36 @@ void BM_Plan(benchmark::State& state, int downsample) {
   config.downsample = downsample;
   gk::Planner planner(config);
   gk::StageTimes sum;
+  double lent = 0;
   for (auto _ : state) {
     auto grasps = planner.plan(frame->view());
     benchmark::DoNotOptimize(grasps);
+    lent += planner.last_report().lent_jobs;
     const gk::StageTimes& t = planner.last_report().times;
+    sum.plane_ms += t.plane_ms;
+    sum.render_ms += t.render_ms;
     sum.prepare_ms += t.prepare_ms + t.densify_ms;
     sum.normals_ms += t.normals_ms;
     sum.planar_ms += t.planar_ms;
     sum.robust_ms += t.robust_ms;
     sum.collision_ms += t.collision_ms;
+    sum.camera_view_ms += t.camera_view_ms;
+    sum.top_down_view_ms += t.top_down_view_ms;
     sum.cpu_ms += t.cpu_ms;
   }
+  // No pose on a DEV frame: the table is found in it, then both views (issue 12).
   const double n = static_cast<double>(state.iterations());
+  state.counters["plane_ms"] = sum.plane_ms / n;
+  state.counters["render_ms"] = sum.render_ms / n;
+  state.counters["camera_view_ms"] = sum.camera_view_ms / n;
+  state.counters["top_down_view_ms"] = sum.top_down_view_ms / n;
   state.counters["prepare_densify_ms"] = sum.prepare_ms / n;
   state.counters["normals_ms"] = sum.normals_ms / n;
   state.counters["planar_ms"] = sum.planar_ms / n;
   state.counters["robust_ms"] = sum.robust_ms / n;
   state.counters["collision_ms"] = sum.collision_ms / n;
   state.counters["process_cpu_ms"] = sum.cpu_ms / n;
+  state.counters["lent_jobs"] = lent / n;
 }
 
 // A 7 x 5 x 10 cm box from a head camera 43 deg off straight down (robot_sim's).
@@ -67,9 +79,11 @@ void BM_PlanWithPose(benchmark::State& state, const char* approach_view) {
   gk::DepthFrameView view = f.view();
   view.camera_pose = f.world_from_camera;
   gk::StageTimes sum;
+  double lent = 0;
   for (auto _ : state) {
     auto grasps = planner.plan(view);
     benchmark::DoNotOptimize(grasps);
+    lent += planner.last_report().lent_jobs;
     const gk::StageTimes& t = planner.last_report().times;
     sum.render_ms += t.render_ms;
     sum.prepare_ms += t.prepare_ms + t.densify_ms;
@@ -92,6 +106,8 @@ void BM_PlanWithPose(benchmark::State& state, const char* approach_view) {
   state.counters["camera_view_ms"] = sum.camera_view_ms / n;
   state.counters["top_down_view_ms"] = sum.top_down_view_ms / n;
   state.counters["process_cpu_ms"] = sum.cpu_ms / n;
+  // Jobs of one view run by the other view's thread (work sharing, 2 threads).
+  state.counters["lent_jobs"] = lent / n;
 }
 
 }  // namespace
