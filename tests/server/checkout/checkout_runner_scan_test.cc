@@ -7,6 +7,7 @@
 
 #include "checkout/checkout_runner.h"
 #include "server/ledger/ledger_test_util.h"
+#include "server/checkout/runner_rig.h"
 
 namespace checkout::runner {
 namespace {
@@ -19,42 +20,20 @@ const std::string kPills = "04006381333931";  // in the catalogue
 // The UPC-E plasters 00012345000065 are in the catalogue too.
 const std::string kUnknown = "00012345678905";
 
-struct Rig {
-  explicit Rig(const json& items)
-      : host({CHECKOUT_FAKE_PLUGIN_DIR}),
-        ledger(dir / "ledger.db"),
-        driver(host.load("fake_robot", CHECKOUT_KIND_ROBOT_DRIVER), json{{"items", items}}.dump()),
-        planner(host.load("fake_planner", CHECKOUT_KIND_GRASP_PLANNER), "{}"),
-        reader(host.load("fake_reader", CHECKOUT_KIND_BARCODE_READER), "{}"),
-        journal(ledger, &bus) {
-    RunnerConfig cfg;
-    cfg.wait_on_needs_attention = false;
-    cfg.max_regrasps = 1;
-    runner = std::make_unique<CheckoutRunner>(journal, RunnerPlugins{driver, planner, reader}, cfg);
+RunnerConfig scan_config() {
+  RunnerConfig cfg;
+  cfg.max_regrasps = 1;
+  return cfg;
+}
+
+// The shared rig with the three catalogue products and one regrasp per item.
+struct Rig : testing::RunnerRig {
+  explicit Rig(const json& items) : RunnerRig(json{{"items", items}}, scan_config()) {
     std::ofstream(dir / "cat.json") << R"([{"gtin":"5012345678900","name":"Soap","price_cents":199},
                                            {"gtin":"4006381333931","name":"Pills","price_cents":450},
                                            {"gtin":"0012345000065","name":"Plasters","price_cents":99}])";
     ledger.seed_catalogue(dir / "cat.json", "EUR");
-    id = ledger.create_checkout("lane-1", {{"lane", "lane-1"}}, "EUR", std::nullopt, "");
   }
-  RunResult run() { return runner->run(id, control); }
-  std::vector<std::string> charged() {
-    std::vector<std::string> g;
-    for (const auto& li : ledger.line_items(id)) g.push_back(li.gtin14);
-    return g;
-  }
-
-  ledger::testing::TempDir dir;
-  host::PluginHost host;
-  ledger::Ledger ledger;
-  host::RobotDriver driver;
-  host::GraspPlanner planner;
-  host::BarcodeReader reader;
-  EventBus bus;
-  Journal journal;
-  RunControl control;
-  std::unique_ptr<CheckoutRunner> runner;
-  std::string id;
 };
 
 json read(const std::string& gtin, const std::string& verdict, int confirmations,

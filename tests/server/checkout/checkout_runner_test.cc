@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "server/ledger/ledger_test_util.h"
+#include "server/checkout/runner_rig.h"
 
 namespace checkout::runner {
 namespace {
@@ -14,50 +15,7 @@ using nlohmann::json;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
-// The scripted fakes, loaded through the real plugin host.
-struct Rig {
-  explicit Rig(const json& scene, RunnerConfig cfg = {}, const std::string& robot = "fake_robot")
-      : host({CHECKOUT_FAKE_PLUGIN_DIR}),
-        ledger(dir / "ledger.db"),
-        driver(host.load(robot, CHECKOUT_KIND_ROBOT_DRIVER), scene.dump()),
-        planner(host.load("fake_planner", CHECKOUT_KIND_GRASP_PLANNER), "{}"),
-        reader(host.load("fake_reader", CHECKOUT_KIND_BARCODE_READER), "{}"),
-        journal(ledger, &bus) {
-    cfg.wait_on_needs_attention = false;
-    cfg.artifacts_root = dir / "artifacts";
-    runner = std::make_unique<CheckoutRunner>(journal, RunnerPlugins{driver, planner, reader}, cfg);
-    id = ledger.create_checkout("lane-1", {{"lane", "lane-1"}}, "EUR", std::nullopt, "");
-  }
-  RunResult run() { return runner->run(id, control); }
-  std::vector<std::string> failure_kinds() {
-    std::vector<std::string> k;
-    for (const auto& f : ledger.failures(id)) k.push_back(f.kind);
-    return k;
-  }
-  std::vector<json> events_of(const std::string& type) {
-    std::vector<json> out;
-    for (const auto& e : ledger.events(id, 0))
-      if (e.type == type) out.push_back(e.payload);
-    return out;
-  }
-  std::vector<std::string> event_types() {
-    std::vector<std::string> t;
-    for (const auto& e : ledger.events(id, 0)) t.push_back(e.type);
-    return t;
-  }
-
-  ledger::testing::TempDir dir;
-  host::PluginHost host;
-  ledger::Ledger ledger;
-  host::RobotDriver driver;
-  host::GraspPlanner planner;
-  host::BarcodeReader reader;
-  EventBus bus;
-  Journal journal;
-  RunControl control;
-  std::unique_ptr<CheckoutRunner> runner;
-  std::string id;
-};
+using Rig = testing::RunnerRig;
 
 json items_scene(std::vector<json> items) { return {{"items", items}}; }
 
