@@ -131,6 +131,18 @@ checkout_status place_back(void* self, checkout_grasp_outcome* out) {
   });
 }
 
+checkout_status push(void* self, const checkout_push* p) {
+  return guard(self, [&] {
+    if (!p) throw sdk::InvalidInput("push: push is NULL");
+    auto& d = self_as<Driver>(self);
+    const auto t0 = std::chrono::steady_clock::now();
+    d.robot.push({Eigen::Vector3d(p->start[0], p->start[1], p->start[2]),
+                  Eigen::Vector3d(p->direction[0], p->direction[1], p->direction[2]), p->distance});
+    d.report("push", t0);
+    return CHECKOUT_OK;
+  });
+}
+
 checkout_status drop_in_bag(void* self) {
   return guard(self, [&] {
     auto& d = self_as<Driver>(self);
@@ -210,7 +222,7 @@ void* create(const char* config, char* error, size_t capacity) {
 
 const checkout_robot_driver_ops kOps = {capture_scene, execute_grasp,  lift,        present,
                                         place_back,    drop_in_bag,    table_empty, reset_scene,
-                                        status_json,   gripper_signals};
+                                        status_json,   gripper_signals, push};
 
 const checkout_plugin kPlugin = {CHECKOUT_ABI_MAJOR, CHECKOUT_ABI_MINOR, sizeof(checkout_plugin),
                                  CHECKOUT_KIND_ROBOT_DRIVER, "robot_sim", "0.1.0", create,

@@ -32,6 +32,15 @@ struct GraspCommand {
   double grasp_depth = 0.02;  ///< slice of the item toward the palm
 };
 
+/// A push (checkout_push in plugin.h): fingertips down at `start` (base frame,
+/// z = height above the table), along the horizontal unit `direction` by
+/// `distance`, then up and home.
+struct PushCommand {
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();
+  double distance = 0.1;
+};
+
 /// What the gripper's and wrist's sensors measured in the last motion operation
 /// (checkout_gripper_signals in plugin.h, same meaning and units). Pad 0 is the
 /// finger on the gripper frame's -y side (a grasp's contact[0]), pad 1 on +y.
@@ -99,6 +108,10 @@ class SimRobot {
   Outcome present(double wrist_angle, bool flipped, ColorImage* image);
   /// Puts the held item back on the table turned 90 deg, opens and retracts.
   Outcome place_back();
+  /// Nudges items apart with the empty hand, fingers closed (sim_robot_push.cc).
+  /// Stops at 30 N on the hand (15 N on the way down) and says so in the signals.
+  /// @throws sdk::InvalidInput with an item in the hand or a malformed push.
+  Outcome push(const PushCommand& p);
   /// Drops the held item into the bag. @throws sdk::Fault when the hand is empty.
   void drop_in_bag();
   /// Truth, for experiments: no item left on the table (held items count as not

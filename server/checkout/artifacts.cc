@@ -83,7 +83,9 @@ std::string render_grasp_overlay(const checkout_depth_frame& frame, const std::v
   return encode_png(img);
 }
 
-std::string render_barcode_crop(const checkout_color_image& image, const checkout_barcode& read) {
+namespace {
+
+cv::Mat to_bgr(const checkout_color_image& image) {
   const int type = image.format == CHECKOUT_PIXEL_RGB8 ? CV_8UC3 : CV_8UC1;
   cv::Mat view(static_cast<int>(image.height), static_cast<int>(image.width), type,
                const_cast<uint8_t*>(image.data), image.stride);
@@ -92,6 +94,21 @@ std::string render_barcode_crop(const checkout_color_image& image, const checkou
     cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
   else
     bgr = view.clone();
+  return bgr;
+}
+
+}  // namespace
+
+std::string render_view(const checkout_color_image& image, double scale) {
+  const cv::Mat bgr = to_bgr(image);
+  if (!(scale > 0 && scale < 1)) return encode_png(bgr);
+  cv::Mat small;
+  cv::resize(bgr, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  return encode_png(small);
+}
+
+std::string render_barcode_crop(const checkout_color_image& image, const checkout_barcode& read) {
+  const cv::Mat bgr = to_bgr(image);
   double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
   for (const auto& c : read.corners) {
     x0 = std::min(x0, c[0]);

@@ -22,6 +22,10 @@ std::string render_grasp_overlay(const checkout_depth_frame& frame, const std::v
 /// (the whole image, scaled down, when the corners are degenerate).
 std::string render_barcode_crop(const checkout_color_image& image, const checkout_barcode& read);
 
+/// A whole colour view, scaled by `scale` (1 or outside (0, 1): full size), as
+/// PNG bytes: what the camera saw when no barcode read.
+std::string render_view(const checkout_color_image& image, double scale);
+
 /// Folder of one checkout's artifacts under `root`, created if missing (when it
 /// cannot be, write_artifact into it fails).
 std::filesystem::path artifact_folder(const std::filesystem::path& root, const std::string& checkout_id);

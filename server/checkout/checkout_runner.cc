@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "checkout/artifacts.h"
+#include "checkout/grasp_faces.h"
 #include "checkout/grasp_signals.h"
 #include "checkout/table_check.h"
 #include "checkout/scan_evidence.h"
@@ -133,7 +134,10 @@ class CheckoutRunner::Run {
       why = "driver or plugin failed " + std::to_string(faults_) + " times: " + t.message;
     else if (grasp_failures_ >= cfg().max_grasp_failures)
       why = std::to_string(grasp_failures_) + " grasps failed on this item (last: " + t.kind + ")";
-    else if (empty_plans_ > cfg().max_empty_plans) why = "no grasp found on a table that is not empty";
+    else if (empty_plans_ > cfg().max_empty_plans)
+      why = "no grasp found on a table that is not empty" +
+            (pushes_ > 0 ? " (after " + std::to_string(pushes_) + " pushes to separate the items)"
+                         : std::string());
     else if (regrasps_ > cfg().max_regrasps)
       why = "no barcode read after " + std::to_string(regrasps_ - 1) + " regrasps";
     else if (attempts_since_bagged_ >= cfg().max_attempts_without_progress)
@@ -200,6 +204,8 @@ class CheckoutRunner::Run {
     tabu_.clear();
     last_spot_.reset();
     attempts_since_bagged_ = 0;
+    tried_faces_.clear();
+    pushes_ = 0;
   }
 
   // Per-item bounds follow the item, as far as its place tells: a grasp away from
@@ -210,9 +216,37 @@ class CheckoutRunner::Run {
         std::hypot(spot[0] - (*last_spot_)[0], spot[1] - (*last_spot_)[1]) > cfg().same_item_radius_m) {
       grasp_failures_ = 0;
       regrasps_ = 0;
+      tried_faces_.clear();
     }
     last_spot_ = spot;
     ++attempts_since_bagged_;
+  }
+
+  // A grasp near the last attempt's spot, i.e. on the same item as far as its place tells.
+  bool near_last(const checkout_grasp& g) const {
+    return last_spot_ && std::hypot(g.pose.position[0] - (*last_spot_)[0],
+                                    g.pose.position[1] - (*last_spot_)[1]) <= cfg().same_item_radius_m;
+  }
+
+  // A grasp on the item whose label no view read, across a face pair already tried.
+  bool tried_before(const FacePair& f) const {
+    for (const FacePair& t : tried_faces_)
+      if (same_face_pair(t, f, cfg().face_pair_tolerance_m)) return true;
+    return false;
+  }
+
+  // Nothing graspable on a table that is not empty: push the largest outline's end
+  // aside, within the bound, when the driver can. Returns true when it pushed.
+  bool push_apart(const std::vector<TableBlob>& blobs) {
+    if (!driver().has_push() || pushes_ >= cfg().push.max_pushes) return false;
+    const std::optional<PushPlan> plan = plan_push(blobs, cfg().table_check, cfg().push, pushes_);
+    if (!plan) return false;
+    ++pushes_;
+    driver().push(plan->push);
+    json e{{"push", pushes_}, {"plan", plan->why}};
+    if (const auto s = signals()) e["signals"] = signals_json(*s);
+    j().event(id_, "scene.pushed", e);
+    return true;
   }
 
   bool is_tabu(const checkout_grasp& g) const {
@@ -244,7 +278,8 @@ class CheckoutRunner::Run {
   // One pass: capture, plan, grasp, lift, scan, bag. Returns the trouble, if any.
   std::optional<Trouble> one_item(bool& table_clear) {
     const checkout_depth_frame frame = driver().capture_scene();
-    const TableCheck tc = check_table(frame, cfg().table_check);
+    std::vector<TableBlob> blobs;
+    const TableCheck tc = check_table(frame, cfg().table_check, &blobs);
     j().event(id_, "scene.captured",
               {{"width", frame.width},
                {"height", frame.height},
@@ -256,12 +291,24 @@ class CheckoutRunner::Run {
     if (auto t = table_clear_now(tc, table_clear); t || table_clear) return t;
     if (tc.pose_known) unbagged_since_seen_ = true;
     std::vector<checkout_grasp> grasps = r_.plugins_.planner.plan(frame, cfg().plan_top_n);
-    int chosen = -1;
-    for (size_t i = 0; i < grasps.size(); ++i)
-      if (!is_tabu(grasps[i])) {
+    // The best grasp not already failed. When it is on an item no view read
+    // (near the last attempt) across a face pair tried on it, the best grasp on
+    // that item across another pair; else still the best (the place-back turned
+    // the item, so the same grasp may show other faces). The preference never
+    // moves to a lower-ranked grasp elsewhere: that would restart the item's bounds.
+    int chosen = -1, best = -1;
+    std::vector<FacePair> faces;
+    for (const checkout_grasp& g : grasps) faces.push_back(face_pair_of(g, frame, blobs));
+    for (size_t i = 0; i < grasps.size(); ++i) {
+      if (is_tabu(grasps[i])) continue;
+      if (best < 0) best = static_cast<int>(i);
+      const bool near = near_last(grasps[i]);
+      if (tried_faces_.empty() || (near && !tried_before(faces[i])) || (!near && best == static_cast<int>(i))) {
         chosen = static_cast<int>(i);
         break;
       }
+    }
+    if (chosen < 0) chosen = best;
     if (!tc.pose_known) {
       nothing_planned_ = grasps.empty() ? nothing_planned_ + 1 : 0;
       if (nothing_planned_ >= std::max(1, cfg().max_empty_plans)) {
@@ -282,16 +329,33 @@ class CheckoutRunner::Run {
       write_artifact(artifact_folder(cfg().artifacts_root, id_), name, render_grasp_overlay(frame, grasps, chosen));
       planned["artifact"] = name;
     }
-    if (chosen >= 0) planned["grasp"] = grasp_json(grasps[chosen]);
+    if (chosen >= 0) {
+      planned["grasp"] = grasp_json(grasps[chosen]);
+      planned["face_pair"] = to_json(faces[chosen]);
+      if (chosen != best) {
+        json tried = json::array();
+        for (const FacePair& t : tried_faces_) tried.push_back(to_json(t));
+        planned["prefer"] = {{"why", "a face pair not yet tried on this unread item"},
+                             {"passed_over", chosen - best},
+                             {"tried", tried}};
+      }
+    }
     planned["timing"] = json::parse(r_.plugins_.planner.last_report(), nullptr, false);
     j().event(id_, "grasp.planned", planned);
     if (chosen < 0) {
       ++empty_plans_;
-      return Trouble{"no_grasp", grasps.empty() ? "the planner found no grasp" : "every grasp found had already failed"};
+      std::string why = grasps.empty() ? "the planner found no grasp" : "every grasp found had already failed";
+      if (tc.pose_known && !tc.clear && push_apart(blobs)) {
+        why += "; pushed the items apart (push " + std::to_string(pushes_) + ")";
+        // What the pushed items' spots were is gone with the push.
+        tabu_.clear();
+      }
+      return Trouble{"no_grasp", why};
     }
     empty_plans_ = 0;
     const checkout_grasp& g = grasps[chosen];
     note_spot(g);
+    current_face_ = faces[chosen];
 
     const Judged closed = judge_close(driver().execute_grasp(g), g);
     j().event(id_, "grasp.executed", closed.event);
@@ -383,6 +447,7 @@ class CheckoutRunner::Run {
     ScanEvidence evidence([this](const std::string& g) { return j().ledger().product(g).has_value(); });
     std::map<std::pair<int, std::string>, Found> candidates;  // (view, gtin14) -> what to record
     std::optional<ScanDecision> decided;
+    std::vector<std::pair<int, std::string>> unread_views;  // (view, PNG)
     int view = 0;
     const int step = std::clamp(cfg().wrist_step_deg, 1, 360);
     for (int flipped = 0; flipped <= (cfg().flip ? 1 : 0) && !decided; ++flipped) {
@@ -403,6 +468,10 @@ class CheckoutRunner::Run {
           return Trouble{"slipped", "lost the item while presenting it: " + h.message};
         }
         const auto reads = r_.plugins_.reader.read(img);
+        // Kept until the scan decides: the views of an unread item are pictures
+        // a person looks at to see why (the driver's buffer dies with the next call).
+        if (!cfg().artifacts_root.empty() && cfg().unread_view_scale > 0)
+          unread_views.emplace_back(view, render_view(img, cfg().unread_view_scale));
         json seen = json::array();
         std::vector<ViewRead> frame;
         for (const auto& b : reads) {
@@ -430,11 +499,23 @@ class CheckoutRunner::Run {
       return std::nullopt;
     }
     if (decided->action != ScanAction::kCharge) {
+      // The pads hid the label: the next grasp of this item takes other faces.
+      tried_faces_.push_back(current_face_);
       ++regrasps_;
       ++result_.regrasps;
       const checkout_grasp_outcome put = driver().place_back();
       json e{{"why", "no barcode read"}, {"regrasp", regrasps_}};
       if (!driver().has_gripper_signals()) e["message"] = put.message;
+      if (!unread_views.empty()) {
+        const auto folder = artifact_folder(cfg().artifacts_root, id_);
+        json names = json::array();
+        for (const auto& [v, png] : unread_views) {
+          char name[64];
+          std::snprintf(name, sizeof name, "view-%04d-%02d.png", result_.grasp_attempts, v);
+          if (write_artifact(folder, name, png)) names.push_back(name);
+        }
+        e["views"] = names;
+      }
       j().event(id_, "item.placed_back", e);
       last_trouble_ = "placed back";
       return Trouble{"barcode_not_found", decided->reason + " in " + std::to_string(view) + " views"};
@@ -507,6 +588,9 @@ class CheckoutRunner::Run {
   bool unbagged_since_seen_ = false;
   std::string last_trouble_ = "none";
   int nothing_planned_ = 0;  // frames in a row with no grasp at all (pose unknown)
+  std::vector<FacePair> tried_faces_;  // face pairs of this item grasped with no read
+  FacePair current_face_;              // of the grasp in hand
+  int pushes_ = 0;                     // pushes since the last bagged item
   std::optional<checkout_gripper_signals> closed_;  // signals when the grasp closed
 };
 

@@ -10,6 +10,7 @@
 
 #include "checkout/grasp_signals.h"
 #include "checkout/journal.h"
+#include "checkout/push_plan.h"
 #include "checkout/table_check.h"
 #include "plugin_host/plugin_host.h"
 
@@ -38,6 +39,13 @@ struct RunnerConfig {
   /// Grasp attempts since the last bagged item, on whichever items: the bound of
   /// a table where no item makes progress.
   int max_attempts_without_progress = 16;
+  /// After no view read an item, its next grasp prefers a face pair not yet tried
+  /// on it (grasp_faces.h): pairs whose widths differ by at most this are the same.
+  /// The fingers' spread tells the width; robot_sim's boxes differ by >= 10 mm.
+  double face_pair_tolerance_m = 0.008;
+  /// When the planner finds no grasp on a table that is not empty, a driver that
+  /// offers push (ABI 1.2) separates touching items first (push_plan.h).
+  PushConfig push;
   /// true (checkoutd): needs_attention waits for a person (resume or cancel);
   /// false (experiments): the run ends in needs_attention.
   bool wait_on_needs_attention = true;
@@ -49,6 +57,10 @@ struct RunnerConfig {
   std::string currency = "EUR";
   /// Where grasp overlays and barcode crops go (one folder per checkout); empty = none.
   std::filesystem::path artifacts_root;
+  /// With artifacts_root: the colour views of a scan that read nothing, at this
+  /// scale (0.25: 400 x 300 of robot_sim's 1600 x 1200, about 5 ms each), as
+  /// view-<attempt>-<view>.png; 0 = none.
+  double unread_view_scale = 0.25;
 };
 
 /// Requests to a running checkout from other threads, honoured at safe points

@@ -45,7 +45,9 @@ bool camera_pose_unknown(const checkout_pose& p) {
          q[1] == 0 && q[2] == 0 && q[3] == 0;
 }
 
-TableCheck check_table(const checkout_depth_frame& frame, const TableCheckConfig& c) {
+TableCheck check_table(const checkout_depth_frame& frame, const TableCheckConfig& c,
+                       std::vector<TableBlob>* blobs) {
+  if (blobs) blobs->clear();
   if (!(c.workspace_x[0] < c.workspace_x[1]) || !(c.workspace_y[0] < c.workspace_y[1]))
     throw std::invalid_argument(
         "table check: workspace ranges must be [low, high] with low < high");
@@ -65,6 +67,7 @@ TableCheck check_table(const checkout_depth_frame& frame, const TableCheckConfig
                           {2 * (b * d - a * cq), 2 * (cq * d + a * b), 1 - 2 * (b * b + cq * cq)}};
   const double* t = frame.camera_pose.position;
   const size_t W = frame.width, H = frame.height;
+  std::vector<std::array<float, 3>> base(blobs ? W * H : 0);
   std::vector<float> height(W * H, 0.0f);
   std::vector<uint8_t> raised(W * H, 0);
   for (size_t i = 0; i < W * H; ++i) {
@@ -78,6 +81,7 @@ TableCheck check_table(const checkout_depth_frame& frame, const TableCheckConfig
     if (q[2] < c.min_height_m || q[2] > c.max_height_m) continue;
     raised[i] = 1;
     height[i] = static_cast<float>(q[2]);
+    if (blobs) base[i] = {static_cast<float>(q[0]), static_cast<float>(q[1]), static_cast<float>(q[2])};
   }
   // 8-connected groups of raised pixels; an item's outline breaks up at depth
   // dropouts, so diagonal neighbours join it.
@@ -87,6 +91,7 @@ TableCheck check_table(const checkout_depth_frame& frame, const TableCheckConfig
     if (!raised[s] || seen[s]) continue;
     int size = 0;
     double top = 0;
+    TableBlob blob;
     seen[s] = 1;
     stack.assign(1, s);
     while (!stack.empty()) {
@@ -94,6 +99,10 @@ TableCheck check_table(const checkout_depth_frame& frame, const TableCheckConfig
       stack.pop_back();
       ++size;
       top = std::max(top, static_cast<double>(height[i]));
+      if (blobs) {
+        blob.pixels.push_back(static_cast<uint32_t>(i));
+        blob.points.push_back(base[i]);
+      }
       const long u = static_cast<long>(i % W), v = static_cast<long>(i / W);
       for (long dv = -1; dv <= 1; ++dv)
         for (long du = -1; du <= 1; ++du) {
@@ -111,6 +120,10 @@ TableCheck check_table(const checkout_depth_frame& frame, const TableCheckConfig
     ++out.blobs;
     out.raised_px += size;
     out.max_height_m = std::max(out.max_height_m, top);
+    if (blobs) {
+      blob.top_m = top;
+      blobs->push_back(std::move(blob));
+    }
   }
   out.clear = out.blobs == 0;
   return out;

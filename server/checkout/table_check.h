@@ -4,6 +4,8 @@
 #define CHECKOUT_SERVER_CHECKOUT_TABLE_CHECK_H_
 
 #include <array>
+#include <cstdint>
+#include <vector>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -22,9 +24,14 @@ struct TableCheckConfig {
   double max_height_m = 0.60;
   /// Connected groups of raised pixels smaller than this are noise.
   int min_blob_px = 20;
-  /// The workspace in the base frame: x and y ranges (m).
-  std::array<double, 2> workspace_x{0.30, 0.95};
-  std::array<double, 2> workspace_y{-0.35, 0.35};
+  /// The workspace in the base frame: x and y ranges (m). It must cover every place
+  /// the planner may grasp and an item may come to rest: robot_sim's table top is
+  /// x 0.10-1.00, y -0.55-0.55, and the planner grasps anywhere on it. The former
+  /// y -0.35-0.35 let two work-seed-2 cluttered checkouts end "completed" with an
+  /// item left: one placed back at y = 0.40, one that slipped from the hand at the
+  /// presentation point (0.40, -0.40) (issue 11, item 4).
+  std::array<double, 2> workspace_x{0.15, 1.00};
+  std::array<double, 2> workspace_y{-0.53, 0.53};
 };
 
 /// Sets the fields named in `j` (min_height_m, max_height_m, min_blob_px,
@@ -44,6 +51,13 @@ struct TableCheck {
   double max_height_m = 0;  ///< highest point among them
 };
 
+/// One raised group of pixels (something on the table), in the robot base frame.
+struct TableBlob {
+  std::vector<uint32_t> pixels;              ///< frame pixel indices (v * width + u)
+  std::vector<std::array<float, 3>> points;  ///< the same pixels' points, base frame, m
+  double top_m = 0;                          ///< highest point above the table
+};
+
 /// True when the pose is the identity (the SDK's "unknown").
 bool camera_pose_unknown(const checkout_pose& p);
 
@@ -51,7 +65,9 @@ bool camera_pose_unknown(const checkout_pose& p);
 /// @pre frame.xyz holds width * height points.
 /// @throws std::invalid_argument when the config is inconsistent (a range whose
 ///   low end is not below its high end, min_height_m >= max_height_m, min_blob_px < 1).
-TableCheck check_table(const checkout_depth_frame& frame, const TableCheckConfig& config);
+/// When `blobs` is given it receives the groups counted in TableCheck::blobs.
+TableCheck check_table(const checkout_depth_frame& frame, const TableCheckConfig& config,
+                       std::vector<TableBlob>* blobs = nullptr);
 
 }  // namespace checkout::runner
 

@@ -118,13 +118,14 @@ void IsolatedPlugin::start() {
     throw PluginError("plugin " + library_.string() + " (isolated): " + error);
   }
   std::string name, version;
-  uint32_t minor = 0, signals = 0;
-  if (!in.str(name) || !in.str(version) || !in.pod(minor) || !in.pod(signals) ||
+  uint32_t minor = 0, signals = 0, push = 0;
+  if (!in.str(name) || !in.str(version) || !in.pod(minor) || !in.pod(signals) || !in.pod(push) ||
       !wire::valid_utf8(name) || !wire::valid_utf8(version))
     throw WorkerFailure(raw->discard("sent a malformed reply to create"));
   name_ = name;
   version_ = version;
   has_gripper_signals_ = signals != 0;
+  has_push_ = push != 0;
 }
 
 wire::Writer IsolatedPlugin::request(Op op) {
@@ -401,6 +402,13 @@ checkout_gripper_signals IsolatedRobotDriver::gripper_signals() {
   if (!text_ok(s.motion_fault_message, sizeof s.motion_fault_message))
     garbage(Op::gripper_signals, "a motion fault message that is not NUL-terminated UTF-8");
   return s;
+}
+
+void IsolatedRobotDriver::push(const checkout_push& p) {
+  if (!has_push_) throw PluginError(name() + ".push: not provided by this driver");
+  wire::Writer req = request(Op::push);
+  req.pod(p);
+  call(Op::push, req);
 }
 
 void IsolatedRobotDriver::reset_scene(const std::string& scene_json) {

@@ -80,6 +80,7 @@ class IsolatedPlugin {
   SharedArena& arena() const { return *options_.arena; }
   std::string last_report_ = "{}";
   bool has_gripper_signals_ = false;
+  bool has_push_ = false;  ///< the driver's ABI minor >= 2 and it offers push
 
  private:
   void start();
@@ -140,6 +141,8 @@ class IsolatedRobotDriver : public IsolatedPlugin, public RobotDriverInterface {
   checkout_gripper_signals gripper_signals() override;
   void reset_scene(const std::string& scene_json) override;
   std::string status_json() override;
+  bool has_push() const override { return has_push_; }
+  void push(const checkout_push& push) override;
   bool interrupt(const std::string& why) override { return kill_worker(why); }
 
  private:

@@ -280,6 +280,18 @@ checkout_gripper_signals RobotDriver::gripper_signals() {
   return s;
 }
 
+bool RobotDriver::has_push() const {
+  // Ops of an older minor end before push: never read the field.
+  return d().abi_minor >= 2 && d().robot_driver->push != nullptr;
+}
+
+void RobotDriver::push(const checkout_push& p) {
+  if (!has_push())
+    throw PluginError(library().name() + ".push: not provided by this driver (ABI " +
+                      std::to_string(d().abi_major) + "." + std::to_string(d().abi_minor) + ")");
+  check_driver(d().robot_driver->push(self(), &p), "push");
+}
+
 void RobotDriver::reset_scene(const std::string& scene_json) {
   CHECKOUT_REQUIRE_OP(reset_scene);
   check_driver(d().robot_driver->reset_scene(self(), scene_json.c_str()), "reset_scene");

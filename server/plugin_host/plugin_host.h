@@ -146,6 +146,8 @@ class RobotDriver : public PluginInstance, public RobotDriverInterface {
   checkout_gripper_signals gripper_signals() override;
   void reset_scene(const std::string& scene_json) override;
   std::string status_json() override;
+  bool has_push() const override;
+  void push(const checkout_push& push) override;
 
  private:
   void check_driver(checkout_status status, const char* op) const;

@@ -83,6 +83,15 @@ class RobotDriverInterface : public Interruptible {
   virtual checkout_gripper_signals gripper_signals() = 0;
   virtual void reset_scene(const std::string& scene_json) = 0;
   virtual std::string status_json() = 0;
+  /// True when the plugin (ABI minor >= 2) offers push.
+  virtual bool has_push() const { return false; }
+  /// A push with the empty hand (checkout_push in plugin.h).
+  /// @throws PluginError when the driver does not offer it or refuses the push;
+  ///   DriverFault on a robot fault.
+  virtual void push(const checkout_push& push) {
+    (void)push;
+    throw PluginError(plugin_name() + ".push: not provided by this driver");
+  }
   bool interrupt(const std::string&) override { return false; }
 };
 

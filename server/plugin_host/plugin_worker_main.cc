@@ -69,11 +69,14 @@ class Worker {
       return fail(std::string("create failed: ") + (error[0] ? error : "no reason given"));
     const bool signals = d_.kind == CHECKOUT_KIND_ROBOT_DRIVER && d_.abi_minor >= 1 &&
                          d_.robot_driver->gripper_signals != nullptr;
+    const bool push = d_.kind == CHECKOUT_KIND_ROBOT_DRIVER && d_.abi_minor >= 2 &&
+                      d_.robot_driver->push != nullptr;
     wire::Writer w = reply(Outcome::ok, CHECKOUT_OK);
     w.str(d_.name)
         .str(d_.version)
         .pod(static_cast<uint32_t>(d_.abi_minor))
-        .pod(static_cast<uint32_t>(signals));
+        .pod(static_cast<uint32_t>(signals))
+        .pod(static_cast<uint32_t>(push));
     return w.buffer();
   }
 
@@ -278,6 +281,13 @@ class Worker {
       case Op::drop_in_bag:
         if (!ops.drop_in_bag) return missing();
         return status_only(ops.drop_in_bag(self_));
+      case Op::push: {
+        checkout_push p{};
+        if (!in.pod(p)) return fail("push: bad request");
+        // An older minor's ops end before push: never read the field.
+        if (d_.abi_minor < 2 || !ops.push) return missing();
+        return status_only(ops.push(self_, &p));
+      }
       case Op::table_empty: {
         if (!ops.table_empty) return missing();
         int32_t empty = 0;

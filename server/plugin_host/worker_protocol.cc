@@ -36,6 +36,8 @@ const char* op_name(Op op) {
       return "plan";
     case Op::read:
       return "read";
+    case Op::push:
+      return "push";
   }
   return "unknown";
 }

@@ -45,6 +45,7 @@ enum class Op : uint32_t {
   status_json,
   plan,
   read,
+  push,  ///< ABI 1.2
 };
 
 /// The operation's name as in the ABI ("execute_grasp"); "create" for create.

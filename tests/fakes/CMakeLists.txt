@@ -38,4 +38,6 @@ fake_plugin(fake_planner SOURCES fake_scripted_robot.cc DEFS FAKE_ROLE=2 LIBS nl
 fake_plugin(fake_reader SOURCES fake_scripted_robot.cc DEFS FAKE_ROLE=3 LIBS nlohmann_json::nlohmann_json)
 fake_plugin(fake_robot_abi10 SOURCES fake_scripted_robot.cc DEFS FAKE_ROLE=1 FAKE_ABI_MINOR=0
   LIBS nlohmann_json::nlohmann_json)
-add_dependencies(fake_plugins fake_robot fake_planner fake_reader fake_robot_abi10)
+fake_plugin(fake_robot_abi11 SOURCES fake_scripted_robot.cc DEFS FAKE_ROLE=1 FAKE_ABI_MINOR=1
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(fake_plugins fake_robot fake_planner fake_reader fake_robot_abi10 fake_robot_abi11)

@@ -18,6 +18,11 @@
 //       "drop_faults": 0,               // drops that fault, the item falling back on the table
 //       "next_after_place_back": false,  // a place-back sends it behind the others
 //       "falls_at_lift": false,          // the lift knocks it off the table: gone, not bagged
+//       "hidden_by_spread": [0.05],      // a grasp of that spread (+-3 mm) covers the label:
+//                                        //   no view reads while it is held so
+//       "pushes_to_separate": 0,         // it touches a neighbour: its patch is 8 px wide, on
+//                                        //   which fake_planner finds no grasp, until pushed
+//                                        //   this many times (ABI 1.2 push)
 //       "close_signals": [{...}],        // gripper signals (grasp_signals.h's JSON) reported
 //       "lift_signals": [{...}],         //   after execute_grasp / lift / present, in order;
 //       "present_signals": [{...}]}],    //   then signals that match the scripted outcome
@@ -33,7 +38,9 @@
 // is "plan", for fake_reader "read".
 // The depth frame looks down from 1 m above (0.6, 0, 0) of the base frame; the item
 // to handle next is a 3x8 px patch 5 cm above the table (z = 0), the rest has no
-// depth. The colour image is 64x8 grey; a readable view carries "GTIN:<14 digits>"
+// depth. fake_planner plans five grasps at the first row of a patch at most 5 px
+// wide (none on a wider one: two items touching); the second is across the patch
+// (closing y, spread 4 cm), the others along it (closing x, spread 5 cm). The colour image is 64x8 grey; a readable view carries "GTIN:<14 digits>"
 // in row 0, which fake_reader decodes; a view in "view_reads" carries "READS:<json>"
 // in the whole buffer instead.
 #include <algorithm>
@@ -58,7 +65,8 @@ using checkout::sdk::self_as;
 using nlohmann::json;
 
 // FAKE_ABI_MINOR=0 builds the driver as an ABI 1.0 plugin (fake_robot_abi10): it
-// knows nothing of gripper signals, and the host must not call past its ops.
+// knows nothing of gripper signals, and the host must not call past its ops;
+// FAKE_ABI_MINOR=1 (fake_robot_abi11) has the signals but not push (ABI 1.2).
 #ifndef FAKE_ABI_MINOR
 #define FAKE_ABI_MINOR CHECKOUT_ABI_MINOR
 #endif
@@ -188,6 +196,8 @@ struct Item {
   int spot = 0;
   int drop_faults = 0;
   bool next_after_place_back = false;
+  std::vector<double> hidden_by_spread;
+  int pushes_to_separate = 0;
 };
 
 struct Robot : checkout::sdk::Instance {
@@ -217,6 +227,8 @@ struct Robot : checkout::sdk::Instance {
       it.drop_faults = e.value("drop_faults", 0);
       it.next_after_place_back = e.value("next_after_place_back", false);
       it.falls_at_lift = e.value("falls_at_lift", false);
+      it.hidden_by_spread = e.value("hidden_by_spread", std::vector<double>{});
+      it.pushes_to_separate = e.value("pushes_to_separate", 0);
       for (const auto& g : e.value("close_signals", json::array()))
         it.close_signals.push_back(parse_signals(g));
       for (const auto& g : e.value("lift_signals", json::array()))
@@ -247,6 +259,8 @@ struct Robot : checkout::sdk::Instance {
 
   int delay_ms = 0;
   bool report_signals = false, pose_known = true;
+  double grasp_spread = 0;  // of the last executed grasp
+  int pushes = 0;
   checkout_gripper_signals last_signals{};
   std::deque<Item> items;
   bool held = false;
@@ -272,8 +286,9 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
     // fake planner grasps there.
     if (!r.items.empty()) {
       const uint32_t u0 = static_cast<uint32_t>(r.items.front().spot) * 8;
+      const uint32_t wide = r.items.front().pushes_to_separate > 0 ? 8 : 3;
       for (uint32_t v = 8; v < 16; ++v)
-        for (uint32_t u = u0; u < u0 + 3; ++u) {
+        for (uint32_t u = u0; u < std::min(u0 + wide, kW); ++u) {
           float* p = &r.xyz[(v * kW + u) * 3];
           p[0] = (u - 16.0f) * 0.01f;
           p[1] = (v - 12.0f) * 0.01f;
@@ -298,7 +313,7 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
   });
 }
 
-checkout_status execute_grasp(void* self, const checkout_grasp*, checkout_grasp_outcome* out) {
+checkout_status execute_grasp(void* self, const checkout_grasp* g, checkout_grasp_outcome* out) {
   return guard(self, [&] {
     auto& r = self_as<Robot>(self);
     r.pause();
@@ -312,6 +327,7 @@ checkout_status execute_grasp(void* self, const checkout_grasp*, checkout_grasp_
       return CHECKOUT_OK;
     }
     Item& it = r.items.front();
+    r.grasp_spread = g->spread;
     if (it.faults > 0) {
       --it.faults;
       throw checkout::sdk::Fault("fake_robot: arm stopped (scripted fault)");
@@ -372,7 +388,11 @@ checkout_status present(void* self, double wrist, int32_t flipped, checkout_colo
     const int view = flipped * 12 + static_cast<int>(std::lround(wrist * 180.0 / M_PI / 30.0)) % 12;
     r.image.assign(64 * 8, 0);
     const std::string key = std::to_string(view);
-    if (it.regrasps >= it.readable_after_regrasps && it.view_reads.contains(key)) {
+    const bool hidden = std::any_of(it.hidden_by_spread.begin(), it.hidden_by_spread.end(),
+                                    [&](double s) { return std::abs(s - r.grasp_spread) <= 0.003; });
+    if (hidden) {
+      // The pads cover the label: nothing to read in any view.
+    } else if (it.regrasps >= it.readable_after_regrasps && it.view_reads.contains(key)) {
       const std::string code = "READS:" + it.view_reads[key].dump();
       if (code.size() >= r.image.size()) throw checkout::sdk::InvalidInput("fake_robot: view_reads too long for the image");
       std::memcpy(r.image.data(), code.data(), code.size());
@@ -435,6 +455,27 @@ checkout_status reset_scene(void* self, const char* scene) {
   });
 }
 
+checkout_status push(void* self, const checkout_push* p) {
+#if FAKE_ABI_MINOR < 2
+  // Not in an ABI 1.0 or 1.1 plugin's ops table (see gripper_signals).
+  (void)self;
+  (void)p;
+  std::abort();
+#endif
+  return guard(self, [&] {
+    auto& r = self_as<Robot>(self);
+    r.pause();
+    if (r.held) throw checkout::sdk::InvalidInput("fake_robot: push with an item in the hand");
+    if (!(p->distance > 0) || std::abs(std::hypot(p->direction[0], p->direction[1]) - 1) > 1e-6 ||
+        p->direction[2] != 0)
+      throw checkout::sdk::InvalidInput("fake_robot: push needs a horizontal unit direction and a distance > 0");
+    ++r.pushes;
+    if (!r.items.empty() && r.items.front().pushes_to_separate > 0) --r.items.front().pushes_to_separate;
+    r.last_signals = signals_for(CHECKOUT_GRASP_MISSED);
+    return CHECKOUT_OK;
+  });
+}
+
 checkout_status gripper_signals(void* self, checkout_gripper_signals* out) {
 #if FAKE_ABI_MINOR < 1
   // An ABI 1.0 plugin has no such operation: a host that calls it reads past the
@@ -453,7 +494,8 @@ checkout_status gripper_signals(void* self, checkout_gripper_signals* out) {
 
 const char* status_json(void* self) {
   auto& r = self_as<Robot>(self);
-  r.last_report = json{{"fault", nullptr}, {"items_on_table", r.items.size()}, {"held", r.held}}.dump();
+  r.last_report =
+      json{{"fault", nullptr}, {"items_on_table", r.items.size()}, {"held", r.held}, {"pushes", r.pushes}}.dump();
   return r.last_report.c_str();
 }
 
@@ -474,6 +516,9 @@ checkout_status plan(void* self, const checkout_depth_frame* f, checkout_grasp* 
     }
     for (uint32_t i = 0; i < f->width * f->height; ++i) {
       if (!std::isfinite(f->xyz[i * 3 + 2])) continue;
+      uint32_t run = 0;
+      while (i % f->width + run < f->width && std::isfinite(f->xyz[(i + run) * 3 + 2])) ++run;
+      if (run > 5) break;  // wider than the hand opens: items touching
       for (uint32_t k = 0; k < 5 && k < cap; ++k) {
         checkout_grasp g{};
         g.pose.position[0] = f->xyz[i * 3] + 0.05 * k;
@@ -481,8 +526,8 @@ checkout_status plan(void* self, const checkout_depth_frame* f, checkout_grasp* 
         g.pose.position[2] = f->xyz[i * 3 + 2];
         g.pose.orientation[0] = 1;
         g.approach[2] = 1;
-        g.closing[0] = 1;
-        g.spread = 0.05;
+        g.closing[k == 1 ? 1 : 0] = 1;
+        g.spread = k == 1 ? 0.04 : 0.05;
         g.score = 1.0 - 0.1 * k;
         g.collision_free = 1;
         g.contact_px[0][0] = i % f->width;
@@ -552,7 +597,7 @@ checkout_status read(void* self, const checkout_color_image* img, checkout_barco
 
 const checkout_robot_driver_ops kRobotOps = {
     capture_scene, execute_grasp, lift,        present,     place_back,
-    drop_in_bag,   table_empty,   reset_scene, status_json, gripper_signals};
+    drop_in_bag,   table_empty,   reset_scene, status_json, gripper_signals, push};
 const checkout_grasp_planner_ops kPlannerOps = {plan};
 const checkout_barcode_reader_ops kReaderOps = {read};
 

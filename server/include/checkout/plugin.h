@@ -41,8 +41,10 @@ extern "C" {
 /* Bumped when fields or operations are appended; older minors still load.
  * 1.1: checkout_gripper_signals, checkout_robot_driver_ops.gripper_signals and
  *      CHECKOUT_GRASP_UNJUDGED; table_empty deprecated. The host reads an appended
- *      operation only from a plugin whose abi_minor says it has it. */
-#define CHECKOUT_ABI_MINOR 1u
+ *      operation only from a plugin whose abi_minor says it has it.
+ * 1.2: checkout_push and checkout_robot_driver_ops.push (separate touching items
+ *      when nothing on the table is graspable). */
+#define CHECKOUT_ABI_MINOR 2u
 
 #define CHECKOUT_ENTRY_SYMBOL "checkout_plugin_entry"
 
@@ -206,6 +208,16 @@ typedef struct checkout_gripper_signals {
   char motion_fault_message[160]; /* NUL-terminated, "" when motion_fault = 0 */
 } checkout_gripper_signals;
 
+/* A push (ABI 1.2): the empty hand, fingers closed, puts its fingertips down at
+ * `start` beside the items, moves them `distance` along `direction` and lifts
+ * away. It separates items that touch (so that a grasp fits between them), the
+ * way a person nudges a pile apart. The driver chooses the hand's orientation. */
+typedef struct checkout_push {
+  double start[3];     /* fingertip start, base frame, m; z = height above the table */
+  double direction[3]; /* unit and horizontal (z = 0), base frame */
+  double distance;     /* how far the fingertips travel, m, > 0 */
+} checkout_push;
+
 /* ---- operations per kind ------------------------------------------------ */
 
 typedef struct checkout_grasp_planner_ops {
@@ -255,6 +267,12 @@ typedef struct checkout_robot_driver_ops {
   /* ABI 1.1 (read only when the plugin's abi_minor >= 1; may be NULL): what the
    * gripper and wrist sensors measured in the last motion operation. */
   checkout_status (*gripper_signals)(void* self, checkout_gripper_signals* out);
+  /* ABI 1.2 (read only when the plugin's abi_minor >= 2; may be NULL): a push,
+   * with nothing in the hand (else CHECKOUT_ERR_INVALID_ARGUMENT). The driver
+   * stops the motion at its force limit or on an unreachable pose and says so in
+   * gripper_signals (motion_fault), which is not an error; a fault of the robot
+   * is CHECKOUT_ERR_FAULT as for every motion. */
+  checkout_status (*push)(void* self, const checkout_push* push);
 } checkout_robot_driver_ops;
 
 /* ---- the descriptor ----------------------------------------------------- */

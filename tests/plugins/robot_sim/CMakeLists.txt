@@ -1,5 +1,6 @@
 find_library(ROBOT_SIM_ZBAR zbar REQUIRED)
 checkout_add_test(robot_sim_physics_test SOURCES physics_test.cc LIBS robot_sim_core)
+checkout_add_test(robot_sim_push_test SOURCES sim_robot_push_test.cc LIBS robot_sim_core)
 checkout_add_test(robot_sim_camera_test SOURCES camera_test.cc LIBS robot_sim_core ${ROBOT_SIM_ZBAR})
 checkout_add_test(robot_sim_catalogue_test SOURCES catalogue_test.cc LIBS robot_sim_core)
 checkout_add_test(robot_sim_contact_model_test SOURCES contact_model_test.cc LIBS robot_sim_core)

@@ -1,4 +1,5 @@
-checkout_add_test(checkout_runner_test SOURCES checkout_runner_test.cc checkout_runner_scan_test.cc LIBS checkout_runner)
+checkout_add_test(checkout_runner_test SOURCES checkout_runner_test.cc checkout_runner_scan_test.cc
+  checkout_runner_clutter_test.cc LIBS checkout_runner)
 checkout_add_test(lane_manager_test SOURCES lane_manager_test.cc LIBS checkout_runner)
 add_dependencies(checkout_runner_test fake_plugins)
 add_dependencies(lane_manager_test fake_plugins)
@@ -8,3 +9,5 @@ target_compile_definitions(grasp_signals_test PRIVATE
   CHECKOUT_SIGNAL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures/robot_sim_signals.json"
   CHECKOUT_SINGLE_ITEM_CLOSES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures/robot_sim_single_item_closes.json")
 checkout_add_test(scan_evidence_test SOURCES scan_evidence_test.cc LIBS checkout_runner)
+checkout_add_test(grasp_faces_test SOURCES grasp_faces_test.cc LIBS checkout_perception)
+checkout_add_test(push_plan_test SOURCES push_plan_test.cc LIBS checkout_perception)

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "server/checkout/table_frames.h"
+
 #include <cmath>
 #include <random>
 #include <vector>
@@ -9,38 +11,7 @@
 namespace checkout::runner {
 namespace {
 
-// A synthetic frame of a camera 1 m above (0.6, 0, 0) looking straight down:
-// optical x = -y, y = -x, z = -z of the base frame. `height(x, y)` is the scene.
-struct Frame {
-  template <class Height>
-  Frame(Height height, double noise_m, uint64_t seed) {
-    std::mt19937_64 rng(seed);
-    std::normal_distribution<double> n(0, noise_m);
-    xyz.resize(kW * kH * 3);
-    for (int v = 0; v < kH; ++v)
-      for (int u = 0; u < kW; ++u) {
-        // Pixel ray through (u, v) at the table: 2 mm per pixel at 1 m.
-        const double xc = (u - kW / 2) * 0.002, yc = (v - kH / 2) * 0.002;
-        const double bx = 0.6 - yc, by = -xc;
-        const double z = 1.0 - height(bx, by) + (noise_m > 0 ? n(rng) : 0);
-        float* p = &xyz[(v * kW + u) * 3];
-        p[0] = static_cast<float>(xc * z);
-        p[1] = static_cast<float>(yc * z);
-        p[2] = static_cast<float>(z);
-      }
-    f.width = kW;
-    f.height = kH;
-    f.xyz = xyz.data();
-    f.intrinsics = {500, 500, kW / 2.0, kH / 2.0};
-    f.camera_pose.position[0] = 0.6;
-    f.camera_pose.position[2] = 1.0;
-    f.camera_pose.orientation[1] = std::sqrt(0.5);
-    f.camera_pose.orientation[2] = -std::sqrt(0.5);
-  }
-  static constexpr int kW = 160, kH = 120;
-  std::vector<float> xyz;
-  checkout_depth_frame f{};
-};
+using Frame = testing::TableFrame;
 
 TEST(TableCheck, AnEmptyTableWithNoiseIsClear) {
   const Frame fr([](double, double) { return 0.0; }, 0.002, 1);

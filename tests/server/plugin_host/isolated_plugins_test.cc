@@ -84,6 +84,26 @@ TEST(IsolatedPlugins, ADriverPlannerAndReaderAnswerAsInProcess) {
   EXPECT_EQ(driver.starts(), 1);
 }
 
+TEST(IsolatedPlugins, AnIsolatedDriverForwardsPushOnlyWhenItsAbiHasIt) {
+  IsolatedRobotDriver driver(fake("fake_robot"), "{}", options());
+  driver.reset_scene(R"({"items": [{"gtin": "05012345678900", "pushes_to_separate": 1}]})");
+  ASSERT_TRUE(driver.has_push());
+  checkout_push p{};
+  p.start[0] = 0.6;
+  p.direction[0] = 1;
+  p.distance = 0.05;
+  driver.push(p);
+  EXPECT_EQ(json::parse(driver.status_json())["pushes"], 1);
+  // A refused push is the plugin's error, not a broken worker.
+  p.distance = 0;
+  EXPECT_THROW(driver.push(p), PluginError);
+  EXPECT_EQ(driver.starts(), 1);
+  IsolatedRobotDriver old(fake("fake_robot_abi11"), "{}", options());
+  EXPECT_FALSE(old.has_push());
+  EXPECT_THROW(old.push(p), PluginError);
+  EXPECT_EQ(old.starts(), 1);
+}
+
 TEST(IsolatedPlugins, APluginErrorLeavesTheWorkerRunning) {
   IsolatedRobotDriver driver(fake("fake_robot"), "{}", options());
   driver.reset_scene(R"({"items": [{"gtin": "05012345678900", "fault_on_grasp": 1}]})");

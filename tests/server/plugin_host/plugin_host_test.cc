@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 namespace checkout::host {
 namespace {
@@ -160,6 +161,44 @@ TEST(PluginHost, An11DriverReportsGripperSignals) {
   EXPECT_TRUE(s.measured & CHECKOUT_SIGNAL_OPENING);
   EXPECT_LT(s.opening_m, 0.002);
   EXPECT_EQ(s.pad_force_n[0], 0);
+}
+
+}  // namespace
+}  // namespace checkout::host
+
+namespace checkout::host {
+namespace {
+
+checkout_push a_push() {
+  checkout_push p{};
+  p.start[0] = 0.6;
+  p.start[2] = 0.02;
+  p.direction[1] = 1;
+  p.distance = 0.1;
+  return p;
+}
+
+TEST(PluginHost, AnAbi12DriverPushesAndOlderOnesAreNeverAsked) {
+  PluginHost host({kFakes});
+  RobotDriver now(host.load("fake_robot", CHECKOUT_KIND_ROBOT_DRIVER),
+                  R"({"items": [{"gtin": "05012345678900", "pushes_to_separate": 1}]})");
+  ASSERT_TRUE(now.has_push());
+  now.push(a_push());
+  EXPECT_EQ(nlohmann::json::parse(now.status_json())["pushes"], 1);
+  checkout_push bad = a_push();
+  bad.direction[1] = 2;
+  EXPECT_THROW(now.push(bad), PluginError);
+  // ABI 1.0 and 1.1 plugins' ops end before push: the fakes abort if it is called.
+  for (const char* old : {"fake_robot_abi10", "fake_robot_abi11"}) {
+    RobotDriver driver(host.load(old, CHECKOUT_KIND_ROBOT_DRIVER), "{}");
+    EXPECT_FALSE(driver.has_push()) << old;
+    try {
+      driver.push(a_push());
+      FAIL() << old << " has no push";
+    } catch (const PluginError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("not provided")) << old;
+    }
+  }
 }
 
 }  // namespace

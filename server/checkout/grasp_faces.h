@@ -1,0 +1,44 @@
+// Which pair of an item's faces a grasp closes on, as far as a depth frame and the
+// grasp itself tell: no item identities, no simulator truth. The runner keeps the
+// pairs already tried on an unread item so that the next grasp can take another
+// (issue 11, item 1: the pads hid the label; the same faces would hide it again).
+#ifndef CHECKOUT_SERVER_CHECKOUT_GRASP_FACES_H_
+#define CHECKOUT_SERVER_CHECKOUT_GRASP_FACES_H_
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "checkout/plugin.h"
+#include "checkout/table_check.h"
+
+namespace checkout::runner {
+
+/// How the closing axis lies against the item's long horizontal axis in the frame.
+enum class FaceAxis { kUnknown = -1, kAcross = 0, kAlong = 1 };
+
+/// A face pair: the distance between the two faces (the grasp's spread) and the
+/// closing axis against the item's long axis. A box has three pairs, which differ
+/// in width or, lying, in axis; a lying cylinder has its mantle (across) and its
+/// ends (along).
+struct FacePair {
+  double width_m = 0;
+  FaceAxis axis = FaceAxis::kUnknown;
+};
+
+/// The face pair `g` closes on. The long axis comes from the raised points of the
+/// blob under the grasp's contact midpoint (pixels), within `radius_m` of it
+/// (an item in clutter: its neighbours in one blob lie farther off); an outline
+/// less than 1.5 times as long as wide has no long axis (kUnknown).
+/// @pre `blobs` come from check_table on `frame`.
+FacePair face_pair_of(const checkout_grasp& g, const checkout_depth_frame& frame,
+                      const std::vector<TableBlob>& blobs, double radius_m = 0.08);
+
+/// Same pair: widths within `tolerance_m` and the same axis (either unknown
+/// counts as the same).
+bool same_face_pair(const FacePair& a, const FacePair& b, double tolerance_m);
+
+nlohmann::json to_json(const FacePair& f);
+
+}  // namespace checkout::runner
+
+#endif  // CHECKOUT_SERVER_CHECKOUT_GRASP_FACES_H_

@@ -1,0 +1,99 @@
+#include "checkout/push_plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace checkout::runner {
+
+void apply_json(const nlohmann::json& j, PushConfig& c) {
+  if (!j.is_object()) throw std::invalid_argument("expected an object");
+  for (const auto& [k, v] : j.items()) {
+    if (k == "max_pushes") {
+      if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > 20)
+        throw std::invalid_argument(k + ": expected an integer between 0 and 20");
+      c.max_pushes = v.get<int>();
+    } else if (k == "clearance_m" || k == "overtravel_m") {
+      if (!v.is_number() || !(v.get<double>() >= 0 && v.get<double>() <= 0.2))
+        throw std::invalid_argument(k + ": expected metres between 0 and 0.2");
+      (k == "clearance_m" ? c.clearance_m : c.overtravel_m) = v.get<double>();
+    } else {
+      throw std::invalid_argument(k + ": unknown field");
+    }
+  }
+}
+
+nlohmann::json to_json(const PushConfig& c) {
+  return {{"max_pushes", c.max_pushes},
+          {"clearance_m", c.clearance_m},
+          {"overtravel_m", c.overtravel_m}};
+}
+
+std::optional<PushPlan> plan_push(const std::vector<TableBlob>& blobs,
+                                  const TableCheckConfig& table, const PushConfig& config,
+                                  int attempt) {
+  const TableBlob* blob = nullptr;
+  for (const TableBlob& b : blobs)
+    if (!b.points.empty() && (!blob || b.points.size() > blob->points.size())) blob = &b;
+  if (!blob) return std::nullopt;
+  // Centroid and principal horizontal axis.
+  double cx = 0, cy = 0;
+  for (const auto& p : blob->points) {
+    cx += p[0];
+    cy += p[1];
+  }
+  const double n = static_cast<double>(blob->points.size());
+  cx /= n;
+  cy /= n;
+  double sxx = 0, syy = 0, sxy = 0;
+  for (const auto& p : blob->points) {
+    sxx += (p[0] - cx) * (p[0] - cx);
+    syy += (p[1] - cy) * (p[1] - cy);
+    sxy += (p[0] - cx) * (p[1] - cy);
+  }
+  const double angle = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  const double ax = std::cos(angle), ay = std::sin(angle);
+  double nx = -ay, ny = ax;  // across the outline
+  // Push toward the middle of the workspace, so that nothing goes over the edge.
+  const double mx = (table.workspace_x[0] + table.workspace_x[1]) / 2 - cx;
+  const double my = (table.workspace_y[0] + table.workspace_y[1]) / 2 - cy;
+  if (nx * mx + ny * my < 0) {
+    nx = -nx;
+    ny = -ny;
+  }
+  double amin = 1e9, amax = -1e9, bmin = 1e9, bmax = -1e9;
+  for (const auto& p : blob->points) {
+    const double a = (p[0] - cx) * ax + (p[1] - cy) * ay, b = (p[0] - cx) * nx + (p[1] - cy) * ny;
+    amin = std::min(amin, a);
+    amax = std::max(amax, a);
+    bmin = std::min(bmin, b);
+    bmax = std::max(bmax, b);
+  }
+  const double length = amax - amin;
+  // The end item: a quarter of the outline in from one end, at most 4 cm.
+  const double in = std::min(0.04, length / 4);
+  const double s = attempt % 2 == 0 ? amax - in : amin + in;
+  PushPlan plan;
+  checkout_push& p = plan.push;
+  p.start[0] = cx + s * ax + (bmin - config.clearance_m) * nx;
+  p.start[1] = cy + s * ay + (bmin - config.clearance_m) * ny;
+  // Low on the items' flanks, clear of the table.
+  p.start[2] = std::clamp(0.5 * blob->top_m, 0.006, 0.03);
+  p.direction[0] = nx;
+  p.direction[1] = ny;
+  p.direction[2] = 0;
+  p.distance = config.clearance_m + (bmax - bmin) + config.overtravel_m;
+  plan.why = {{"outline",
+               {{"centre", {cx, cy}},
+                {"length_m", length},
+                {"width_m", bmax - bmin},
+                {"top_m", blob->top_m},
+                {"px", blob->points.size()}}},
+              {"end", attempt % 2 == 0 ? "far" : "near"},
+              {"start", {p.start[0], p.start[1], p.start[2]}},
+              {"direction", {nx, ny}},
+              {"distance_m", p.distance}};
+  return plan;
+}
+
+}  // namespace checkout::runner

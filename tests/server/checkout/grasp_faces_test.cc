@@ -1,0 +1,74 @@
+#include "checkout/grasp_faces.h"
+
+#include <gtest/gtest.h>
+
+#include "server/checkout/table_frames.h"
+
+namespace checkout::runner {
+namespace {
+
+using testing::pixel_of;
+using testing::TableFrame;
+
+// A grasp at (x, y) with the given closing axis and spread, contacts drawn 1 px apart.
+checkout_grasp grasp_at(double x, double y, double cx, double cy, double spread) {
+  checkout_grasp g{};
+  g.pose.position[0] = x;
+  g.pose.position[1] = y;
+  g.closing[0] = cx;
+  g.closing[1] = cy;
+  g.spread = spread;
+  double u = 0, v = 0;
+  pixel_of(x, y, &u, &v);
+  g.contact_px[0][0] = u - 1;
+  g.contact_px[1][0] = u + 1;
+  g.contact_px[0][1] = g.contact_px[1][1] = v;
+  return g;
+}
+
+FacePair pair_on(const TableFrame& fr, const checkout_grasp& g) {
+  std::vector<TableBlob> blobs;
+  check_table(fr.f, {}, &blobs);
+  return face_pair_of(g, fr.f, blobs);
+}
+
+TEST(GraspFaces, TheClosingAxisAgainstTheItemsLongAxis) {
+  // A box 8 cm along x, 3 cm along y, 5 cm high.
+  const TableFrame fr(
+      [](double x, double y) {
+        return std::abs(x - 0.6) < 0.04 && std::abs(y) < 0.015 ? 0.05 : 0.0;
+      },
+      0.001, 1);
+  const FacePair across = pair_on(fr, grasp_at(0.6, 0, 0, 1, 0.03));
+  EXPECT_EQ(across.axis, FaceAxis::kAcross);
+  EXPECT_DOUBLE_EQ(across.width_m, 0.03);
+  EXPECT_EQ(pair_on(fr, grasp_at(0.6, 0, 1, 0, 0.08)).axis, FaceAxis::kAlong);
+  // 30 deg off the long axis is still along it; 60 deg is across.
+  EXPECT_EQ(pair_on(fr, grasp_at(0.6, 0, std::cos(0.52), std::sin(0.52), 0.08)).axis,
+            FaceAxis::kAlong);
+  EXPECT_EQ(pair_on(fr, grasp_at(0.6, 0, std::cos(1.05), std::sin(1.05), 0.04)).axis,
+            FaceAxis::kAcross);
+}
+
+TEST(GraspFaces, NoLongAxisOnASquareOrOffTheOutline) {
+  const TableFrame fr(
+      [](double x, double y) {
+        return std::abs(x - 0.6) < 0.02 && std::abs(y) < 0.02 ? 0.05 : 0.0;
+      },
+      0.001, 2);
+  EXPECT_EQ(pair_on(fr, grasp_at(0.6, 0, 0, 1, 0.04)).axis, FaceAxis::kUnknown);
+  EXPECT_EQ(pair_on(fr, grasp_at(0.66, 0.1, 0, 1, 0.04)).axis, FaceAxis::kUnknown);
+}
+
+TEST(GraspFaces, SamePairByWidthAndAxis) {
+  const FacePair a{0.05, FaceAxis::kAlong}, b{0.055, FaceAxis::kAlong}, c{0.05, FaceAxis::kAcross},
+      d{0.065, FaceAxis::kUnknown}, e{0.052, FaceAxis::kUnknown};
+  EXPECT_TRUE(same_face_pair(a, b, 0.008));
+  EXPECT_FALSE(same_face_pair(a, c, 0.008));  // a lying cylinder: mantle vs ends
+  EXPECT_FALSE(same_face_pair(a, d, 0.008));
+  EXPECT_TRUE(same_face_pair(c, e, 0.008));  // the axis unknown: the width decides
+  EXPECT_EQ(to_json(c)["axis"], "across");
+}
+
+}  // namespace
+}  // namespace checkout::runner
