@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -19,6 +20,7 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
   ProgressBar bar(e.trials);
   int good_items = 0, total_items = 0, good_trials = 0, believed_ok = 0, disagreements = 0, false_clear = 0;
   std::vector<std::string> disagreement_list;
+  FailureIndex why;
   const auto wall0 = std::chrono::steady_clock::now();
   // Per stage, wall ms and calls: the driver's own operations (its status_json's
   // op_wall_ms), the planner and the reader from the runner's events.
@@ -113,6 +115,17 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
     good_items += ok;
     total_items += n_items;
     good_trials += ok == n_items && scanned.empty();
+    {
+      std::vector<std::string> kinds;
+      std::string end = rr.state;
+      for (const auto& f : ledger.failures(id)) {
+        kinds.push_back(f.kind);
+        if (f.needs_attention) end = rr.state + " (" + f.kind + ")";
+      }
+      if (rr.state == "completed" && ok < n_items) end = "completed, items missing";
+      why.add(e.scenario + " #" + std::to_string(trial), kinds, end, ok == n_items && scanned.empty(),
+              e.png_dir.empty() ? "" : (std::filesystem::path(e.png_dir) / id).string());
+    }
     records.push_back({{"trial", trial},
                        {"seed", scene_seed},
                        {"scenario", e.scenario},
@@ -141,6 +154,17 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
               "believed-clear-but-not %d\n",
               believed_ok, good_items, disagreements, false_clear);
   for (const std::string& d : disagreement_list) std::printf("  disagree: %s\n", d.c_str());
+  why.print(stdout);
+  if (!e.png_dir.empty()) {
+    try {
+      why.write_links(e.png_dir);
+    } catch (const std::exception& ex) {
+      std::fprintf(stderr, "warning: the failure index was not written: %s\n", ex.what());
+    }
+    std::printf("pictures per failure class and per end (grasp overlays, unread colour views): %s/failures/, "
+                "index.tsv\n",
+                e.png_dir.c_str());
+  }
   std::printf("paper: 49/50 single-item checkouts (Table II), 46/50 items in cluttered scenes (Table III)\n");
   std::printf("wall time %.1f s\n", wall);
   const nlohmann::json ops =

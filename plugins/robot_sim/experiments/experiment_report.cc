@@ -1,7 +1,10 @@
 #include "experiment_report.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -56,6 +59,82 @@ void print_table(std::FILE* out, const std::string& title, const std::vector<std
                100 * ci.lo, 100 * ci.hi, fails.c_str());
   std::fprintf(out, "%-22s %.1f +- %.1f %% (per-row rates, as the paper's Mean/Std)\n", "mean/std", 100 * mean,
                100 * std::sqrt(var));
+}
+
+void FailureIndex::add(const std::string& trial, const std::vector<std::string>& kinds, const std::string& end,
+                       bool fully_right, const std::string& folder) {
+  Trial t{trial, end, folder, {}, fully_right};
+  for (const auto& k : kinds) ++t.kinds[k];
+  trials_.push_back(std::move(t));
+}
+
+namespace {
+
+std::string first_ids(const std::vector<std::string>& ids, int n) {
+  std::string s;
+  for (int i = 0; i < static_cast<int>(ids.size()) && i < n; ++i) s += (i ? ", " : "") + ids[i];
+  if (static_cast<int>(ids.size()) > n) s += ", ...";
+  return s;
+}
+
+// A file name from a trial id or class ("cluttered #3" -> "cluttered-3").
+std::string file_name(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') out += c;
+    else if (!out.empty() && out.back() != '-') out += '-';
+  }
+  while (!out.empty() && out.back() == '-') out.pop_back();
+  return out.empty() ? "trial" : out;
+}
+
+}  // namespace
+
+void FailureIndex::print(std::FILE* out, int first_n) const {
+  std::map<std::string, std::pair<int, std::vector<std::string>>> by_class;
+  std::map<std::string, std::vector<std::string>> by_end;
+  for (const Trial& t : trials_) {
+    for (const auto& [k, c] : t.kinds) {
+      by_class[k].first += c;
+      by_class[k].second.push_back(t.id);
+    }
+    if (!t.fully_right) by_end[t.end].push_back(t.id);
+  }
+  std::fprintf(out, "failure classes (ledger failures, all trials): count, trials with it, first trials\n");
+  if (by_class.empty()) std::fprintf(out, "  none\n");
+  for (const auto& [k, v] : by_class)
+    std::fprintf(out, "  %-22s %5d  in %3zu trials: %s\n", k.c_str(), v.first, v.second.size(),
+                 first_ids(v.second, first_n).c_str());
+  std::fprintf(out, "trials not fully right, by how they ended:\n");
+  if (by_end.empty()) std::fprintf(out, "  none\n");
+  for (const auto& [end, ids] : by_end)
+    std::fprintf(out, "  %-40.40s %3zu: %s\n", end.c_str(), ids.size(), first_ids(ids, first_n).c_str());
+}
+
+void FailureIndex::write_links(const std::string& dir) const {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(dir) / "failures";
+  std::error_code ec;
+  fs::remove_all(root, ec);
+  fs::create_directories(root);
+  std::ofstream index(root / "index.tsv");
+  if (!index) throw std::runtime_error("cannot write " + (root / "index.tsv").string());
+  index << "trial\tfully_right\tended\tclasses\tfolder\n";
+  auto link = [&](const fs::path& sub, const Trial& t) {
+    if (t.folder.empty() || !fs::exists(t.folder)) return;
+    fs::create_directories(root / sub);
+    fs::create_symlink(fs::relative(fs::absolute(t.folder), fs::absolute(root / sub)), root / sub / file_name(t.id), ec);
+  };
+  for (const Trial& t : trials_) {
+    std::string classes;
+    for (const auto& [k, c] : t.kinds) {
+      classes += (classes.empty() ? "" : " ") + k + "x" + std::to_string(c);
+      link(file_name(k), t);
+    }
+    if (!t.fully_right) link("ended-" + file_name(t.end), t);
+    index << t.id << '\t' << (t.fully_right ? "yes" : "no") << '\t' << t.end << '\t' << classes << '\t'
+          << t.folder << '\n';
+  }
 }
 
 void write_grasp_png(const std::string& path, const checkout_depth_frame& f, const checkout_grasp* g,

@@ -38,6 +38,32 @@ struct Tally {
 void print_table(std::FILE* out, const std::string& title, const std::vector<std::string>& rows,
                  const std::map<std::string, Tally>& tallies);
 
+/// Which trials each failure class occurred in, to say why an experiment fell
+/// short and where to look.
+class FailureIndex {
+ public:
+  /// One trial: its id (e.g. "cluttered #3"), the ledger's failure kinds (one
+  /// entry per failure), how it ended, and the folder of its pictures ("" = none).
+  void add(const std::string& trial, const std::vector<std::string>& kinds, const std::string& end,
+           bool fully_right, const std::string& folder);
+  /// Per failure class: count, trials with it, the first `first_n` trial ids;
+  /// then the trials that were not fully right, grouped by how they ended.
+  void print(std::FILE* out, int first_n = 5) const;
+  /// Under `dir`: failures/<class>/<trial> links to each trial's picture folder,
+  /// failures/ended-<end>/<trial> for the trials not fully right, and
+  /// failures/index.tsv (trial, end, classes, folder). @throws std::runtime_error
+  /// when the folder cannot be written.
+  void write_links(const std::string& dir) const;
+
+ private:
+  struct Trial {
+    std::string id, end, folder;
+    std::map<std::string, int> kinds;
+    bool fully_right = true;
+  };
+  std::vector<Trial> trials_;
+};
+
 /// Writes the depth frame as a colour-mapped PNG with the grasp's contacts and
 /// closing line drawn and a caption. @throws std::runtime_error when writing fails.
 void write_grasp_png(const std::string& path, const checkout_depth_frame& frame,

@@ -21,3 +21,7 @@ if(TARGET checkout_runner AND TARGET grasp_klingbeil AND TARGET barcode_retail)
   checkout_add_test(robot_sim_hide_truth_test SOURCES hide_truth_test.cc LIBS checkout_runner)
   add_dependencies(robot_sim_hide_truth_test robot_sim grasp_klingbeil barcode_retail)
 endif()
+if(TARGET robot_sim_experiments)
+  checkout_add_test(robot_sim_experiment_report_test SOURCES experiments/experiment_report_test.cc
+    LIBS robot_sim_experiments)
+endif()
