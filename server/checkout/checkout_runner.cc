@@ -303,7 +303,11 @@ class CheckoutRunner::Run {
       if (is_tabu(grasps[i])) continue;
       if (best < 0) best = static_cast<int>(i);
       const bool near = near_last(grasps[i]);
-      if (tried_faces_.empty() || (near && !tried_before(faces[i])) || (!near && best == static_cast<int>(i))) {
+      // An alternative the planner saw colliding is no better than the hidden label:
+      // on work seed 2, 2 of 4 preferred grasps were not collision-free and collided.
+      const bool clear = grasps[i].collision_free != 0 || grasps[best].collision_free == 0;
+      if (tried_faces_.empty() || (near && clear && !tried_before(faces[i])) ||
+          (!near && best == static_cast<int>(i))) {
         chosen = static_cast<int>(i);
         break;
       }
