@@ -79,7 +79,7 @@ PixelRect screen_rect(const std::vector<Primitive>& prims, const Eigen::Isometry
   return all;
 }
 
-void ColorCamera::render(const std::vector<Primitive>& prims, std::mt19937_64& rng,
+void ColorCamera::render(const std::vector<Primitive>& prims, NoiseRng& rng,
                          ColorImage* out) const {
   const Pinhole& k = model_.k;
   // Reused between frames: a fresh 23 MB float frame per view was a third of the
@@ -145,20 +145,27 @@ void ColorCamera::render(const std::vector<Primitive>& prims, std::mt19937_64& r
   out->x0 = roi.x;
   out->y0 = roi.y;
   out->rgb.resize(static_cast<size_t>(roi.width) * roi.height * 3);
-  std::normal_distribution<float> gauss(0.f, 1.f);
+  // The same samples in the same order as one std::normal_distribution<float>
+  // drawing per value (NoiseRng::standard_normals), for the whole frame at once
+  // (per row, an odd width would split a pair).
+  const int n = roi.width * 3;
+  thread_local std::vector<float> gauss;
+  if (model_.noise) {
+    gauss.resize(static_cast<size_t>(n) * roi.height);
+    rng.standard_normals(gauss.data(), gauss.size());
+  }
+  const float read_var = static_cast<float>(model_.read_noise_dn * model_.read_noise_dn);
+  const float gain = static_cast<float>(model_.shot_gain);
   uint8_t* dst = out->rgb.data();
   for (int v = 0; v < roi.height; ++v) {
     const float* row = shown.ptr<float>(v);
-    for (int i = 0; i < roi.width * 3; ++i) {
+    const float* g = model_.noise ? gauss.data() + static_cast<size_t>(n) * v : nullptr;
+    for (int i = 0; i < n; ++i) {
       float val = row[i];
-      if (model_.noise) {
-        const float sigma =
-            std::sqrt(static_cast<float>(model_.read_noise_dn * model_.read_noise_dn) +
-                      static_cast<float>(model_.shot_gain) * std::max(val, 0.f));
-        val += sigma * gauss(rng);
-      }
-      *dst++ = static_cast<uint8_t>(std::clamp(val + 0.5f, 0.f, 255.f));
+      if (g) val += std::sqrt(read_var + gain * std::max(val, 0.f)) * g[i];
+      dst[i] = static_cast<uint8_t>(std::clamp(val + 0.5f, 0.f, 255.f));
     }
+    dst += n;
   }
 }
 

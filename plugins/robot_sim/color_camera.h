@@ -53,7 +53,7 @@ class ColorCamera {
  public:
   ColorCamera(const Eigen::Isometry3d& pose, const ColorCameraModel& model)
       : pose_(pose), model_(model) {}
-  void render(const std::vector<Primitive>& prims, std::mt19937_64& rng, ColorImage* out) const;
+  void render(const std::vector<Primitive>& prims, NoiseRng& rng, ColorImage* out) const;
   const Eigen::Isometry3d& pose() const { return pose_; }
   const ColorCameraModel& model() const { return model_; }
 

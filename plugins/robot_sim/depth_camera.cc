@@ -83,7 +83,7 @@ double KinectNoise::plane_sigma(double z, double fx) const {
   return std::sqrt(axial * axial + step * step / 12);
 }
 
-void DepthCamera::render(const std::vector<Primitive>& prims, std::mt19937_64& rng,
+void DepthCamera::render(const std::vector<Primitive>& prims, NoiseRng& rng,
                          DepthImage* out) const {
   const int w = k_.width, h = k_.height;
   const float nan = std::numeric_limits<float>::quiet_NaN();

@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include "noise_rng.h"
 #include "ray_caster.h"
 
 namespace checkout::robot_sim {
@@ -71,7 +72,7 @@ class DepthCamera {
   DepthCamera(const Eigen::Isometry3d& pose, const Pinhole& k, const KinectNoise& noise)
       : pose_(pose), k_(k), noise_(noise) {}
   /// Renders one frame; `rng` drives every noise term (same seed, same frame).
-  void render(const std::vector<Primitive>& prims, std::mt19937_64& rng, DepthImage* out) const;
+  void render(const std::vector<Primitive>& prims, NoiseRng& rng, DepthImage* out) const;
   const Eigen::Isometry3d& pose() const { return pose_; }
   const Pinhole& intrinsics() const { return k_; }
   const KinectNoise& noise() const { return noise_; }

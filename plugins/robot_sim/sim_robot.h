@@ -147,7 +147,7 @@ class SimRobot {
   SceneSpec spec_;
   DepthCamera depth_;
   ColorCamera color_;
-  std::mt19937_64 noise_rng_;
+  NoiseRng noise_rng_;
   int held_ = -1;
   unsigned grasped_mask_ = 0;
   Eigen::Vector3d grasp_xy_ =

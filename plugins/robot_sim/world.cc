@@ -75,7 +75,12 @@ std::string World::mjcf(const Catalogue& catalogue, const std::vector<int>& item
     // MuJoCo 2.2.2 sizes the solver's stack from njmax when nstack is not given:
     // 46 M numbers (371 MB), cleared twice per scene, for a measured use of at most
     // 7.4 k (a very-cluttered scene, status_json's physics_use); 2 M is 270 times that.
-    << "  <size njmax=\"3000\" nconmax=\"800\" nstack=\"2000000\"/>\n"
+    // njmax also sizes dense njmax x njmax solver matrices: 3000 made every
+    // mj_makeData (two per scene, one inside mj_loadXML) clear 108 MB (efc_AR and its
+    // column indices), a tenth of a
+    // checkout's CPU. The most any scene used is 135 constraints and 29 contacts;
+    // past these limits a motion faults (SimRobot::check_stable), it never truncates.
+    << "  <size njmax=\"1000\" nconmax=\"300\" nstack=\"2000000\"/>\n"
     << "  <default><geom condim=\"4\" friction=\"0.1 0.004 0.0001\"/></default>\n"
     << "  <worldbody>\n"
     // The table top collides as a plane (MuJoCo 2.2.2's analytic plane colliders; its

@@ -48,7 +48,7 @@ void BM_ColorFrame2MP(benchmark::State& state) {
   robot.present(0.0, false, &img);
   // Render only: the same held pose, one frame per iteration.
   const std::vector<Primitive> prims = primitives_of(robot.world());
-  std::mt19937_64 rng(1);
+  NoiseRng rng(1);
   for (auto _ : state) {
     robot.color_camera().render(prims, rng, &img);
     benchmark::DoNotOptimize(img.rgb.data());

@@ -26,7 +26,7 @@ Primitive wall(double z) {
 
 TEST(DepthCameraTest, PlaneAtOneMetreReadsOneMetreWithModelNoise) {
   const DepthCamera cam(Eigen::Isometry3d::Identity(), Pinhole{}, KinectNoise{});
-  std::mt19937_64 rng(3);
+  NoiseRng rng(3);
   DepthImage img;
   cam.render({wall(1.0)}, rng, &img);
   double sum = 0, sum2 = 0;
@@ -54,7 +54,7 @@ TEST(DepthCameraTest, ProjectorShadowBesideAStep) {
   KinectNoise noise;
   noise.edge_dropout = 0;
   const DepthCamera cam(Eigen::Isometry3d::Identity(), Pinhole{}, noise);
-  std::mt19937_64 rng(5);
+  NoiseRng rng(5);
   DepthImage img;
   cam.render({wall(1.2), front}, rng, &img);
   // The band lies left of the box's edge (u = 253.9); count holes on that stretch of rows.
@@ -83,7 +83,7 @@ std::string decode_label_at(double yaw) {
   p.rot = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitX()).toRotationMatrix() * face_to_cam;
   p.pos = Eigen::Vector3d(0, 0, 0.22);
   const ColorCamera cam(Eigen::Isometry3d::Identity(), ColorCameraModel{});
-  std::mt19937_64 rng(11);
+  NoiseRng rng(11);
   ColorImage img;
   cam.render({p}, rng, &img);
   std::vector<uint8_t> grey(static_cast<size_t>(img.width) * img.height);
@@ -181,7 +181,7 @@ TEST(ColorCameraTest, CropIsTheWholeFramesPixelsWhereItLies) {
   model.k = Pinhole{400, 300, 325, 325, 199.5, 149.5};
   model.noise = false;
   ColorImage full, crop;
-  std::mt19937_64 rng(5);
+  NoiseRng rng(5);
   ColorCamera(Eigen::Isometry3d::Identity(), model).render({prims[0], prims[1]}, rng, &full);
   model.crop = true;
   ColorCamera(Eigen::Isometry3d::Identity(), model).render({prims[0], prims[1]}, rng, &crop);
