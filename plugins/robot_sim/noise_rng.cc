@@ -59,50 +59,51 @@ void NoiseRng::refill() {
 float NoiseRng::canonical() { return to_canonical((*this)()); }
 
 void NoiseRng::standard_normals(float* out, size_t n) {
-  // The uniform floats of the state words not yet used, a block at a time;
-  // u[k] is word base + k, and p_ moves with every draw as operator() would.
-  float u[kN];
-  int base = p_, avail = 0, at = 0;
-  auto draw = [&] {
-    if (at == avail) {
-      if (p_ >= kN) refill();
-      base = p_;
-      avail = kN - base;
-      for (int k = 0; k < avail; ++k) u[k] = to_canonical(temper(x_[base + k]));
-      at = 0;
+  // libstdc++'s polar method (bits/random.tcc): draw u, v; x = 2u - 1 (in double,
+  // rounded to float), y = 2v - 1; r2 = x x + y y; try again while r2 > 1 or
+  // r2 == 0; then y m and x m with m = sqrt(-2 log(r2) / r2), y first. Every try
+  // takes two draws, so the tries are the draws in pairs: each block of state
+  // words is tested without a branch (a try fails one time in five, a coin the
+  // branch predictor cannot call), the accepted ones kept in order, and only
+  // then come the logarithms and roots, which overlap when independent.
+  const size_t pairs = (n + 1) / 2;
+  size_t done = 0;
+  bool carried = false;  // a block's odd last draw, the first of the next try
+  float carry = 0;
+  float u[kN + 1], xs[kN / 2 + 1], ys[kN / 2 + 1], r2s[kN / 2 + 1], logs[kN / 2 + 1];
+  while (done < pairs) {
+    if (p_ >= kN) refill();
+    const int start = p_;
+    int m = 0;
+    if (carried) u[m++] = carry;
+    for (int k = start; k < kN; ++k) u[m++] = to_canonical(temper(x_[k]));
+    const size_t need = pairs - done;
+    size_t kept = 0;
+    int tries = 0;
+    for (; tries < m / 2 && kept < need; ++tries) {
+      const float x = static_cast<float>(2.0f * u[2 * tries] - 1.0);
+      const float y = static_cast<float>(2.0f * u[2 * tries + 1] - 1.0);
+      const float r2 = x * x + y * y;
+      xs[kept] = x, ys[kept] = y, r2s[kept] = r2;
+      kept += !(r2 > 1.0f || r2 == 0.0f);
     }
-    ++p_;
-    return u[at++];
-  };
-  // The polar method exactly as libstdc++ writes it (bits/random.tcc), so the
-  // floats round the same way: 2u - 1 in double, the rest in float. In blocks:
-  // the accepted pairs first, then their logarithms, then the rest, so that the
-  // slow divisions and roots of neighbouring pairs overlap.
-  constexpr size_t kBlock = 512;
-  float xs[kBlock], ys[kBlock], r2s[kBlock], logs[kBlock];
-  for (size_t done = 0; done < n;) {
-    const size_t pairs = std::min(kBlock, (n - done + 1) / 2);
-    for (size_t j = 0; j < pairs; ++j) {
-      float x, y, r2;
-      do {
-        x = static_cast<float>(2.0f * draw() - 1.0);
-        y = static_cast<float>(2.0f * draw() - 1.0);
-        r2 = x * x + y * y;
-      } while (r2 > 1.0f || r2 == 0.0f);
-      xs[j] = x, ys[j] = y, r2s[j] = r2;
+    if (kept == need) {
+      p_ = start + 2 * tries - (carried ? 1 : 0);
+      carried = false;
+    } else {
+      carried = m % 2 == 1;
+      if (carried) carry = u[m - 1];
+      p_ = kN;
     }
-    for (size_t j = 0; j < pairs; ++j) logs[j] = std::log(r2s[j]);
-    // The distribution hands out y first and keeps x; "* 1 + 0" is its
-    // stddev and mean (which also turn -0 into +0).
-    float* o = out + done;
-    const size_t full = std::min(pairs, (n - done) / 2);
-    for (size_t j = 0; j < full; ++j) {
+    for (size_t j = 0; j < kept; ++j) logs[j] = std::log(r2s[j]);
+    // "* 1 + 0" is the distribution's stddev and mean (which turn -0 into +0).
+    float* o = out + 2 * done;
+    for (size_t j = 0; j < kept; ++j) {
       const float mult = std::sqrt(-2 * logs[j] / r2s[j]);
       o[2 * j] = ys[j] * mult * 1.0f + 0.0f;
-      o[2 * j + 1] = xs[j] * mult * 1.0f + 0.0f;
+      if (2 * (done + j) + 1 < n) o[2 * j + 1] = xs[j] * mult * 1.0f + 0.0f;
     }
-    if (full < pairs) o[2 * full] = ys[full] * std::sqrt(-2 * logs[full] / r2s[full]) * 1.0f + 0.0f;
-    done += 2 * pairs;
+    done += kept;
   }
 }
 

@@ -34,6 +34,14 @@ TEST(NoiseRngTest, StandardNormalsEqualNormalDistributionFloat) {
     ASSERT_EQ(std::memcmp(want.data(), got.data(), n * sizeof(float)), 0) << "n = " << n;
     ASSERT_EQ(rng(), ref()) << "engine state after " << n << " normals";
   }
+  // Started at an odd place in the state block, whose last draw then opens a try.
+  for (int skip = 0; skip < 311; ++skip) ASSERT_EQ(rng(), ref());
+  std::normal_distribution<float> gauss(0.f, 1.f);
+  std::vector<float> want(999), got(999);
+  for (float& v : want) v = gauss(ref);
+  rng.standard_normals(got.data(), got.size());
+  ASSERT_EQ(std::memcmp(want.data(), got.data(), got.size() * sizeof(float)), 0);
+  ASSERT_EQ(rng(), ref());
 }
 
 }  // namespace
