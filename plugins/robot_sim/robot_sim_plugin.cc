@@ -2,6 +2,8 @@
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <thread>
 
 #include "checkout/plugin.h"
 #include "checkout/plugin_guard.h"
@@ -13,9 +15,24 @@ namespace {
 using sdk::guard;
 using sdk::self_as;
 
+// The driver's own key (SimConfig ignores it): "realtime": true paces every
+// operation so that simulated time never runs ahead of the wall clock, like a
+// robot for a demonstration. Off, the simulator runs as fast as it can.
+bool realtime_of(const char* config) {
+  const nlohmann::json j = nlohmann::json::parse(config && *config ? config : "{}", nullptr, false);
+  if (!j.is_object() || !j.contains("realtime")) return false;
+  if (!j.at("realtime").is_boolean())
+    throw std::invalid_argument("robot_sim config: realtime must be true or false");
+  return j.at("realtime").get<bool>();
+}
+
 struct Driver : sdk::Instance {
-  explicit Driver(const char* config) : robot(SimConfig::parse(config)) {}
+  explicit Driver(const char* config)
+      : robot(SimConfig::parse(config)), realtime(realtime_of(config)) {}
   SimRobot robot;
+  bool realtime = false;
+  std::chrono::steady_clock::time_point wall0 = std::chrono::steady_clock::now();
+  double sim0 = robot.sim_time();
   DepthImage frame;
   ColorImage image;
   std::string status;
@@ -25,12 +42,19 @@ struct Driver : sdk::Instance {
   nlohmann::json op_totals = nlohmann::json::object();
 
   void report(const char* op, std::chrono::steady_clock::time_point t0) {
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    last_report = nlohmann::json{{"op", op}, {"wall_ms", ms}, {"sim_time_s", robot.sim_time()}}.dump();
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    last_report =
+        nlohmann::json{{"op", op}, {"wall_ms", ms}, {"sim_time_s", robot.sim_time()}}.dump();
     nlohmann::json& t = op_totals[op];
     if (t.is_null()) t = {{"ms", 0.0}, {"calls", 0}};
     t["ms"] = t["ms"].get<double>() + ms;
     t["calls"] = t["calls"].get<int>() + 1;
+    // After the measurement: op_wall_ms stays the simulator's own cost.
+    if (realtime)
+      std::this_thread::sleep_until(wall0 +
+                                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                        std::chrono::duration<double>(robot.sim_time() - sim0)));
   }
 };
 
@@ -47,8 +71,10 @@ void fill(checkout_grasp_outcome* out, const Outcome& o, const SimRobot& robot) 
 }
 
 Eigen::Isometry3d pose_of(const checkout_pose& p) {
-  const Eigen::Quaterniond q(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3]);
-  if (!(std::abs(q.norm() - 1.0) < 1e-3)) throw sdk::InvalidInput("grasp pose quaternion is not unit (w, x, y, z)");
+  const Eigen::Quaterniond q(p.orientation[0], p.orientation[1], p.orientation[2],
+                             p.orientation[3]);
+  if (!(std::abs(q.norm() - 1.0) < 1e-3))
+    throw sdk::InvalidInput("grasp pose quaternion is not unit (w, x, y, z)");
   return make_pose({p.position[0], p.position[1], p.position[2]}, q);
 }
 
@@ -77,7 +103,8 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
   });
 }
 
-checkout_status execute_grasp(void* self, const checkout_grasp* grasp, checkout_grasp_outcome* out) {
+checkout_status execute_grasp(void* self, const checkout_grasp* grasp,
+                              checkout_grasp_outcome* out) {
   return guard(self, [&] {
     if (!grasp || !out) throw sdk::InvalidInput("execute_grasp: grasp or out is NULL");
     auto& d = self_as<Driver>(self);
@@ -103,8 +130,8 @@ checkout_status lift(void* self, checkout_grasp_outcome* out) {
   });
 }
 
-checkout_status present(void* self, double wrist_angle, int32_t flipped, checkout_color_image* image,
-                        checkout_grasp_outcome* held) {
+checkout_status present(void* self, double wrist_angle, int32_t flipped,
+                        checkout_color_image* image, checkout_grasp_outcome* held) {
   return guard(self, [&] {
     if (!image || !held) throw sdk::InvalidInput("present: image or held is NULL");
     auto& d = self_as<Driver>(self);
@@ -212,10 +239,19 @@ const checkout_robot_driver_ops kOps = {capture_scene, execute_grasp,  lift,    
                                         place_back,    drop_in_bag,    table_empty, reset_scene,
                                         status_json,   gripper_signals};
 
-const checkout_plugin kPlugin = {CHECKOUT_ABI_MAJOR, CHECKOUT_ABI_MINOR, sizeof(checkout_plugin),
-                                 CHECKOUT_KIND_ROBOT_DRIVER, "robot_sim", "0.1.0", create,
-                                 sdk::destroy_instance, sdk::last_error_of, sdk::last_report_of,
-                                 nullptr, nullptr, &kOps};
+const checkout_plugin kPlugin = {CHECKOUT_ABI_MAJOR,
+                                 CHECKOUT_ABI_MINOR,
+                                 sizeof(checkout_plugin),
+                                 CHECKOUT_KIND_ROBOT_DRIVER,
+                                 "robot_sim",
+                                 "0.1.0",
+                                 create,
+                                 sdk::destroy_instance,
+                                 sdk::last_error_of,
+                                 sdk::last_report_of,
+                                 nullptr,
+                                 nullptr,
+                                 &kOps};
 
 }  // namespace
 }  // namespace checkout::robot_sim

@@ -46,10 +46,11 @@ void usage() {
                "                          [--reader NAME] [--reader-config JSON]\n"
                "       checkout-sim snapshot --item NAME [--seed S] --png-dir DIR   (depth + colour views)\n"
                "       common: [--plugins DIR] [--planner NAME] [--planner-config JSON]\n"
-               "               [--driver-config JSON] [--catalogue main|novel] [--contact-scale X]\n"
+               "               [--driver-config JSON] [--catalogue main|novel] [--contact-scale X] [--realtime]\n"
                "  --seed S   work/tuning seed (default 1); --eval runs on the evaluation seed %llu\n"
                "  --catalogue novel: the objects never used while tuning (Table I's novel row)\n"
-               "  --contact-scale X: torsional/rolling friction times X (sensitivity: 0.5, 2)\n",
+               "  --contact-scale X: torsional/rolling friction times X (sensitivity: 0.5, 2)\n"
+               "  --realtime: pace the simulated robot to the wall clock (demos); results are the same\n",
                static_cast<unsigned long long>(kEvalSeed));
 }
 
@@ -59,7 +60,7 @@ struct Args {
 };
 
 // Options without a value.
-const std::vector<std::string> kFlags = {"eval"};
+const std::vector<std::string> kFlags = {"eval", "realtime"};
 
 Args parse(int argc, char** argv) {
   Args a;
@@ -150,7 +151,7 @@ int main(int argc, char** argv) {
     static const std::vector<std::string> known = {"item", "trials", "seed", "attempts", "json", "png-dir",
                                                    "plugins", "planner", "planner-config", "driver-config",
                                                    "scenario", "ledger", "reader", "reader-config", "eval",
-                                                   "catalogue", "contact-scale"};
+                                                   "catalogue", "contact-scale", "realtime"};
     for (const auto& [k, v] : a.opt)
       if (std::find(known.begin(), known.end(), k) == known.end()) throw std::invalid_argument("unknown option --" + k);
     if (a.command != "grasp" && a.command != "checkout" && a.command != "snapshot")
@@ -177,6 +178,7 @@ int main(int argc, char** argv) {
     if (!driver_json.contains("noise_seed")) driver_json["noise_seed"] = seed;
     if (!driver_json.contains("items")) driver_json["items"] = items_path;
     if (a.opt.count("contact-scale")) driver_json["contact_scale"] = contact_scale;
+    if (a.opt.count("realtime")) driver_json["realtime"] = true;
     const std::string driver_cfg = driver_json.dump();
     const std::string title = std::string(eval ? "EVALUATION seed " : "work seed ") + std::to_string(seed) +
                               ", catalogue " + catalogue + ", contact scale " +

@@ -38,6 +38,11 @@ TEST_F(PluginTest, BadConfigFailsCreateWithAReason) {
   char err[256] = "";
   EXPECT_EQ(p_->create(R"({"grip_force_n": -3})", err, sizeof(err)), nullptr);
   EXPECT_NE(std::string(err).find("grip_force_n"), std::string::npos) << err;
+  EXPECT_EQ(p_->create(R"({"realtime": "yes"})", err, sizeof(err)), nullptr);
+  EXPECT_NE(std::string(err).find("realtime"), std::string::npos) << err;
+  void* paced = p_->create(R"({"realtime": false})", err, sizeof(err));
+  EXPECT_NE(paced, nullptr) << err;
+  if (paced) p_->destroy(paced);
 }
 
 TEST_F(PluginTest, ResetSceneRejectsUnknownScenarioAndItem) {
