@@ -87,7 +87,6 @@ void ColorCamera::render(const std::vector<Primitive>& prims, NoiseRng& rng,
   thread_local cv::Mat img, blurred;
   img.create(k.height, k.width, CV_32FC3);
   const Eigen::Matrix3d& R = pose_.linear();
-  const Eigen::Vector3d o = pose_.translation();
   const Eigen::Vector3d key =
       (R * Eigen::Vector3d(0.3, -1.0, -1.0)).normalized();  // towards the light
   const Eigen::Vector3d fill = -R.col(2);
@@ -119,7 +118,7 @@ void ColorCamera::render(const std::vector<Primitive>& prims, NoiseRng& rng,
       const Eigen::Vector3d d =
           (R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0)).normalized();
       Hit hit;
-      if (!cast_culled(prims, row, cull, u, o, d, &hit)) {
+      if (!cast_culled(prims, row, cull, u, d, &hit)) {
         px[u] = bg;
         continue;
       }

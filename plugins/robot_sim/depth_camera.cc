@@ -25,6 +25,7 @@ ScreenCull::ScreenCull(const std::vector<Primitive>& prims, const Eigen::Isometr
   const Eigen::Isometry3d inv = cam.inverse();
   constexpr double kAll = 1e9;
   for (const Primitive& p : prims) {
+    terms_.push_back(origin_terms(p, cam.translation()));
     const Eigen::Vector3d c = inv * p.pos;
     const double r = p.bound;
     if (c.z() - r < 0.01) {
@@ -49,14 +50,13 @@ const std::vector<int>& ScreenCull::row(int v) {
 }
 
 bool cast_culled(const std::vector<Primitive>& prims, const std::vector<int>& row,
-                 const ScreenCull& cull, double u, const Eigen::Vector3d& o,
-                 const Eigen::Vector3d& d, Hit* hit) {
+                 const ScreenCull& cull, double u, const Eigen::Vector3d& d, Hit* hit) {
   bool any = false;
   double t_max = std::numeric_limits<double>::infinity();
   Hit h;
   for (int i : row) {
     if (!cull.covers(i, u)) continue;
-    if (intersect(prims[i], o, d, t_max, &h)) {
+    if (intersect(prims[i], cull.terms(i), d, t_max, &h)) {
       t_max = h.t;
       *hit = h;
       hit->prim = i;
@@ -96,7 +96,6 @@ void DepthCamera::render(const std::vector<Primitive>& prims, NoiseRng& rng,
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const Eigen::Matrix3d& R = pose_.linear();
-  const Eigen::Vector3d o = pose_.translation();
   ScreenCull cull(prims, pose_, k_);
   // The camera's light sits at the lens, like the Kinect's IR projector.
   for (int v = 0; v < h; ++v) {
@@ -111,14 +110,16 @@ void DepthCamera::render(const std::vector<Primitive>& prims, NoiseRng& rng,
       Eigen::Vector3d dc((u + du - k_.cx) / k_.fx, (v + dv - k_.cy) / k_.fy, 1.0);
       dc.normalize();
       Hit hit;
-      if (!cast_culled(prims, row, cull, u + du, o, R * dc, &hit)) continue;
+      if (!cast_culled(prims, row, cull, u + du, R * dc, &hit)) continue;
       double th = std::acos(std::clamp(-hit.normal.dot(R * dc), -1.0, 1.0));
       if (noise_.enabled && th > 0.6) {
         // Lateral noise grows toward grazing incidence: re-cast with the full sigma.
         const double s = KinectNoise::lateral_sigma_px(std::min(th, 1.5));
-        dc = Eigen::Vector3d((u + s * gauss(rng) - k_.cx) / k_.fx, (v + s * gauss(rng) - k_.cy) / k_.fy, 1.0).normalized();
+        dc = Eigen::Vector3d((u + s * gauss(rng) - k_.cx) / k_.fx,
+                             (v + s * gauss(rng) - k_.cy) / k_.fy, 1.0)
+                 .normalized();
         Hit h2;
-        if (!cast_culled(prims, row, cull, u, o, R * dc, &h2)) continue;
+        if (!cast_culled(prims, row, cull, u, R * dc, &h2)) continue;
         hit = h2;
         th = std::acos(std::clamp(-hit.normal.dot(R * dc), -1.0, 1.0));
       }
@@ -128,7 +129,8 @@ void DepthCamera::render(const std::vector<Primitive>& prims, NoiseRng& rng,
       out->item[i] = static_cast<int16_t>(p.item);
       const Eigen::Vector3d refl = reflectance(p, hit, hit.t / k_.fx);
       const double lum = 0.3 * refl.x() + 0.59 * refl.y() + 0.11 * refl.z();
-      out->intensity[i] = static_cast<uint8_t>(std::clamp(255.0 * lum * (0.25 + 0.75 * std::cos(th)), 0.0, 255.0));
+      out->intensity[i] =
+          static_cast<uint8_t>(std::clamp(255.0 * lum * (0.25 + 0.75 * std::cos(th)), 0.0, 255.0));
     }
   }
   if (noise_.enabled) {
@@ -142,8 +144,10 @@ void DepthCamera::render(const std::vector<Primitive>& prims, NoiseRng& rng,
         float& zz = z[static_cast<size_t>(v) * w + u];
         if (std::isnan(zz)) continue;
         const double up = u - fb / zz;
-        if (up > run_min + 0.5) zz = nan;
-        else run_min = std::min(run_min, up);
+        if (up > run_min + 0.5)
+          zz = nan;
+        else
+          run_min = std::min(run_min, up);
       }
     }
     // Ragged edges: the correlation window fails beside disparity jumps.
@@ -167,7 +171,9 @@ void DepthCamera::render(const std::vector<Primitive>& prims, NoiseRng& rng,
       double zz = z[i];
       if (std::isnan(zz)) continue;
       if (noise_.enabled) {
-        if (theta[i] > noise_.max_incidence_rad || zz < noise_.min_range_m || zz > noise_.max_range_m) continue;
+        if (theta[i] > noise_.max_incidence_rad || zz < noise_.min_range_m ||
+            zz > noise_.max_range_m)
+          continue;
         zz += KinectNoise::axial_sigma(zz, theta[i]) * gauss(rng);
         const double fb = k_.fx * noise_.baseline_m;
         const double d = std::round(fb / zz / noise_.disparity_step_px) * noise_.disparity_step_px;

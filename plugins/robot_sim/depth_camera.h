@@ -21,23 +21,26 @@ struct Pinhole {
 /// with the image's "up" toward base +z.
 Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
 
-/// Per-row culling of primitives by their projected bounding spheres.
+/// Per-row culling of primitives by their projected bounding spheres, and each
+/// primitive's intersection terms for rays from the camera's origin.
 class ScreenCull {
  public:
   ScreenCull(const std::vector<Primitive>& prims, const Eigen::Isometry3d& cam, const Pinhole& k);
   /// Indices of primitives whose box covers row v; then test covers(i, u).
   const std::vector<int>& row(int v);
   bool covers(int i, double u) const { return u >= box_[i][0] && u <= box_[i][1]; }
+  const OriginTerms& terms(int i) const { return terms_[i]; }
 
  private:
   std::vector<std::array<double, 4>> box_;  // umin, umax, vmin, vmax
+  std::vector<OriginTerms> terms_;
   std::vector<int> current_;
 };
 
-/// First hit among the culled primitives of `row` (indices) of `prims`.
+/// First hit among the culled primitives of `row` (indices) of `prims`, for the
+/// ray from the camera's origin along `d`.
 bool cast_culled(const std::vector<Primitive>& prims, const std::vector<int>& row,
-                 const ScreenCull& cull, double u, const Eigen::Vector3d& o,
-                 const Eigen::Vector3d& d, Hit* hit);
+                 const ScreenCull& cull, double u, const Eigen::Vector3d& d, Hit* hit);
 
 /// Kinect v1 noise model (facts.md): axial (Nguyen et al. 2012), lateral, disparity
 /// quantisation, projector shadows, grazing-angle and edge dropouts, range limits.

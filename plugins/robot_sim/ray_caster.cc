@@ -20,8 +20,15 @@ bool box_hit(const Eigen::Vector3d& h, const Eigen::Vector3d& o, const Eigen::Ve
     const double inv = 1.0 / d[k];
     double ta = (-h[k] - o[k]) * inv, tb = (h[k] - o[k]) * inv;
     double s = -1;
-    if (ta > tb) { std::swap(ta, tb); s = 1; }
-    if (ta > t0) { t0 = ta; axis = k; sign = s; }
+    if (ta > tb) {
+      std::swap(ta, tb);
+      s = 1;
+    }
+    if (ta > t0) {
+      t0 = ta;
+      axis = k;
+      sign = s;
+    }
     t1 = std::min(t1, tb);
     if (t0 > t1) return false;
   }
@@ -33,8 +40,8 @@ bool box_hit(const Eigen::Vector3d& h, const Eigen::Vector3d& o, const Eigen::Ve
 }
 
 // Side of a z-axis cylinder of radius r limited to |z| <= hh.
-bool side_hit(double r, double hh, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-              double t_max, double* t_out, Eigen::Vector3d* n_out) {
+bool side_hit(double r, double hh, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max,
+              double* t_out, Eigen::Vector3d* n_out) {
   const double a = d.x() * d.x() + d.y() * d.y();
   if (a < 1e-14) return false;
   const double b = o.x() * d.x() + o.y() * d.y();
@@ -65,14 +72,27 @@ bool sphere_hit(const Eigen::Vector3d& c, double r, const Eigen::Vector3d& o,
 
 }  // namespace
 
-bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-               double t_max, Hit* hit) {
+OriginTerms origin_terms(const Primitive& p, const Eigen::Vector3d& o) {
+  OriginTerms f;
+  f.oc = o - p.pos;
+  f.lo = p.rot.transpose() * f.oc;
+  f.c = f.oc.squaredNorm() - p.bound * p.bound;
+  return f;
+}
+
+bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max,
+               Hit* hit) {
+  return intersect(p, origin_terms(p, o), d, t_max, hit);
+}
+
+bool intersect(const Primitive& p, const OriginTerms& f, const Eigen::Vector3d& d, double t_max,
+               Hit* hit) {
   // Bounding sphere rejection first: most rays miss most solids.
-  const Eigen::Vector3d oc = o - p.pos;
-  const double b = oc.dot(d);
-  const double disc = b * b - (oc.squaredNorm() - p.bound * p.bound);
+  const double b = f.oc.dot(d);
+  const double disc = b * b - f.c;
   if (disc < 0 || -b - std::sqrt(disc) >= t_max) return false;
-  const Eigen::Vector3d lo = p.rot.transpose() * oc, ld = p.rot.transpose() * d;
+  const Eigen::Vector3d& lo = f.lo;
+  const Eigen::Vector3d ld = p.rot.transpose() * d;
   double t = t_max;
   Eigen::Vector3d n;
   bool found = false;
@@ -82,7 +102,11 @@ bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector
     const double r = p.half.x(), hh = p.half.y();
     double ts;
     Eigen::Vector3d ns;
-    if (side_hit(r, hh, lo, ld, t, &ts, &ns)) { t = ts; n = ns; found = true; }
+    if (side_hit(r, hh, lo, ld, t, &ts, &ns)) {
+      t = ts;
+      n = ns;
+      found = true;
+    }
     if (p.type == Shape::kCylinder) {
       for (double s : {-1.0, 1.0}) {
         if (std::abs(ld.z()) < 1e-12) break;
@@ -96,8 +120,11 @@ bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector
       }
     } else {
       for (double s : {-1.0, 1.0}) {
-        if (sphere_hit(Eigen::Vector3d(0, 0, s * hh), r, lo, ld, t, &ts, &ns) && s * (lo.z() + ts * ld.z()) >= hh) {
-          t = ts; n = ns; found = true;
+        if (sphere_hit(Eigen::Vector3d(0, 0, s * hh), r, lo, ld, t, &ts, &ns) &&
+            s * (lo.z() + ts * ld.z()) >= hh) {
+          t = ts;
+          n = ns;
+          found = true;
         }
       }
     }
@@ -171,7 +198,8 @@ Eigen::Vector3d reflectance(const Primitive& p, const Hit& hit, double footprint
   const double half_w = std::max(0.5 * footprint, 1e-6);
   const double x0 = (u - half_w) / l.module_m + 0.5 * n, x1 = (u + half_w) / l.module_m + 0.5 * n;
   double dark = 0;
-  for (int k = std::max(0, static_cast<int>(std::floor(x0))); k < std::min(n, static_cast<int>(std::ceil(x1))); ++k) {
+  for (int k = std::max(0, static_cast<int>(std::floor(x0)));
+       k < std::min(n, static_cast<int>(std::ceil(x1))); ++k) {
     if (!l.modules[k]) continue;
     dark += std::min<double>(k + 1, x1) - std::max<double>(k, x0);
   }
@@ -192,19 +220,23 @@ std::vector<Primitive> primitives_of(const World& world) {
     p.part = part;
     p.item = item;
     const int type = m->geom_type[g];
-    p.type = type == mjGEOM_BOX ? Shape::kBox : type == mjGEOM_CYLINDER ? Shape::kCylinder : Shape::kCapsule;
+    p.type = type == mjGEOM_BOX        ? Shape::kBox
+             : type == mjGEOM_CYLINDER ? Shape::kCylinder
+                                       : Shape::kCapsule;
     if (type != mjGEOM_BOX && type != mjGEOM_CYLINDER && type != mjGEOM_CAPSULE) continue;
     p.half = Eigen::Vector3d(m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]);
     if (p.type != Shape::kBox) p.half.z() = 0;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) p.rot(r, c) = d->geom_xmat[9 * g + 3 * r + c];
     p.pos = Eigen::Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
-    p.albedo = Eigen::Vector3d(m->geom_rgba[4 * g], m->geom_rgba[4 * g + 1], m->geom_rgba[4 * g + 2]);
-    p.bound = p.type == Shape::kBox ? p.half.norm()
+    p.albedo =
+        Eigen::Vector3d(m->geom_rgba[4 * g], m->geom_rgba[4 * g + 1], m->geom_rgba[4 * g + 2]);
+    p.bound = p.type == Shape::kBox        ? p.half.norm()
               : p.type == Shape::kCylinder ? std::hypot(p.half.x(), p.half.y())
                                            : p.half.x() + p.half.y();
     p.bound += 1e-6;
-    if (part == Part::kItem && world.part_index(g) == world.item(item).label_part) p.label = &world.item(item).label;
+    if (part == Part::kItem && world.part_index(g) == world.item(item).label_part)
+      p.label = &world.item(item).label;
     out.push_back(p);
   }
   return out;

@@ -23,7 +23,7 @@ struct Primitive {
 
 /// A ray's first intersection.
 struct Hit {
-  double t = 0;                 ///< distance along the (unit) ray
+  double t = 0;  ///< distance along the (unit) ray
   int prim = -1;
   Eigen::Vector3d local_point;  ///< in the primitive's frame
   Eigen::Vector3d normal;       ///< world frame, unit, facing the ray origin side
@@ -38,8 +38,20 @@ bool cast_ray(const std::vector<Primitive>& prims, const Eigen::Vector3d& o,
               const Eigen::Vector3d& d, double t_max, Hit* hit);
 
 /// Single-primitive test used by cast_ray.
-bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-               double t_max, Hit* hit);
+bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max,
+               Hit* hit);
+
+/// The terms of intersect() that depend on the ray's origin alone, computed once
+/// for a camera's rays (the same numbers, so the same hits).
+struct OriginTerms {
+  Eigen::Vector3d oc;  ///< origin - p.pos
+  Eigen::Vector3d lo;  ///< oc in the primitive's frame
+  double c = 0;        ///< |oc|^2 - bound^2
+};
+OriginTerms origin_terms(const Primitive& p, const Eigen::Vector3d& o);
+/// intersect() from the origin `f` was made for.
+bool intersect(const Primitive& p, const OriginTerms& f, const Eigen::Vector3d& d, double t_max,
+               Hit* hit);
 
 /// Surface reflectance at a hit, RGB 0..1: the item colour, or the label's white
 /// paper and black bars. `footprint` (metres per pixel on the surface) box-filters
