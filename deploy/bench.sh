@@ -57,8 +57,11 @@ fi
 if [ -x "$build/bin/checkout-sim" ]; then
   l=$(load)
   start=$(date +%s.%N)
-  "$build/bin/checkout-sim" checkout --scenario single --trials 50 --eval >/dev/null 2>&1 || true
+  # CPU too (the simulator's and its reader workers'): the wall time moves with the load.
+  cpu=$( { TIMEFORMAT='%U %S'; time "$build/bin/checkout-sim" checkout --scenario single --trials 50 --eval \
+    >/dev/null 2>&1; } 2>&1 | awk '{printf "%.1f", $1 + $2}' ) || true
   add_row "checkout-sim single x50, wall (s)" "$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN {printf "%.1f", b - a}')" "<= 100" "load $l"
+  add_row "checkout-sim single x50, CPU user+sys (s)" "$cpu" "" "load $l"
 fi
 
 echo
