@@ -25,3 +25,4 @@ if(TARGET robot_sim_experiments)
   checkout_add_test(robot_sim_experiment_report_test SOURCES experiments/experiment_report_test.cc
     LIBS robot_sim_experiments)
 endif()
+checkout_add_test(robot_sim_noise_rng_test SOURCES noise_rng_test.cc LIBS robot_sim_core)
