@@ -270,7 +270,8 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     const json& x = j["runner"];
     r.only_keys(x, "runner", {"max_grasp_failures", "max_regrasps", "max_empty_plans", "max_driver_faults",
                               "max_items", "wrist_step_deg", "flip", "plan_top_n", "tabu_radius_m",
-                              "same_item_radius_m", "max_attempts_without_progress", "signals", "table_check"});
+                              "same_item_radius_m", "max_attempts_without_progress", "face_pair_tolerance_m",
+                              "unread_view_scale", "signals", "table_check", "push"});
     auto& R = c.runner;
     if (x.contains("max_grasp_failures")) R.max_grasp_failures = r.integer(x["max_grasp_failures"], "runner.max_grasp_failures", 1, 100);
     if (x.contains("max_regrasps")) R.max_regrasps = r.integer(x["max_regrasps"], "runner.max_regrasps", 0, 100);
@@ -286,12 +287,18 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     if (x.contains("max_attempts_without_progress"))
       R.max_attempts_without_progress =
           r.integer(x["max_attempts_without_progress"], "runner.max_attempts_without_progress", 1, 1000);
-    // Issue 10: thresholds of the grasp-signal inference and the table check.
-    for (const char* key : {"signals", "table_check"}) {
+    if (x.contains("face_pair_tolerance_m"))
+      R.face_pair_tolerance_m = r.number(x["face_pair_tolerance_m"], "runner.face_pair_tolerance_m", 0, 0.1);
+    if (x.contains("unread_view_scale"))
+      R.unread_view_scale = r.number(x["unread_view_scale"], "runner.unread_view_scale", 0, 1);
+    // Issue 10: thresholds of the grasp-signal inference and the table check;
+    // issue 11: the push that separates touching items.
+    for (const std::string key : {"signals", "table_check", "push"}) {
       if (!x.contains(key)) continue;
       try {
-        if (std::string(key) == "signals") runner::apply_json(x[key], R.signals);
-        else runner::apply_json(x[key], R.table_check);
+        if (key == "signals") runner::apply_json(x[key], R.signals);
+        else if (key == "table_check") runner::apply_json(x[key], R.table_check);
+        else runner::apply_json(x[key], R.push);
       } catch (const std::invalid_argument& e) {
         r.fail(std::string("runner.") + key, e.what());
       }
@@ -361,7 +368,9 @@ Config file fields (all optional):
            signals: {closed_opening_m, min_pad_force_n, two_items_extra_m,
                      slip_opening_drop_m, slip_effort_fraction, collision_wrist_force_n},
            table_check: {min_height_m, max_height_m, min_blob_px,
-                         workspace_x: [lo, hi], workspace_y: [lo, hi]}}
+                         workspace_x: [lo, hi], workspace_y: [lo, hi]},
+           face_pair_tolerance_m [0.008], unread_view_scale [0.25],
+           push: {max_pushes [2], clearance_m [0.03], overtravel_m [0.03]}}
   replication: {store_id, connection_file | connection_env [CHECKOUT_CENTRAL_DB],
                 batch_size [500], poll_ms [200], retry_min_ms [500], retry_max_ms [30000],
                 lag_alert_events [10000], lag_alert_seconds [300]}
@@ -509,7 +518,10 @@ json describe(const Config& c) {
             {"same_item_radius_m", c.runner.same_item_radius_m},
             {"max_attempts_without_progress", c.runner.max_attempts_without_progress},
             {"signals", runner::to_json(c.runner.signals)},
-            {"table_check", runner::to_json(c.runner.table_check)}}}};
+            {"table_check", runner::to_json(c.runner.table_check)},
+            {"face_pair_tolerance_m", c.runner.face_pair_tolerance_m},
+            {"unread_view_scale", c.runner.unread_view_scale},
+            {"push", runner::to_json(c.runner.push)}}}};
 }
 
 }  // namespace checkout::app

@@ -41,6 +41,7 @@ set(server ${CMAKE_SOURCE_DIR}/server)
 checkout_add_fuzz(config_fuzz
   SOURCES config_fuzz.cc ${server}/app/config.cc ${server}/http/auth.cc
           ${server}/checkout/grasp_signals.cc ${server}/checkout/table_check.cc
+          ${server}/checkout/push_plan.cc
           ${server}/replication/settings.cc
   LIBS Boost::boost nlohmann_json::nlohmann_json Eigen3::Eigen)
 target_compile_definitions(config_fuzz PRIVATE CHECKOUT_VERSION="${PROJECT_VERSION}")

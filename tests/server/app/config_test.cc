@@ -132,6 +132,22 @@ TEST(Config, AConfigFileWithANumberBeyondADoubleIsNamed) {
               HasSubstr("big.json: not valid JSON"));
 }
 
+// Issue 11's runner settings are config keys like the others, checked by name.
+TEST(Config, RunnerPushAndFacePairKeys) {
+  ledger::testing::TempDir dir;
+  std::ofstream(dir / "r.json") << R"({"runner": {"face_pair_tolerance_m": 0.012, "unread_view_scale": 0,
+                                       "push": {"max_pushes": 0}}})";
+  const auto inv = parse({"--config", (dir / "r.json").string()});
+  EXPECT_DOUBLE_EQ(inv.config.runner.face_pair_tolerance_m, 0.012);
+  EXPECT_DOUBLE_EQ(inv.config.runner.unread_view_scale, 0.0);
+  EXPECT_EQ(inv.config.runner.push.max_pushes, 0);
+  EXPECT_EQ(describe(inv.config)["runner"]["push"]["max_pushes"], 0);
+  std::ofstream(dir / "bad.json") << R"({"runner": {"push": {"max_pushez": 1}}})";
+  EXPECT_THAT(error_of({"--config", (dir / "bad.json").string()}), HasSubstr("runner.push"));
+  std::ofstream(dir / "far.json") << R"({"runner": {"unread_view_scale": 3}})";
+  EXPECT_THAT(error_of({"--config", (dir / "far.json").string()}), HasSubstr("runner.unread_view_scale"));
+}
+
 TEST(Config, TokensFromFlagsKeepColonsInTheSecret) {
   const auto inv = parse({"--token", "pos-1:pos:abc:def:0123456789abcdef"});
   ASSERT_EQ(inv.config.tokens.size(), 1u);
