@@ -9,6 +9,7 @@
 
 #include "scene.h"
 #include "sim_robot.h"
+#include "test_items.h"
 
 namespace checkout::robot_sim {
 namespace {
@@ -39,15 +40,7 @@ class JudgeTest : public ::testing::Test {
 
   // Top-down grasp across the bottle (closing along base y) at x, then lift.
   LiftVerdict grasp_at(double x) {
-    GraspCommand g;
-    Eigen::Matrix3d r;
-    r.col(0) = -Eigen::Vector3d::UnitZ();
-    r.col(1) = Eigen::Vector3d::UnitY();
-    r.col(2) = r.col(0).cross(r.col(1));
-    g.pose.linear() = r;
-    g.pose.translation() = Eigen::Vector3d(x, 0.0, 0.033);
-    g.spread = 0.066;
-    g.grasp_depth = 0.03;
+    const GraspCommand g = testing::top_down_grasp({x, 0.0, 0.033}, 0.066, 0.03);
     const Outcome o = robot_->execute_grasp(g);
     EXPECT_EQ(o.result, GraspResult::kHeld) << o.message;
     robot_->lift();
