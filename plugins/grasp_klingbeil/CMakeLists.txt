@@ -27,11 +27,24 @@ target_link_libraries(grasp_klingbeil_core
 # libpng/libtiff directly: Debian's OpenCV imgcodecs loads ~120 libraries.
 find_package(PNG REQUIRED)
 find_package(TIFF REQUIRED)
+# libtiff is opened by its SONAME on the first TIFF read (image_files.cc), not
+# linked: its eight libraries cost every checkout-grasp process ~5 ms of loading.
+get_filename_component(grasp_klingbeil_tiff_file "${TIFF_LIBRARY}" REALPATH)
+get_filename_component(grasp_klingbeil_tiff_file "${grasp_klingbeil_tiff_file}" NAME)
+string(REGEX MATCH "^lib[^.]+\\.so\\.[0-9]+" grasp_klingbeil_tiff_soname "${grasp_klingbeil_tiff_file}")
+if(NOT grasp_klingbeil_tiff_soname)
+  message(FATAL_ERROR "libtiff: no SONAME in '${grasp_klingbeil_tiff_file}' (from ${TIFF_LIBRARY})")
+endif()
+add_library(grasp_klingbeil_tiff INTERFACE)
+target_include_directories(grasp_klingbeil_tiff INTERFACE ${TIFF_INCLUDE_DIRS})
+target_compile_definitions(grasp_klingbeil_tiff INTERFACE
+  CHECKOUT_LIBTIFF_SONAME="${grasp_klingbeil_tiff_soname}")
+target_link_libraries(grasp_klingbeil_tiff INTERFACE ${CMAKE_DL_LIBS})
 add_library(grasp_klingbeil_io STATIC
   frame_io.cc pcd_reader.cc image_files.cc grasp_json.cc cli_args.cc)
 target_link_libraries(grasp_klingbeil_io
   PUBLIC grasp_klingbeil_core
-  PRIVATE nlohmann_json::nlohmann_json PNG::PNG TIFF::TIFF)
+  PRIVATE nlohmann_json::nlohmann_json PNG::PNG grasp_klingbeil_tiff)
 
 # Pictures out: the overlay PNG, drawn with OpenCV core + imgproc.
 add_library(grasp_klingbeil_draw STATIC overlay.cc)

@@ -1,6 +1,10 @@
 // checkout-grasp: runs the grasp planner on a depth file and prints the grasps.
 #include <dlfcn.h>
 #include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cstdint>
 
 #include <charconv>
 #include <cstdio>
@@ -117,15 +121,40 @@ void write_overlay(const std::string& path, const gk::LoadedFrame& frame,
   draw(path, frame, grasps, caption, &report, &config);
 }
 
+// A one-shot process first-touches every buffer it uses (the cloud, each stage's
+// images), and a fresh 4 KB page costs more than the planning does with it (issue
+// 15: ~4 ms per MB in the 2-core test VM, 3,300 faults per DEV frame). So the
+// heap is grown once, by kHeapPad, and that span is backed by 2 MB pages where
+// the kernel has them (transparent huge pages in "madvise" mode, Debian's
+// default): a DEV frame then takes about a third of the faults. Freed buffers
+// stay in the heap for the next stage instead of going back to the kernel, and
+// the planner's threads allocate from the same heap. Where the kernel refuses
+// the advice, nothing changes but the speed.
+void use_one_huge_page_heap() {
+  constexpr size_t kHeapPad = 64 << 20, kHuge = 2 << 20;
+  mallopt(M_ARENA_MAX, 1);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  mallopt(M_TOP_PAD, kHeapPad);
+  // volatile: the compiler may drop a malloc/free pair it can see whole.
+  void* volatile grow = malloc(kHuge);
+  const auto first = reinterpret_cast<uintptr_t>(grow);
+  const auto end = reinterpret_cast<uintptr_t>(sbrk(0));
+  free(grow);
+  const uintptr_t lo = (first + kHuge - 1) & ~(kHuge - 1), hi = end & ~(kHuge - 1);
+  if (hi <= lo || madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE) != 0) return;
+  // The heap's head below the first 2 MB boundary would be 4 KB pages: hold it
+  // with a block that is never touched (so never backed) nor freed.
+  if (lo - first > 64) {
+    void* volatile head = malloc(lo - first - 32);
+    (void)head;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Freed buffers (the cloud's, each stage's) stay in the heap for the next ones
-  // instead of going back to the kernel: a one-shot process otherwise first-touches
-  // every buffer afresh, and fresh pages cost more than the planning (issue 15:
-  // ~4 ms per MB on the 2-core test machine).
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  use_one_huge_page_heap();
   try {
     const Args args = parse(argc, argv);
     gk::PlannerConfig config =

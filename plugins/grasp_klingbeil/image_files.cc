@@ -1,10 +1,13 @@
 #include "image_files.h"
 
+#include <dlfcn.h>
+
 #include <csetjmp>
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <type_traits>
 
 #include <png.h>
 #include <tiffio.h>
@@ -93,28 +96,76 @@ void tiff_error_fn(const char* module, const char* fmt, va_list ap) {
 }
 void tiff_warning_fn(const char*, const char*, va_list) {}
 
+// The libtiff calls read_tiff makes, looked up when the first TIFF is read: a
+// tool that reads a PCD or a PNG never loads libtiff and the seven libraries it
+// needs (issue 15: ~5 ms of every checkout-grasp process).
+struct LibTiff {
+  decltype(&TIFFSetErrorHandler) set_error_handler;
+  decltype(&TIFFSetWarningHandler) set_warning_handler;
+  decltype(&TIFFOpen) open;
+  decltype(&TIFFClose) close;
+  decltype(&TIFFGetField) get_field;
+  decltype(&TIFFGetFieldDefaulted) get_field_defaulted;
+  decltype(&TIFFIsTiled) is_tiled;
+  decltype(&TIFFScanlineSize) scanline_size;
+  decltype(&TIFFReadScanline) read_scanline;
+};
+
+// @throws std::runtime_error when libtiff cannot be loaded (then the next call tries again).
+const LibTiff& libtiff() {
+  static const LibTiff lib = [] {
+    void* so = dlopen(CHECKOUT_LIBTIFF_SONAME, RTLD_NOW | RTLD_LOCAL);
+    if (!so)
+      throw std::runtime_error(std::string("cannot load " CHECKOUT_LIBTIFF_SONAME " to read TIFF: ") +
+                               dlerror());
+    LibTiff t{};
+    auto bind = [so](auto& fn, const char* name) {
+      fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(so, name));
+      if (!fn) throw std::runtime_error(std::string(CHECKOUT_LIBTIFF_SONAME " has no ") + name);
+    };
+    bind(t.set_error_handler, "TIFFSetErrorHandler");
+    bind(t.set_warning_handler, "TIFFSetWarningHandler");
+    bind(t.open, "TIFFOpen");
+    bind(t.close, "TIFFClose");
+    bind(t.get_field, "TIFFGetField");
+    bind(t.get_field_defaulted, "TIFFGetFieldDefaulted");
+    bind(t.is_tiled, "TIFFIsTiled");
+    bind(t.scanline_size, "TIFFScanlineSize");
+    bind(t.read_scanline, "TIFFReadScanline");
+    return t;
+  }();
+  return lib;
+}
+
 GrayImage read_tiff(const std::string& path) {
-  TIFFSetErrorHandler(tiff_error_fn);
-  TIFFSetWarningHandler(tiff_warning_fn);
+  const LibTiff* lib = nullptr;
+  try {
+    lib = &libtiff();
+  } catch (const std::runtime_error& e) {
+    throw FrameError(path + ": " + e.what());
+  }
+  const LibTiff& t = *lib;
+  t.set_error_handler(tiff_error_fn);
+  t.set_warning_handler(tiff_warning_fn);
   tiff_error.clear();
-  std::unique_ptr<TIFF, void (*)(TIFF*)> tif(TIFFOpen(path.c_str(), "r"), TIFFClose);
+  std::unique_ptr<TIFF, void (*)(TIFF*)> tif(t.open(path.c_str(), "r"), t.close);
   if (!tif) throw FrameError(path + ": cannot read image: " + tiff_error);
   uint32_t w = 0, h = 0;
   uint16_t spp = 1, bps = 1, fmt = SAMPLEFORMAT_UINT;
-  TIFFGetField(tif.get(), TIFFTAG_IMAGEWIDTH, &w);
-  TIFFGetField(tif.get(), TIFFTAG_IMAGELENGTH, &h);
-  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLESPERPIXEL, &spp);
-  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_BITSPERSAMPLE, &bps);
-  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLEFORMAT, &fmt);
+  t.get_field(tif.get(), TIFFTAG_IMAGEWIDTH, &w);
+  t.get_field(tif.get(), TIFFTAG_IMAGELENGTH, &h);
+  t.get_field_defaulted(tif.get(), TIFFTAG_SAMPLESPERPIXEL, &spp);
+  t.get_field_defaulted(tif.get(), TIFFTAG_BITSPERSAMPLE, &bps);
+  t.get_field_defaulted(tif.get(), TIFFTAG_SAMPLEFORMAT, &fmt);
   if (spp != 1) throw FrameError(path + ": depth image must have one channel");
   const bool is_float = bps == 32 && fmt == SAMPLEFORMAT_IEEEFP;
   if (!is_float && !(bps == 16 && fmt == SAMPLEFORMAT_UINT))
     throw FrameError(path + ": depth image must be 16-bit (mm) or 32-bit float (m)");
-  if (TIFFIsTiled(tif.get())) throw FrameError(path + ": tiled TIFF is not supported (use strips)");
+  if (t.is_tiled(tif.get())) throw FrameError(path + ": tiled TIFF is not supported (use strips)");
   if (w < 1 || h < 1 || w > 10000 || h > 10000)
     throw FrameError(path + ": wrong size " + std::to_string(w) + "x" + std::to_string(h) +
                      " (need 16..10000 px per side)");
-  if (TIFFScanlineSize(tif.get()) != static_cast<tmsize_t>(w) * (bps / 8))
+  if (t.scanline_size(tif.get()) != static_cast<tmsize_t>(w) * (bps / 8))
     throw FrameError(path + ": unexpected TIFF row layout");
   GrayImage img;
   img.width = static_cast<int>(w);
@@ -128,7 +179,7 @@ GrayImage read_tiff(const std::string& path) {
   for (uint32_t r = 0; r < h; ++r) {
     void* row = is_float ? static_cast<void*>(&img.f32[static_cast<size_t>(r) * w])
                          : static_cast<void*>(&img.u16[static_cast<size_t>(r) * w]);
-    if (TIFFReadScanline(tif.get(), row, r) < 0)
+    if (t.read_scanline(tif.get(), row, r, 0) < 0)
       throw FrameError(path + ": cannot read TIFF row " + std::to_string(r) + ": " + tiff_error);
   }
   return img;

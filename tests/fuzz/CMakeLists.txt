@@ -48,10 +48,9 @@ target_compile_definitions(config_fuzz PRIVATE CHECKOUT_VERSION="${PROJECT_VERSI
 if(TARGET grasp_klingbeil_io)
   set(grasp ${CMAKE_SOURCE_DIR}/plugins/grasp_klingbeil)
   find_package(PNG REQUIRED)
-  find_package(TIFF REQUIRED)
   checkout_add_fuzz(frame_io_fuzz
     SOURCES frame_io_fuzz.cc ${grasp}/frame_io.cc ${grasp}/pcd_reader.cc ${grasp}/image_files.cc
-    LIBS Eigen3::Eigen PNG::PNG TIFF::TIFF)
+    LIBS Eigen3::Eigen PNG::PNG grasp_klingbeil_tiff)
   target_include_directories(frame_io_fuzz PRIVATE ${grasp})
 endif()
 if(TARGET barcode_retail_core)

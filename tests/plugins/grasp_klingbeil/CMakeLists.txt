@@ -54,3 +54,9 @@ checkout_add_test(grasp_klingbeil_overlay_module_test
 target_compile_definitions(grasp_klingbeil_overlay_module_test PRIVATE
   GRASP_KLINGBEIL_OVERLAY_MODULE="$<TARGET_FILE:grasp_klingbeil_overlay>")
 add_dependencies(grasp_klingbeil_overlay_module_test grasp_klingbeil_overlay)
+
+# The tool's start-up libraries (no timing: which libraries it names, by readelf).
+find_program(CHECKOUT_READELF readelf REQUIRED)
+add_test(NAME CheckoutGrasp.StartsWithoutTiffOpenCvOrPcl
+  COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:checkout-grasp> -DREADELF=${CHECKOUT_READELF}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/checkout_grasp_libs_test.cmake)
