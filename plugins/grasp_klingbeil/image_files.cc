@@ -116,8 +116,8 @@ const LibTiff& libtiff() {
   static const LibTiff lib = [] {
     void* so = dlopen(CHECKOUT_LIBTIFF_SONAME, RTLD_NOW | RTLD_LOCAL);
     if (!so)
-      throw std::runtime_error(std::string("cannot load " CHECKOUT_LIBTIFF_SONAME " to read TIFF: ") +
-                               dlerror());
+      throw std::runtime_error(
+          std::string("cannot load " CHECKOUT_LIBTIFF_SONAME " to read TIFF: ") + dlerror());
     LibTiff t{};
     auto bind = [so](auto& fn, const char* name) {
       fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(so, name));
