@@ -6,6 +6,8 @@
 #include <ctime>
 #include <exception>
 #include <limits>
+#include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -41,6 +43,10 @@ void check_frame(const DepthFrameView& f) {
 // (the robot base, or the table frame when the table was found in the frame).
 struct ItemRegion {
   bool plane = false;                 // base z = 0 is the table
+  // The table in the base frame, for the thin-item edge rule only: with a
+  // given pose the base frame's z = 0 need not be the table, so it is found
+  // in the frame. Unset: no table known (edges are depth jumps only).
+  std::optional<Plane> table;
   std::vector<Eigen::Vector2d> hull;  // the table's extent, base xy (used without a box)
   std::vector<Plane> walls;           // output frame
   std::vector<double> box;            // output frame, empty = none
@@ -218,11 +224,12 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   PlanningImage img =
       in.xyz ? make_planning_image(in.xyz, in.width, in.height, in.intrinsics, c)
              : make_planning_image_from_depth(in.depth, in.width, in.height, in.intrinsics, c);
-  if (region.plane) {
-    // The table (base z = 0) in this view's frame: height = base z.
-    const Eigen::Vector3d n = in.pose.linear().row(2).transpose();
+  if (region.table) {
+    // The table in this view's frame: height = n_b . (pose p) + d_b.
+    const Eigen::Vector3d n = in.pose.linear().transpose() * region.table->normal;
     for (int a = 0; a < 3; ++a) img.plane_n[a] = static_cast<float>(n[a]);
-    img.plane_d = static_cast<float>(in.pose.translation().z());
+    img.plane_d =
+        static_cast<float>(region.table->normal.dot(in.pose.translation()) + region.table->offset);
     img.min_item_height = static_cast<float>(c.min_item_height);
   }
   rep.times.prepare_ms += ms_since(t);
@@ -370,6 +377,27 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
       region.hull = report_.support.hull;
       region.walls = report_.support.walls;
       region.output_from_base = planning.camera_pose.inverse();
+      region.table = Plane{};  // the table frame's z = 0
+    }
+  } else if (pose_given && c.support_plane == "auto") {
+    // The pose gives gravity but not where the table is. Found in the frame,
+    // the table makes a thin item's outline an edge (PlanningImage::edge_between):
+    // a 12 mm carton 0.9 m away steps 12 mm in depth, under edge_jump_per_m * z.
+    const auto t = Clock::now();
+    report_.support = find_support_plane(frame.xyz, frame.width, frame.height, c);
+    report_.times.plane_ms = ms_since(t);
+    if (report_.support.found) {
+      const Plane& pc = report_.support.plane;
+      Plane pb;
+      pb.normal = frame.camera_pose.linear() * pc.normal;
+      pb.offset = pc.offset - pb.normal.dot(frame.camera_pose.translation());
+      if (pb.normal.z() >= std::cos(c.max_table_tilt_deg * std::numbers::pi / 180.0)) {
+        region.table = pb;
+        report_.plane_for_edges = true;
+      } else {
+        report_.support.note += std::string(report_.support.note.empty() ? "" : "; ") +
+                                "the plane found is not level in the base frame: not used";
+      }
     }
   }
   const bool pose_known = pose_given || report_.plane_estimated;
@@ -574,7 +602,9 @@ std::string Planner::last_report_json() const {
                  {"claim_collision_free", report_.claim_free}};
   j["all_colliding"] = report_.all_colliding;
   const SupportPlane& sp = report_.support;
-  nlohmann::json plane = {{"estimated", report_.plane_estimated}, {"note", sp.note}};
+  nlohmann::json plane = {{"estimated", report_.plane_estimated},
+                          {"for_edges", report_.plane_for_edges},
+                          {"note", sp.note}};
   if (sp.found) {
     plane["normal"] = {sp.plane.normal.x(), sp.plane.normal.y(), sp.plane.normal.z()};
     plane["offset"] = sp.plane.offset;

@@ -88,10 +88,13 @@ struct PlanReport {
   /// once that was done (threads >= 2, both views).
   int lent_jobs = 0;
   int item_pixels = 0;      ///< planning pixels a contact may lie on (with a table or workspace)
-  /// The table looked for in the frame (pose unknown); plane_estimated = it was
+  /// The table looked for in the frame; pose unknown: plane_estimated = it was
   /// found and planned with, as if it gave the pose.
   SupportPlane support;
   bool plane_estimated = false;
+  /// With a given pose: the table was found in the frame, level in the base
+  /// frame, and used for the thin-item edge rule only (support is filled).
+  bool plane_for_edges = false;
   /// The workspace's outline in the camera frame, as segments (empty: none).
   std::vector<std::array<Eigen::Vector3d, 2>> workspace_outline;
   /// Every returned grasp collides with the scene by the gripper model.

@@ -64,6 +64,7 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("top_down_desired_grasp_depth", c.top_down_desired_grasp_depth);
   v("max_centre_offset", c.max_centre_offset);
   v("support_plane", c.support_plane);
+  v("max_table_tilt_deg", c.max_table_tilt_deg);
   v("plane_distance_threshold", c.plane_distance_threshold);
   v("plane_iterations", c.plane_iterations);
   v("min_support_share", c.min_support_share);
@@ -209,6 +210,8 @@ void validate(const PlannerConfig& c) {
   require(c.collision_min_points >= 1, "collision_min_points", "must be >= 1");
   require(c.support_plane == "auto" || c.support_plane == "off", "support_plane",
           "must be \"auto\" or \"off\"");
+  require(c.max_table_tilt_deg >= 0 && c.max_table_tilt_deg <= 45, "max_table_tilt_deg",
+          "must be in [0, 45]");
   require(c.plane_distance_threshold > 0 && c.plane_distance_threshold <= 0.1,
           "plane_distance_threshold", "must be in (0, 0.1] m");
   require(c.top_down_max_view_angle_deg > 0 && c.top_down_max_view_angle_deg <= 90,

@@ -169,7 +169,12 @@ struct PlannerConfig {
   /// "auto": when the frame's camera_pose is unknown (identity), find the table
   /// in the frame, take its normal as gravity and plan as with a known pose;
   /// "off": frames without a pose are planned in the camera view only, as before.
+  /// With a pose, "auto" also finds the table in the frame, for the thin-item
+  /// edge rule only (min_item_height; not the item mask or the workspace).
   std::string support_plane = "auto";
+  /// With a pose, the table found in the frame is used only if its normal lies
+  /// within this many degrees of the base frame's +z (gravity says where up is).
+  double max_table_tilt_deg = 15;
   /// RANSAC inlier distance of the support plane (Kinect-class noise at ~1.5 m).
   double plane_distance_threshold = 0.01;
   /// RANSAC samples per plane.

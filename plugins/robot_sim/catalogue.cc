@@ -28,14 +28,31 @@ std::vector<bool> encode_modules(const std::string& code, const std::string& sym
 Label parse_label(const nlohmann::json& j, Shape shape) {
   Label l;
   const std::string face = j.at("face").get<std::string>();
+  const bool signed_face =
+      face.size() == 2 && (face[0] == '+' || face[0] == '-') && face[1] >= 'x' && face[1] <= 'z';
   if (shape == Shape::kBox) {
-    if (face.size() != 2 || (face[0] != '+' && face[0] != '-') || face[1] < 'x' || face[1] > 'z')
+    if (!signed_face)
       throw std::runtime_error("label.face must be one of +x -x +y -y +z -z, got '" + face + "'");
     l.sign = face[0] == '+' ? 1 : -1;
     l.axis = face[1] - 'x';
-  } else {
+  } else if (shape == Shape::kCylinder && signed_face && face[1] == 'z') {
+    l.sign = face[0] == '+' ? 1 : -1;
+    l.axis = 2;
+  } else if (face == "side") {
     l.wrapped = true;
+  } else {
+    throw std::runtime_error(
+        std::string("label.face of a ") +
+        (shape == Shape::kCylinder ? "cylinder must be side, +z or -z" : "capsule must be side") +
+        ", got '" + face + "'");
   }
+  const std::string orientation = j.value("orientation", std::string("picket"));
+  if (orientation != "picket" && orientation != "ladder")
+    throw std::runtime_error("label.orientation must be picket or ladder, got '" + orientation +
+                             "'");
+  if (orientation == "ladder" && !l.wrapped)
+    throw std::runtime_error("label.orientation ladder needs a label wrapped around a side");
+  l.ladder = orientation == "ladder";
   l.module_m = j.value("module_mm", 0.33) * 1e-3;
   l.bar_height_m = j.value("bar_height_mm", 22.85) * 1e-3;
   if (l.module_m < 0.2e-3 || l.module_m > 0.7e-3)

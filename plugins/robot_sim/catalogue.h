@@ -11,12 +11,18 @@ namespace checkout::robot_sim {
 enum class Shape { kBox, kCylinder, kCapsule };
 
 /// Where the barcode label sits on an item. Boxes: one face (+x, -x, +y, -y, +z, -z
-/// of the item's own frame), bars along the face's longer edge. Cylinders and capsules:
-/// wrapped around the side, centred on the local +x direction, bars parallel to the axis.
+/// of the item's own frame), bars along the face's longer edge. Cylinders: wrapped
+/// around the side ("side"), centred on the local +x direction, or flat on an end
+/// disc ("+z" / "-z", bars along the local y). Capsules: the side only. A wrapped
+/// label's bars run parallel to the axis ("picket fence"), or with
+/// "orientation": "ladder" across it, the symbol running along the axis: how a
+/// small-diameter tube or bottle is printed, whose curvature a picket-fence
+/// symbol could not span (GS1 General Specifications, symbol placement).
 struct Label {
-  int axis = 0;    ///< face normal axis 0, 1, 2 (boxes only)
-  int sign = 1;    ///< +1 or -1 (boxes only)
+  int axis = 0;  ///< face normal axis 0, 1, 2 (boxes; 2 for a cylinder's end disc)
+  int sign = 1;  ///< +1 or -1 (boxes and end discs)
   bool wrapped = false;
+  bool ladder = false;  ///< wrapped only: bars across the axis
   double module_m = 0.00033;
   double bar_height_m = 0.02285;
   std::vector<bool> modules;  ///< the symbol's 95 modules, true = dark bar

@@ -157,6 +157,13 @@ namespace {
 bool label_uv(const Primitive& p, const Hit& hit, double* u, double* v) {
   const Label& l = *p.label;
   const Eigen::Vector3d& q = hit.local_point;
+  if (!l.wrapped && p.type == Shape::kCylinder) {
+    // A flat label on an end disc (z = +-half-length), bars along the local y.
+    if (std::abs(q.z() - l.sign * p.half.y()) > 1e-6) return false;
+    *u = q.x();
+    *v = q.y();
+    return true;
+  }
   if (!l.wrapped) {
     if (std::abs(q[l.axis] - l.sign * p.half[l.axis]) > 1e-6) return false;
     const int a = (l.axis + 1) % 3, b = (l.axis + 2) % 3;
@@ -168,8 +175,10 @@ bool label_uv(const Primitive& p, const Hit& hit, double* u, double* v) {
   if (std::abs(q.z()) > p.half.y() + 1e-9) return false;
   const double rr = std::hypot(q.x(), q.y());
   if (std::abs(rr - p.half.x()) > 1e-6) return false;
-  *u = p.half.x() * std::atan2(q.y(), q.x());
-  *v = q.z();
+  const double arc = p.half.x() * std::atan2(q.y(), q.x());
+  // Picket fence: the symbol runs round the side; ladder: along the axis.
+  *u = l.ladder ? q.z() : arc;
+  *v = l.ladder ? arc : q.z();
   return true;
 }
 

@@ -10,6 +10,7 @@ namespace checkout::robot_sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kFlatPackMaxThickness = 0.020;
 
 Eigen::Quaterniond random_orientation(const Item& it, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -26,7 +27,12 @@ Eigen::Quaterniond random_orientation(const Item& it, std::mt19937_64& rng) {
   if (it.shape == Shape::kBox) {
     const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
                                      -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ()};
-    rest = Eigen::Quaterniond::FromTwoVectors(axes[choice], Eigen::Vector3d::UnitZ());
+    // A flat pack (a blister carton, a plaster pack: thinnest side at most 20 mm)
+    // is laid down on one of its large faces, not stood on an edge.
+    const int thin =
+        static_cast<int>(std::min_element(it.half.begin(), it.half.end()) - it.half.begin());
+    const int face = 2 * it.half[thin] <= kFlatPackMaxThickness ? 2 * thin + choice % 2 : choice;
+    rest = Eigen::Quaterniond::FromTwoVectors(axes[face], Eigen::Vector3d::UnitZ());
   } else if (it.shape == Shape::kCapsule || choice >= 2) {
     rest = Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitX()));
   } else if (choice == 1) {

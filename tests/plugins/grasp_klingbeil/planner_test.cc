@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -79,6 +80,7 @@ TEST(GraspKlingbeilPlanner, TiltedCameraPoseMakesTheClosingAxisHorizontal) {
   camera.approach_view = "camera";
   PlannerConfig off = camera;
   off.max_closing_tilt_deg = 90;
+  off.support_plane = "off";  // as the file's plan below: only the tilt preference differs
   const std::vector<Grasp> unconstrained = plan_in_world(f, off);
   ASSERT_FALSE(unconstrained.empty());
   EXPECT_GT(std::abs(unconstrained.front().closing.z()), max_sin)
@@ -112,6 +114,98 @@ TEST(GraspKlingbeilPlanner, TiltedCameraPoseMakesTheClosingAxisHorizontal) {
     EXPECT_TRUE(from_file[i].closing_level);
     EXPECT_DOUBLE_EQ(from_file[i].score, unconstrained[i].score);
   }
+}
+
+// Kinect v1 depth, seeded: axial noise sigma_z = 0.0012 + 0.0019 (z - 0.4)^2
+// (Nguyen et al. 2012) and 1/8 px disparity steps (facts.md); each point moves
+// along its ray.
+void add_axial_noise(SyntheticFrame* f, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0, 1);
+  for (size_t i = 0; i < f->xyz.size(); i += 3) {
+    const double z = f->xyz[i + 2];
+    if (std::isnan(z)) continue;
+    const double noisy = z + (0.0012 + 0.0019 * (z - 0.4) * (z - 0.4)) * g(rng);
+    // Disparity quantised to 1/8 px (f = 525 px, b = 7.5 cm), as a Kinect's.
+    const double fb = 525 * 0.075;
+    const double scale = fb / (std::round(8 * fb / noisy) / 8) / z;
+    for (int a = 0; a < 3; ++a) f->xyz[i + a] = static_cast<float>(f->xyz[i + a] * scale);
+  }
+}
+
+struct FlatCase {
+  double distance, height;
+  bool strict;  ///< also collision-free, and not so without the table
+};
+
+class FlatItemWithPose : public ::testing::TestWithParam<FlatCase> {};
+
+// A blister carton (96 x 50 mm) 10-16 mm thick lying flat, at the simulated head
+// camera's range (0.62 m up, 47 deg below the horizon; items 0.7-1.1 m away),
+// noisy, with the camera pose known. Its top steps 12 mm in depth from the
+// table, under edge_jump_per_m * z (17-22 mm): only the table found in the frame
+// makes its outline an edge. The best grasp must come from above and close
+// across the 50 mm width on the carton; for the 10-12 mm ones it is also
+// collision-free, which without the table it is not. (The 16 mm carton 1.0 m
+// away: its best grasp's finger box holds a few of the table's noisy points.)
+TEST_P(FlatItemWithPose, IsGraspedAcrossItsWidthFromAbove) {
+  const FlatCase tc = GetParam();
+  const double tilt = 43.0;
+  SyntheticFrame f = render(tc.distance * std::cos(tilt * std::numbers::pi / 180.0), tilt,
+                            SceneBox{{0, 0, tc.height}, {0.096, 0.050}}, std::nullopt);
+  add_axial_noise(&f, 11);
+  Planner planner{PlannerConfig{}};
+  DepthFrameView view = f.view();
+  view.camera_pose = f.world_from_camera;
+  const std::vector<Grasp> grasps = planner.plan(view);
+  const PlanReport& rep = planner.last_report();
+  EXPECT_TRUE(rep.plane_for_edges) << rep.support.note;
+  EXPECT_FALSE(rep.plane_estimated);
+  ASSERT_FALSE(grasps.empty());
+  const Grasp& g = grasps.front();
+  EXPECT_EQ(g.view, GraspView::kTopDown);
+  EXPECT_LT(g.approach.z(), -0.99) << "approach " << g.approach.transpose();
+  EXPECT_GT(std::abs(g.closing.y()), 0.95) << "closing " << g.closing.transpose();
+  EXPECT_NEAR(g.spread, 0.050, 0.015);
+  EXPECT_LT(std::abs(g.position.x()), 0.048);
+  EXPECT_LT(std::abs(g.position.y()), 0.025);
+  EXPECT_GT(g.position.z(), 0.0);
+  EXPECT_LT(g.position.z(), tc.height);
+
+  if (!tc.strict) return;
+  EXPECT_TRUE(g.collision_free) << "points in finger, finger, palm: " << g.points_in_boxes[0] << " "
+                                << g.points_in_boxes[1] << " " << g.points_in_boxes[2];
+  // Without the table (edges by depth jumps only) the best grasp is no
+  // collision-free top-down grasp across the carton: its fingers, set by a
+  // blurred outline, reach into the table's points.
+  PlannerConfig no_table;
+  no_table.support_plane = "off";
+  Planner without{no_table};
+  const std::vector<Grasp> w = without.plan(view);
+  if (w.empty()) return;
+  const Grasp& h = w.front();
+  EXPECT_FALSE(h.collision_free && h.view == GraspView::kTopDown && std::abs(h.closing.y()) > 0.95)
+      << "without the table: a free top-down grasp at " << h.position.transpose();
+}
+
+INSTANTIATE_TEST_SUITE_P(Cartons, FlatItemWithPose,
+                         ::testing::Values(FlatCase{0.85, 0.012, true}, FlatCase{1.1, 0.012, true},
+                                           FlatCase{0.7, 0.010, true},
+                                           FlatCase{1.0, 0.016, false}));
+
+// A table tilted out of the base frame's xy plane is not the table the pose
+// says: it is not used for edges.
+TEST(GraspKlingbeilPlanner, APlaneNotLevelInTheBaseFrameIsNotUsedForEdges) {
+  const SyntheticFrame f =
+      render(0.62, 43.0, SceneBox{{0, 0, 0.012}, {0.096, 0.050}}, std::nullopt);
+  Planner planner{PlannerConfig{}};
+  DepthFrameView view = f.view();
+  view.camera_pose =
+      f.world_from_camera * Eigen::Isometry3d(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()));
+  planner.plan(view);
+  EXPECT_FALSE(planner.last_report().plane_for_edges);
+  EXPECT_NE(planner.last_report().support.note.find("not level"), std::string::npos)
+      << planner.last_report().support.note;
 }
 
 TEST(GraspKlingbeilConfig, MaxClosingTiltIsAConfigKey) {

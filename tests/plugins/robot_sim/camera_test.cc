@@ -104,6 +104,72 @@ TEST(ColorCameraTest, FacingLabelDecodesAndEightyDegreesDoesNot) {
   EXPECT_EQ(decode_label_at(80.0 * M_PI / 180), "");
 }
 
+// What zbar reads in the colour camera's frame of `p` alone (optical axis +z).
+std::string decode_primitive(const Primitive& p) {
+  const ColorCamera cam(Eigen::Isometry3d::Identity(), ColorCameraModel{});
+  NoiseRng rng(11);
+  ColorImage img;
+  cam.render({p}, rng, &img);
+  std::vector<uint8_t> grey(static_cast<size_t>(img.width) * img.height);
+  for (size_t i = 0; i < grey.size(); ++i)
+    grey[i] = static_cast<uint8_t>(
+        (77 * img.rgb[3 * i] + 150 * img.rgb[3 * i + 1] + 29 * img.rgb[3 * i + 2]) >> 8);
+  zbar::ImageScanner scanner;
+  scanner.set_config(zbar::ZBAR_NONE, zbar::ZBAR_CFG_ENABLE, 0);
+  scanner.set_config(zbar::ZBAR_EAN13, zbar::ZBAR_CFG_ENABLE, 1);
+  scanner.set_config(zbar::ZBAR_UPCA, zbar::ZBAR_CFG_ENABLE, 1);
+  zbar::Image zimg(img.width, img.height, "Y800", grey.data(), grey.size());
+  scanner.scan(zimg);
+  for (auto s = zimg.symbol_begin(); s != zimg.symbol_end(); ++s) return s->get_data();
+  return "";
+}
+
+// The cream tube's body (28 mm) at the presentation distance, its label's centre
+// toward the camera, axis across the view: the ladder symbol (bars across the
+// axis) reads; the same symbol as a picket fence wraps 150 deg round the tube and
+// does not.
+TEST(ColorCameraTest, LadderLabelOnASmallTubeReadsAndAPicketFenceDoesNot) {
+  const Catalogue cat = Catalogue::load(Catalogue::default_path());
+  const Item& tube = cat.find("antiseptic_cream_tube");
+  ASSERT_TRUE(tube.label.ladder);
+  const ItemPart& body = tube.parts[tube.label_part];
+  Primitive p;
+  p.type = Shape::kCylinder;
+  p.half = Eigen::Vector3d(body.half[0], body.half[1], 0);
+  p.label = &tube.label;
+  p.albedo = Eigen::Vector3d(tube.color[0], tube.color[1], tube.color[2]);
+  p.bound = std::hypot(body.half[0], body.half[1]);
+  p.rot =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();  // local +x -> -z
+  p.pos = Eigen::Vector3d(0, 0, 0.22);
+  EXPECT_EQ(decode_primitive(p), tube.code);
+  Label picket = tube.label;
+  picket.ladder = false;
+  p.label = &picket;
+  EXPECT_EQ(decode_primitive(p), "");
+}
+
+// A label flat on a cylinder's end disc reads when that end faces the camera,
+// and not from the other end.
+TEST(ColorCameraTest, EndDiscLabelReadsFacingTheCamera) {
+  Label l;
+  l.axis = 2;
+  l.sign = 1;
+  const Catalogue cat = Catalogue::load(Catalogue::default_path());
+  l.modules = cat.find("soap_bar").label.modules;
+  Primitive p;
+  p.type = Shape::kCylinder;
+  p.half = Eigen::Vector3d(0.041, 0.024, 0);
+  p.label = &l;
+  p.albedo = Eigen::Vector3d(0.6, 0.6, 0.62);
+  p.bound = std::hypot(0.041, 0.024);
+  p.rot = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();  // local +z -> -z
+  p.pos = Eigen::Vector3d(0, 0, 0.22);
+  EXPECT_EQ(decode_primitive(p), "8712561001939");
+  p.rot = Eigen::Matrix3d::Identity();  // the label's end faces away
+  EXPECT_EQ(decode_primitive(p), "");
+}
+
 // A labelled box before the lens, a tilted capsule half out of the frame and a
 // table-like slab that reaches behind the camera (its corners behind the lens).
 std::vector<Primitive> crop_scene(const Catalogue& cat) {

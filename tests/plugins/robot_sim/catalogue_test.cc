@@ -32,6 +32,69 @@ TEST(CatalogueTest, ShippedCatalogueHasThePapersTenItems) {
   }
 }
 
+// Issue 11 item 5: the flat and small pharmacy items, at their pack sizes, each
+// with a label a 9 cm gripper can leave uncovered from above.
+TEST(CatalogueTest, ShippedCatalogueHasTheFlatPharmacyItems) {
+  const Catalogue c = Catalogue::load(Catalogue::default_path());
+  auto thinnest = [](const Item& it) { return 2 * std::min({it.half[0], it.half[1], it.half[2]}); };
+  const Item& blister = c.find("paracetamol_16");
+  EXPECT_EQ(blister.shape, Shape::kBox);
+  EXPECT_GE(thinnest(blister), 0.010);
+  EXPECT_LE(thinnest(blister), 0.016);
+  const Item& plasters = c.find("blister_plasters");
+  EXPECT_EQ(plasters.shape, Shape::kBox);
+  EXPECT_LT(thinnest(plasters), 0.010);
+  // The label on a large face: a carton lying flat shows it up or down, never
+  // under a pad on the thin sides.
+  for (const Item* it : {&blister, &plasters}) {
+    EXPECT_FALSE(it->label.wrapped) << it->name;
+    EXPECT_DOUBLE_EQ(it->half[it->label.axis], std::min({it->half[0], it->half[1], it->half[2]}))
+        << it->name;
+  }
+  const Item& tube = c.find("antiseptic_cream_tube");
+  EXPECT_GE(tube.parts.size(), 3u);  // body, cap, flattening, crimp
+  EXPECT_TRUE(tube.label.wrapped);
+  EXPECT_TRUE(tube.label.ladder);  // a 28 mm tube: the symbol runs along it
+  double crimp = 1;
+  for (const ItemPart& p : tube.parts)
+    if (p.shape == Shape::kBox)
+      crimp = std::min(crimp, 2 * std::min({p.half[0], p.half[1], p.half[2]}));
+  EXPECT_LE(crimp, 0.004) << "the crimped end is flat";
+  const Item& bottle = c.find("cough_syrup");
+  EXPECT_EQ(bottle.shape, Shape::kCylinder);
+  EXPECT_LT(2 * bottle.half[0], 0.06);
+  for (const Item* it : {&blister, &plasters, &tube, &bottle}) {
+    EXPECT_TRUE(gtin_check_ok(it->gtin14)) << it->name;
+    EXPECT_EQ(it->label.modules.size(), 95u) << it->name;
+    EXPECT_LT(it->mass_kg, 0.3) << it->name;
+  }
+}
+
+TEST(CatalogueTest, CylinderLabelsOnAnEndOrAlongTheAxis) {
+  const auto path = std::filesystem::temp_directory_path() / "robot_sim_cylinder_labels.json";
+  auto write = [&](const char* label) {
+    std::ofstream(path)
+        << R"({"items": [{"name": "roll", "shape": "cylinder", "size_m": [0.08, 0.05],
+      "mass_kg": 0.1, "friction": 0.5, "color_rgb": [1, 2, 3], "gtin": "036000291452",
+      "symbology": "UPC-A", "label": )"
+        << label << R"(, "price_cents": 5}]})";
+  };
+  write(R"({"face": "-z"})");
+  Label l = Catalogue::load(path.string()).find("roll").label;
+  EXPECT_FALSE(l.wrapped);
+  EXPECT_EQ(l.axis, 2);
+  EXPECT_EQ(l.sign, -1);
+  write(R"({"face": "side", "orientation": "ladder"})");
+  l = Catalogue::load(path.string()).find("roll").label;
+  EXPECT_TRUE(l.wrapped);
+  EXPECT_TRUE(l.ladder);
+  for (const char* bad : {R"({"face": "+x"})", R"({"face": "+z", "orientation": "ladder"})",
+                          R"({"face": "side", "orientation": "diagonal"})"}) {
+    write(bad);
+    EXPECT_THROW(Catalogue::load(path.string()), std::runtime_error) << bad;
+  }
+}
+
 TEST(CatalogueTest, NovelCatalogueIsDisjointAndHasCompoundObjects) {
   const Catalogue main = Catalogue::load(Catalogue::default_path());
   const Catalogue novel = Catalogue::load(CHECKOUT_ROBOT_SIM_NOVEL_ITEMS);
