@@ -12,6 +12,10 @@ namespace checkout::robot_sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// A pad pressing less than this holds nothing (drop_in_bag's grip test).
+constexpr double kPadHoldN = 0.3;
+// Steps (2 ms) of a pad under kPadHoldN that make a lost grip.
+constexpr int kLostGripSteps = 5;
 
 Eigen::Matrix3d frame(const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
   Eigen::Matrix3d r;
@@ -210,6 +214,7 @@ void SimRobot::begin_signals(bool hold) {
   signals_.opening_min = signals_.opening;
   signals_.effort_min = signals_.effort;
   for (int s = 0; s < 2; ++s) signals_.pad_min[s] = signals_.pad[s];
+  low_pad_run_ = low_pad_longest_ = 0;
   track_hold_ = hold;
 }
 
@@ -223,6 +228,8 @@ void SimRobot::sample_signals() {
     g.opening_min = std::min(g.opening_min, g.opening);
     g.effort_min = std::min(g.effort_min, g.effort);
     for (int s = 0; s < 2; ++s) g.pad_min[s] = std::min(g.pad_min[s], g.pad[s]);
+    low_pad_run_ = std::min(g.pad[0], g.pad[1]) < kPadHoldN ? low_pad_run_ + 1 : 0;
+    low_pad_longest_ = std::max(low_pad_longest_, low_pad_run_);
   }
   if (track_wrist_) {
     // Sustained over 5 steps (10 ms): a single-step impulse is not a collision.
@@ -621,7 +628,7 @@ Outcome SimRobot::place_back() {
 
 void SimRobot::drop_in_bag() {
   begin_signals(true);
-  if (signals_.opening <= 0.004 || std::min(signals_.pad[0], signals_.pad[1]) < 0.3)
+  if (signals_.opening <= 0.004 || std::min(signals_.pad[0], signals_.pad[1]) < kPadHoldN)
     throw sdk::Fault("drop_in_bag: the gripper holds nothing (pads not pressed)");
   const int it = held_;
   Eigen::Isometry3d t = world_->hand_target();
@@ -638,8 +645,12 @@ void SimRobot::drop_in_bag() {
   inside.translation().z() -= 0.40;
   keep_above_table(&inside, world_->gap(), layout::kBagCentre.z() + 0.03);
   descend_until_contact(inside, 0.2, 2.0);
-  // The pads tell whether anything is still in the hand before it opens.
-  if (signals_.opening_min <= 0.004 || std::min(signals_.pad_min[0], signals_.pad_min[1]) < 0.3) {
+  // The pads tell whether anything is still in the hand before it opens: a pad
+  // without force for 10 ms (5 steps, as the wrist's collision test) on the way.
+  // A single step is MuJoCo dropping a contact: a duct tape roll held by its flat
+  // faces read 0 N on both pads for one step of 2780 at the bag floor and was
+  // still pinched (work seed 2, single #6), yet was reported lost and carried home.
+  if (signals_.opening_min <= 0.004 || low_pad_longest_ >= kLostGripSteps) {
     held_ = -1;
     go_home();
     settle(*world_, 2.0);

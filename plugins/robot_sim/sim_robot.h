@@ -172,6 +172,10 @@ class SimRobot {
   GripperSignals signals_;
   bool track_hold_ = false, track_wrist_ = false;
   double wrist_window_[5]{};
+  /// While holding: consecutive steps with a pad under kPadHoldN, and the longest
+  /// such run since begin_signals (a grip lost for good shows as a long run; one
+  /// step of contact dropout in MuJoCo's solver is not a lost grip).
+  int low_pad_run_ = 0, low_pad_longest_ = 0;
   int wrist_samples_ = 0;
   Outcome last_truth_;
   Eigen::Vector3d grasp_approach_ = -Eigen::Vector3d::UnitZ();

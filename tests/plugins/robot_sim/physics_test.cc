@@ -114,5 +114,34 @@ TEST_F(PhysicsTest, PlaceBackLandsOnAnotherFace) {
   EXPECT_FALSE(robot_->table_empty());
 }
 
+// Issue 11: the duct tape roll (main catalogue) lying on its side, pinched by
+// its flat faces from above, presented and dropped in the bag. On the way one
+// 2 ms step of MuJoCo's solver has both pad contacts at 0 N while the roll stays
+// pinched; drop_in_bag took that for a lost grip, carried the roll home and it
+// was lost (work seed 2, single checkout #6, read and then not bagged). A grip
+// is lost only when a pad stays without force for 10 ms.
+TEST(PhysicsCatalogueTest, DuctTapeHeldByItsFlatFacesGoesIntoTheBag) {
+  SimConfig c;
+  c.items_path = Catalogue::default_path();
+  c.depth_noise = c.color_noise = false;
+  SimRobot robot(c);
+  SceneSpec s;
+  s.items = {"duct_tape"};
+  robot.reset_scene(s);
+  World& w = robot.world();
+  const double r = w.item(0).half[0];
+  w.set_item_pose(0, make_pose({0.6, 0.0, r + 0.0005}, Eigen::Quaterniond(Eigen::AngleAxisd(
+                                                           M_PI / 2, Eigen::Vector3d::UnitX()))));
+  settle(w, 2.0);
+  Outcome o = robot.execute_grasp(testing::top_down_grasp({0.6, 0.0, 2 * r - 0.032}, 0.048, 0.032));
+  ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
+  o = robot.lift();
+  ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
+  ColorImage img;
+  ASSERT_EQ(robot.present(0.0, false, &img).result, GraspResult::kHeld);
+  EXPECT_NO_THROW(robot.drop_in_bag());
+  EXPECT_NE(robot.status_json().find("\"bagged\":1"), std::string::npos) << robot.status_json();
+}
+
 }  // namespace
 }  // namespace checkout::robot_sim
