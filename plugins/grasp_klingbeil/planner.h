@@ -60,7 +60,7 @@ struct Grasp {
 
 /// Wall time of each stage of the last plan, milliseconds.
 struct StageTimes {
-  double plane_ms = 0;    ///< support-plane RANSAC (frames without a pose)
+  double plane_ms = 0;    ///< support-plane RANSAC (without a pose; with one, for edges)
   double render_ms = 0;   ///< rendering the top-down view
   double prepare_ms = 0;  ///< downsample + range gate
   double densify_ms = 0;  ///< hole filling + item mask
