@@ -61,6 +61,12 @@ struct RunnerConfig {
   /// scale (0.25: 400 x 300 of robot_sim's 1600 x 1200, about 5 ms each), as
   /// view-<attempt>-<view>.png; 0 = none.
   double unread_view_scale = 0.25;
+  /// An item that slipped from the hand is gone from the table (an item fell) when
+  /// the next frame shows at least this share of its footprint (before its grasp)
+  /// less of the table covered (config runner.fell.gone_share); footprints are
+  /// counted in square cells of fell_cell_m (runner.fell.cell_m) on the table.
+  double fell_gone_share = 0.6;
+  double fell_cell_m = 0.01;
 };
 
 /// Requests to a running checkout from other threads, honoured at safe points

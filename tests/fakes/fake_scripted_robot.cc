@@ -16,6 +16,7 @@
 //       "fault_on_grasp": 1,            // that many execute_grasp calls fault first
 //       "spot": 0,                      // where it lies: patch column spot * 8 (8 cm apart)
 //       "drop_faults": 0,               // drops that fault, the item falling back on the table
+//       "drop_lost": false,             //   ... or falling off it: gone, not bagged
 //       "next_after_place_back": false,  // a place-back sends it behind the others
 //       "falls_at_lift": false,          // the lift knocks it off the table: gone, not bagged
 //       "hidden_by_spread": [0.05],      // a grasp of that spread (+-3 mm) covers the label:
@@ -27,7 +28,8 @@
 //       "lift_signals": [{...}],         //   after execute_grasp / lift / present, in order;
 //       "present_signals": [{...}]}],    //   then signals that match the scripted outcome
 //    "signals": false,          // ABI 1.1: report gripper signals and leave outcomes UNJUDGED
-//    "camera_pose": "known"}    // "unknown": identity pose, the table plane cannot be placed
+//    "camera_pose": "known",    // "unknown": identity pose, the table plane cannot be placed
+//    "show_all_items": false}   // the frame shows every item's patch, not only the next one's
 // Misbehaviour (create config only, so that a restarted worker misbehaves again),
 // for the isolation tests; in process it would take the test down with it:
 //   {"misbehave": {"op": "execute_grasp", "how": "crash" | "hang" | "garbage"}}
@@ -195,6 +197,7 @@ struct Item {
   int faults = 0;
   int spot = 0;
   int drop_faults = 0;
+  bool drop_lost = false;
   bool next_after_place_back = false;
   std::vector<double> hidden_by_spread;
   int pushes_to_separate = 0;
@@ -208,6 +211,7 @@ struct Robot : checkout::sdk::Instance {
     delay_ms = j.value("delay_ms", 0);
     report_signals = FAKE_ABI_MINOR >= 1 && j.value("signals", false);
     pose_known = j.value("camera_pose", std::string("known")) != "unknown";
+    show_all = j.value("show_all_items", false);
     last_signals = signals_for(CHECKOUT_GRASP_HELD);
     last_signals.opening_m = last_signals.opening_min_m = 0.09;
     last_signals.pad_force_n[0] = last_signals.pad_force_n[1] = 0;
@@ -225,6 +229,7 @@ struct Robot : checkout::sdk::Instance {
       it.faults = e.value("fault_on_grasp", 0);
       it.spot = e.value("spot", 0);
       it.drop_faults = e.value("drop_faults", 0);
+      it.drop_lost = e.value("drop_lost", false);
       it.next_after_place_back = e.value("next_after_place_back", false);
       it.falls_at_lift = e.value("falls_at_lift", false);
       it.hidden_by_spread = e.value("hidden_by_spread", std::vector<double>{});
@@ -258,7 +263,7 @@ struct Robot : checkout::sdk::Instance {
   int32_t verdict(int32_t r) const { return report_signals ? CHECKOUT_GRASP_UNJUDGED : r; }
 
   int delay_ms = 0;
-  bool report_signals = false, pose_known = true;
+  bool report_signals = false, pose_known = true, show_all = false;
   double grasp_spread = 0;  // of the last executed grasp
   int pushes = 0;
   checkout_gripper_signals last_signals{};
@@ -283,10 +288,11 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
       return CHECKOUT_OK;
     }
     // One valid patch, where the item the robot will handle next lies, so the
-    // fake planner grasps there.
-    if (!r.items.empty()) {
-      const uint32_t u0 = static_cast<uint32_t>(r.items.front().spot) * 8;
-      const uint32_t wide = r.items.front().pushes_to_separate > 0 ? 8 : 3;
+    // fake planner grasps there (with show_all_items, one per item: the next one
+    // must then lie left of the others, where the planner looks first).
+    for (size_t i = 0; i < r.items.size() && (i == 0 || r.show_all); ++i) {
+      const uint32_t u0 = static_cast<uint32_t>(r.items[i].spot) * 8;
+      const uint32_t wide = r.items[i].pushes_to_separate > 0 ? 8 : 3;
       for (uint32_t v = 8; v < 16; ++v)
         for (uint32_t u = u0; u < std::min(u0 + wide, kW); ++u) {
           float* p = &r.xyz[(v * kW + u) * 3];
@@ -433,6 +439,7 @@ checkout_status drop_in_bag(void* self) {
     r.held = false;
     if (r.items.front().drop_faults > 0) {
       --r.items.front().drop_faults;
+      if (r.items.front().drop_lost) r.items.pop_front();
       throw checkout::sdk::Fault("fake_robot: scripted slip on the way to the bag");
     }
     r.items.pop_front();

@@ -148,6 +148,20 @@ TEST(Config, RunnerPushAndFacePairKeys) {
   EXPECT_THAT(error_of({"--config", (dir / "far.json").string()}), HasSubstr("runner.unread_view_scale"));
 }
 
+// The item-fell rule's thresholds (issue 11 item 4).
+TEST(Config, RunnerFellKeys) {
+  ledger::testing::TempDir dir;
+  std::ofstream(dir / "f.json") << R"({"runner": {"fell": {"gone_share": 0.8, "cell_m": 0.02}}})";
+  const auto inv = parse({"--config", (dir / "f.json").string()});
+  EXPECT_DOUBLE_EQ(inv.config.runner.fell_gone_share, 0.8);
+  EXPECT_DOUBLE_EQ(inv.config.runner.fell_cell_m, 0.02);
+  EXPECT_EQ(describe(inv.config)["runner"]["fell"]["gone_share"], 0.8);
+  std::ofstream(dir / "typo.json") << R"({"runner": {"fell": {"gone_shares": 0.8}}})";
+  EXPECT_THAT(error_of({"--config", (dir / "typo.json").string()}), HasSubstr("runner.fell"));
+  std::ofstream(dir / "zero.json") << R"({"runner": {"fell": {"cell_m": 0}}})";
+  EXPECT_THAT(error_of({"--config", (dir / "zero.json").string()}), HasSubstr("runner.fell.cell_m"));
+}
+
 TEST(Config, TokensFromFlagsKeepColonsInTheSecret) {
   const auto inv = parse({"--token", "pos-1:pos:abc:def:0123456789abcdef"});
   ASSERT_EQ(inv.config.tokens.size(), 1u);

@@ -265,6 +265,61 @@ TEST(CheckoutRunner, AnItemThatFellOffTheTableIsNotACompletedCheckout) {
   EXPECT_THAT(rig.failure_kinds(), ElementsAre("slipped", "item_fell"));
 }
 
+// Read and sold, then lost on the way to the bag and off the table (the bag is
+// beside it); another item is bagged after it. Bagging that one does not account
+// for the lost one: the run asks a person, naming the item, and it is not charged.
+TEST(CheckoutRunner, AnItemLostOnTheWayToTheBagIsNotACompletedCheckout) {
+  Rig rig(items_scene({item("05012345678900", {{"drop_faults", 1}, {"drop_lost", true}}),
+                       item("00012345678905", {{"spot", 2}})}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("an item fell on the way to the bag"));
+  EXPECT_THAT(r.reason, HasSubstr("05012345678900"));
+  EXPECT_EQ(r.items, 1);
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("driver_fault", "item_fell"));
+  const auto lines = rig.ledger.line_items(rig.id);
+  ASSERT_EQ(lines.size(), 3u);
+  ASSERT_TRUE(lines[1].voids_line.has_value());
+  EXPECT_EQ(*lines[1].voids_line, lines[0].line_no);
+  EXPECT_EQ(lines[2].gtin14, "00012345678905");
+}
+
+// The first item slips from the hand at the lift and off the table; the second is
+// still there, so the table is not clear. The frame after the slip shows the
+// table less covered by the first item's footprint: an item fell, a person looks
+// (before, bagging the second item accounted for it and the run "completed").
+TEST(CheckoutRunner, AnItemThatSlippedOffTheTableIsNoticedInTheNextFrame) {
+  json scene = signals_scene({item("05012345678900", {{"falls_at_lift", true}}),
+                              item("00012345678905", {{"spot", 2}})});
+  scene["show_all_items"] = true;
+  Rig rig(scene);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("an item slipped from the hand and is not on the table"));
+  EXPECT_EQ(r.items, 0);
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("slipped", "item_fell"));
+  const auto recount = rig.events_of("table.recount");
+  ASSERT_EQ(recount.size(), 1u);
+  // Two patches of 3 x 8 points 1 cm apart before, one after.
+  EXPECT_GT(recount[0]["item_cells"].get<int>(), 0);
+  EXPECT_LT(recount[0]["cells_now"].get<int>(), recount[0]["cells_before"].get<int>());
+}
+
+// A slip back onto the table covers what the item covered before: the run goes on.
+TEST(CheckoutRunner, AnItemThatSlippedBackOntoTheTableIsGraspedAgain) {
+  json scene = signals_scene({item("05012345678900", {{"lifts", {"slipped"}}}),
+                              item("00012345678905", {{"spot", 2}})});
+  scene["show_all_items"] = true;
+  Rig rig(scene);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed") << r.reason;
+  EXPECT_EQ(r.items, 2);
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("slipped"));
+  const auto recount = rig.events_of("table.recount");
+  ASSERT_EQ(recount.size(), 1u);
+  EXPECT_EQ(recount[0]["cells_now"], recount[0]["cells_before"]);
+}
+
 TEST(CheckoutRunner, AfterBaggingEverythingAClearTableCompletes) {
   Rig rig(signals_scene({item("05012345678900"), item("00012345678905", {{"spot", 2}})}));
   const auto r = rig.run();

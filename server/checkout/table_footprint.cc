@@ -1,0 +1,35 @@
+#include "checkout/table_footprint.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+
+namespace checkout::runner {
+
+int covered_cells(const std::vector<TableBlob>& blobs, double cell_m) {
+  if (!(cell_m > 0)) throw std::logic_error("covered_cells: cell_m must be > 0");
+  std::vector<int64_t> cells;
+  for (const TableBlob& b : blobs)
+    for (const auto& p : b.points) {
+      const auto ix = static_cast<int64_t>(std::floor(p[0] / cell_m));
+      const auto iy = static_cast<int64_t>(std::floor(p[1] / cell_m));
+      cells.push_back(ix * (int64_t{1} << 32) + iy);
+    }
+  std::sort(cells.begin(), cells.end());
+  return static_cast<int>(std::unique(cells.begin(), cells.end()) - cells.begin());
+}
+
+int nearest_blob(const std::vector<TableBlob>& blobs, double x, double y) {
+  int best = -1;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < blobs.size(); ++i)
+    for (const auto& p : blobs[i].points) {
+      const double d2 = (p[0] - x) * (p[0] - x) + (p[1] - y) * (p[1] - y);
+      if (d2 < best_d2) best_d2 = d2, best = static_cast<int>(i);
+    }
+  return best;
+}
+
+}  // namespace checkout::runner

@@ -1,0 +1,24 @@
+// How much of the table a frame shows covered, from the raised blobs of the table
+// check: what the runner compares across frames to notice an item that left the
+// table (issue 11 item 4) without knowing which items there are.
+#ifndef CHECKOUT_SERVER_CHECKOUT_TABLE_FOOTPRINT_H_
+#define CHECKOUT_SERVER_CHECKOUT_TABLE_FOOTPRINT_H_
+
+#include <vector>
+
+#include "checkout/table_check.h"
+
+namespace checkout::runner {
+
+/// Square cells of `cell_m` on the table plane (base frame x, y) under any point of
+/// `blobs`: a seen item's footprint, unlike its pixel count, does not grow or shrink
+/// with its distance from the camera.
+/// @pre cell_m > 0.
+int covered_cells(const std::vector<TableBlob>& blobs, double cell_m);
+
+/// The blob with a point nearest to (x, y) on the table plane; -1 when there is none.
+int nearest_blob(const std::vector<TableBlob>& blobs, double x, double y);
+
+}  // namespace checkout::runner
+
+#endif  // CHECKOUT_SERVER_CHECKOUT_TABLE_FOOTPRINT_H_
