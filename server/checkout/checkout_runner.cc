@@ -14,6 +14,7 @@
 #include "checkout/grasp_signals.h"
 #include "checkout/table_check.h"
 #include "checkout/scan_evidence.h"
+#include "checkout/scan_loop.h"
 
 namespace checkout::runner {
 
@@ -71,6 +72,10 @@ json grasp_json(const checkout_grasp& g) {
           {"score", g.score},
           {"collision_free", g.collision_free != 0},
           {"contact_px", {{g.contact_px[0][0], g.contact_px[0][1]}, {g.contact_px[1][0], g.contact_px[1][1]}}}};
+}
+
+std::string attention_kind(const ScanDecision& d) {
+  return d.reason.rfind("unknown item", 0) == 0 ? "unknown_item" : "conflicting_barcodes";
 }
 
 std::string numbered(const char* stem, int n) {
@@ -439,70 +444,81 @@ class CheckoutRunner::Run {
     return Trouble{result_name(o.result), o.message};
   }
 
-  struct Found {
-    checkout_barcode read;
-    std::string crop_png;
-    json view;
-  };
-
   // Wrist sweep, then the flip and another sweep, until the evidence across
-  // views decides (scan_evidence.h): charge, needs_attention, or not found.
+  // views decides (scan_evidence.h): charge, needs_attention, or not found. With
+  // read_while_moving, view k is read on another thread while the wrist turns to
+  // view k + 1; its evidence still comes first, and a slip in that turn means the
+  // item is no longer there to charge.
   std::optional<Trouble> scan_and_bag() {
-    ScanEvidence evidence([this](const std::string& g) { return j().ledger().product(g).has_value(); });
-    std::map<std::pair<int, std::string>, Found> candidates;  // (view, gtin14) -> what to record
-    std::optional<ScanDecision> decided;
-    std::vector<std::pair<int, std::string>> unread_views;  // (view, PNG)
-    int view = 0;
+    ScanRecord scan([this](const std::string& g) { return j().ledger().product(g).has_value(); },
+                    cfg().artifacts_root.empty() ? 0.0 : cfg().unread_view_scale);
+    ReadAhead ahead(r_.plugins_.reader);
+    const auto collect = [&] {
+      if (ahead.pending()) j().event(id_, "scan.view", scan.add(ahead.wait()));
+    };
+    std::vector<ViewPlace> places;
     const int step = std::clamp(cfg().wrist_step_deg, 1, 360);
-    for (int flipped = 0; flipped <= (cfg().flip ? 1 : 0) && !decided; ++flipped) {
-      for (int deg = 0; deg < 360 && !decided; deg += step, ++view) {
+    for (int flipped = 0; flipped <= (cfg().flip ? 1 : 0); ++flipped)
+      for (int deg = 0; deg < 360; deg += step)
+        places.push_back({static_cast<int>(places.size()), deg, flipped != 0});
+    for (const ViewPlace& p : places) {
+      if (scan.decided()) break;
+      if (control_.cancel_requested() || control_.shutdown_requested()) {
+        // The view in flight may still decide the item, as it would have before
+        // the wrist moved on.
+        collect();
+        if (scan.decided()) break;
         if (auto end = at_safe_point(true)) {
           stop_ = end;
           return std::nullopt;
         }
-        checkout_grasp_outcome held{};
-        const checkout_color_image img = driver().present(deg * M_PI / 180.0, flipped != 0, &held);
-        const Judged h = judge_hold(held);
-        if (h.result != CHECKOUT_GRASP_HELD) {
-          j().event(id_, "item.slipped", h.event);
-          // The image is not used: the driver's buffer dies with the next call.
-          if (h.in_hand) put_down("slipped while presenting");
-          ++grasp_failures_;
-          last_trouble_ = "slipped";
-          return Trouble{"slipped", "lost the item while presenting it: " + h.message};
-        }
-        const auto reads = r_.plugins_.reader.read(img);
-        // Kept until the scan decides: the views of an unread item are pictures
-        // a person looks at to see why (the driver's buffer dies with the next call).
-        if (!cfg().artifacts_root.empty() && cfg().unread_view_scale > 0)
-          unread_views.emplace_back(view, render_view(img, cfg().unread_view_scale));
-        json seen = json::array();
-        std::vector<ViewRead> frame;
-        for (const auto& b : reads) {
-          seen.push_back({{"text", b.text}, {"symbology", b.symbology}, {"gtin14", b.gtin14}, {"verdict", b.verdict},
-                          {"confirmations", b.confirmations}});
-          frame.push_back({b.gtin14, b.symbology, b.verdict, b.confirmations});
-          const auto key = std::make_pair(view, std::string(b.gtin14));
-          if (!key.second.empty() && (b.verdict == CHECKOUT_READ_ACCEPTED || b.verdict == CHECKOUT_READ_UNCONFIRMED) &&
-              !candidates.count(key))
-            candidates.emplace(key, Found{b, render_barcode_crop(img, b), {{"wrist_deg", deg}, {"flipped", flipped != 0}}});
-        }
-        const ScanDecision d = evidence.add_view(frame);
-        if (d.action == ScanAction::kCharge || d.action == ScanAction::kNeedsAttention) decided = d;
-        j().event(id_, "scan.view", {{"view", view}, {"wrist_deg", deg}, {"flipped", flipped != 0},
-                                     {"reads", seen}, {"report", json::parse(r_.plugins_.reader.last_report(), nullptr, false)}});
       }
+      checkout_grasp_outcome held{};
+      checkout_color_image img{};
+      try {
+        img = driver().present(p.wrist_deg * M_PI / 180.0, p.flipped, &held);
+      } catch (...) {
+        // The view before still goes on record, as it did before this present;
+        // the driver's error is the one that counts, not the reader's.
+        try {
+          collect();
+        } catch (const host::PluginError&) {
+        }
+        throw;
+      }
+      const Judged h = judge_hold(held);
+      collect();
+      if (h.result != CHECKOUT_GRASP_HELD) {
+        json e = h.event;
+        if (scan.decided() && scan.decided()->action == ScanAction::kCharge)
+          e["not_charged"] = "view " + std::to_string(scan.decided()->view) + " read " + scan.decided()->gtin14 +
+                             ", but the item left the hand before the bag";
+        j().event(id_, "item.slipped", e);
+        // The image is not used: the driver's buffer dies with the next call.
+        if (h.in_hand) put_down("slipped while presenting");
+        ++grasp_failures_;
+        last_trouble_ = "slipped";
+        if (scan.decided() && scan.decided()->action == ScanAction::kNeedsAttention) {
+          stop_ = needs_person(attention_kind(*scan.decided()), scan.decided()->reason);
+          return std::nullopt;
+        }
+        return Trouble{"slipped", "lost the item while presenting it: " + h.message};
+      }
+      // The view before decided: this one was presented ahead and is not read.
+      if (scan.decided()) break;
+      ahead.start(img, p);
+      if (!cfg().read_while_moving) collect();
     }
-    if (!decided) decided = evidence.finish();
-    if (decided->action == ScanAction::kNeedsAttention) {
+    collect();
+    const ScanDecision decided = scan.finish();
+    if (decided.action == ScanAction::kNeedsAttention) {
       // Never a choice between readings, never an unconfirmed unknown item:
       // the item goes back on the table and a person decides.
-      put_down(decided->reason);
-      const std::string kind = decided->reason.rfind("unknown item", 0) == 0 ? "unknown_item" : "conflicting_barcodes";
-      stop_ = needs_person(kind, decided->reason);
+      put_down(decided.reason);
+      stop_ = needs_person(attention_kind(decided), decided.reason);
       return std::nullopt;
     }
-    if (decided->action != ScanAction::kCharge) {
+    if (decided.action != ScanAction::kCharge) {
       // The pads hid the label: the next grasp of this item takes other faces.
       tried_faces_.push_back(current_face_);
       ++regrasps_;
@@ -510,10 +526,10 @@ class CheckoutRunner::Run {
       const checkout_grasp_outcome put = driver().place_back();
       json e{{"why", "no barcode read"}, {"regrasp", regrasps_}};
       if (!driver().has_gripper_signals()) e["message"] = put.message;
-      if (!unread_views.empty()) {
+      if (!scan.view_pngs().empty()) {
         const auto folder = artifact_folder(cfg().artifacts_root, id_);
         json names = json::array();
-        for (const auto& [v, png] : unread_views) {
+        for (const auto& [v, png] : scan.view_pngs()) {
           char name[64];
           std::snprintf(name, sizeof name, "view-%04d-%02d.png", result_.grasp_attempts, v);
           if (write_artifact(folder, name, png)) names.push_back(name);
@@ -522,16 +538,16 @@ class CheckoutRunner::Run {
       }
       j().event(id_, "item.placed_back", e);
       last_trouble_ = "placed back";
-      return Trouble{"barcode_not_found", decided->reason + " in " + std::to_string(view) + " views"};
+      return Trouble{"barcode_not_found", decided.reason + " in " + std::to_string(scan.views_read()) + " views"};
     }
-    const std::optional<Found> found = candidates.at({decided->view, decided->gtin14});
-    const int64_t line = record_item(*found);
+    const Found found = scan.charged();
+    const int64_t line = record_item(found);
     try {
       driver().drop_in_bag();
     } catch (const host::RobotDriverInterface::DriverFault&) {
       // Sold but not in the bag (it slipped on the way): take the line back, so
       // that reading it again when it is picked up does not charge it twice.
-      void_item(*found, line);
+      void_item(found, line);
       last_trouble_ = "lost on the way to the bag";
       throw;
     }

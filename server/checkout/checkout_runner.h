@@ -61,6 +61,11 @@ struct RunnerConfig {
   /// scale (0.25: 400 x 300 of robot_sim's 1600 x 1200, about 5 ms each), as
   /// view-<attempt>-<view>.png; 0 = none.
   double unread_view_scale = 0.25;
+  /// Read view k on a thread of its own while the wrist turns to view k + 1
+  /// (scan_loop.h): the same evidence in the same order, but when view k decides,
+  /// the wrist has already turned once more; a slip in that turn is not charged.
+  /// false: present, read, decide, one after the other.
+  bool read_while_moving = true;
 };
 
 /// Requests to a running checkout from other threads, honoured at safe points
@@ -93,7 +98,8 @@ struct RunResult {
   int regrasps = 0;
 };
 
-/// The plugin instances one runner drives; all used from the runner's thread only.
+/// The plugin instances one runner drives; each used from one thread at a time (the
+/// reader from the scan's read-ahead thread while a read is in flight).
 /// In process (plugin_host.h) or isolated (isolated_plugins.h) alike.
 struct RunnerPlugins {
   host::RobotDriverInterface& driver;

@@ -8,6 +8,8 @@ checkout_add_test(grasp_signals_test SOURCES grasp_signals_test.cc LIBS checkout
 target_compile_definitions(grasp_signals_test PRIVATE
   CHECKOUT_SIGNAL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures/robot_sim_signals.json"
   CHECKOUT_SINGLE_ITEM_CLOSES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures/robot_sim_single_item_closes.json")
+checkout_add_test(scan_loop_test SOURCES scan_loop_test.cc LIBS checkout_runner)
+add_dependencies(scan_loop_test fake_plugins)
 checkout_add_test(scan_evidence_test SOURCES scan_evidence_test.cc LIBS checkout_runner)
 checkout_add_test(grasp_faces_test SOURCES grasp_faces_test.cc LIBS checkout_perception)
 checkout_add_test(push_plan_test SOURCES push_plan_test.cc LIBS checkout_perception)

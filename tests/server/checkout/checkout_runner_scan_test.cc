@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "checkout/checkout_runner.h"
@@ -20,15 +21,19 @@ const std::string kPills = "04006381333931";  // in the catalogue
 // The UPC-E plasters 00012345000065 are in the catalogue too.
 const std::string kUnknown = "00012345678905";
 
-RunnerConfig scan_config() {
+RunnerConfig scan_config(bool read_while_moving = true) {
   RunnerConfig cfg;
   cfg.max_regrasps = 1;
+  cfg.read_while_moving = read_while_moving;
   return cfg;
 }
 
 // The shared rig with the three catalogue products and one regrasp per item.
 struct Rig : testing::RunnerRig {
-  explicit Rig(const json& items) : RunnerRig(json{{"items", items}}, scan_config()) {
+  explicit Rig(const json& items, bool read_while_moving = true)
+      : Rig(json{{"items", items}}, read_while_moving, 0) {}
+  Rig(const json& scene, bool read_while_moving, int)
+      : RunnerRig(scene, scan_config(read_while_moving)) {
     std::ofstream(dir / "cat.json") << R"([{"gtin":"5012345678900","name":"Soap","price_cents":199},
                                            {"gtin":"4006381333931","name":"Pills","price_cents":450},
                                            {"gtin":"0012345000065","name":"Plasters","price_cents":99}])";
@@ -130,6 +135,112 @@ TEST(CheckoutRunnerScan, AWeakSymbologyNeedsASecondView) {
   EXPECT_EQ(std::count_if(events.begin(), events.end(),
                           [](const auto& e) { return e.type == "scan.view"; }),
             4);
+}
+
+// ---- reading view k while the wrist turns to view k + 1 (scan_loop.h) ---------
+
+// What a run decided, and from what: enough to tell two runs apart.
+json decisions(Rig& rig, const RunResult& r) {
+  json views = json::array();
+  for (const json& v : rig.events_of("scan.view")) views.push_back({v["view"], v["reads"]});
+  return {{"state", r.state}, {"reason", r.reason},        {"charged", rig.charged()},
+          {"failures", rig.failure_kinds()}, {"views", views}, {"attempts", r.grasp_attempts}};
+}
+
+TEST(CheckoutRunnerScan, ReadingWhileMovingDecidesAsReadingInTurn) {
+  // Every scripted scan above, and an item whose label shows only after a
+  // regrasp: the same reads in the same order, the same lines and failures.
+  const std::vector<json> scripts = {
+      json::array({{{"gtin", kSoap},
+                    {"view_reads",
+                     {{"0", json::array({read(kPills, "accepted", 1)})},
+                      {"1", json::array({read(kSoap, "accepted", 2)})}}}}}),
+      json::array({{{"gtin", kSoap},
+                    {"read_views", json::array()},
+                    {"view_reads", {{"3", json::array({read(kPills, "accepted", 1)})}}}}}),
+      json::array({{{"gtin", kSoap},
+                    {"view_reads",
+                     {{"0", json::array({read(kUnknown, "accepted", 2)})},
+                      {"1", json::array({read(kSoap, "accepted", 2)})}}}}}),
+      json::array({{{"gtin", kUnknown},
+                    {"read_views", json::array()},
+                    {"view_reads",
+                     {{"0", json::array({read(kUnknown, "accepted", 2)})},
+                      {"2", json::array({read(kUnknown, "unconfirmed", 1)})}}}}}),
+      json::array({{{"gtin", kPills}, {"read_views", {14, 15}}, {"readable_after_regrasps", 1}},
+                   {{"gtin", kSoap}, {"read_views", {23}}, {"spot", 1}}}),
+  };
+  for (const json& items : scripts) {
+    Rig in_turn(items, false), moving(items, true);
+    const RunResult a = in_turn.run(), b = moving.run();
+    EXPECT_EQ(decisions(in_turn, a), decisions(moving, b)) << items.dump();
+  }
+}
+
+const json kHeld = {{"opening_m", 0.05}, {"pad_force_n", {20.0, 20.0}}};
+const json kSlipped = {{"opening_m", 0.001}, {"pad_force_n", {0.0, 0.0}}};
+
+TEST(CheckoutRunnerScan, ASlipInTheTurnAfterADecidingViewChargesNothing) {
+  // View 0 reads the pills with both decoders: a known product, charged on one
+  // view. The wrist is already turning to view 1 when that read decides, and the
+  // pills slip in that turn: they are no longer in the hand, so the decision of
+  // view 0 is dropped and the item is grasped again.
+  const json scene = {{"signals", true},
+                      {"items", {{{"gtin", kPills}, {"read_views", {0}}, {"present_signals", {kHeld, kSlipped}}}}}};
+  Rig rig(scene, true, 0);
+  const RunResult r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(r.grasp_attempts, 2);
+  EXPECT_EQ(rig.charged(), std::vector<std::string>{kPills});  // once, from the second grasp
+  EXPECT_THAT(rig.failure_kinds(), ::testing::ElementsAre("slipped"));
+  const auto slipped = rig.events_of("item.slipped");
+  ASSERT_EQ(slipped.size(), 1u);
+  EXPECT_THAT(slipped[0].value("not_charged", ""), HasSubstr(kPills));
+  // Its view 0 is on record before the slip, as it was read first.
+  const auto types = rig.event_types();
+  const auto first_view = std::find(types.begin(), types.end(), "scan.view");
+  ASSERT_NE(first_view, types.end());
+  EXPECT_LT(first_view - types.begin(), std::find(types.begin(), types.end(), "item.slipped") - types.begin());
+
+  // Read in turn, view 0 charges before the wrist moves: no second present, no slip.
+  Rig in_turn(scene, false, 0);
+  EXPECT_EQ(in_turn.run().grasp_attempts, 1);
+  EXPECT_EQ(in_turn.charged(), std::vector<std::string>{kPills});
+  EXPECT_TRUE(in_turn.failure_kinds().empty());
+}
+
+TEST(CheckoutRunnerScan, AStopWaitsForTheViewInFlightAndPlacesTheItemBack) {
+  // Cancel arrives with the first view on record; by then view 1 is being read.
+  // The stop waits for that read, records it, and puts the item back unsold.
+  Rig rig(json::array({{{"gtin", kSoap}, {"read_views", {5, 6}}}}));
+  auto sub = rig.bus.subscribe(rig.id, "", [&](const ledger::Event& e) {
+    if (e.type == "scan.view") rig.control.request_cancel();
+  });
+  const RunResult r = rig.run();
+  EXPECT_EQ(r.state, "canceled");
+  EXPECT_TRUE(rig.charged().empty());
+  const auto views = rig.events_of("scan.view");
+  ASSERT_EQ(views.size(), 2u);
+  EXPECT_EQ(views[1]["view"], 1);
+  const auto back = rig.events_of("item.placed_back");
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0]["why"], "cancel");
+}
+
+TEST(CheckoutRunnerScan, AStopWhoseViewInFlightDecidesChargesItFirst) {
+  // The same stop when the view in flight reads the soap with both decoders: that
+  // view was taken before the stop was seen, and its read decides, so the item is
+  // charged and bagged and the checkout is canceled after (read in turn, the stop
+  // would have come before view 1 was taken).
+  Rig rig(json::array({{{"gtin", kSoap}, {"read_views", {1}}}}));
+  auto sub = rig.bus.subscribe(rig.id, "", [&](const ledger::Event& e) {
+    if (e.type == "scan.view") rig.control.request_cancel();
+  });
+  const RunResult r = rig.run();
+  EXPECT_EQ(r.state, "canceled");
+  EXPECT_EQ(rig.charged(), std::vector<std::string>{kSoap});
+  EXPECT_EQ(rig.events_of("item.bagged").size(), 1u);
+  EXPECT_TRUE(rig.events_of("item.placed_back").empty());
 }
 
 }  // namespace
