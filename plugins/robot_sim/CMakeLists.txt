@@ -5,7 +5,7 @@ find_package(ZXing REQUIRED)
 
 add_library(robot_sim_core STATIC
   catalogue.cc contact_model.cc world.cc scene.cc ray_caster.cc depth_camera.cc color_camera.cc noise_rng.cc
-  judge.cc sim_robot.cc sim_robot_push.cc)
+  keyed_noise.cc judge.cc sim_robot.cc sim_robot_push.cc)
 target_include_directories(robot_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(robot_sim_core PUBLIC mujoco::mujoco Eigen3::Eigen nlohmann_json::nlohmann_json
   checkout_sdk opencv_core opencv_imgproc PRIVATE ZXing::ZXing)

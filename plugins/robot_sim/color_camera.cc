@@ -79,7 +79,7 @@ PixelRect screen_rect(const std::vector<Primitive>& prims, const Eigen::Isometry
   return all;
 }
 
-void ColorCamera::render(const std::vector<Primitive>& prims, NoiseRng& rng,
+void ColorCamera::render(const std::vector<Primitive>& prims, const NoiseKey& noise_key,
                          ColorImage* out) const {
   const Pinhole& k = model_.k;
   // Reused between frames: a fresh 23 MB float frame per view was a third of the
@@ -144,27 +144,24 @@ void ColorCamera::render(const std::vector<Primitive>& prims, NoiseRng& rng,
   out->x0 = roi.x;
   out->y0 = roi.y;
   out->rgb.resize(static_cast<size_t>(roi.width) * roi.height * 3);
-  // The same samples in the same order as one std::normal_distribution<float>
-  // drawing per value (NoiseRng::standard_normals), for the whole frame at once
-  // (per row, an odd width would split a pair).
-  const int n = roi.width * 3;
-  thread_local std::vector<float> gauss;
-  if (model_.noise) {
-    gauss.resize(static_cast<size_t>(n) * roi.height);
-    rng.standard_normals(gauss.data(), gauss.size());
-  }
+  // Read and shot noise, keyed by the pixel's place in the whole sensor frame.
+  const KeyedNormals normals(noise_key);
   const float read_var = static_cast<float>(model_.read_noise_dn * model_.read_noise_dn);
   const float gain = static_cast<float>(model_.shot_gain);
   uint8_t* dst = out->rgb.data();
   for (int v = 0; v < roi.height; ++v) {
     const float* row = shown.ptr<float>(v);
-    const float* g = model_.noise ? gauss.data() + static_cast<size_t>(n) * v : nullptr;
-    for (int i = 0; i < n; ++i) {
-      float val = row[i];
-      if (g) val += std::sqrt(read_var + gain * std::max(val, 0.f)) * g[i];
-      dst[i] = static_cast<uint8_t>(std::clamp(val + 0.5f, 0.f, 255.f));
+    const uint64_t first = static_cast<uint64_t>(roi.y + v) * k.width + roi.x;
+    for (int u = 0; u < roi.width; ++u) {
+      float g[3] = {0, 0, 0};
+      if (model_.noise) normals.pixel(first + u, g);
+      for (int c = 0; c < 3; ++c) {
+        float val = row[3 * u + c];
+        if (model_.noise) val += std::sqrt(read_var + gain * std::max(val, 0.f)) * g[c];
+        dst[3 * u + c] = static_cast<uint8_t>(std::clamp(val + 0.5f, 0.f, 255.f));
+      }
     }
-    dst += n;
+    dst += roi.width * 3;
   }
 }
 

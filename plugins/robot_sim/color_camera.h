@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "depth_camera.h"
+#include "keyed_noise.h"
 
 namespace checkout::robot_sim {
 
@@ -47,13 +48,15 @@ PixelRect screen_rect(const std::vector<Primitive>& prims, const Eigen::Isometry
 
 /// Ray-cast colour camera: textured, lit (key light above the camera and a fill at
 /// the lens), what is nearer occludes (fingers over the label), then blur and noise.
+/// The noise is keyed per pixel (keyed_noise.h): frame `key` has the same pixels
+/// whether rendered whole or cropped.
 /// Rays are cast only inside screen_rect(); the rest of the frame is the background
 /// wall, computed per row (the same pixels as casting them all).
 class ColorCamera {
  public:
   ColorCamera(const Eigen::Isometry3d& pose, const ColorCameraModel& model)
       : pose_(pose), model_(model) {}
-  void render(const std::vector<Primitive>& prims, NoiseRng& rng, ColorImage* out) const;
+  void render(const std::vector<Primitive>& prims, const NoiseKey& key, ColorImage* out) const;
   const Eigen::Isometry3d& pose() const { return pose_; }
   const ColorCameraModel& model() const { return model_; }
 

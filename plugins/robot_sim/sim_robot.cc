@@ -175,6 +175,7 @@ void SimRobot::reset_scene(const SceneSpec& spec) {
   lost_names_.clear();
   fault_.reset();
   noise_rng_.seed(config_.noise_seed ^ (spec.seed * 0xD1B54A32D192ED03ull));
+  color_noise_ = {KeyedNormals::mix(config_.noise_seed ^ (spec.seed * 0xD1B54A32D192ED03ull)), 0};
   go_home();
   build_scene(*world_, spec, rng);
   // MuJoCo resets a diverged state to qpos0; rebuild rather than hand out a broken scene.
@@ -564,7 +565,8 @@ Outcome SimRobot::present(double wrist_angle, bool flipped, ColorImage* image) {
     }
   }
   sample_signals();
-  color_.render(primitives_of(*world_), noise_rng_, image);
+  color_.render(primitives_of(*world_), color_noise_, image);
+  ++color_noise_.frame;
   return judged(out);
 }
 

@@ -160,7 +160,8 @@ class SimRobot {
   SceneSpec spec_;
   DepthCamera depth_;
   ColorCamera color_;
-  NoiseRng noise_rng_;
+  NoiseRng noise_rng_;  ///< the depth camera's noise, drawn in sequence
+  NoiseKey color_noise_;  ///< the colour frames' noise key: the scene's, and the frame number
   int held_ = -1;
   unsigned grasped_mask_ = 0;
   Eigen::Vector3d grasp_xy_ =

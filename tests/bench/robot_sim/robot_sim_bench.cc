@@ -48,9 +48,10 @@ void BM_ColorFrame2MP(benchmark::State& state) {
   robot.present(0.0, false, &img);
   // Render only: the same held pose, one frame per iteration.
   const std::vector<Primitive> prims = primitives_of(robot.world());
-  NoiseRng rng(1);
+  NoiseKey key{1, 0};
   for (auto _ : state) {
-    robot.color_camera().render(prims, rng, &img);
+    robot.color_camera().render(prims, key, &img);
+    ++key.frame;
     benchmark::DoNotOptimize(img.rgb.data());
   }
 }

@@ -83,9 +83,8 @@ std::string decode_label_at(double yaw) {
   p.rot = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitX()).toRotationMatrix() * face_to_cam;
   p.pos = Eigen::Vector3d(0, 0, 0.22);
   const ColorCamera cam(Eigen::Isometry3d::Identity(), ColorCameraModel{});
-  NoiseRng rng(11);
   ColorImage img;
-  cam.render({p}, rng, &img);
+  cam.render({p}, NoiseKey{11, 0}, &img);
   std::vector<uint8_t> grey(static_cast<size_t>(img.width) * img.height);
   for (size_t i = 0; i < grey.size(); ++i)
     grey[i] = static_cast<uint8_t>((77 * img.rgb[3 * i] + 150 * img.rgb[3 * i + 1] + 29 * img.rgb[3 * i + 2]) >> 8);
@@ -179,12 +178,12 @@ TEST(ColorCameraTest, CropIsTheWholeFramesPixelsWhereItLies) {
   const std::vector<Primitive> prims = crop_scene(cat);
   ColorCameraModel model;
   model.k = Pinhole{400, 300, 325, 325, 199.5, 149.5};
-  model.noise = false;
+  // With the noise on: it is keyed per pixel, so the crop's noise is the frame's.
   ColorImage full, crop;
-  NoiseRng rng(5);
-  ColorCamera(Eigen::Isometry3d::Identity(), model).render({prims[0], prims[1]}, rng, &full);
+  const NoiseKey key{5, 3};
+  ColorCamera(Eigen::Isometry3d::Identity(), model).render({prims[0], prims[1]}, key, &full);
   model.crop = true;
-  ColorCamera(Eigen::Isometry3d::Identity(), model).render({prims[0], prims[1]}, rng, &crop);
+  ColorCamera(Eigen::Isometry3d::Identity(), model).render({prims[0], prims[1]}, key, &crop);
   ASSERT_EQ(full.width, 400);
   ASSERT_EQ(full.height, 300);
   EXPECT_LT(crop.width * crop.height, full.width * full.height);
