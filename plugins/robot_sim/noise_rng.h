@@ -1,15 +1,15 @@
 #ifndef CHECKOUT_ROBOT_SIM_NOISE_RNG_H_
 #define CHECKOUT_ROBOT_SIM_NOISE_RNG_H_
 
-#include <cstddef>
 #include <cstdint>
 
 namespace checkout::robot_sim {
 
-/// The cameras' noise generator: the std::mt19937_64 sequence (the same numbers
-/// from the same seed, so every frame keeps its pixels), with a bulk path for the
-/// colour camera's 5.8 M samples per frame. libstdc++'s refill branches on each
-/// word's low bit, which mispredicts half the time; this one does not.
+/// The depth camera's noise generator: the std::mt19937_64 sequence (the same
+/// numbers from the same seed, so every depth frame keeps its noise).
+/// libstdc++'s refill branches on each word's low bit, which mispredicts half the
+/// time; this one does not. (The colour camera's noise is keyed per pixel:
+/// keyed_noise.h.)
 class NoiseRng {
  public:
   using result_type = uint64_t;
@@ -24,11 +24,6 @@ class NoiseRng {
     return temper(x_[p_++]);
   }
 
-  /// `n` samples of std::normal_distribution<float>(0, 1) drawn from this engine by
-  /// a fresh distribution object (libstdc++'s polar method: the same floats and the
-  /// same engine state afterwards; an odd `n` drops the pair's second value as the
-  /// distribution object's end would).
-  void standard_normals(float* out, size_t n);
 
  private:
   static constexpr int kN = 312, kM = 156;
@@ -39,8 +34,6 @@ class NoiseRng {
     return y ^ (y >> 43);
   }
   void refill();
-  /// std::generate_canonical<float, 24> of the next number.
-  float canonical();
 
   result_type x_[kN];
   int p_ = kN;
