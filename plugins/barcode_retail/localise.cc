@@ -303,4 +303,28 @@ cv::Mat rotate_expand(const cv::Mat& gray, double deg, cv::Matx23d& to_image) {
   return out;
 }
 
+cv::Rect textured_bounds(const cv::Mat& gray, int min_range, int margin_px) {
+  CV_Assert(gray.type() == CV_8UC1 && !gray.empty());
+  constexpr int kBlock = 4;
+  cv::Mat means;
+  cv::resize(gray, means, cv::Size(std::max(1, gray.cols / kBlock), std::max(1, gray.rows / kBlock)), 0, 0,
+             cv::INTER_AREA);
+  cv::Mat hi, lo;
+  const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  cv::dilate(means, hi, k);
+  cv::erode(means, lo, k);
+  const cv::Mat textured = (hi - lo) > min_range;
+  std::vector<cv::Point> at;
+  cv::findNonZero(textured, at);
+  if (at.empty()) return {};
+  const cv::Rect b = cv::boundingRect(at);
+  const double sx = static_cast<double>(gray.cols) / means.cols, sy = static_cast<double>(gray.rows) / means.rows;
+  const auto down8 = [](int x) { return x / 8 * 8; };
+  const int x0 = std::max(0, down8(static_cast<int>(std::floor(b.x * sx)) - margin_px));
+  const int y0 = std::max(0, down8(static_cast<int>(std::floor(b.y * sy)) - margin_px));
+  const int x1 = std::min(gray.cols, static_cast<int>(std::ceil(b.br().x * sx)) + margin_px);
+  const int y1 = std::min(gray.rows, static_cast<int>(std::ceil(b.br().y * sy)) + margin_px);
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
 }  // namespace checkout::barcode_retail

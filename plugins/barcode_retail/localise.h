@@ -61,6 +61,15 @@ cv::Mat aligned_crop(const cv::Mat& gray, const cv::RotatedRect& box, double mar
 /// receives the map from rotated pixels back to `gray`.
 cv::Mat rotate_expand(const cv::Mat& gray, double deg, cv::Matx23d& to_image);
 
+/// The part of `gray` that is not flat: the bounding box of every 4 x 4 block
+/// whose 3 x 3 block neighbourhood spans more than `min_range` grey levels (block
+/// means, so sensor noise of a few levels averages out and a smooth backdrop's
+/// gradient stays below it), grown by `margin_px` (a symbol's quiet zone) and
+/// aligned to 8 px (ZXing's binariser blocks), clamped to the image. An empty
+/// rectangle when nothing is textured.
+/// @pre gray is CV_8UC1, non-empty.
+cv::Rect textured_bounds(const cv::Mat& gray, int min_range = 12, int margin_px = 64);
+
 }  // namespace checkout::barcode_retail
 
 #endif  // CHECKOUT_BARCODE_RETAIL_LOCALISE_H_

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "databar_limited.h"
@@ -37,6 +38,9 @@ struct View {
   int candidate = -1;    // localiser region it was cut from, or -1
   Filter filter = Filter::kNone;  // enhancement filter applied after sampling
   bool fine = false;     // sampled finer than usual (enhancement round)
+  // zbar decodes only this part of `image` (nullopt: all of it; an empty
+  // rectangle: none of it). See whole_view().
+  std::optional<cv::Rect> zbar_part;
 };
 
 // `m` followed by the axis scaling `f` of a full view (which has no rotation):
@@ -53,13 +57,29 @@ Point map_point(const cv::Matx23d& m, Point p) {
 
 // The image itself, stretched across its thin side if it is a strip.
 View full_view(const cv::Mat& gray) {
-  View v{gray, cv::Matx23d(1, 0, 0, 0, 1, 0), "full"};
+  View v;
+  v.image = gray;
+  v.to_image = cv::Matx23d(1, 0, 0, 0, 1, 0);
+  v.name = "full";
   const double sy = gray.rows < kMinRows ? static_cast<double>(kMinRows) / gray.rows : 1.0;
   const double sx = gray.cols < kMinRows ? static_cast<double>(kMinRows) / gray.cols : 1.0;
   if (sx > 1 || sy > 1) {
     cv::resize(gray, v.image, cv::Size(), sx, sy, cv::INTER_LINEAR);
     v.to_image = cv::Matx23d(1 / sx, 0, 0, 0, 1 / sy, 0);
   }
+  return v;
+}
+
+// The whole frame. In a large frame zbar scans only its textured part: a frame
+// of the simulated cell is two thirds flat backdrop, and zbar's scan of every
+// row and column of it was a fifth of a simulated checkout's CPU. ZXing still
+// gets the whole frame (on its textured part alone it lost a read: it picks its
+// scan rows by the image's height).
+View whole_view(const cv::Mat& gray) {
+  View v = full_view(gray);
+  if (gray.total() <= kFullFrameMaxPixels) return v;
+  const cv::Rect r = textured_bounds(gray);
+  if (r.area() < 0.8 * static_cast<double>(gray.total())) v.zbar_part = r;
   return v;
 }
 
@@ -169,15 +189,28 @@ void decode_views(WorkerPool& pool, const std::vector<View>& views, size_t first
                   CrashCounts& counts) {
   std::vector<DecodeJob> jobs;
   std::vector<size_t> job_view;
+  std::vector<cv::Rect> job_part;  // the part of the view decoded
   for (size_t i = first; i < views.size(); ++i)
     for (Decoder d : {Decoder::kZxing, Decoder::kZbar}) {
-      const cv::Mat& m = views[i].image;
-      jobs.push_back({GrayView{m.data, m.cols, m.rows, static_cast<int>(m.step)}, d, views[i].aligned, {}, DecodeOutcome::kOk});
+      const View& v = views[i];
+      cv::Rect part(0, 0, v.image.cols, v.image.rows);
+      if (d == Decoder::kZbar && v.zbar_part) part = *v.zbar_part;
+      if (part.empty()) continue;
+      const cv::Mat m = v.image(part);
+      jobs.push_back({GrayView{m.data, m.cols, m.rows, static_cast<int>(m.step)}, d, v.aligned, {}, DecodeOutcome::kOk});
       job_view.push_back(i);
+      job_part.push_back(part);
     }
   pool.run(jobs, counts);
-  for (size_t j = 0; j < jobs.size(); ++j)
-    collect(jobs[j].reads, views[job_view[j]], static_cast<int>(job_view[j]), obs);
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    View v = views[job_view[j]];
+    // Part pixels -> view pixels -> original pixels.
+    const cv::Matx23d& t = v.to_image;
+    const cv::Point o = job_part[j].tl();
+    v.to_image(0, 2) += t(0, 0) * o.x + t(0, 1) * o.y;
+    v.to_image(1, 2) += t(1, 0) * o.x + t(1, 1) * o.y;
+    collect(jobs[j].reads, v, static_cast<int>(job_view[j]), obs);
+  }
   // Neither library reads DataBar Limited: our own decoder, on the same views.
   for (size_t i = first; i < views.size(); ++i)
     collect(read_databar_limited(views[i].image, views[i].aligned), views[i], static_cast<int>(i), obs);
@@ -348,7 +381,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
     found = localise_barcodes(gray);
     candidates = static_cast<int>(found.size());
     const bool small_frame = gray.total() <= kFullFrameMaxPixels;
-    if (small_frame || found.empty()) views.push_back(full_view(gray));
+    if (small_frame || found.empty()) views.push_back(whole_view(gray));
     // A small frame is also decoded whole, turned so the strongest regions'
     // bars stand upright: context and quiet zones survive, one interpolation.
     std::vector<double> turned;
@@ -385,7 +418,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
     for (const Observation& o : obs) any_valid = any_valid || o.read.check_ok;
     if (!any_valid && views.front().name != "full") {
       const auto tf = Clock::now();
-      views.push_back(full_view(gray));
+      views.push_back(whole_view(gray));
       decode_views(pool_, views, views.size() - 1, obs, result.crashes);
       fallback_ms = ms_since(tf);
     }

@@ -111,5 +111,34 @@ TEST_F(BarcodeRetailDataset, RotatedSampleKeepsMostReads) {
   }
 }
 
+// A 2 MP frame like the simulated cell's: a DEV photo on a flat backdrop (a
+// vertical gradient with sensor noise). The large-frame path (region crops, and
+// a whole frame whose flat part zbar skips) reads it as the photo alone, accepted,
+// where the photo was pasted. (Here the crop reads it; the whole-frame fallback's
+// part is checked by textured_bounds' test and the simulated checkouts.)
+TEST_F(BarcodeRetailDataset, ALabelOnTheFlatBackdropOfALargeFrameReadsWhereItIs) {
+  const cv::Mat photo = cv::imread((kData / "ean13-1" / "1.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(photo.empty());
+  cv::Mat wall(1200, 1600, CV_32F), noise(1200, 1600, CV_32F), frame;
+  for (int v = 0; v < wall.rows; ++v) wall.row(v).setTo(255 * (0.30 + 0.10 * (1.0 - v / 1200.0)));
+  cv::RNG(5).fill(noise, cv::RNG::NORMAL, 0, 2.5);
+  cv::Mat(wall + noise).convertTo(frame, CV_8U);
+  const cv::Rect at(900, 650, photo.cols, photo.rows);
+  ASSERT_TRUE((at & cv::Rect(0, 0, frame.cols, frame.rows)) == at);
+  photo.copyTo(frame(at));
+  const ReadResult alone = reader_->read(photo), large = reader_->read(frame);
+  ASSERT_FALSE(alone.symbols.empty());
+  ASSERT_FALSE(large.symbols.empty());
+  const Symbol& s = large.symbols.front();
+  EXPECT_EQ(s.judged.verdict, CHECKOUT_READ_ACCEPTED);
+  EXPECT_EQ(s.judged.read.text, alone.symbols.front().judged.read.text);
+  for (const Point& p : s.corners) {
+    EXPECT_GE(p.u, at.x - 2);
+    EXPECT_LE(p.u, at.br().x + 2);
+    EXPECT_GE(p.v, at.y - 2);
+    EXPECT_LE(p.v, at.br().y + 2);
+  }
+}
+
 }  // namespace
 }  // namespace checkout::barcode_retail

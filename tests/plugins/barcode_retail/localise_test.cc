@@ -82,5 +82,36 @@ TEST(BarcodeRetailLocalise, AnObjectEdgeHasAFewBarEdgesOnly) {
   EXPECT_GE(count_bar_edges(bars, cv::RotatedRect({320, 240}, {150, 60}, 0)), 30);
 }
 
+// A 1600 x 1200 backdrop like the simulator's wall: a vertical gradient of
+// 0.1 x 255 over the frame with sensor noise (sigma 2.5 levels).
+cv::Mat backdrop() {
+  cv::Mat wall(1200, 1600, CV_32F), noise(1200, 1600, CV_32F);
+  for (int v = 0; v < wall.rows; ++v) wall.row(v).setTo(255 * (0.30 + 0.10 * (1.0 - v / 1200.0)));
+  cv::RNG(3).fill(noise, cv::RNG::NORMAL, 0, 2.5);
+  cv::Mat out;
+  cv::Mat(wall + noise).convertTo(out, CV_8U);
+  return out;
+}
+
+TEST(BarcodeRetailLocalise, TexturedBoundsLeaveTheFlatBackdropOut) {
+  cv::Mat frame = backdrop();
+  EXPECT_TRUE(textured_bounds(frame).empty());
+  // Bars (and so an item's edges) in [700, 900) x [500, 580): the bounds hold
+  // them with the margin, and little else.
+  const cv::Mat bars = frame_with_bars({320, 240}, 0)(cv::Rect(245, 200, 150, 80));
+  bars.copyTo(frame(cv::Rect(700, 500, 150, 80)));
+  const cv::Rect r = textured_bounds(frame, 12, 64);
+  EXPECT_LE(r.x, 700 - 64);
+  EXPECT_LE(r.y, 500 - 64);
+  EXPECT_GE(r.br().x, 850 + 64);
+  EXPECT_GE(r.br().y, 580 + 64);
+  EXPECT_EQ(r.x % 8, 0);
+  EXPECT_EQ(r.y % 8, 0);
+  EXPECT_LT(r.area(), frame.total() / 10);
+  // Texture everywhere (the noisy canvas of the other tests): the whole image.
+  const cv::Mat busy = frame_with_bars({320, 240}, 20);
+  EXPECT_EQ(textured_bounds(busy), cv::Rect(0, 0, busy.cols, busy.rows));
+}
+
 }  // namespace
 }  // namespace checkout::barcode_retail
