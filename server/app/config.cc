@@ -271,7 +271,8 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     r.only_keys(x, "runner", {"max_grasp_failures", "max_regrasps", "max_empty_plans", "max_driver_faults",
                               "max_items", "wrist_step_deg", "flip", "plan_top_n", "tabu_radius_m",
                               "same_item_radius_m", "max_attempts_without_progress", "face_pair_tolerance_m",
-                              "unread_view_scale", "signals", "table_check", "push", "fell"});
+                              "unread_view_scale", "read_while_moving", "signals", "table_check", "push",
+                              "fell"});
     auto& R = c.runner;
     if (x.contains("max_grasp_failures")) R.max_grasp_failures = r.integer(x["max_grasp_failures"], "runner.max_grasp_failures", 1, 100);
     if (x.contains("max_regrasps")) R.max_regrasps = r.integer(x["max_regrasps"], "runner.max_regrasps", 0, 100);
@@ -291,11 +292,13 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
       R.face_pair_tolerance_m = r.number(x["face_pair_tolerance_m"], "runner.face_pair_tolerance_m", 0, 0.1);
     if (x.contains("unread_view_scale"))
       R.unread_view_scale = r.number(x["unread_view_scale"], "runner.unread_view_scale", 0, 1);
+    if (x.contains("read_while_moving"))
+      R.read_while_moving = r.boolean(x["read_while_moving"], "runner.read_while_moving");
     if (x.contains("fell")) {
       const json& f = x["fell"];
       r.only_keys(f, "runner.fell", {"gone_share", "cell_m"});
-      if (f.contains("gone_share")) R.fell_gone_share = r.number(f["gone_share"], "runner.fell.gone_share", 0.05, 2);
-      if (f.contains("cell_m")) R.fell_cell_m = r.number(f["cell_m"], "runner.fell.cell_m", 0.002, 0.1);
+      if (f.contains("gone_share")) R.fell.gone_share = r.number(f["gone_share"], "runner.fell.gone_share", 0.05, 2);
+      if (f.contains("cell_m")) R.fell.cell_m = r.number(f["cell_m"], "runner.fell.cell_m", 0.002, 0.1);
     }
     // Issue 10: thresholds of the grasp-signal inference and the table check;
     // issue 11: the push that separates touching items.
@@ -376,6 +379,7 @@ Config file fields (all optional):
            table_check: {min_height_m, max_height_m, min_blob_px,
                          workspace_x: [lo, hi], workspace_y: [lo, hi]},
            face_pair_tolerance_m [0.008], unread_view_scale [0.25],
+           read_while_moving [true]: read a view while the wrist turns to the next,
            push: {max_pushes [2], clearance_m [0.03], overtravel_m [0.03]},
            fell: {gone_share [0.6], cell_m [0.01]}: an item that slipped from the
                  hand left the table when the next frame shows gone_share of its
@@ -530,8 +534,9 @@ json describe(const Config& c) {
             {"table_check", runner::to_json(c.runner.table_check)},
             {"face_pair_tolerance_m", c.runner.face_pair_tolerance_m},
             {"unread_view_scale", c.runner.unread_view_scale},
+            {"read_while_moving", c.runner.read_while_moving},
             {"push", runner::to_json(c.runner.push)},
-            {"fell", {{"gone_share", c.runner.fell_gone_share}, {"cell_m", c.runner.fell_cell_m}}}}}};
+            {"fell", {{"gone_share", c.runner.fell.gone_share}, {"cell_m", c.runner.fell.cell_m}}}}}};
 }
 
 }  // namespace checkout::app

@@ -13,7 +13,6 @@
 #include "checkout/grasp_faces.h"
 #include "checkout/grasp_signals.h"
 #include "checkout/table_check.h"
-#include "checkout/table_footprint.h"
 #include "checkout/scan_evidence.h"
 #include "checkout/scan_loop.h"
 
@@ -168,8 +167,7 @@ class CheckoutRunner::Run {
         reset_item_counters();
         // A person has seen to the table: what was missing is accounted for.
         unbagged_since_seen_ = false;
-        lost_on_the_way_.clear();
-        slipped_from_.reset();
+        lost_.clear();
         j().state(id_, "executing", "resumed by a person");
         return std::nullopt;
       case RunControl::Wake::canceled:
@@ -271,12 +269,9 @@ class CheckoutRunner::Run {
   // With an unknown pose: the planner found nothing max_empty_plans times in a row.
   std::optional<Trouble> table_clear_now(const TableCheck& tc, bool& table_clear) {
     if (!tc.pose_known || !tc.clear) return std::nullopt;
-    if (!lost_on_the_way_.empty()) {
+    if (const auto why = lost_.unaccounted_when_clear()) {
       j().event(id_, "table.clear", {{"by", "depth_frame"}, {"expected_items", true}});
-      std::string which;
-      for (const LostItem& l : lost_on_the_way_) which += (which.empty() ? "" : ", ") + l.label;
-      return Trouble{"item_fell", "an item fell on the way to the bag and is not on the table: " + which +
-                                      " was charged and voided when it fell"};
+      return Trouble{"item_fell", *why};
     }
     if (unbagged_since_seen_) {
       j().event(id_, "table.clear", {{"by", "depth_frame"}, {"expected_items", true}});
@@ -376,7 +371,7 @@ class CheckoutRunner::Run {
     const checkout_grasp& g = grasps[chosen];
     note_spot(g);
     current_face_ = faces[chosen];
-    const Cover cover = cover_of(tc, blobs, g);
+    lost_.before_grasp(tc.pose_known, blobs, g);
 
     const Judged closed = judge_close(driver().execute_grasp(g), g);
     j().event(id_, "grasp.executed", closed.event);
@@ -392,43 +387,16 @@ class CheckoutRunner::Run {
       t = scan_and_bag();
     }
     // Out of the hand and not put down: on the table or off it; the next frame says.
-    if (t && t->kind == "slipped") slipped_from_ = cover;
+    if (t && t->kind == "slipped") lost_.slipped();
     return t;
   }
 
-  // How much of the table a frame showed covered, and by the grasped item.
-  struct Cover {
-    int all = 0, item = 0;
-  };
-  Cover cover_of(const TableCheck& tc, const std::vector<TableBlob>& blobs, const checkout_grasp& g) const {
-    if (!tc.pose_known) return {};
-    const int k = nearest_blob(blobs, g.pose.position[0], g.pose.position[1]);
-    if (k < 0) return {};
-    return {covered_cells(blobs, cfg().fell_cell_m), covered_cells({blobs[k]}, cfg().fell_cell_m)};
-  }
-
-  // An item that slipped from the hand lies on the table, covering about what it
-  // covered before its grasp, or it left the table, which the frame then shows
-  // uncovered by about its footprint. A bag of another item later would not
-  // account for it, so the frame right after the slip is the one that must.
   std::optional<Trouble> gone_after_slip(const TableCheck& tc, const std::vector<TableBlob>& blobs) {
-    const std::optional<Cover> before = slipped_from_;
-    slipped_from_.reset();
-    if (!before || before->item <= 0 || !tc.pose_known) return std::nullopt;
-    const int now = covered_cells(blobs, cfg().fell_cell_m), missing = before->all - now;
-    j().event(id_, "table.recount", {{"after", "slipped"},
-                                     {"cells_before", before->all},
-                                     {"cells_now", now},
-                                     {"item_cells", before->item},
-                                     {"cell_m", cfg().fell_cell_m}});
-    if (missing < cfg().fell_gone_share * before->item) return std::nullopt;
-    const double cm2 = 1e4 * cfg().fell_cell_m * cfg().fell_cell_m;
-    char why[200];
-    std::snprintf(why, sizeof why,
-                  "an item slipped from the hand and is not on the table: the frame shows %.0f cm2 "
-                  "less of it covered than before the grasp, and the item covered %.0f cm2",
-                  missing * cm2, before->item * cm2);
-    return Trouble{"item_fell", why};
+    json recount;
+    const auto why = lost_.gone_after_slip(tc.pose_known, blobs, &recount);
+    if (!recount.is_null()) j().event(id_, "table.recount", recount);
+    if (why) return Trouble{"item_fell", *why};
+    return std::nullopt;
   }
 
   // A verdict on the grasp: from the gripper's signals when the driver reports
@@ -620,10 +588,7 @@ class CheckoutRunner::Run {
     }
     const ledger::Event e = j().item(id_, li);
     ++result_.items;
-    // An item lost on the way to the bag that landed on the table and was read again.
-    const auto again = std::find_if(lost_on_the_way_.begin(), lost_on_the_way_.end(),
-                                    [&](const LostItem& l) { return l.gtin14 == li.gtin14; });
-    if (again != lost_on_the_way_.end()) lost_on_the_way_.erase(again);
+    lost_.charged(li.gtin14);
     return e.payload.at("line_no").get<int64_t>();
   }
 
@@ -633,9 +598,7 @@ class CheckoutRunner::Run {
     li.details = {{"why", "not in the bag"}};
     j().item(id_, li);
     --result_.items;
-    // Where it fell nobody knows (the bag is beside the table): until the same
-    // code is bagged again it is an item unaccounted for.
-    lost_on_the_way_.push_back({li.gtin14, li.name ? *li.name + " (GTIN " + li.gtin14 + ")" : "GTIN " + li.gtin14});
+    lost_.lost_on_the_way(li.gtin14, li.name ? *li.name + " (GTIN " + li.gtin14 + ")" : "GTIN " + li.gtin14);
   }
 
   ledger::LineItemInput line_of(const Found& f) {
@@ -665,13 +628,7 @@ class CheckoutRunner::Run {
   int attempts_since_bagged_ = 0;
   // A frame showed something on the table and nothing was bagged since.
   bool unbagged_since_seen_ = false;
-  // Items read, charged and voided because they left the hand on the way to the
-  // bag, not bagged since (a bag of another item does not account for them).
-  struct LostItem {
-    std::string gtin14, label;
-  };
-  std::vector<LostItem> lost_on_the_way_;
-  std::optional<Cover> slipped_from_;  // what the frame before a slip showed covered
+  LostItems lost_{cfg().fell};  // items out of the hand other than into the bag
   std::string last_trouble_ = "none";
   int nothing_planned_ = 0;  // frames in a row with no grasp at all (pose unknown)
   std::vector<FacePair> tried_faces_;  // face pairs of this item grasped with no read

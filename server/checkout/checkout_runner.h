@@ -10,6 +10,7 @@
 
 #include "checkout/grasp_signals.h"
 #include "checkout/journal.h"
+#include "checkout/lost_items.h"
 #include "checkout/push_plan.h"
 #include "checkout/table_check.h"
 #include "plugin_host/plugin_host.h"
@@ -61,12 +62,8 @@ struct RunnerConfig {
   /// scale (0.25: 400 x 300 of robot_sim's 1600 x 1200, about 5 ms each), as
   /// view-<attempt>-<view>.png; 0 = none.
   double unread_view_scale = 0.25;
-  /// An item that slipped from the hand is gone from the table (an item fell) when
-  /// the next frame shows at least this share of its footprint (before its grasp)
-  /// less of the table covered (config runner.fell.gone_share); footprints are
-  /// counted in square cells of fell_cell_m (runner.fell.cell_m) on the table.
-  double fell_gone_share = 0.6;
-  double fell_cell_m = 0.01;
+  /// When an item that left the hand counts as gone from the table (config runner.fell).
+  FellConfig fell;
   /// Read view k on a thread of its own while the wrist turns to view k + 1
   /// (scan_loop.h): the same evidence in the same order, but when view k decides,
   /// the wrist has already turned once more; a slip in that turn is not charged.

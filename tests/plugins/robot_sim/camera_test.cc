@@ -68,6 +68,25 @@ TEST(DepthCameraTest, ProjectorShadowBesideAStep) {
   for (int u = 390; u < 440; ++u) EXPECT_FALSE(std::isnan(img.xyz[3 * (240 * 640 + u) + 2])) << u;
 }
 
+// What zbar reads in the colour camera's frame of `p` alone (optical axis +z).
+std::string decode_primitive(const Primitive& p) {
+  const ColorCamera cam(Eigen::Isometry3d::Identity(), ColorCameraModel{});
+  ColorImage img;
+  cam.render({p}, NoiseKey{11, 0}, &img);
+  std::vector<uint8_t> grey(static_cast<size_t>(img.width) * img.height);
+  for (size_t i = 0; i < grey.size(); ++i)
+    grey[i] = static_cast<uint8_t>(
+        (77 * img.rgb[3 * i] + 150 * img.rgb[3 * i + 1] + 29 * img.rgb[3 * i + 2]) >> 8);
+  zbar::ImageScanner scanner;
+  scanner.set_config(zbar::ZBAR_NONE, zbar::ZBAR_CFG_ENABLE, 0);
+  scanner.set_config(zbar::ZBAR_EAN13, zbar::ZBAR_CFG_ENABLE, 1);
+  scanner.set_config(zbar::ZBAR_UPCA, zbar::ZBAR_CFG_ENABLE, 1);
+  zbar::Image zimg(img.width, img.height, "Y800", grey.data(), grey.size());
+  scanner.scan(zimg);
+  for (auto s = zimg.symbol_begin(); s != zimg.symbol_end(); ++s) return s->get_data();
+  return "";
+}
+
 // Label facing the camera at the presentation distance, then turned 80 deg.
 std::string decode_label_at(double yaw) {
   const Catalogue cat = Catalogue::load(Catalogue::default_path());
@@ -82,45 +101,12 @@ std::string decode_label_at(double yaw) {
   const Eigen::Matrix3d face_to_cam = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
   p.rot = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitX()).toRotationMatrix() * face_to_cam;
   p.pos = Eigen::Vector3d(0, 0, 0.22);
-  const ColorCamera cam(Eigen::Isometry3d::Identity(), ColorCameraModel{});
-  ColorImage img;
-  cam.render({p}, NoiseKey{11, 0}, &img);
-  std::vector<uint8_t> grey(static_cast<size_t>(img.width) * img.height);
-  for (size_t i = 0; i < grey.size(); ++i)
-    grey[i] = static_cast<uint8_t>((77 * img.rgb[3 * i] + 150 * img.rgb[3 * i + 1] + 29 * img.rgb[3 * i + 2]) >> 8);
-  zbar::ImageScanner scanner;
-  scanner.set_config(zbar::ZBAR_NONE, zbar::ZBAR_CFG_ENABLE, 0);
-  scanner.set_config(zbar::ZBAR_EAN13, zbar::ZBAR_CFG_ENABLE, 1);
-  scanner.set_config(zbar::ZBAR_UPCA, zbar::ZBAR_CFG_ENABLE, 1);
-  zbar::Image zimg(img.width, img.height, "Y800", grey.data(), grey.size());
-  scanner.scan(zimg);
-  for (auto s = zimg.symbol_begin(); s != zimg.symbol_end(); ++s) return s->get_data();
-  return "";
+  return decode_primitive(p);
 }
 
 TEST(ColorCameraTest, FacingLabelDecodesAndEightyDegreesDoesNot) {
   EXPECT_EQ(decode_label_at(0.0), "8712561001939");
   EXPECT_EQ(decode_label_at(80.0 * M_PI / 180), "");
-}
-
-// What zbar reads in the colour camera's frame of `p` alone (optical axis +z).
-std::string decode_primitive(const Primitive& p) {
-  const ColorCamera cam(Eigen::Isometry3d::Identity(), ColorCameraModel{});
-  NoiseRng rng(11);
-  ColorImage img;
-  cam.render({p}, rng, &img);
-  std::vector<uint8_t> grey(static_cast<size_t>(img.width) * img.height);
-  for (size_t i = 0; i < grey.size(); ++i)
-    grey[i] = static_cast<uint8_t>(
-        (77 * img.rgb[3 * i] + 150 * img.rgb[3 * i + 1] + 29 * img.rgb[3 * i + 2]) >> 8);
-  zbar::ImageScanner scanner;
-  scanner.set_config(zbar::ZBAR_NONE, zbar::ZBAR_CFG_ENABLE, 0);
-  scanner.set_config(zbar::ZBAR_EAN13, zbar::ZBAR_CFG_ENABLE, 1);
-  scanner.set_config(zbar::ZBAR_UPCA, zbar::ZBAR_CFG_ENABLE, 1);
-  zbar::Image zimg(img.width, img.height, "Y800", grey.data(), grey.size());
-  scanner.scan(zimg);
-  for (auto s = zimg.symbol_begin(); s != zimg.symbol_end(); ++s) return s->get_data();
-  return "";
 }
 
 // The cream tube's body (28 mm) at the presentation distance, its label's centre

@@ -153,11 +153,15 @@ TEST(Config, RunnerFellKeys) {
   ledger::testing::TempDir dir;
   std::ofstream(dir / "f.json") << R"({"runner": {"fell": {"gone_share": 0.8, "cell_m": 0.02}}})";
   const auto inv = parse({"--config", (dir / "f.json").string()});
-  EXPECT_DOUBLE_EQ(inv.config.runner.fell_gone_share, 0.8);
-  EXPECT_DOUBLE_EQ(inv.config.runner.fell_cell_m, 0.02);
+  EXPECT_DOUBLE_EQ(inv.config.runner.fell.gone_share, 0.8);
+  EXPECT_DOUBLE_EQ(inv.config.runner.fell.cell_m, 0.02);
   EXPECT_EQ(describe(inv.config)["runner"]["fell"]["gone_share"], 0.8);
   std::ofstream(dir / "typo.json") << R"({"runner": {"fell": {"gone_shares": 0.8}}})";
   EXPECT_THAT(error_of({"--config", (dir / "typo.json").string()}), HasSubstr("runner.fell"));
+  std::ofstream(dir / "moving.json") << R"({"runner": {"read_while_moving": false}})";
+  EXPECT_FALSE(parse({"--config", (dir / "moving.json").string()}).config.runner.read_while_moving);
+  std::ofstream(dir / "moving2.json") << R"({"runner": {"read_while_moving": 1}})";
+  EXPECT_THAT(error_of({"--config", (dir / "moving2.json").string()}), HasSubstr("runner.read_while_moving"));
   std::ofstream(dir / "zero.json") << R"({"runner": {"fell": {"cell_m": 0}}})";
   EXPECT_THAT(error_of({"--config", (dir / "zero.json").string()}), HasSubstr("runner.fell.cell_m"));
 }

@@ -1,0 +1,64 @@
+#include "checkout/lost_items.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "checkout/table_footprint.h"
+
+namespace checkout::runner {
+
+void LostItems::lost_on_the_way(const std::string& gtin14, const std::string& label) {
+  on_the_way_.push_back({gtin14, label});
+}
+
+void LostItems::charged(const std::string& gtin14) {
+  const auto again =
+      std::find_if(on_the_way_.begin(), on_the_way_.end(), [&](const Lost& l) { return l.gtin14 == gtin14; });
+  if (again != on_the_way_.end()) on_the_way_.erase(again);
+}
+
+void LostItems::before_grasp(bool pose_known, const std::vector<TableBlob>& blobs, const checkout_grasp& g) {
+  last_grasp_ = {};
+  if (!pose_known) return;
+  const int k = nearest_blob(blobs, g.pose.position[0], g.pose.position[1]);
+  if (k < 0) return;
+  last_grasp_ = {covered_cells(blobs, config_.cell_m), covered_cells({blobs[k]}, config_.cell_m)};
+}
+
+void LostItems::slipped() { slipped_ = last_grasp_; }
+
+std::optional<std::string> LostItems::gone_after_slip(bool pose_known, const std::vector<TableBlob>& blobs,
+                                                      nlohmann::json* event) {
+  const std::optional<Cover> before = slipped_;
+  slipped_.reset();
+  if (!before || before->item <= 0 || !pose_known) return std::nullopt;
+  const int now = covered_cells(blobs, config_.cell_m), missing = before->all - now;
+  *event = {{"after", "slipped"},
+            {"cells_before", before->all},
+            {"cells_now", now},
+            {"item_cells", before->item},
+            {"cell_m", config_.cell_m}};
+  if (missing < config_.gone_share * before->item) return std::nullopt;
+  const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
+  char why[200];
+  std::snprintf(why, sizeof why,
+                "an item slipped from the hand and is not on the table: the frame shows %.0f cm2 less "
+                "of it covered than before the grasp, and the item covered %.0f cm2",
+                missing * cm2, before->item * cm2);
+  return why;
+}
+
+std::optional<std::string> LostItems::unaccounted_when_clear() const {
+  if (on_the_way_.empty()) return std::nullopt;
+  std::string which;
+  for (const Lost& l : on_the_way_) which += (which.empty() ? "" : ", ") + l.label;
+  return "an item fell on the way to the bag and is not on the table: " + which +
+         " was charged and voided when it fell";
+}
+
+void LostItems::clear() {
+  on_the_way_.clear();
+  slipped_.reset();
+}
+
+}  // namespace checkout::runner

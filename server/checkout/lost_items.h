@@ -1,0 +1,76 @@
+// Items that left the hand other than into the bag, as a robot can know them
+// (issue 11 item 4): the runner asks a person rather than end "completed" while
+// one of them may be on the floor.
+#ifndef CHECKOUT_SERVER_CHECKOUT_LOST_ITEMS_H_
+#define CHECKOUT_SERVER_CHECKOUT_LOST_ITEMS_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "checkout/plugin.h"
+#include "checkout/table_check.h"
+
+namespace checkout::runner {
+
+/// Thresholds (config runner.fell).
+struct FellConfig {
+  /// An item that slipped from the hand is gone from the table when the next frame
+  /// shows at least this share of its footprint (before its grasp) less covered.
+  double gone_share = 0.6;
+  /// Footprints are counted in square cells of this side on the table (m).
+  double cell_m = 0.01;
+};
+
+/// Two ways an item leaves the hand unseen:
+/// - on the way to the bag, after it was read and charged (the sale is voided):
+///   the bag is beside the table, so it is unaccounted for until the same code is
+///   charged again (it fell back on the table and was read anew);
+/// - a slip from the hand above the table: it lies on the table, covering about
+///   what it covered before its grasp, or it left the table, which the next frame
+///   shows uncovered by about its footprint. Only the frame right after the slip
+///   can tell: a later bag of another item would hide it.
+class LostItems {
+ public:
+  explicit LostItems(const FellConfig& config) : config_(config) {}
+
+  /// Read, charged, then voided: it left the hand on the way to the bag.
+  void lost_on_the_way(const std::string& gtin14, const std::string& label);
+  /// A code charged again: an item lost on the way that lay on the table after all.
+  void charged(const std::string& gtin14);
+
+  /// Call before executing grasp `g` planned on the frame whose table check gave
+  /// `blobs` (pose_known: the frame's camera pose is known).
+  void before_grasp(bool pose_known, const std::vector<TableBlob>& blobs, const checkout_grasp& g);
+  /// The item of the last grasp slipped from the hand and was not put down.
+  void slipped();
+
+  /// On the first frame after a slip: the reason the item is gone, or nothing.
+  /// `event` receives the recount (the table.recount event's payload) when there
+  /// was one to make.
+  std::optional<std::string> gone_after_slip(bool pose_known, const std::vector<TableBlob>& blobs,
+                                             nlohmann::json* event);
+  /// When the frame shows the table clear: the reason it cannot be believed, or nothing.
+  std::optional<std::string> unaccounted_when_clear() const;
+
+  /// A person saw to the table: nothing is unaccounted for.
+  void clear();
+
+ private:
+  struct Lost {
+    std::string gtin14, label;
+  };
+  struct Cover {
+    int all = 0, item = 0;  // covered cells of the frame, of the grasped item
+  };
+  FellConfig config_;
+  std::vector<Lost> on_the_way_;
+  Cover last_grasp_;
+  std::optional<Cover> slipped_;
+};
+
+}  // namespace checkout::runner
+
+#endif  // CHECKOUT_SERVER_CHECKOUT_LOST_ITEMS_H_
