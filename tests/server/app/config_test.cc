@@ -148,8 +148,8 @@ TEST(Config, RunnerPushAndFacePairKeys) {
   EXPECT_THAT(error_of({"--config", (dir / "far.json").string()}), HasSubstr("runner.unread_view_scale"));
 }
 
-// The item-fell rule's thresholds (issue 11 item 4).
-TEST(Config, RunnerFellKeys) {
+// The item-fell rule's thresholds (issue 11 item 4) and reading while the wrist moves (issue 15).
+TEST(Config, RunnerFellAndReadWhileMovingKeys) {
   ledger::testing::TempDir dir;
   std::ofstream(dir / "f.json") << R"({"runner": {"fell": {"gone_share": 0.8, "cell_m": 0.02}}})";
   const auto inv = parse({"--config", (dir / "f.json").string()});
