@@ -134,7 +134,7 @@ class CheckoutRunner::Run {
   std::optional<RunResult> handle(const Trouble& t) {
     std::string why;
     if (t.kind == "item_fell")
-      why = "the table looks clear but an item is unaccounted for";
+      why = "an item is unaccounted for: look at the table, the floor and the bag";
     else if (faults_ > cfg().max_driver_faults)
       why = "driver or plugin failed " + std::to_string(faults_) + " times: " + t.message;
     else if (grasp_failures_ >= cfg().max_grasp_failures)
@@ -299,7 +299,7 @@ class CheckoutRunner::Run {
                                               {"max_height_m", tc.max_height_m}}
                                        : json{{"camera_pose", "unknown"}}}});
     if (auto t = table_clear_now(tc, table_clear); t || table_clear) return t;
-    if (auto t = gone_after_slip(tc, blobs)) return t;
+    if (auto t = gone_since_attempt(tc, blobs)) return t;
     if (tc.pose_known) unbagged_since_seen_ = true;
     std::vector<checkout_grasp> grasps = r_.plugins_.planner.plan(frame, cfg().plan_top_n);
     // The best grasp not already failed. When it is on an item no view read
@@ -373,27 +373,31 @@ class CheckoutRunner::Run {
     current_face_ = faces[chosen];
     lost_.before_grasp(tc.pose_known, blobs, g);
 
+    const int items_before = result_.items;
+    std::optional<Trouble> t = grasp_lift_scan(g);
+    // Whatever left the table in this attempt (the item slipping, a neighbour
+    // knocked off), the next frame says.
+    lost_.after_attempt(result_.items > items_before ? "bagged" : t ? t->kind : "");
+    return t;
+  }
+
+  std::optional<Trouble> grasp_lift_scan(const checkout_grasp& g) {
     const Judged closed = judge_close(driver().execute_grasp(g), g);
     j().event(id_, "grasp.executed", closed.event);
     if (closed.result != CHECKOUT_GRASP_HELD) return grasp_failed(g, closed);
     const Judged lifted = judge_hold(driver().lift());
     j().event(id_, "item.lifted", lifted.event);
-    std::optional<Trouble> t;
     if (lifted.result != CHECKOUT_GRASP_HELD) {
       if (lifted.result == CHECKOUT_GRASP_TWO_ITEMS || lifted.in_hand)
         put_down("lifted: " + std::string(result_name(lifted.result)));
-      t = grasp_failed(g, lifted);
-    } else {
-      t = scan_and_bag();
+      return grasp_failed(g, lifted);
     }
-    // Out of the hand and not put down: on the table or off it; the next frame says.
-    if (t && t->kind == "slipped") lost_.slipped();
-    return t;
+    return scan_and_bag();
   }
 
-  std::optional<Trouble> gone_after_slip(const TableCheck& tc, const std::vector<TableBlob>& blobs) {
+  std::optional<Trouble> gone_since_attempt(const TableCheck& tc, const std::vector<TableBlob>& blobs) {
     json recount;
-    const auto why = lost_.gone_after_slip(tc.pose_known, blobs, &recount);
+    const auto why = lost_.gone_since_attempt(tc.pose_known, blobs, &recount);
     if (!recount.is_null()) j().event(id_, "table.recount", recount);
     if (why) return Trouble{"item_fell", *why};
     return std::nullopt;

@@ -12,12 +12,13 @@ void LostItems::lost_on_the_way(const std::string& gtin14, const std::string& la
 }
 
 void LostItems::charged(const std::string& gtin14) {
-  const auto again =
-      std::find_if(on_the_way_.begin(), on_the_way_.end(), [&](const Lost& l) { return l.gtin14 == gtin14; });
+  const auto again = std::find_if(on_the_way_.begin(), on_the_way_.end(),
+                                  [&](const Lost& l) { return l.gtin14 == gtin14; });
   if (again != on_the_way_.end()) on_the_way_.erase(again);
 }
 
-void LostItems::before_grasp(bool pose_known, const std::vector<TableBlob>& blobs, const checkout_grasp& g) {
+void LostItems::before_grasp(bool pose_known, const std::vector<TableBlob>& blobs,
+                             const checkout_grasp& g) {
   last_grasp_ = {};
   if (!pose_known) return;
   const int k = nearest_blob(blobs, g.pose.position[0], g.pose.position[1]);
@@ -25,26 +26,32 @@ void LostItems::before_grasp(bool pose_known, const std::vector<TableBlob>& blob
   last_grasp_ = {covered_cells(blobs, config_.cell_m), covered_cells({blobs[k]}, config_.cell_m)};
 }
 
-void LostItems::slipped() { slipped_ = last_grasp_; }
+void LostItems::after_attempt(const std::string& how) {
+  pending_.reset();
+  if (how != "slipped" && how != "collision" && how != "missed" && how != "bagged") return;
+  pending_ = Pending{last_grasp_, last_grasp_.all - (how == "bagged" ? last_grasp_.item : 0), how};
+}
 
-std::optional<std::string> LostItems::gone_after_slip(bool pose_known, const std::vector<TableBlob>& blobs,
-                                                      nlohmann::json* event) {
-  const std::optional<Cover> before = slipped_;
-  slipped_.reset();
-  if (!before || before->item <= 0 || !pose_known) return std::nullopt;
-  const int now = covered_cells(blobs, config_.cell_m), missing = before->all - now;
-  *event = {{"after", "slipped"},
-            {"cells_before", before->all},
-            {"cells_now", now},
-            {"item_cells", before->item},
-            {"cell_m", config_.cell_m}};
-  if (missing < config_.gone_share * before->item) return std::nullopt;
+std::optional<std::string> LostItems::gone_since_attempt(bool pose_known,
+                                                         const std::vector<TableBlob>& blobs,
+                                                         nlohmann::json* event) {
+  const std::optional<Pending> p = pending_;
+  pending_.reset();
+  if (!p || p->before.item <= 0 || !pose_known) return std::nullopt;
+  const int now = covered_cells(blobs, config_.cell_m), missing = p->expected - now;
+  *event = {{"after", p->how},  {"cells_before", p->before.all}, {"cells_expected", p->expected},
+            {"cells_now", now}, {"item_cells", p->before.item},  {"cell_m", config_.cell_m}};
+  if (missing < config_.gone_share * p->before.item) return std::nullopt;
   const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
-  char why[200];
-  std::snprintf(why, sizeof why,
-                "an item slipped from the hand and is not on the table: the frame shows %.0f cm2 less "
-                "of it covered than before the grasp, and the item covered %.0f cm2",
-                missing * cm2, before->item * cm2);
+  const char* what = p->how == "slipped"  ? "an item slipped from the hand and is not on the table"
+                     : p->how == "bagged" ? "an item left the table while another was bagged"
+                                          : "an item was knocked off the table by a failed grasp";
+  char why[240];
+  std::snprintf(
+      why, sizeof why,
+      "%s: the frame shows %.0f cm2 less of it covered than expected after the grasp (%s), "
+      "and the grasped item covered %.0f cm2",
+      what, missing * cm2, p->how.c_str(), p->before.item * cm2);
   return why;
 }
 
@@ -58,7 +65,7 @@ std::optional<std::string> LostItems::unaccounted_when_clear() const {
 
 void LostItems::clear() {
   on_the_way_.clear();
-  slipped_.reset();
+  pending_.reset();
 }
 
 }  // namespace checkout::runner

@@ -28,10 +28,12 @@ struct FellConfig {
 /// - on the way to the bag, after it was read and charged (the sale is voided):
 ///   the bag is beside the table, so it is unaccounted for until the same code is
 ///   charged again (it fell back on the table and was read anew);
-/// - a slip from the hand above the table: it lies on the table, covering about
-///   what it covered before its grasp, or it left the table, which the next frame
-///   shows uncovered by about its footprint. Only the frame right after the slip
-///   can tell: a later bag of another item would hide it.
+/// - a slip from the hand above the table, or a neighbour knocked off it by a
+///   collision, a missed grasp or a bag: the next frame shows the table covered
+///   about as before the grasp (less the bagged item's footprint), or it shows the
+///   table uncovered by about an item's footprint (the grasped one's is the
+///   measure). Only the frame right after the attempt can tell: a later bag of
+///   another item would hide it.
 class LostItems {
  public:
   explicit LostItems(const FellConfig& config) : config_(config) {}
@@ -44,14 +46,17 @@ class LostItems {
   /// Call before executing grasp `g` planned on the frame whose table check gave
   /// `blobs` (pose_known: the frame's camera pose is known).
   void before_grasp(bool pose_known, const std::vector<TableBlob>& blobs, const checkout_grasp& g);
-  /// The item of the last grasp slipped from the hand and was not put down.
-  void slipped();
+  /// How the last grasp ended, as a failure kind ("slipped", "collision",
+  /// "missed", ...) or "bagged". Items put down on purpose (placed back unread, two
+  /// items set down) are not recounted: they change the footprint by their pose.
+  void after_attempt(const std::string& how);
 
-  /// On the first frame after a slip: the reason the item is gone, or nothing.
-  /// `event` receives the recount (the table.recount event's payload) when there
-  /// was one to make.
-  std::optional<std::string> gone_after_slip(bool pose_known, const std::vector<TableBlob>& blobs,
-                                             nlohmann::json* event);
+  /// On the first frame after an attempt: the reason an item is gone from the
+  /// table, or nothing. `event` receives the recount (the table.recount event's
+  /// payload) when there was one to make.
+  std::optional<std::string> gone_since_attempt(bool pose_known,
+                                                const std::vector<TableBlob>& blobs,
+                                                nlohmann::json* event);
   /// When the frame shows the table clear: the reason it cannot be believed, or nothing.
   std::optional<std::string> unaccounted_when_clear() const;
 
@@ -67,8 +72,13 @@ class LostItems {
   };
   FellConfig config_;
   std::vector<Lost> on_the_way_;
+  struct Pending {
+    Cover before;
+    int expected = 0;  // cells the next frame should cover
+    std::string how;
+  };
   Cover last_grasp_;
-  std::optional<Cover> slipped_;
+  std::optional<Pending> pending_;
 };
 
 }  // namespace checkout::runner

@@ -19,6 +19,7 @@
 //       "drop_lost": false,             //   ... or falling off it: gone, not bagged
 //       "next_after_place_back": false,  // a place-back sends it behind the others
 //       "falls_at_lift": false,          // the lift knocks it off the table: gone, not bagged
+//       "knocked_off": false,            // a failed grasp of it knocks it off the table: gone
 //       "hidden_by_spread": [0.05],      // a grasp of that spread (+-3 mm) covers the label:
 //                                        //   no view reads while it is held so
 //       "pushes_to_separate": 0,         // it touches a neighbour: its patch is 8 px wide, on
@@ -189,6 +190,7 @@ struct Item {
   std::string gtin;
   std::deque<checkout_gripper_signals> close_signals, lift_signals, present_signals;
   bool falls_at_lift = false;
+  bool knocked_off = false;
   std::deque<int32_t> grasps, lifts;
   std::vector<int> read_views;
   json view_reads = json::object();
@@ -232,6 +234,7 @@ struct Robot : checkout::sdk::Instance {
       it.drop_lost = e.value("drop_lost", false);
       it.next_after_place_back = e.value("next_after_place_back", false);
       it.falls_at_lift = e.value("falls_at_lift", false);
+      it.knocked_off = e.value("knocked_off", false);
       it.hidden_by_spread = e.value("hidden_by_spread", std::vector<double>{});
       it.pushes_to_separate = e.value("pushes_to_separate", 0);
       for (const auto& g : e.value("close_signals", json::array()))
@@ -346,6 +349,7 @@ checkout_status execute_grasp(void* self, const checkout_grasp* g, checkout_gras
     r.held = res == CHECKOUT_GRASP_HELD;
     r.next_signals(it.close_signals, res);
     fill_outcome(out, r.verdict(res), "scripted");
+    if (!r.held && it.knocked_off) r.items.pop_front();
     return CHECKOUT_OK;
   });
 }

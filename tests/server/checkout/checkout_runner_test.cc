@@ -315,9 +315,27 @@ TEST(CheckoutRunner, AnItemThatSlippedBackOntoTheTableIsGraspedAgain) {
   EXPECT_EQ(r.state, "completed") << r.reason;
   EXPECT_EQ(r.items, 2);
   EXPECT_THAT(rig.failure_kinds(), ElementsAre("slipped"));
+  // Recounted after the slip and after the first bag; neither finds an item gone.
   const auto recount = rig.events_of("table.recount");
-  ASSERT_EQ(recount.size(), 1u);
+  ASSERT_EQ(recount.size(), 2u);
+  EXPECT_EQ(recount[0]["after"], "slipped");
   EXPECT_EQ(recount[0]["cells_now"], recount[0]["cells_before"]);
+  EXPECT_EQ(recount[1]["after"], "bagged");
+  EXPECT_GE(recount[1]["cells_now"].get<int>(), recount[1]["cells_expected"].get<int>());
+}
+
+// A grasp that collides knocks the item off the table, beside another that stays:
+// the next frame shows the table uncovered by its footprint (before, bagging the
+// other item hid the loss and the run "completed").
+TEST(CheckoutRunner, AnItemKnockedOffTheTableByAFailedGraspIsNoticed) {
+  json scene = items_scene({item("05012345678900", {{"grasps", {"collision"}}, {"knocked_off", true}}),
+                            item("00012345678905", {{"spot", 2}})});
+  scene["show_all_items"] = true;
+  Rig rig(scene);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("an item was knocked off the table by a failed grasp"));
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("collision", "item_fell"));
 }
 
 TEST(CheckoutRunner, AfterBaggingEverythingAClearTableCompletes) {
