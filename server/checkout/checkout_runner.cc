@@ -371,7 +371,7 @@ class CheckoutRunner::Run {
     const checkout_grasp& g = grasps[chosen];
     note_spot(g);
     current_face_ = faces[chosen];
-    lost_.before_grasp(tc.pose_known, blobs, g);
+    lost_.before_grasp(blobs, g);
 
     const int items_before = result_.items;
     std::optional<Trouble> t = grasp_lift_scan(g);

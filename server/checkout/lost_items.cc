@@ -17,13 +17,12 @@ void LostItems::charged(const std::string& gtin14) {
   if (again != on_the_way_.end()) on_the_way_.erase(again);
 }
 
-void LostItems::before_grasp(bool pose_known, const std::vector<TableBlob>& blobs,
-                             const checkout_grasp& g) {
+void LostItems::before_grasp(const std::vector<TableBlob>& blobs, const checkout_grasp& g) {
   last_grasp_ = {};
-  if (!pose_known) return;
+  if (frame_cells_ < 0) return;
   const int k = nearest_blob(blobs, g.pose.position[0], g.pose.position[1]);
   if (k < 0) return;
-  last_grasp_ = {covered_cells(blobs, config_.cell_m), covered_cells({blobs[k]}, config_.cell_m)};
+  last_grasp_ = {frame_cells_, covered_cells(std::span(blobs).subspan(k, 1), config_.cell_m)};
 }
 
 void LostItems::after_attempt(const std::string& how) {
@@ -35,10 +34,11 @@ void LostItems::after_attempt(const std::string& how) {
 std::optional<std::string> LostItems::gone_since_attempt(bool pose_known,
                                                          const std::vector<TableBlob>& blobs,
                                                          nlohmann::json* event) {
+  frame_cells_ = pose_known ? covered_cells(blobs, config_.cell_m) : -1;
   const std::optional<Pending> p = pending_;
   pending_.reset();
-  if (!p || p->before.item <= 0 || !pose_known) return std::nullopt;
-  const int now = covered_cells(blobs, config_.cell_m), missing = p->expected - now;
+  if (!p || p->before.item <= 0 || frame_cells_ < 0) return std::nullopt;
+  const int now = frame_cells_, missing = p->expected - now;
   *event = {{"after", p->how},  {"cells_before", p->before.all}, {"cells_expected", p->expected},
             {"cells_now", now}, {"item_cells", p->before.item},  {"cell_m", config_.cell_m}};
   if (missing < config_.gone_share * p->before.item) return std::nullopt;

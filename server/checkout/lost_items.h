@@ -43,17 +43,18 @@ class LostItems {
   /// A code charged again: an item lost on the way that lay on the table after all.
   void charged(const std::string& gtin14);
 
-  /// Call before executing grasp `g` planned on the frame whose table check gave
-  /// `blobs` (pose_known: the frame's camera pose is known).
-  void before_grasp(bool pose_known, const std::vector<TableBlob>& blobs, const checkout_grasp& g);
+  /// Call before executing grasp `g` planned on the frame last given to
+  /// gone_since_attempt(), whose table check gave `blobs`.
+  void before_grasp(const std::vector<TableBlob>& blobs, const checkout_grasp& g);
   /// How the last grasp ended, as a failure kind ("slipped", "collision",
   /// "missed", ...) or "bagged". Items put down on purpose (placed back unread, two
   /// items set down) are not recounted: they change the footprint by their pose.
   void after_attempt(const std::string& how);
 
-  /// On the first frame after an attempt: the reason an item is gone from the
-  /// table, or nothing. `event` receives the recount (the table.recount event's
-  /// payload) when there was one to make.
+  /// Call on every frame that is not clear (pose_known: the frame's camera pose is
+  /// known, so its blobs stand on the table). After an attempt: the reason an item
+  /// is gone from the table, or nothing. `event` receives the recount (the
+  /// table.recount event's payload) when there was one to make.
   std::optional<std::string> gone_since_attempt(bool pose_known,
                                                 const std::vector<TableBlob>& blobs,
                                                 nlohmann::json* event);
@@ -77,6 +78,7 @@ class LostItems {
     int expected = 0;  // cells the next frame should cover
     std::string how;
   };
+  int frame_cells_ = -1;  // covered cells of the last frame; -1: pose unknown
   Cover last_grasp_;
   std::optional<Pending> pending_;
 };

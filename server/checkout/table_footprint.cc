@@ -8,7 +8,7 @@
 
 namespace checkout::runner {
 
-int covered_cells(const std::vector<TableBlob>& blobs, double cell_m) {
+int covered_cells(std::span<const TableBlob> blobs, double cell_m) {
   if (!(cell_m > 0)) throw std::logic_error("covered_cells: cell_m must be > 0");
   std::vector<int64_t> cells;
   for (const TableBlob& b : blobs)

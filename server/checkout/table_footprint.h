@@ -4,6 +4,7 @@
 #ifndef CHECKOUT_SERVER_CHECKOUT_TABLE_FOOTPRINT_H_
 #define CHECKOUT_SERVER_CHECKOUT_TABLE_FOOTPRINT_H_
 
+#include <span>
 #include <vector>
 
 #include "checkout/table_check.h"
@@ -14,7 +15,7 @@ namespace checkout::runner {
 /// `blobs`: a seen item's footprint, unlike its pixel count, does not grow or shrink
 /// with its distance from the camera.
 /// @pre cell_m > 0.
-int covered_cells(const std::vector<TableBlob>& blobs, double cell_m);
+int covered_cells(std::span<const TableBlob> blobs, double cell_m);
 
 /// The blob with a point nearest to (x, y) on the table plane; -1 when there is none.
 int nearest_blob(const std::vector<TableBlob>& blobs, double x, double y);
