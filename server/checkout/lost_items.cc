@@ -1,6 +1,7 @@
 #include "checkout/lost_items.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "checkout/table_footprint.h"
@@ -22,7 +23,8 @@ void LostItems::before_grasp(const std::vector<TableBlob>& blobs, const checkout
   if (frame_cells_ < 0) return;
   const int k = nearest_blob(blobs, g.pose.position[0], g.pose.position[1]);
   if (k < 0) return;
-  last_grasp_ = {frame_cells_, covered_cells(std::span(blobs).subspan(k, 1), config_.cell_m)};
+  last_grasp_ = {frame_cells_, covered_cells(std::span(blobs).subspan(k, 1), config_.cell_m),
+                 frame_volume_};
 }
 
 void LostItems::after_attempt(const std::string& how) {
@@ -37,17 +39,39 @@ std::optional<std::string> LostItems::gone_since_attempt(bool pose_known,
                                                          const std::vector<TableBlob>& blobs,
                                                          nlohmann::json* event) {
   frame_cells_ = pose_known ? covered_cells(blobs, config_.cell_m) : -1;
+  // Cells half as wide: a cell an edge cuts counts whole, and a volume's error
+  // grows with the edges' height, a footprint's does not.
+  frame_volume_ = pose_known ? covered_volume(blobs, config_.cell_m / 2) : 0;
   const std::optional<Pending> p = pending_;
   pending_.reset();
   if (!p || p->before.item <= 0 || frame_cells_ < 0) return std::nullopt;
   const int now = frame_cells_, missing = p->expected - now;
-  *event = {{"after", p->how},  {"cells_before", p->before.all}, {"cells_expected", p->expected},
-            {"cells_now", now}, {"item_cells", p->before.item},  {"cell_m", config_.cell_m}};
+  *event = {{"after", p->how},
+            {"cells_before", p->before.all},
+            {"cells_expected", p->expected},
+            {"cells_now", now},
+            {"item_cells", p->before.item},
+            {"cell_m", config_.cell_m},
+            {"volume_before_cm3", std::round(1e6 * p->before.volume)},
+            {"volume_now_cm3", std::round(1e6 * frame_volume_)}};
   const bool placed_back = p->how == "barcode_not_found";
+  const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
+  const double less_volume = p->before.volume - frame_volume_;
+  if (p->how != "bagged" && less_volume >= config_.gone_volume_m3 && !volume_lost_) {
+    // Not a stop: an item that falls over can seem to lose volume (gone_volume_m3's
+    // two outliers), so the checkout goes on, and a person is asked only before it
+    // would end "completed".
+    char why[240];
+    std::snprintf(why, sizeof why,
+                  "after an attempt that bagged nothing (%s) the frame showed %.0f cm3 less "
+                  "raised above the table than before it",
+                  p->how.c_str(), 1e6 * less_volume);
+    volume_lost_ = why;
+    (*event)["volume_lost"] = true;
+  }
   if (missing <
       (placed_back ? config_.placed_back_gone_share : config_.gone_share) * p->before.item)
     return std::nullopt;
-  const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
   const char* what = p->how == "slipped"  ? "an item slipped from the hand and is not on the table"
                      : p->how == "bagged" ? "an item left the table while another was bagged"
                      : placed_back        ? "an item placed back on the table unread is not on it"
@@ -62,6 +86,8 @@ std::optional<std::string> LostItems::gone_since_attempt(bool pose_known,
 }
 
 std::optional<std::string> LostItems::unaccounted_when_clear() const {
+  if (on_the_way_.empty() && volume_lost_)
+    return "an item may have left the table: " + *volume_lost_;
   if (on_the_way_.empty()) return std::nullopt;
   std::string which;
   for (const Lost& l : on_the_way_) which += (which.empty() ? "" : ", ") + l.label;
@@ -71,6 +97,7 @@ std::optional<std::string> LostItems::unaccounted_when_clear() const {
 
 void LostItems::clear() {
   on_the_way_.clear();
+  volume_lost_.reset();
   pending_.reset();
 }
 

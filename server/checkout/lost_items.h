@@ -25,6 +25,15 @@ struct FellConfig {
   /// place-back turns it on purpose, and a lying item stood on its end covers a
   /// fifth of what it did.
   double placed_back_gone_share = 0.9;
+  /// After an attempt that bagged nothing, an item may have left the table when the
+  /// next frame shows at least this much less volume raised above it (m^3): the
+  /// footprint rules above scale with the grasped blob, which in a pile is the
+  /// whole pile. Then a table that looks clear is not believed (a person looks).
+  /// robot_sim work seeds 1-2, clutter: after 54 such attempts in checkouts with
+  /// nothing gone, -65..+58 cm^3 less, but for two (220 and 318 cm^3 less, the
+  /// footprint 91 and 74 cm^2 larger, as when an item falls over); where an item
+  /// went, 178..789 cm^3 less. The smallest catalogue item is 42 cm^3 (blister plasters).
+  double gone_volume_m3 = 100e-6;
   /// Footprints are counted in square cells of this side on the table (m).
   double cell_m = 0.01;
 };
@@ -65,7 +74,9 @@ class LostItems {
   std::optional<std::string> gone_since_attempt(bool pose_known,
                                                 const std::vector<TableBlob>& blobs,
                                                 nlohmann::json* event);
-  /// When the frame shows the table clear: the reason it cannot be believed, or nothing.
+  /// When the frame shows the table clear: the reason it cannot be believed, or
+  /// nothing. An item lost on the way to the bag and not charged again, or a
+  /// volume gone from the table after an attempt that bagged nothing.
   std::optional<std::string> unaccounted_when_clear() const;
 
   /// A person saw to the table: nothing is unaccounted for.
@@ -77,6 +88,7 @@ class LostItems {
   };
   struct Cover {
     int all = 0, item = 0;  // covered cells of the frame, of the grasped item
+    double volume = 0;      // the frame's covered volume, m^3
   };
   FellConfig config_;
   std::vector<Lost> on_the_way_;
@@ -86,8 +98,10 @@ class LostItems {
     std::string how;
   };
   int frame_cells_ = -1;  // covered cells of the last frame; -1: pose unknown
+  double frame_volume_ = 0;
   Cover last_grasp_;
   std::optional<Pending> pending_;
+  std::optional<std::string> volume_lost_;  // the first such attempt, said when the table is clear
 };
 
 }  // namespace checkout::runner

@@ -21,6 +21,22 @@ int covered_cells(std::span<const TableBlob> blobs, double cell_m) {
   return static_cast<int>(std::unique(cells.begin(), cells.end()) - cells.begin());
 }
 
+double covered_volume(std::span<const TableBlob> blobs, double cell_m) {
+  if (!(cell_m > 0)) throw std::logic_error("covered_volume: cell_m must be > 0");
+  std::vector<std::pair<int64_t, float>> cells;
+  for (const TableBlob& b : blobs)
+    for (const auto& p : b.points) {
+      const auto ix = static_cast<int64_t>(std::floor(p[0] / cell_m));
+      const auto iy = static_cast<int64_t>(std::floor(p[1] / cell_m));
+      cells.emplace_back(ix * (int64_t{1} << 32) + iy, p[2]);
+    }
+  std::sort(cells.begin(), cells.end());
+  double sum = 0;
+  for (size_t i = 0; i < cells.size(); ++i)
+    if (i + 1 == cells.size() || cells[i + 1].first != cells[i].first) sum += cells[i].second;
+  return sum * cell_m * cell_m;
+}
+
 int nearest_blob(const std::vector<TableBlob>& blobs, double x, double y) {
   int best = -1;
   double best_d2 = std::numeric_limits<double>::infinity();

@@ -17,6 +17,15 @@ namespace checkout::runner {
 /// @pre cell_m > 0.
 int covered_cells(std::span<const TableBlob> blobs, double cell_m);
 
+/// The volume under the frame's raised surface (m^3): per cell of `cell_m`, its
+/// highest point times the cell's area. Unlike the footprint it barely changes
+/// when an item is turned onto another face (a box stood on its end covers a fifth
+/// of the table it did, under the same volume), so it tells an item that left from
+/// one that was turned. The hollow under a lying cylinder or a leaning item counts
+/// as full.
+/// @pre cell_m > 0.
+double covered_volume(std::span<const TableBlob> blobs, double cell_m);
+
 /// The blob with a point nearest to (x, y) on the table plane; -1 when there is none.
 int nearest_blob(const std::vector<TableBlob>& blobs, double x, double y);
 

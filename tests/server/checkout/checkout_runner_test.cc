@@ -338,6 +338,26 @@ TEST(CheckoutRunner, AnItemKnockedOffTheTableByAFailedGraspIsNoticed) {
   EXPECT_THAT(rig.failure_kinds(), ElementsAre("collision", "item_fell"));
 }
 
+// In a pile the grasped outline is the whole pile, and a knocked-off neighbour is a
+// small share of it (here: the footprint rule made blind). The volume raised above
+// the table says something left; the checkout goes on, bags the rest, and asks a
+// person instead of ending "completed" (robot_sim work seed 1, very-cluttered #7).
+TEST(CheckoutRunner, AVolumeGoneAfterAFailedGraspIsNotACompletedCheckout) {
+  json scene = items_scene({item("05012345678900", {{"grasps", {"collision"}}, {"knocked_off", true}}),
+                            item("00012345678905", {{"spot", 2}})});
+  scene["show_all_items"] = true;
+  RunnerConfig cfg;
+  cfg.fell.gone_share = 2;
+  cfg.fell.gone_volume_m3 = 1e-6;
+  Rig rig(scene, cfg);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("an item may have left the table"));
+  EXPECT_THAT(r.reason, HasSubstr("collision"));
+  EXPECT_EQ(r.items, 1);
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("collision", "item_fell"));
+}
+
 // Robot_sim, work seed 1, cluttered #1: an apricot scrub placed back unread rolled
 // off the table; the rest were bagged and the checkout ended "completed".
 TEST(CheckoutRunner, AnItemPlacedBackUnreadThatRolledOffTheTableIsNoticed) {

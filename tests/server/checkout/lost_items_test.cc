@@ -1,0 +1,102 @@
+#include "checkout/lost_items.h"
+
+#include <gtest/gtest.h>
+
+#include "checkout/table_footprint.h"
+#include "server/checkout/table_frames.h"
+
+namespace checkout::runner {
+namespace {
+
+using testing::TableFrame;
+
+std::vector<TableBlob> blobs_of(const TableFrame& fr) {
+  std::vector<TableBlob> blobs;
+  check_table(fr.f, {}, &blobs);
+  return blobs;
+}
+
+checkout_grasp grasp_at(double x, double y) {
+  checkout_grasp g{};
+  g.pose.position[0] = x;
+  g.pose.position[1] = y;
+  return g;
+}
+
+// A box lying at (x, y): `lx` along x, `ly` along y, `h` high.
+auto box(double x, double y, double lx, double ly, double h) {
+  return [=](double bx, double by) {
+    return std::abs(bx - x) < lx / 2 && std::abs(by - y) < ly / 2 ? h : 0.0;
+  };
+}
+
+TEST(TableFootprint, TheVolumeUnderTheRaisedSurface) {
+  const TableFrame fr(box(0.6, 0, 0.10, 0.05, 0.04), 0.001, 1);
+  const std::vector<TableBlob> b = blobs_of(fr);
+  // 200 cm^3, give or take the cells its edges cut.
+  EXPECT_NEAR(covered_volume(b, 0.005) * 1e6, 200, 30);
+  EXPECT_NEAR(covered_cells(b, 0.01), 50, 12);
+  EXPECT_THROW(covered_volume(b, 0), std::logic_error);
+}
+
+// A pile is one blob: the footprint rule measures the gone item against the whole
+// pile; the volume says that a neighbour knocked off it may be gone, and a table
+// that looks clear later is not believed.
+TEST(LostItems, ANeighbourKnockedOffAPileIsMissedByItsVolume) {
+  const auto big = box(0.58, 0, 0.12, 0.10, 0.06), small = box(0.655, 0, 0.04, 0.06, 0.05);
+  const TableFrame pile([&](double x, double y) { return std::max(big(x, y), small(x, y)); }, 0.001, 2);
+  const TableFrame after(big, 0.001, 3);
+  LostItems lost({});
+  nlohmann::json ev;
+  EXPECT_FALSE(lost.gone_since_attempt(true, blobs_of(pile), &ev));
+  ASSERT_EQ(blobs_of(pile).size(), 1u);
+  lost.before_grasp(blobs_of(pile), grasp_at(0.58, 0));
+  lost.after_attempt("collision");
+  EXPECT_FALSE(lost.unaccounted_when_clear());
+  EXPECT_FALSE(lost.gone_since_attempt(true, blobs_of(after), &ev));
+  EXPECT_TRUE(ev["volume_lost"].get<bool>());
+  EXPECT_NEAR(ev["volume_before_cm3"].get<double>() - ev["volume_now_cm3"].get<double>(), 120, 30);
+  const auto why = lost.unaccounted_when_clear();
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("collision"), std::string::npos) << *why;
+  EXPECT_NE(why->find("cm3"), std::string::npos) << *why;
+  lost.clear();  // a person saw to the table
+  EXPECT_FALSE(lost.unaccounted_when_clear());
+}
+
+// Placed back on its end, a flat box covers a fraction of the table it did, under
+// about the same volume: not gone.
+TEST(LostItems, ABoxPlacedBackOnItsEndIsNotGone) {
+  const TableFrame flat(box(0.6, 0, 0.10, 0.06, 0.03), 0.001, 4);
+  const TableFrame on_end(box(0.6, 0, 0.03, 0.06, 0.10), 0.001, 5);
+  LostItems lost({});
+  nlohmann::json ev;
+  lost.gone_since_attempt(true, blobs_of(flat), &ev);
+  lost.before_grasp(blobs_of(flat), grasp_at(0.6, 0));
+  lost.after_attempt("barcode_not_found");
+  EXPECT_FALSE(lost.gone_since_attempt(true, blobs_of(on_end), &ev));
+  EXPECT_LT(ev["cells_now"].get<int>(), ev["cells_before"].get<int>() / 2);
+  EXPECT_FALSE(ev.contains("volume_lost"));
+  EXPECT_FALSE(lost.unaccounted_when_clear());
+}
+
+// A bag takes an item's volume away on purpose: only the footprint rule applies.
+TEST(LostItems, TheVolumeRuleSkipsAnAttemptThatBagged) {
+  const auto a = box(0.56, -0.06, 0.08, 0.05, 0.05), b = box(0.66, 0.06, 0.06, 0.05, 0.05);
+  const TableFrame both([&](double x, double y) { return std::max(a(x, y), b(x, y)); }, 0.001, 6);
+  const TableFrame one(b, 0.001, 7);
+  LostItems lost({});
+  nlohmann::json ev;
+  lost.gone_since_attempt(true, blobs_of(both), &ev);
+  lost.before_grasp(blobs_of(both), grasp_at(0.56, -0.06));
+  lost.after_attempt("bagged");
+  EXPECT_FALSE(lost.gone_since_attempt(true, blobs_of(one), &ev));
+  EXPECT_FALSE(lost.unaccounted_when_clear());
+  lost.before_grasp(blobs_of(one), grasp_at(0.66, 0.06));
+  lost.after_attempt("missed");
+  const TableFrame empty([](double, double) { return 0.0; }, 0.001, 8);
+  EXPECT_TRUE(lost.gone_since_attempt(true, blobs_of(empty), &ev));  // the footprint rule
+}
+
+}  // namespace
+}  // namespace checkout::runner
