@@ -414,6 +414,7 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
   grip_spread_ = g.spread;
   grasp_xy_ = g.pose.translation();
   grasp_approach_ = a;
+  grasp_closing_ = R.col(1);
   bool blocked = false;
   track_wrist_ = true;
   move_hand(hand, 0.15, 25.0, &blocked);
@@ -687,8 +688,16 @@ void SimRobot::drop_in_bag() {
   move_hand(t, 0.3, 0, &blocked);
   // The grasp point over the bag, 40 cm up, then down until the wrist feels the
   // bag's floor (or what lies in it) or the hand is 3 cm above the floor: dropped
-  // from above the rim, a bouncy item can land beside the bag.
-  const Eigen::Matrix3d rot = t.linear();
+  // from above the rim, a bouncy item can land beside the bag. The fingers point
+  // down and the closing axis is level, whatever the last view did to the wrist:
+  // released with the closing axis vertical, the item lies on the lower finger
+  // and rides away with it (physics_test: blister plasters held across their
+  // 85 mm, last seen flipped at 90 deg, were carried off and lost, yet charged).
+  Eigen::Vector3d level = grasp_closing_;
+  level.z() = 0;
+  if (level.norm() < 0.2) level = Eigen::Vector3d::UnitY();
+  const Eigen::Matrix3d rot = frame(-Eigen::Vector3d::UnitZ(), level);
+  t.linear() = rot;
   t.translation() = layout::kBagCentre + Eigen::Vector3d(0, 0, 0.40) - rot * grip_in_hand_;
   move_hand(t, 0.3, 0, &blocked);
   Eigen::Isometry3d inside = t;

@@ -183,6 +183,7 @@ class SimRobot {
   int wrist_samples_ = 0;
   Outcome last_truth_;
   Eigen::Vector3d grasp_approach_ = -Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d grasp_closing_ = Eigen::Vector3d::UnitY();  ///< the executed grasp's closing axis
   double sim_time_ = 0;
   int bagged_ = 0, lost_ = 0;
   std::vector<std::string> bagged_names_, lost_names_;

@@ -155,6 +155,27 @@ TEST(PhysicsCatalogueTest, DuctTapeHeldByItsFlatFacesGoesIntoTheBag) {
   EXPECT_NE(robot.status_json().find("\"bagged\":1"), std::string::npos) << robot.status_json();
 }
 
+// Issue 11, never wrong: the blister plasters (85 x 55 x 9 mm, 14 g) held across
+// their length and last seen flipped with the wrist at 90 deg: drop_in_bag kept
+// that pose, so the closing axis was vertical at the bag; opened, the carton lay
+// on the lower finger and rode away with it, lost, though the runner had charged
+// it (robot_sim cluttered, evaluation seed, session 7). Dropped from any view, it
+// is in the bag.
+TEST(PhysicsCatalogueTest, AThinCartonLastSeenFromAnyViewGoesIntoTheBag) {
+  for (const auto& [wrist, flipped] : {std::pair{0.0, false}, std::pair{M_PI / 2, true}}) {
+    SimRobot robot(noiseless_main_catalogue());
+    lay_down(robot, "blister_plasters", Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())));
+    Outcome o = robot.execute_grasp(testing::top_down_grasp({0.6, 0.0, 0.004}, 0.085, 0.006));
+    ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
+    ASSERT_EQ(robot.lift().result, GraspResult::kHeld);
+    ColorImage img;
+    ASSERT_EQ(robot.present(wrist, flipped, &img).result, GraspResult::kHeld);
+    EXPECT_NO_THROW(robot.drop_in_bag());
+    EXPECT_NE(robot.status_json().find("\"bagged\":1"), std::string::npos)
+        << "wrist " << wrist << (flipped ? " flipped: " : ": ") << robot.status_json();
+  }
+}
+
 // Issue 11, item 1: a cylinder lying across the pads with its label facing one
 // of them. A quarter turn about the closing axis stood it on its end with the
 // label still facing the closing axis, where the next top-down grasp's pads
@@ -183,3 +204,4 @@ TEST(PhysicsCatalogueTest, ALyingCylinderPlacedBackIsRolledAboutItsAxis) {
 
 }  // namespace
 }  // namespace checkout::robot_sim
+
