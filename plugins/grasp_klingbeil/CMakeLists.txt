@@ -14,7 +14,9 @@ add_library(grasp_klingbeil_core STATIC
   paper_orientation.cc
   gripper_collision.cc
   planner.cc
+  ranking.cc
   top_down_view.cc
+  unseen_space.cc
   support_plane.cc
   work_sharing.cc)
 target_include_directories(grasp_klingbeil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

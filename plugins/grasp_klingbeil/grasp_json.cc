@@ -30,7 +30,9 @@ std::string plan_to_json(const std::vector<Grasp>& grasps, const std::string& re
                     {"search_angle_deg", g.search_angle_deg},
                     {"closing_level", g.closing_level},
                     {"view", g.view == GraspView::kTopDown ? "top_down" : "camera"},
-                    {"centre_offset", g.centre_offset}});
+                    {"centre_offset", g.centre_offset},
+                    {"points_in_unseen", g.points_in_unseen},
+                    {"clear_of_unseen", g.clear_of_unseen}});
   }
   out["grasps"] = list;
   return out.dump(2);

@@ -15,9 +15,11 @@
 
 #include "gripper_collision.h"
 #include "planar_grasps.h"
+#include "ranking.h"
 #include "robust_grasps.h"
 #include "surface_normals.h"
 #include "top_down_view.h"
+#include "unseen_space.h"
 #include "work_sharing.h"
 
 namespace checkout::grasp_klingbeil {
@@ -286,26 +288,52 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   // Checked against the planning image's points: nearest point per block, so no
   // thinner than the full frame, at a quarter of the cost.
   const SceneCloud scene{img.xyz.data(), img.width, img.height, img.intrinsics};
-  int free = 0, free_centred = 0;
+  // From above, the space the real camera could not see (an item's shadow) may
+  // hold a neighbour: the boxes are also counted against it.
+  const bool top = in.view == GraspView::kTopDown;
+  std::vector<float> unseen;
+  SceneCloud unseen_scene = scene;
+  if (top) {
+    const Eigen::Vector3d camera = in.pose.inverse() * frame.camera_pose.translation();
+    unseen = unseen_space(img, camera, c.unseen_height_margin);
+    unseen_scene.xyz = unseen.data();
+  }
+  const bool want_clear = top && c.rank_clear_of_unseen;
+  int free = 0, free_centred = 0, free_clear = 0;
   for (size_t r = 0; r < robust.size(); ++r) {
-    if (static_cast<int>(r) >= c.top_n && free >= c.top_n && (!want_centred || free_centred > 0))
+    if (static_cast<int>(r) >= c.top_n && free >= c.top_n && (!want_centred || free_centred > 0) &&
+        (!want_clear || free_clear > 0))
       break;
-    if (in.view == GraspView::kTopDown) {
+    if (top) {
       widen_toward_unseen(img, c, &robust[r]);
       // Square to the item and onto its weight, or either alone, where the
-      // hand stays free.
+      // hand stays free and reaches no further into the unseen space.
+      std::array<int, 3> unseen_before{};
+      bool counted = false;
       for (const auto& [align, slide] : {std::pair{true, true}, {true, false}, {false, true}}) {
         if ((align && !c.align_closing) || (slide && !c.slide_to_weight)) continue;
         RobustGrasp moved = robust[r];
         bool changed = align && align_closing(img, c, &moved);
         if (slide) changed = slide_to_weight(img, c, &moved) || changed;
         if (!changed) continue;
-        const std::array<int, 3> p = count_points_in_boxes(gripper_boxes(moved, c), scene);
-        if (std::max({p[0], p[1], p[2]}) < c.collision_min_points) {
-          robust[r] = moved;
-          ++rep.squared_or_slid;
-          break;
+        const std::array<Box, 3> boxes = gripper_boxes(moved, c);
+        const std::array<int, 3> p = count_points_in_boxes(boxes, scene);
+        if (std::max({p[0], p[1], p[2]}) >= c.collision_min_points) continue;
+        if (!counted) {
+          unseen_before = count_points_in_boxes(gripper_boxes(robust[r], c), unseen_scene);
+          counted = true;
         }
+        const std::array<int, 3> q = count_points_in_boxes(boxes, unseen_scene);
+        bool deeper = false;
+        for (int b = 0; b < 3; ++b)
+          deeper = deeper || q[b] > std::max(unseen_before[b], c.collision_min_points - 1);
+        if (deeper) {
+          ++rep.moves_into_unseen;
+          continue;
+        }
+        robust[r] = moved;
+        ++rep.squared_or_slid;
+        break;
       }
     }
     std::array<int, 3> pts = count_points_in_boxes(gripper_boxes(robust[r], c), scene);
@@ -320,12 +348,20 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
     g.collision_free = true;
     for (int n : g.points_in_boxes)
       g.collision_free = g.collision_free && n < c.collision_min_points;
+    if (top) {
+      g.points_in_unseen = count_points_in_boxes(gripper_boxes(robust[r], c), unseen_scene);
+      g.clear_of_unseen = g.collision_free;
+      for (int n : g.points_in_unseen)
+        g.clear_of_unseen = g.clear_of_unseen && n < c.collision_min_points;
+      rep.clear_of_unseen += g.clear_of_unseen;
+    }
     if (static_cast<int>(r) < c.top_n) {
       ++rep.claim_checked;
       rep.claim_free += g.collision_free;
     }
     free += g.collision_free;
     free_centred += g.collision_free && g.centre_offset <= c.max_centre_offset;
+    free_clear += g.clear_of_unseen;
     res.grasps.push_back(g);
   }
   rep.times.collision_ms += ms_since(t);
@@ -358,6 +394,8 @@ void merge(const PlanReport& v, PlanReport* out) {
   out->collision_checks += v.collision_checks;
   out->opened_wider += v.opened_wider;
   out->squared_or_slid += v.squared_or_slid;
+  out->moves_into_unseen += v.moves_into_unseen;
+  out->clear_of_unseen += v.clear_of_unseen;
 }
 
 // The 12 edges of an axis-aligned box given as [min xyz, max xyz].
@@ -558,25 +596,14 @@ std::vector<Grasp> Planner::plan(const DepthFrameView& frame) {
   report_.times.camera_view_ms = results[0].wall_ms;
   report_.times.top_down_view_ms = results[1].wall_ms;
 
-  // Collision-free first (when asked, or with a table found in the frame), then
-  // the top-down view's grasps (robot_sim, issue 5: 80 % held against 55 % for
-  // the camera view's; collision-free ones first among them), then grasps near
-  // the item's middle, then level closings, then J_G. The camera view is the
-  // fallback for what cannot be grasped from above (a box wider than s_max both
-  // ways, lying flat).
+  // Classes by the collision verdicts and the view (ranking.h: the top-down
+  // view's free grasps first, robot_sim issue 5: 80 % held against 55 % for the
+  // camera view's), then grasps near the item's weight, level closings, J_G. The
+  // camera view is the fallback for what cannot be grasped from above (a box
+  // wider than s_max both ways, lying flat) and for a top-down view whose grasps
+  // all collide (clutter).
   std::stable_sort(candidates.begin(), candidates.end(), [&](const Grasp& a, const Grasp& b) {
-    if (free_first && a.collision_free != b.collision_free) return a.collision_free;
-    if (a.view != b.view) return a.view == GraspView::kTopDown;
-    // From above the gripper boxes are a faithful model (the hand moves along the
-    // view axis, beside what the view saw), so their verdict ranks: robot_sim, 9 of
-    // 13 failures in 200 trials were top-down grasps flagged colliding.
-    if (a.view == GraspView::kTopDown && a.collision_free != b.collision_free)
-      return a.collision_free;
-    const bool a_centred = a.centre_offset <= c.max_centre_offset,
-               b_centred = b.centre_offset <= c.max_centre_offset;
-    if (a_centred != b_centred) return a_centred;
-    if (a.closing_level != b.closing_level) return a.closing_level;
-    return a.score > b.score;
+    return ranks_before(a, b, c, free_first);
   });
   if (static_cast<int>(candidates.size()) > c.top_n) candidates.resize(c.top_n);
   // Grasps were planned in the table frame: report them in the camera's, the
@@ -623,6 +650,8 @@ std::string Planner::last_report_json() const {
                  {"collision_checks", report_.collision_checks},
                  {"opened_wider", report_.opened_wider},
                  {"squared_or_slid", report_.squared_or_slid},
+                 {"moves_into_unseen", report_.moves_into_unseen},
+                 {"clear_of_unseen", report_.clear_of_unseen},
                  {"claim_checked", report_.claim_checked},
                  {"claim_collision_free", report_.claim_free}};
   j["all_colliding"] = report_.all_colliding;

@@ -56,6 +56,12 @@ struct Grasp {
   /// Top-down view only: distance from the grasp centre to the middle of the item
   /// along the pads' width axis (centre_offset()); 0 in the camera view.
   double centre_offset = 0;
+  /// Top-down view only: points of the unseen space (unseen_space(): what the real
+  /// camera could not see, e.g. a neighbour's shadow) in finger 0, finger 1, palm;
+  /// clear_of_unseen = collision-free and every box under collision_min_points
+  /// of them. The camera view keeps {0, 0, 0} and false.
+  std::array<int, 3> points_in_unseen{};
+  bool clear_of_unseen = false;
 };
 
 /// Wall time of each stage of the last plan, milliseconds.
@@ -112,6 +118,11 @@ struct PlanReport {
   /// Top-down grasps turned square to the item (align_closing()) or slid onto its
   /// weight (slide_to_weight()), or both.
   int squared_or_slid = 0;
+  /// Squared or slid grasps not kept: a box would have reached further into the
+  /// unseen space than before the move.
+  int moves_into_unseen = 0;
+  /// Top-down grasps checked whose boxes are clear of the unseen space.
+  int clear_of_unseen = 0;
 };
 
 /// Plans grasps; holds its configuration and nothing of earlier frames.

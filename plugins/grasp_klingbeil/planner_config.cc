@@ -65,6 +65,9 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("max_centre_offset", c.max_centre_offset);
   v("slide_to_weight", c.slide_to_weight);
   v("align_closing", c.align_closing);
+  v("rank_clear_of_unseen", c.rank_clear_of_unseen);
+  v("demote_colliding_top_down", c.demote_colliding_top_down);
+  v("unseen_height_margin", c.unseen_height_margin);
   v("support_plane", c.support_plane);
   v("max_table_tilt_deg", c.max_table_tilt_deg);
   v("plane_distance_threshold", c.plane_distance_threshold);
@@ -209,6 +212,8 @@ void validate(const PlannerConfig& c) {
   require(c.top_down_desired_grasp_depth > 0 && c.top_down_desired_grasp_depth <= c.max_grasp_depth,
           "top_down_desired_grasp_depth", "must be in (0, max_grasp_depth]");
   require(c.max_centre_offset >= 0, "max_centre_offset", "must be >= 0 m");
+  require(c.unseen_height_margin >= 0 && c.unseen_height_margin <= 0.05, "unseen_height_margin",
+          "must be in [0, 0.05] m");
   require(c.collision_min_points >= 1, "collision_min_points", "must be >= 1");
   require(c.support_plane == "auto" || c.support_plane == "off", "support_plane",
           "must be \"auto\" or \"off\"");

@@ -178,6 +178,22 @@ struct PlannerConfig {
   /// which the item is narrowest (align_closing()), when the hand stays free.
   /// Off by default, as slide_to_weight.
   bool align_closing = false;
+  /// In the top-down view the gripper boxes are also counted against the space the
+  /// real camera could not see (unseen_space(): a neighbour may stand in an item's
+  /// shadow, which the hole filling made table). A squared or slid grasp is kept
+  /// only if none of its boxes reaches further into that space than before the
+  /// move; and with this key, top-down grasps whose boxes are clear of it rank
+  /// before those that are not (after collision-free, J_G order inside each).
+  bool rank_clear_of_unseen = true;
+  /// Without rank_collision_free_first: a camera-view grasp the boxes find free
+  /// ranks before a top-down one they find colliding (ranking.h). Before, every
+  /// top-down grasp ranked first, and in clutter the hand went down onto a
+  /// neighbour the check had seen (very-cluttered work seed 1: chosen grasps
+  /// flagged colliding, with a free one in the list).
+  bool demote_colliding_top_down = true;
+  /// Unseen space counts where it rises more than this above what a never-measured
+  /// pixel holds (its densify fill): below it is the sensor's noise.
+  double unseen_height_margin = 0.004;
   // ---- support plane and workspace (support_plane.h) ----
   /// "auto": when the frame's camera_pose is unknown (identity), find the table
   /// in the frame, take its normal as gravity and plan as with a known pose;

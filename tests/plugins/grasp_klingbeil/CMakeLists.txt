@@ -7,6 +7,12 @@ checkout_add_test(grasp_klingbeil_support_plane_test
 checkout_add_test(grasp_klingbeil_top_down_view_test
   SOURCES top_down_view_test.cc synthetic_frames.cc
   LIBS grasp_klingbeil_core)
+checkout_add_test(grasp_klingbeil_unseen_space_test
+  SOURCES unseen_space_test.cc synthetic_frames.cc
+  LIBS grasp_klingbeil_core)
+checkout_add_test(grasp_klingbeil_ranking_test
+  SOURCES ranking_test.cc
+  LIBS grasp_klingbeil_core)
 
 find_package(PCL 1.13 REQUIRED COMPONENTS common io features)
 # The planner's normals against PCL's, which they replace.

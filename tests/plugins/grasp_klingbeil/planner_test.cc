@@ -229,6 +229,57 @@ TEST(GraspKlingbeilPlanner, CylinderIsGraspedAcrossItsAxis) {
   EXPECT_TRUE(g.collision_free);
 }
 
+// Whether a top-down grasp's finger boxes (planner_config.h's hand model: each
+// finger finger_clearance outside its contact, finger_thickness thick, pad_width
+// wide, from tip_overshoot below the contacts up) reach into a standing cylinder.
+bool finger_meets_cylinder(const Grasp& g, const SceneCylinder& cyl, const PlannerConfig& c) {
+  const Eigen::Vector3d pad = g.approach.cross(g.closing).normalized();
+  const double tip_z = g.position.z() - c.tip_overshoot;
+  if (tip_z > cyl.height) return false;
+  for (int side = 0; side < 2; ++side) {
+    const double sign = side == 0 ? -1.0 : 1.0;
+    for (double across = 0; across <= c.finger_thickness + 1e-9; across += 0.001)
+      for (double w = -0.5 * c.pad_width; w <= 0.5 * c.pad_width + 1e-9; w += 0.001) {
+        const Eigen::Vector3d p = g.position +
+                                  sign * (0.5 * g.spread + c.finger_clearance + across) * g.closing +
+                                  w * pad;
+        if (std::hypot(p.x() - cyl.axis_xy.x(), p.y() - cyl.axis_xy.y()) < cyl.radius) return true;
+      }
+  }
+  return false;
+}
+
+// Clutter: a 26 mm cylinder 15 cm tall stands 2 mm behind an 18 cm box, wholly
+// in the box's shadow from the oblique head camera (its top 7 mm under the
+// grazing ray), taller than the fingertips reach down the box (14.3 cm). By J_G
+// the box is closed across its 5 cm side, toward the camera, and the far finger
+// comes down where the camera saw nothing: on the hidden cylinder. Clear of the
+// unseen space, the first grasp closes across the 7 cm side beside the box's
+// seen flanks, and its fingers miss the cylinder.
+TEST(GraspKlingbeilPlanner, AGraspClearOfTheUnseenSpaceRanksFirst) {
+  const SceneCylinder hidden{{0.0, 0.04}, 0.013, 0.15};
+  const SyntheticFrame f = render(0.9, 43.0, SceneBox{{0, 0, 0.18}, {0.07, 0.05}}, hidden);
+  PlannerConfig c;
+  c.approach_view = "top_down";
+  const std::vector<Grasp> grasps = plan_in_world(f, c);
+  ASSERT_FALSE(grasps.empty());
+  const Grasp& g = grasps.front();
+  EXPECT_TRUE(g.collision_free);
+  EXPECT_TRUE(g.clear_of_unseen) << "points in the unseen space: " << g.points_in_unseen[0] << " "
+                                 << g.points_in_unseen[1] << " " << g.points_in_unseen[2];
+  EXPECT_GT(std::abs(g.closing.x()), 0.95) << "closing " << g.closing.transpose();
+  EXPECT_FALSE(finger_meets_cylinder(g, hidden, c));
+  // The contrast, J_G order among the collision-free grasps (the planner before).
+  c.rank_clear_of_unseen = false;
+  const std::vector<Grasp> by_score = plan_in_world(f, c);
+  ASSERT_FALSE(by_score.empty());
+  EXPECT_TRUE(by_score.front().collision_free);
+  EXPECT_FALSE(by_score.front().clear_of_unseen);
+  EXPECT_TRUE(finger_meets_cylinder(by_score.front(), hidden, c))
+      << "closing " << by_score.front().closing.transpose() << " at "
+      << by_score.front().position.transpose() << " spread " << by_score.front().spread;
+}
+
 TEST(GraspKlingbeilPlanner, ObjectWiderThanMaxSpreadGetsNoGrasp) {
   const SyntheticFrame f = render(0.9, 20.0, SceneBox{{0, 0, 0.08}, {0.12, 0.20}}, std::nullopt);
   for (const Grasp& g : plan_in_world(f)) {

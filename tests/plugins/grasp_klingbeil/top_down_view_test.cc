@@ -80,6 +80,9 @@ TEST(GraspKlingbeilPlanner, TopDownViewGraspsComeStraightDownAndCloseLevel) {
   const SyntheticFrame f = render(0.9, kTilt, SceneBox{{0, 0, 0.10}, {0.07, 0.05}}, std::nullopt);
   PlannerConfig c;
   c.approach_view = "top_down";
+  // J_G's choice across the 5 cm side (by default a grasp clear of the box's
+  // shadow ranks first: planner_test AGraspClearOfTheUnseenSpaceRanksFirst).
+  c.rank_clear_of_unseen = false;
   Planner planner(c);
   DepthFrameView view = f.view();
   view.camera_pose = f.world_from_camera;
