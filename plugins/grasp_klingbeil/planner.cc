@@ -348,7 +348,7 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
     g.collision_free = true;
     for (int n : g.points_in_boxes)
       g.collision_free = g.collision_free && n < c.collision_min_points;
-    if (top) {
+    if (top && g.collision_free) {  // a colliding grasp's class does not depend on it
       g.points_in_unseen = count_points_in_boxes(gripper_boxes(robust[r], c), unseen_scene);
       g.clear_of_unseen = g.collision_free;
       for (int n : g.points_in_unseen)

@@ -59,7 +59,8 @@ struct Grasp {
   /// Top-down view only: points of the unseen space (unseen_space(): what the real
   /// camera could not see, e.g. a neighbour's shadow) in finger 0, finger 1, palm;
   /// clear_of_unseen = collision-free and every box under collision_min_points
-  /// of them. The camera view keeps {0, 0, 0} and false.
+  /// of them. Counted for collision-free grasps only; the camera view and
+  /// colliding grasps keep {0, 0, 0} and false.
   std::array<int, 3> points_in_unseen{};
   bool clear_of_unseen = false;
 };
