@@ -172,7 +172,9 @@ struct PlannerConfig {
   /// (slide_to_weight()). Off by default: in clutter a moved finger can land on
   /// pixels the camera never measured (a neighbour's shadow, filled as table), and
   /// on work seed 3 (cluttered x 4) collisions went 6 -> 12 with both moves on,
-  /// while single items grasped better (README, step 7).
+  /// while single items grasped better (README, step 7). Since session 8 a move
+  /// may not reach further into the unseen space (rank_clear_of_unseen's model);
+  /// the clutter runs still do not show the moves free of cost (README).
   bool slide_to_weight = false;
   /// Turn each top-down grasp about its approach to the closing direction across
   /// which the item is narrowest (align_closing()), when the hand stays free.
