@@ -7,6 +7,11 @@ add_library(robot_sim_core STATIC
   catalogue.cc contact_model.cc world.cc scene.cc ray_caster.cc depth_camera.cc color_camera.cc noise_rng.cc
   keyed_noise.cc judge.cc sim_robot.cc sim_robot_push.cc)
 target_include_directories(robot_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The colour frame's per-pixel loops (ray directions, the sensor's read-out) vectorise at
+# -O3 once sqrt need not set errno; no contraction into FMA, so every value is the
+# scalar code's (camera_test, keyed_noise_test).
+set_source_files_properties(color_camera.cc keyed_noise.cc PROPERTIES
+  COMPILE_OPTIONS "-O3;-fno-math-errno;-ffp-contract=off")
 target_link_libraries(robot_sim_core PUBLIC mujoco::mujoco Eigen3::Eigen nlohmann_json::nlohmann_json
   checkout_sdk opencv_core opencv_imgproc PRIVATE ZXing::ZXing)
 target_compile_definitions(robot_sim_core PUBLIC

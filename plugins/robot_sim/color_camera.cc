@@ -28,55 +28,81 @@ cv::Vec3f wall(int v, int height) {
   return {f, f, f};
 }
 
+PixelRect screen_rect(const Primitive& p, const Eigen::Isometry3d& inv, const Pinhole& k,
+                      int grow_px) {
+  // Rays leave the lens with z > 0; clip the box just in front of it so that a
+  // box reaching behind the camera still covers what it covers in front.
+  constexpr double kNear = 1e-4;
+  auto clampi = [](double x, int lo, int hi) {
+    return static_cast<int>(std::clamp(x, static_cast<double>(lo), static_cast<double>(hi)));
+  };
+  // The box's projection on its own, cut to the frame: a box wholly outside it
+  // (the table below the frame, say) covers nothing.
+  double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
+  auto add = [&](const Eigen::Vector3d& c) {
+    const double u = k.cx + k.fx * c.x() / c.z(), v = k.cy + k.fy * c.y() / c.z();
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  };
+  const Eigen::Vector3d e = box_half(p);
+  Eigen::Vector3d c[8];
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d s((i & 1) ? e.x() : -e.x(), (i & 2) ? e.y() : -e.y(),
+                            (i & 4) ? e.z() : -e.z());
+    c[i] = inv * (p.pos + p.rot * s);
+    if (c[i].z() >= kNear) add(c[i]);
+  }
+  for (int i = 0; i < 8; ++i)
+    for (int bit = 1; bit < 8; bit <<= 1) {
+      const int j = i | bit;
+      if (j == i || (c[i].z() >= kNear) == (c[j].z() >= kNear)) continue;
+      const double t = (kNear - c[i].z()) / (c[j].z() - c[i].z());
+      Eigen::Vector3d x = c[i] + t * (c[j] - c[i]);
+      x.z() = kNear;
+      add(x);
+    }
+  if (!(u1 >= u0) || !(v1 >= v0)) return {};
+  PixelRect r;
+  r.u0 = clampi(std::floor(u0) - grow_px, 0, k.width);
+  r.u1 = clampi(std::ceil(u1) + 1 + grow_px, 0, k.width);
+  r.v0 = clampi(std::floor(v0) - grow_px, 0, k.height);
+  r.v1 = clampi(std::ceil(v1) + 1 + grow_px, 0, k.height);
+  return r.empty() ? PixelRect{} : r;
+}
+
 }  // namespace
 
 PixelRect screen_rect(const std::vector<Primitive>& prims, const Eigen::Isometry3d& cam,
                       const Pinhole& k, int grow_px) {
-  // Rays leave the lens with z > 0; clip the boxes just in front of it so that a
-  // box reaching behind the camera still covers what it covers in front.
-  constexpr double kNear = 1e-4;
   const Eigen::Isometry3d inv = cam.inverse();
-  auto clampi = [](double x, int lo, int hi) {
-    return static_cast<int>(std::clamp(x, static_cast<double>(lo), static_cast<double>(hi)));
-  };
   PixelRect all;
   for (const Primitive& p : prims) {
-    // Each box's projection on its own, cut to the frame: a box wholly outside it
-    // (the table below the frame, say) adds nothing.
-    double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
-    auto add = [&](const Eigen::Vector3d& c) {
-      const double u = k.cx + k.fx * c.x() / c.z(), v = k.cy + k.fy * c.y() / c.z();
-      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
-    };
-    const Eigen::Vector3d e = box_half(p);
-    Eigen::Vector3d c[8];
-    for (int i = 0; i < 8; ++i) {
-      const Eigen::Vector3d s((i & 1) ? e.x() : -e.x(), (i & 2) ? e.y() : -e.y(),
-                              (i & 4) ? e.z() : -e.z());
-      c[i] = inv * (p.pos + p.rot * s);
-      if (c[i].z() >= kNear) add(c[i]);
-    }
-    for (int i = 0; i < 8; ++i)
-      for (int bit = 1; bit < 8; bit <<= 1) {
-        const int j = i | bit;
-        if (j == i || (c[i].z() >= kNear) == (c[j].z() >= kNear)) continue;
-        const double t = (kNear - c[i].z()) / (c[j].z() - c[i].z());
-        Eigen::Vector3d x = c[i] + t * (c[j] - c[i]);
-        x.z() = kNear;
-        add(x);
-      }
-    if (!(u1 >= u0) || !(v1 >= v0)) continue;
-    PixelRect r;
-    r.u0 = clampi(std::floor(u0) - grow_px, 0, k.width);
-    r.u1 = clampi(std::ceil(u1) + 1 + grow_px, 0, k.width);
-    r.v0 = clampi(std::floor(v0) - grow_px, 0, k.height);
-    r.v1 = clampi(std::ceil(v1) + 1 + grow_px, 0, k.height);
+    const PixelRect r = screen_rect(p, inv, k, grow_px);
     if (r.empty()) continue;
     all = all.empty() ? r
                       : PixelRect{std::min(all.u0, r.u0), std::min(all.v0, r.v0),
                                   std::max(all.u1, r.u1), std::max(all.v1, r.v1)};
   }
   return all;
+}
+
+void ray_directions(const Eigen::Matrix3d& R, const Pinhole& k, int v, int u0, int n, double* dx,
+                    double* dy, double* dz) {
+  // Eigen's (R * Vector3d(x, y, 1)).normalized(), operation for operation: the
+  // first two rows as ((r0 x + r1 y) + r2 1) (its packet path), the third as
+  // r0 x + (r1 y + r2 1) (its scalar reduction), the squared norm as
+  // ((p0^2 + p1^2) + p2^2), then three divisions by its root. camera_test
+  // checks every pixel of several frames against the Eigen expression.
+  const double y = (v - k.cy) / k.fy;
+  const double a1 = R(0, 1) * y, b1 = R(1, 1) * y, c12 = R(2, 1) * y + R(2, 2) * 1.0;
+  const double a0 = R(0, 0), b0 = R(1, 0), c0 = R(2, 0), a2 = R(0, 2) * 1.0, b2 = R(1, 2) * 1.0;
+  for (int i = 0; i < n; ++i) {
+    const double x = (u0 + i - k.cx) / k.fx;
+    const double p0 = (a0 * x + a1) + a2, p1 = (b0 * x + b1) + b2, p2 = c0 * x + c12;
+    const double len = std::sqrt((p0 * p0 + p1 * p1) + p2 * p2);
+    dx[i] = p0 / len;
+    dy[i] = p1 / len;
+    dz[i] = p2 / len;
+  }
 }
 
 void ColorCamera::render(const std::vector<Primitive>& prims, const NoiseKey& noise_key,
@@ -103,7 +129,20 @@ void ColorCamera::render(const std::vector<Primitive>& prims, const NoiseKey& no
   // What the blur of `frame` reads: 8 px around it.
   const PixelRect need{std::max(frame.u0 - 8, 0), std::max(frame.v0 - 8, 0),
                        std::min(frame.u1 + 8, k.width), std::min(frame.v1 + 8, k.height)};
+  // A ray is tested against a primitive only inside the primitive's own
+  // screen_rect() (and its bounding sphere's box, as the depth camera's cull):
+  // outside, it cannot hit it, so the hits are the same as testing them all.
+  // Most of all this skips the table's view box, whose bounding sphere holds the
+  // camera but which lies out of the frame.
   ScreenCull cull(prims, pose_, k);
+  const Eigen::Isometry3d inv = pose_.inverse();
+  std::vector<PixelRect> own(prims.size());
+  for (size_t i = 0; i < prims.size(); ++i) own[i] = screen_rect(prims[i], inv, k, 1);
+  struct Span {
+    int prim, u0, u1;  // tested for u0 <= u < u1
+  };
+  std::vector<Span> spans;
+  thread_local std::vector<double> dx, dy, dz;
   for (int v = need.v0; v < need.v1; ++v) {
     auto* px = img.ptr<cv::Vec3f>(v);
     const cv::Vec3f bg = wall(v, k.height);
@@ -113,12 +152,31 @@ void ColorCamera::render(const std::vector<Primitive>& prims, const NoiseKey& no
     for (int u = need.u0; u < std::min(c0, need.u1); ++u) px[u] = bg;
     for (int u = std::max(c1, need.u0); u < need.u1; ++u) px[u] = bg;
     if (c0 >= c1) continue;
-    const std::vector<int> row = cull.row(v);
+    spans.clear();
+    for (int i : cull.row(v)) {
+      const PixelRect& r = own[i];
+      if (v < r.v0 || v >= r.v1) continue;
+      // ScreenCull::covers(i, u) for an integer u: ceil(lo) <= u <= floor(hi).
+      const double lo = std::max(std::ceil(cull.u_min(i)), static_cast<double>(r.u0));
+      const double hi = std::min(std::floor(cull.u_max(i)) + 1, static_cast<double>(r.u1));
+      if (lo < hi) spans.push_back({i, static_cast<int>(lo), static_cast<int>(hi)});
+    }
+    const int n = c1 - c0;
+    dx.resize(n), dy.resize(n), dz.resize(n);
+    ray_directions(R, k, v, c0, n, dx.data(), dy.data(), dz.data());
     for (int u = c0; u < c1; ++u) {
-      const Eigen::Vector3d d =
-          (R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0)).normalized();
-      Hit hit;
-      if (!cast_culled(prims, row, cull, u, d, &hit)) {
+      const Eigen::Vector3d d(dx[u - c0], dy[u - c0], dz[u - c0]);
+      Hit hit, h;
+      double t_max = std::numeric_limits<double>::infinity();
+      for (const Span& s : spans) {
+        if (u < s.u0 || u >= s.u1) continue;
+        if (intersect(prims[s.prim], cull.terms(s.prim), d, t_max, &h)) {
+          t_max = h.t;
+          hit = h;
+          hit.prim = s.prim;
+        }
+      }
+      if (hit.prim < 0) {
         px[u] = bg;
         continue;
       }
@@ -148,18 +206,16 @@ void ColorCamera::render(const std::vector<Primitive>& prims, const NoiseKey& no
   const KeyedNormals normals(noise_key);
   const float read_var = static_cast<float>(model_.read_noise_dn * model_.read_noise_dn);
   const float gain = static_cast<float>(model_.shot_gain);
+  thread_local std::vector<float> deviates;
+  deviates.resize(static_cast<size_t>(roi.width) * 3);
   uint8_t* dst = out->rgb.data();
   for (int v = 0; v < roi.height; ++v) {
     const float* row = shown.ptr<float>(v);
-    const uint64_t first = static_cast<uint64_t>(roi.y + v) * k.width + roi.x;
-    for (int u = 0; u < roi.width; ++u) {
-      float g[3] = {0, 0, 0};
-      if (model_.noise) normals.pixel(first + u, g);
-      for (int c = 0; c < 3; ++c) {
-        float val = row[3 * u + c];
-        if (model_.noise) val += std::sqrt(read_var + gain * std::max(val, 0.f)) * g[c];
-        dst[3 * u + c] = static_cast<uint8_t>(std::clamp(val + 0.5f, 0.f, 255.f));
-      }
+    if (model_.noise) {
+      normals.row(static_cast<uint64_t>(roi.y + v) * k.width + roi.x, roi.width, deviates.data());
+      read_out_noisy(row, deviates.data(), roi.width * 3, read_var, gain, dst);
+    } else {
+      read_out(row, roi.width * 3, dst);
     }
     dst += roi.width * 3;
   }

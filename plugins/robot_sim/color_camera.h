@@ -46,6 +46,14 @@ struct PixelRect {
 PixelRect screen_rect(const std::vector<Primitive>& prims, const Eigen::Isometry3d& cam,
                       const Pinhole& k, int grow_px);
 
+/// The unit ray directions of the pixels (u0 .. u0 + n - 1, v) of a `k` camera
+/// with orientation `R` (optical frame in the world): exactly the numbers of
+/// (R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1)).normalized(),
+/// one component per array, a whole row in one loop that the compiler vectorises.
+/// @pre n >= 0; dx, dy, dz hold n values each
+void ray_directions(const Eigen::Matrix3d& R, const Pinhole& k, int v, int u0, int n, double* dx,
+                    double* dy, double* dz);
+
 /// Ray-cast colour camera: textured, lit (key light above the camera and a fill at
 /// the lens), what is nearer occludes (fingers over the label), then blur and noise.
 /// The noise is keyed per pixel (keyed_noise.h): frame `key` has the same pixels

@@ -29,6 +29,9 @@ class ScreenCull {
   /// Indices of primitives whose box covers row v; then test covers(i, u).
   const std::vector<int>& row(int v);
   bool covers(int i, double u) const { return u >= box_[i][0] && u <= box_[i][1]; }
+  /// The columns covers(i, u) accepts: u_min(i) <= u <= u_max(i).
+  double u_min(int i) const { return box_[i][0]; }
+  double u_max(int i) const { return box_[i][1]; }
   const OriginTerms& terms(int i) const { return terms_[i]; }
 
  private:

@@ -40,4 +40,44 @@ const std::vector<float>& quantiles() {
 KeyedNormals::KeyedNormals(const NoiseKey& key)
     : base_(mix(key.seed ^ mix(key.frame + 0x632BE59BD9B4E019ull))), table_(quantiles().data()) {}
 
+void KeyedNormals::row(uint64_t first, int n, float* out) const {
+  // base + i kStep for i = first, first + 1, ...: modulo 2^64 each add is exact.
+  uint64_t x = base_ + first * kStep;
+  for (int u = 0; u < n; ++u, x += kStep, out += 3) {
+    const uint64_t h = mix(x);
+    out[0] = table_[h & 0xFFFF];
+    out[1] = table_[(h >> 16) & 0xFFFF];
+    out[2] = table_[(h >> 32) & 0xFFFF];
+  }
+}
+
+namespace {
+
+// std::clamp(x + 0.5f, 0.f, 255.f) as two selects (the same value for every
+// number), then truncation: a byte.
+inline uint8_t to_dn(float x) {
+  float r = x + 0.5f;
+  r = r < 0.f ? 0.f : r;
+  r = 255.f < r ? 255.f : r;
+  return static_cast<uint8_t>(static_cast<int>(r));
+}
+
+}  // namespace
+
+// This file is compiled with -O3 -fno-math-errno (CMakeLists.txt): the loops
+// below vectorise; neither flag changes a result (no reassociation, no
+// contraction: the baseline x86-64 target has no FMA).
+void read_out_noisy(const float* x, const float* z, int n, float read_var, float gain,
+                    uint8_t* out) {
+  for (int i = 0; i < n; ++i) {
+    const float v = x[i];
+    const float signal = v < 0.f ? 0.f : v;  // std::max(v, 0.f)
+    out[i] = to_dn(v + std::sqrt(read_var + gain * signal) * z[i]);
+  }
+}
+
+void read_out(const float* x, int n, uint8_t* out) {
+  for (int i = 0; i < n; ++i) out[i] = to_dn(x[i]);
+}
+
 }  // namespace checkout::robot_sim

@@ -7,6 +7,8 @@
 namespace checkout::robot_sim {
 namespace {
 
+constexpr double kNoHitYet = std::numeric_limits<double>::infinity();
+
 bool box_hit(const Eigen::Vector3d& h, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
              double t_max, double* t_out, Eigen::Vector3d* n_out) {
   double t0 = 0, t1 = t_max;
@@ -88,9 +90,11 @@ bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector
 bool intersect(const Primitive& p, const OriginTerms& f, const Eigen::Vector3d& d, double t_max,
                Hit* hit) {
   // Bounding sphere rejection first: most rays miss most solids.
+  // With no hit yet (t_max infinite) the near root, finite, is never past it:
+  // its square root is skipped, the outcome the same.
   const double b = f.oc.dot(d);
   const double disc = b * b - f.c;
-  if (disc < 0 || -b - std::sqrt(disc) >= t_max) return false;
+  if (disc < 0 || (t_max < kNoHitYet && -b - std::sqrt(disc) >= t_max)) return false;
   const Eigen::Vector3d& lo = f.lo;
   const Eigen::Vector3d ld = p.rot.transpose() * d;
   double t = t_max;

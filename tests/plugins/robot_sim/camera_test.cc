@@ -225,6 +225,29 @@ TEST(ColorCameraTest, ScreenRectHoldsEveryPixelThatSeesSomething) {
   EXPECT_TRUE(screen_rect({behind}, Eigen::Isometry3d::Identity(), k, 0).empty());
 }
 
+TEST(ColorCameraTest, RayDirectionsAreEigensNormalisedRaysBitForBit) {
+  // The 2 MP camera, turned every which way: every pixel's direction is the
+  // very double of the Eigen expression the renderer used per pixel before.
+  const ColorCameraModel model;
+  const Pinhole& k = model.k;
+  std::vector<double> dx(k.width), dy(k.width), dz(k.width);
+  int differ = 0;
+  for (int turn = 0; turn < 6; ++turn) {
+    const Eigen::Matrix3d R =
+        Eigen::Quaterniond(0.3 + turn, -0.7 * turn, 0.5, 1.1 - 0.4 * turn).normalized().matrix();
+    for (int v = turn; v < k.height; v += 5) {
+      const int u0 = turn * 7;
+      ray_directions(R, k, v, u0, k.width - u0, dx.data(), dy.data(), dz.data());
+      for (int u = u0; u < k.width; ++u) {
+        const Eigen::Vector3d d =
+            (R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0)).normalized();
+        differ += d.x() != dx[u - u0] || d.y() != dy[u - u0] || d.z() != dz[u - u0];
+      }
+    }
+  }
+  EXPECT_EQ(differ, 0);
+}
+
 TEST(ColorCameraTest, CropIsTheWholeFramesPixelsWhereItLies) {
   const Catalogue cat = Catalogue::load(Catalogue::default_path());
   const std::vector<Primitive> prims = crop_scene(cat);

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace checkout::robot_sim {
 namespace {
@@ -49,6 +51,53 @@ TEST(KeyedNoiseTest, APixelsDeviatesDependOnItsKeyAndPlaceAlone) {
     EXPECT_FALSE(a[0] == d[0] && a[1] == d[1]);
   }
   EXPECT_NEAR(ab / std::sqrt(aa * bb), 0, 0.015);
+}
+
+TEST(KeyedNoiseTest, ARowHoldsEachPixelsDeviates) {
+  const KeyedNormals n(NoiseKey{7, 2});
+  const uint64_t first = 1600ull * 1199 + 3;  // far into a 2 MP frame
+  std::vector<float> row(3 * 500);
+  n.row(first, 500, row.data());
+  int differ = 0;
+  for (int u = 0; u < 500; ++u) {
+    float g[3];
+    n.pixel(first + u, g);
+    for (int c = 0; c < 3; ++c) differ += g[c] != row[3 * u + c];
+  }
+  EXPECT_EQ(differ, 0);
+}
+
+// The read-out one value at a time, as the colour camera computed it before.
+uint8_t read_out_one(float val, float z, bool noise, float read_var, float gain) {
+  if (noise) val += std::sqrt(read_var + gain * std::max(val, 0.f)) * z;
+  return static_cast<uint8_t>(std::clamp(val + 0.5f, 0.f, 255.f));
+}
+
+TEST(KeyedNoiseTest, TheRowReadOutIsTheOneValueReadOutBitForBit) {
+  // Values across and beyond 0..255, halves (rounding ties), and every deviate.
+  std::vector<float> x, z;
+  const KeyedNormals n(NoiseKey{3, 9});
+  for (int i = 0; i < 300000; ++i) {
+    float g[3];
+    n.pixel(i, g);
+    x.push_back(-20.f + 0.001f * static_cast<float>(i));
+    z.push_back(g[i % 3]);
+  }
+  for (float h = -3.5f; h <= 258.5f; h += 0.5f) x.push_back(h), z.push_back(0.f);
+  for (float h : {-1e-30f, -0.f, 0.f, 1e-30f, 254.49998f, 254.5f, 300.f, -300.f})
+    x.push_back(h), z.push_back(0.37f);
+  const float read_var = 2.25f, gain = 0.04f;
+  std::vector<uint8_t> noisy(x.size()), plain(x.size());
+  // From an odd place, an odd count: the vector loop's head and tail too.
+  read_out_noisy(x.data() + 1, z.data() + 1, static_cast<int>(x.size()) - 2, read_var, gain,
+                 noisy.data() + 1);
+  read_out(x.data() + 1, static_cast<int>(x.size()) - 2, plain.data() + 1);
+  int differ = 0;
+  for (size_t i = 1; i + 1 < x.size(); ++i) {
+    differ += noisy[i] != read_out_one(x[i], z[i], true, read_var, gain);
+    differ += plain[i] != read_out_one(x[i], z[i], false, read_var, gain);
+  }
+  EXPECT_EQ(differ, 0);
 }
 
 }  // namespace
