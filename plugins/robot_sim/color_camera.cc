@@ -111,6 +111,12 @@ void ColorCamera::render(const std::vector<Primitive>& prims, const NoiseKey& no
   // Reused between frames: a fresh 23 MB float frame per view was a third of the
   // renderer's time in page faults and clearing.
   thread_local cv::Mat img, blurred;
+  // The wall is the same in every frame: a whole frame leaves it in `img`
+  // everywhere but where it cast rays (`dirty`), and the next whole frame
+  // paints the wall only there (the same pixels as painting it all).
+  thread_local bool wall_kept = false;
+  thread_local PixelRect dirty;
+  if (img.rows != k.height || img.cols != k.width || img.type() != CV_32FC3) wall_kept = false;
   img.create(k.height, k.width, CV_32FC3);
   const Eigen::Matrix3d& R = pose_.linear();
   const Eigen::Vector3d key =
@@ -143,14 +149,21 @@ void ColorCamera::render(const std::vector<Primitive>& prims, const NoiseKey& no
   };
   std::vector<Span> spans;
   thread_local std::vector<double> dx, dy, dz;
+  const bool whole = need.u0 == 0 && need.v0 == 0 && need.u1 == k.width && need.v1 == k.height;
+  const bool keep = whole && wall_kept;
   for (int v = need.v0; v < need.v1; ++v) {
     auto* px = img.ptr<cv::Vec3f>(v);
     const cv::Vec3f bg = wall(v, k.height);
     const bool row_cast = v >= cast.v0 && v < cast.v1;
     const int c0 = row_cast ? std::max(cast.u0, need.u0) : need.u1,
               c1 = row_cast ? std::min(cast.u1, need.u1) : need.u1;
-    for (int u = need.u0; u < std::min(c0, need.u1); ++u) px[u] = bg;
-    for (int u = std::max(c1, need.u0); u < need.u1; ++u) px[u] = bg;
+    // The wall's columns to paint: all of them, or only the last frame's rays'.
+    const bool repaint = !keep || (v >= dirty.v0 && v < dirty.v1);
+    const int w0 = keep ? dirty.u0 : need.u0, w1 = keep ? dirty.u1 : need.u1;
+    if (repaint) {
+      for (int u = w0; u < std::min(c0, w1); ++u) px[u] = bg;
+      for (int u = std::max(c1, w0); u < w1; ++u) px[u] = bg;
+    }
     if (c0 >= c1) continue;
     spans.clear();
     for (int i : cull.row(v)) {
@@ -190,6 +203,8 @@ void ColorCamera::render(const std::vector<Primitive>& prims, const NoiseKey& no
                         static_cast<float>(c.z() * 255));
     }
   }
+  wall_kept = whole;
+  dirty = cast;
   const cv::Rect roi(frame.u0, frame.v0, frame.u1 - frame.u0, frame.v1 - frame.v0);
   // A sub-matrix's blur reads its parent's pixels beyond its edge (no
   // BORDER_ISOLATED), so the crop is the same pixels as the whole frame's blur.

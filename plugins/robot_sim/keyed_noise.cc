@@ -67,8 +67,11 @@ inline uint8_t to_dn(float x) {
 // This file is compiled with -O3 -fno-math-errno (CMakeLists.txt): the loops
 // below vectorise; neither flag changes a result (no reassociation, no
 // contraction: the baseline x86-64 target has no FMA).
-void read_out_noisy(const float* x, const float* z, int n, float read_var, float gain,
-                    uint8_t* out) {
+// On AVX2 machines 8 values a step (the same IEEE operations, the target has no FMA).
+__attribute__((target_clones("avx2", "default"))) void read_out_noisy(const float* x,
+                                                                      const float* z, int n,
+                                                                      float read_var, float gain,
+                                                                      uint8_t* out) {
   for (int i = 0; i < n; ++i) {
     const float v = x[i];
     const float signal = v < 0.f ? 0.f : v;  // std::max(v, 0.f)
