@@ -23,12 +23,16 @@ cv::Mat deconvolve_gaussian(const cv::Mat& m, double sigma, int iterations) {
   // Offset keeps the ratio finite on black pixels.
   cv::Mat observed;
   m.convertTo(observed, CV_32F, 1.0 / 255.0, 0.01);
+  // Every step in place into buffers made once: a fresh Mat for max() and
+  // mul() in each iteration cost page faults; the same OpenCV calls, the same
+  // numbers.
   cv::Mat estimate = observed.clone(), reblurred, ratio, correction;
   for (int i = 0; i < iterations; ++i) {
     cv::GaussianBlur(estimate, reblurred, {0, 0}, sigma);
-    cv::divide(observed, cv::max(reblurred, 1e-4), ratio);
+    cv::max(reblurred, 1e-4, reblurred);
+    cv::divide(observed, reblurred, ratio);
     cv::GaussianBlur(ratio, correction, {0, 0}, sigma);  // the Gaussian is its own mirror
-    estimate = estimate.mul(correction);
+    cv::multiply(estimate, correction, estimate);
   }
   cv::Mat out;
   estimate.convertTo(out, CV_8U, 255.0, -0.01 * 255.0);

@@ -206,12 +206,35 @@ void ColorCamera::render(const std::vector<Primitive>& prims, const NoiseKey& no
   wall_kept = whole;
   dirty = cast;
   const cv::Rect roi(frame.u0, frame.v0, frame.u1 - frame.u0, frame.v1 - frame.v0);
-  // A sub-matrix's blur reads its parent's pixels beyond its edge (no
-  // BORDER_ISOLATED), so the crop is the same pixels as the whole frame's blur.
-  const cv::Mat& src = img(roi);
-  if (model_.blur_sigma_px > 0)
-    cv::GaussianBlur(src, blurred, cv::Size(0, 0), model_.blur_sigma_px);
-  const cv::Mat& shown = model_.blur_sigma_px > 0 ? blurred : src;
+  // The blur of a pixel is a fixed function of its place and of the pixels its
+  // kernel reads. Where those are all wall, it is the blurred wall frame's pixel
+  // (made once per thread by the same call); only the rays' rect grown by the
+  // kernel's reach (OpenCV's float kernel: round(8 sigma + 1) | 1 taps) and 1 px
+  // more is blurred per frame. A sub-matrix's blur reads its parent's pixels
+  // beyond its edge (no BORDER_ISOLATED), so it is the same pixels as the whole
+  // frame's blur there (camera_test: crop against whole frame).
+  const double sigma = model_.blur_sigma_px;
+  const bool blur = sigma > 0;
+  thread_local cv::Mat wall_blurred;
+  thread_local double wall_sigma = 0;
+  if (blur && (wall_blurred.size() != img.size() || wall_sigma != sigma)) {
+    cv::Mat plain(k.height, k.width, CV_32FC3);
+    for (int v = 0; v < k.height; ++v) {
+      auto* px = plain.ptr<cv::Vec3f>(v);
+      const cv::Vec3f bg = wall(v, k.height);
+      for (int u = 0; u < k.width; ++u) px[u] = bg;
+    }
+    cv::GaussianBlur(plain, wall_blurred, cv::Size(0, 0), sigma);
+    wall_sigma = sigma;
+  }
+  cv::Rect busy;  // frame pixels blurred now
+  if (blur && !cast.empty()) {
+    const int reach = (cvRound(sigma * 8 + 1) | 1) / 2 + 1;
+    busy = cv::Rect(cast.u0 - reach, cast.v0 - reach, cast.u1 - cast.u0 + 2 * reach,
+                    cast.v1 - cast.v0 + 2 * reach) &
+           roi;
+    if (!busy.empty()) cv::GaussianBlur(img(busy), blurred, cv::Size(0, 0), sigma);
+  }
   out->width = roi.width;
   out->height = roi.height;
   out->x0 = roi.x;
@@ -224,15 +247,28 @@ void ColorCamera::render(const std::vector<Primitive>& prims, const NoiseKey& no
   thread_local std::vector<float> deviates;
   deviates.resize(static_cast<size_t>(roi.width) * 3);
   uint8_t* dst = out->rgb.data();
-  for (int v = 0; v < roi.height; ++v) {
-    const float* row = shown.ptr<float>(v);
-    if (model_.noise) {
-      normals.row(static_cast<uint64_t>(roi.y + v) * k.width + roi.x, roi.width, deviates.data());
-      read_out_noisy(row, deviates.data(), roi.width * 3, read_var, gain, dst);
-    } else {
-      read_out(row, roi.width * 3, dst);
+  const int end = roi.x + roi.width;
+  for (int y = roi.y; y < roi.y + roi.height; ++y, dst += roi.width * 3) {
+    if (model_.noise)
+      normals.row(static_cast<uint64_t>(y) * k.width + roi.x, roi.width, deviates.data());
+    // Frame columns [x0, x1) of the row from `src` (its column x0).
+    auto read = [&](const float* src, int x0, int x1) {
+      const int off = (x0 - roi.x) * 3, n = (x1 - x0) * 3;
+      if (n <= 0) return;
+      if (model_.noise)
+        read_out_noisy(src, deviates.data() + off, n, read_var, gain, dst + off);
+      else
+        read_out(src, n, dst + off);
+    };
+    const float* whole_row = (blur ? wall_blurred : img).ptr<float>(y);
+    if (!blur || y < busy.y || y >= busy.y + busy.height) {
+      read(whole_row + 3 * roi.x, roi.x, end);
+      continue;
     }
-    dst += roi.width * 3;
+    const int b1 = busy.x + busy.width;
+    read(whole_row + 3 * roi.x, roi.x, busy.x);
+    read(blurred.ptr<float>(y - busy.y), busy.x, b1);
+    read(whole_row + 3 * b1, b1, end);
   }
 }
 
