@@ -151,6 +151,8 @@ class CheckoutRunner::Run {
       j().failure(id_, t.kind, t.message, false);
       return std::nullopt;
     }
+    // A person called for something else also hears what the recounts suspect.
+    if (const auto& s = lost_.suspicion(); s && t.kind != "item_fell") why += "; also " + *s;
     return needs_person(t.kind, why + " [" + t.message + "]");
   }
 
@@ -299,7 +301,7 @@ class CheckoutRunner::Run {
                                               {"max_height_m", tc.max_height_m}}
                                        : json{{"camera_pose", "unknown"}}}});
     if (auto t = table_clear_now(tc, table_clear); t || table_clear) return t;
-    if (auto t = gone_since_attempt(tc, blobs)) return t;
+    recount(tc, blobs);
     if (tc.pose_known) unbagged_since_seen_ = true;
     std::vector<checkout_grasp> grasps = r_.plugins_.planner.plan(frame, cfg().plan_top_n);
     // The best grasp not already failed. When it is on an item no view read
@@ -395,12 +397,10 @@ class CheckoutRunner::Run {
     return scan_and_bag();
   }
 
-  std::optional<Trouble> gone_since_attempt(const TableCheck& tc, const std::vector<TableBlob>& blobs) {
+  void recount(const TableCheck& tc, const std::vector<TableBlob>& blobs) {
     json recount;
-    const auto why = lost_.gone_since_attempt(tc.pose_known, blobs, &recount);
+    lost_.recount(tc.pose_known, blobs, &recount);
     if (!recount.is_null()) j().event(id_, "table.recount", recount);
-    if (why) return Trouble{"item_fell", *why};
-    return std::nullopt;
   }
 
   // A verdict on the grasp: from the gripper's signals when the driver reports

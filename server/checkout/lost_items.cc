@@ -35,16 +35,14 @@ void LostItems::after_attempt(const std::string& how) {
   pending_ = Pending{last_grasp_, last_grasp_.all - (how == "bagged" ? last_grasp_.item : 0), how};
 }
 
-std::optional<std::string> LostItems::gone_since_attempt(bool pose_known,
-                                                         const std::vector<TableBlob>& blobs,
-                                                         nlohmann::json* event) {
+void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nlohmann::json* event) {
   frame_cells_ = pose_known ? covered_cells(blobs, config_.cell_m) : -1;
   // Cells half as wide: a cell an edge cuts counts whole, and a volume's error
   // grows with the edges' height, a footprint's does not.
   frame_volume_ = pose_known ? covered_volume(blobs, config_.cell_m / 2) : 0;
   const std::optional<Pending> p = pending_;
   pending_.reset();
-  if (!p || p->before.item <= 0 || frame_cells_ < 0) return std::nullopt;
+  if (!p || p->before.item <= 0 || frame_cells_ < 0) return;
   const int now = frame_cells_, missing = p->expected - now;
   *event = {{"after", p->how},
             {"cells_before", p->before.all},
@@ -57,38 +55,30 @@ std::optional<std::string> LostItems::gone_since_attempt(bool pose_known,
   const bool placed_back = p->how == "barcode_not_found";
   const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
   const double less_volume = p->before.volume - frame_volume_;
-  if (p->how != "bagged" && less_volume >= config_.gone_volume_m3 && !volume_lost_) {
-    // Not a stop: an item that falls over can seem to lose volume (gone_volume_m3's
-    // two outliers), so the checkout goes on, and a person is asked only before it
-    // would end "completed".
-    char why[240];
+  char why[300];
+  if (missing >= (placed_back ? config_.placed_back_gone_share : config_.gone_share) * p->before.item) {
+    const char* what = p->how == "slipped"  ? "an item slipped from the hand and is not on the table"
+                       : p->how == "bagged" ? "an item left the table while another was bagged"
+                       : placed_back        ? "an item placed back on the table unread is not on it"
+                                            : "an item was knocked off the table by a failed grasp";
     std::snprintf(why, sizeof why,
-                  "after an attempt that bagged nothing (%s) the frame showed %.0f cm3 less "
-                  "raised above the table than before it",
+                  "%s: the frame shows %.0f cm2 less of it covered than expected after the grasp "
+                  "(%s), and the grasped item covered %.0f cm2",
+                  what, missing * cm2, p->how.c_str(), p->before.item * cm2);
+  } else if (p->how != "bagged" && less_volume >= config_.gone_volume_m3) {
+    std::snprintf(why, sizeof why,
+                  "an item may have left the table: after an attempt that bagged nothing (%s) the "
+                  "frame showed %.0f cm3 less raised above the table than before it",
                   p->how.c_str(), 1e6 * less_volume);
-    volume_lost_ = why;
-    (*event)["volume_lost"] = true;
+  } else {
+    return;
   }
-  if (missing <
-      (placed_back ? config_.placed_back_gone_share : config_.gone_share) * p->before.item)
-    return std::nullopt;
-  const char* what = p->how == "slipped"  ? "an item slipped from the hand and is not on the table"
-                     : p->how == "bagged" ? "an item left the table while another was bagged"
-                     : placed_back        ? "an item placed back on the table unread is not on it"
-                                          : "an item was knocked off the table by a failed grasp";
-  char why[240];
-  std::snprintf(
-      why, sizeof why,
-      "%s: the frame shows %.0f cm2 less of it covered than expected after the grasp (%s), "
-      "and the grasped item covered %.0f cm2",
-      what, missing * cm2, p->how.c_str(), p->before.item * cm2);
-  return why;
+  (*event)["suspect"] = why;
+  if (!suspicion_) suspicion_ = why;
 }
 
 std::optional<std::string> LostItems::unaccounted_when_clear() const {
-  if (on_the_way_.empty() && volume_lost_)
-    return "an item may have left the table: " + *volume_lost_;
-  if (on_the_way_.empty()) return std::nullopt;
+  if (on_the_way_.empty()) return suspicion_;
   std::string which;
   for (const Lost& l : on_the_way_) which += (which.empty() ? "" : ", ") + l.label;
   return "an item fell on the way to the bag and is not on the table: " + which +
@@ -97,7 +87,7 @@ std::optional<std::string> LostItems::unaccounted_when_clear() const {
 
 void LostItems::clear() {
   on_the_way_.clear();
-  volume_lost_.reset();
+  suspicion_.reset();
   pending_.reset();
 }
 

@@ -60,7 +60,7 @@ class LostItems {
   void charged(const std::string& gtin14);
 
   /// Call before executing grasp `g` planned on the frame last given to
-  /// gone_since_attempt(), whose table check gave `blobs`.
+  /// recount(), whose table check gave `blobs`.
   void before_grasp(const std::vector<TableBlob>& blobs, const checkout_grasp& g);
   /// How the last grasp ended, as a failure kind ("slipped", "collision",
   /// "missed", "barcode_not_found" = placed back unread, ...) or "bagged". Other
@@ -68,16 +68,22 @@ class LostItems {
   void after_attempt(const std::string& how);
 
   /// Call on every frame that is not clear (pose_known: the frame's camera pose is
-  /// known, so its blobs stand on the table). After an attempt: the reason an item
-  /// is gone from the table, or nothing. `event` receives the recount (the
-  /// table.recount event's payload) when there was one to make.
-  std::optional<std::string> gone_since_attempt(bool pose_known,
-                                                const std::vector<TableBlob>& blobs,
-                                                nlohmann::json* event);
+  /// known, so its blobs stand on the table). After an attempt, a recount: when it
+  /// says an item may be gone from the table, the first such reason is kept as
+  /// the suspicion. `event` receives the recount (the table.recount event's
+  /// payload, with `suspect` when it raised one) when there was one to make.
+  /// Not a stop: the footprint rules misfire in piles (robot_sim work seed 1
+  /// very-cluttered #1 and #4: "left while another was bagged", "knocked off",
+  /// nothing gone, and the checkout stopped with items on the table), and an item
+  /// that falls over can seem to lose volume. The checkout bags what it can and
+  /// asks a person instead of ending "completed".
+  void recount(bool pose_known, const std::vector<TableBlob>& blobs, nlohmann::json* event);
   /// When the frame shows the table clear: the reason it cannot be believed, or
-  /// nothing. An item lost on the way to the bag and not charged again, or a
-  /// volume gone from the table after an attempt that bagged nothing.
+  /// nothing. An item lost on the way to the bag and not charged again, else the
+  /// suspicion.
   std::optional<std::string> unaccounted_when_clear() const;
+  /// The first recount's reason to think an item left the table, if any.
+  const std::optional<std::string>& suspicion() const { return suspicion_; }
 
   /// A person saw to the table: nothing is unaccounted for.
   void clear();
@@ -101,7 +107,7 @@ class LostItems {
   double frame_volume_ = 0;
   Cover last_grasp_;
   std::optional<Pending> pending_;
-  std::optional<std::string> volume_lost_;  // the first such attempt, said when the table is clear
+  std::optional<std::string> suspicion_;
 };
 
 }  // namespace checkout::runner

@@ -296,10 +296,12 @@ TEST(CheckoutRunner, AnItemThatSlippedOffTheTableIsNoticedInTheNextFrame) {
   const auto r = rig.run();
   EXPECT_EQ(r.state, "needs_attention");
   EXPECT_THAT(r.reason, HasSubstr("an item slipped from the hand and is not on the table"));
-  EXPECT_EQ(r.items, 0);
+  // Not a stop: the other item is bagged first, then a person is asked.
+  EXPECT_EQ(r.items, 1);
   EXPECT_THAT(rig.failure_kinds(), ElementsAre("slipped", "item_fell"));
   const auto recount = rig.events_of("table.recount");
-  ASSERT_EQ(recount.size(), 1u);
+  ASSERT_GE(recount.size(), 1u);
+  EXPECT_THAT(recount[0]["suspect"].get<std::string>(), HasSubstr("slipped from the hand"));
   // Two patches of 3 x 8 points 1 cm apart before, one after.
   EXPECT_GT(recount[0]["item_cells"].get<int>(), 0);
   EXPECT_LT(recount[0]["cells_now"].get<int>(), recount[0]["cells_before"].get<int>());
@@ -356,6 +358,19 @@ TEST(CheckoutRunner, AVolumeGoneAfterAFailedGraspIsNotACompletedCheckout) {
   EXPECT_THAT(r.reason, HasSubstr("collision"));
   EXPECT_EQ(r.items, 1);
   EXPECT_THAT(rig.failure_kinds(), ElementsAre("collision", "item_fell"));
+}
+
+// A suspicion does not stop the checkout; a person called for something else
+// hears it too.
+TEST(CheckoutRunner, APersonCalledForAnotherReasonAlsoHearsWhatTheRecountSuspects) {
+  json scene = items_scene({item("05012345678900", {{"grasps", {"collision"}}, {"knocked_off", true}}),
+                            item("00012345678905", {{"spot", 2}, {"read_views", json::array()}})});
+  scene["show_all_items"] = true;
+  Rig rig(scene);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("no barcode read after"));
+  EXPECT_THAT(r.reason, HasSubstr("; also an item was knocked off the table by a failed grasp"));
 }
 
 // Robot_sim, work seed 1, cluttered #1: an apricot scrub placed back unread rolled

@@ -48,17 +48,19 @@ TEST(LostItems, ANeighbourKnockedOffAPileIsMissedByItsVolume) {
   const TableFrame after(big, 0.001, 3);
   LostItems lost({});
   nlohmann::json ev;
-  EXPECT_FALSE(lost.gone_since_attempt(true, blobs_of(pile), &ev));
+  lost.recount(true, blobs_of(pile), &ev);
+  EXPECT_FALSE(lost.suspicion());
   ASSERT_EQ(blobs_of(pile).size(), 1u);
   lost.before_grasp(blobs_of(pile), grasp_at(0.58, 0));
   lost.after_attempt("collision");
   EXPECT_FALSE(lost.unaccounted_when_clear());
-  EXPECT_FALSE(lost.gone_since_attempt(true, blobs_of(after), &ev));
-  EXPECT_TRUE(ev["volume_lost"].get<bool>());
+  lost.recount(true, blobs_of(after), &ev);
+  ASSERT_TRUE(ev.contains("suspect"));
   EXPECT_NEAR(ev["volume_before_cm3"].get<double>() - ev["volume_now_cm3"].get<double>(), 120, 30);
   const auto why = lost.unaccounted_when_clear();
   ASSERT_TRUE(why.has_value());
   EXPECT_NE(why->find("collision"), std::string::npos) << *why;
+  EXPECT_NE(why->find("may have left the table"), std::string::npos) << *why;
   EXPECT_NE(why->find("cm3"), std::string::npos) << *why;
   lost.clear();  // a person saw to the table
   EXPECT_FALSE(lost.unaccounted_when_clear());
@@ -71,12 +73,12 @@ TEST(LostItems, ABoxPlacedBackOnItsEndIsNotGone) {
   const TableFrame on_end(box(0.6, 0, 0.03, 0.06, 0.10), 0.001, 5);
   LostItems lost({});
   nlohmann::json ev;
-  lost.gone_since_attempt(true, blobs_of(flat), &ev);
+  lost.recount(true, blobs_of(flat), &ev);
   lost.before_grasp(blobs_of(flat), grasp_at(0.6, 0));
   lost.after_attempt("barcode_not_found");
-  EXPECT_FALSE(lost.gone_since_attempt(true, blobs_of(on_end), &ev));
+  lost.recount(true, blobs_of(on_end), &ev);
   EXPECT_LT(ev["cells_now"].get<int>(), ev["cells_before"].get<int>() / 2);
-  EXPECT_FALSE(ev.contains("volume_lost"));
+  EXPECT_FALSE(ev.contains("suspect"));
   EXPECT_FALSE(lost.unaccounted_when_clear());
 }
 
@@ -87,15 +89,17 @@ TEST(LostItems, TheVolumeRuleSkipsAnAttemptThatBagged) {
   const TableFrame one(b, 0.001, 7);
   LostItems lost({});
   nlohmann::json ev;
-  lost.gone_since_attempt(true, blobs_of(both), &ev);
+  lost.recount(true, blobs_of(both), &ev);
   lost.before_grasp(blobs_of(both), grasp_at(0.56, -0.06));
   lost.after_attempt("bagged");
-  EXPECT_FALSE(lost.gone_since_attempt(true, blobs_of(one), &ev));
+  lost.recount(true, blobs_of(one), &ev);
   EXPECT_FALSE(lost.unaccounted_when_clear());
   lost.before_grasp(blobs_of(one), grasp_at(0.66, 0.06));
   lost.after_attempt("missed");
   const TableFrame empty([](double, double) { return 0.0; }, 0.001, 8);
-  EXPECT_TRUE(lost.gone_since_attempt(true, blobs_of(empty), &ev));  // the footprint rule
+  lost.recount(true, blobs_of(empty), &ev);
+  ASSERT_TRUE(lost.unaccounted_when_clear());  // the footprint rule
+  EXPECT_NE(lost.unaccounted_when_clear()->find("knocked off"), std::string::npos);
 }
 
 }  // namespace
