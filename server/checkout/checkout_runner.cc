@@ -212,6 +212,7 @@ class CheckoutRunner::Run {
     tabu_.clear();
     last_spot_.reset();
     attempts_since_bagged_ = 0;
+    tried_faces_.clear();
     pushes_ = 0;
   }
 
@@ -223,9 +224,23 @@ class CheckoutRunner::Run {
         std::hypot(spot[0] - (*last_spot_)[0], spot[1] - (*last_spot_)[1]) > cfg().same_item_radius_m) {
       grasp_failures_ = 0;
       regrasps_ = 0;
+      tried_faces_.clear();
     }
     last_spot_ = spot;
     ++attempts_since_bagged_;
+  }
+
+  // A grasp near the last attempt's spot, i.e. on the same item as far as its place tells.
+  bool near_last(const checkout_grasp& g) const {
+    return last_spot_ && std::hypot(g.pose.position[0] - (*last_spot_)[0],
+                                    g.pose.position[1] - (*last_spot_)[1]) <= cfg().same_item_radius_m;
+  }
+
+  // A grasp on the item whose label no view read, across a face pair already tried.
+  bool tried_before(const FacePair& f) const {
+    for (const FacePair& t : tried_faces_)
+      if (same_face_pair(t, f, cfg().face_pair_tolerance_m)) return true;
+    return false;
   }
 
   // Nothing graspable on a table that is not empty: push the largest outline's end
@@ -289,17 +304,28 @@ class CheckoutRunner::Run {
     recount(tc, blobs);
     if (tc.pose_known) unbagged_since_seen_ = true;
     std::vector<checkout_grasp> grasps = r_.plugins_.planner.plan(frame, cfg().plan_top_n);
-    // The best grasp not already failed, passing over those across a face pair
-    // tried unread at their spot, on this item or on one placed back earlier.
+    // The best grasp not already failed. When it is on an item no view read
+    // (near the last attempt) across a face pair tried on it, the best grasp on
+    // that item across another pair; else still the best (the place-back turned
+    // the item, so the same grasp may show other faces). The preference never
+    // moves to a lower-ranked grasp elsewhere: that would restart the item's bounds.
+    int chosen = -1, best = -1;
     std::vector<FacePair> faces;
-    std::vector<bool> usable;
-    for (const checkout_grasp& g : grasps) {
-      faces.push_back(face_pair_of(g, frame, blobs));
-      usable.push_back(!is_tabu(g));
+    for (const checkout_grasp& g : grasps) faces.push_back(face_pair_of(g, frame, blobs));
+    for (size_t i = 0; i < grasps.size(); ++i) {
+      if (is_tabu(grasps[i])) continue;
+      if (best < 0) best = static_cast<int>(i);
+      const bool near = near_last(grasps[i]);
+      // An alternative the planner saw colliding is no better than the hidden label:
+      // on work seed 2, 2 of 4 preferred grasps were not collision-free and collided.
+      const bool clear = grasps[i].collision_free != 0 || grasps[best].collision_free == 0;
+      if (tried_faces_.empty() || (near && clear && !tried_before(faces[i])) ||
+          (!near && best == static_cast<int>(i))) {
+        chosen = static_cast<int>(i);
+        break;
+      }
     }
-    const int chosen = choose_grasp(grasps, faces, usable, unread_);
-    const auto first_usable = std::find(usable.begin(), usable.end(), true);
-    const int best = first_usable == usable.end() ? -1 : static_cast<int>(first_usable - usable.begin());
+    if (chosen < 0) chosen = best;
     if (!tc.pose_known) {
       nothing_planned_ = grasps.empty() ? nothing_planned_ + 1 : 0;
       if (nothing_planned_ >= std::max(1, cfg().max_empty_plans)) {
@@ -323,10 +349,13 @@ class CheckoutRunner::Run {
     if (chosen >= 0) {
       planned["grasp"] = grasp_json(grasps[chosen]);
       planned["face_pair"] = to_json(faces[chosen]);
-      if (chosen != best)
-        planned["prefer"] = {{"why", "a face pair not yet tried unread at its spot"},
+      if (chosen != best) {
+        json tried = json::array();
+        for (const FacePair& t : tried_faces_) tried.push_back(to_json(t));
+        planned["prefer"] = {{"why", "a face pair not yet tried on this unread item"},
                              {"passed_over", chosen - best},
-                             {"tried", unread_.near(spot_of(grasps[best]))}};
+                             {"tried", tried}};
+      }
     }
     planned["timing"] = json::parse(r_.plugins_.planner.last_report(), nullptr, false);
     j().event(id_, "grasp.planned", planned);
@@ -515,7 +544,7 @@ class CheckoutRunner::Run {
     }
     if (decided.action != ScanAction::kCharge) {
       // The pads hid the label: the next grasp of this item takes other faces.
-      unread_.add(*last_spot_, current_face_);
+      tried_faces_.push_back(current_face_);
       ++regrasps_;
       ++result_.regrasps;
       const checkout_grasp_outcome put = driver().place_back();
@@ -547,7 +576,6 @@ class CheckoutRunner::Run {
       throw;
     }
     j().event(id_, "item.bagged", {{"line_no", line}});
-    unread_.forget_near(*last_spot_);
     unbagged_since_seen_ = false;
     reset_item_counters();
     return std::nullopt;
@@ -607,7 +635,7 @@ class CheckoutRunner::Run {
   LostItems lost_{cfg().fell};  // items out of the hand other than into the bag
   std::string last_trouble_ = "none";
   int nothing_planned_ = 0;  // frames in a row with no grasp at all (pose unknown)
-  UnreadGrasps unread_{cfg().same_item_radius_m, cfg().face_pair_tolerance_m};
+  std::vector<FacePair> tried_faces_;  // face pairs of this item grasped with no read
   FacePair current_face_;              // of the grasp in hand
   int pushes_ = 0;                     // pushes since the last bagged item
   std::optional<checkout_gripper_signals> closed_;  // signals when the grasp closed

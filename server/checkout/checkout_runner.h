@@ -40,9 +40,8 @@ struct RunnerConfig {
   /// Grasp attempts since the last bagged item, on whichever items: the bound of
   /// a table where no item makes progress.
   int max_attempts_without_progress = 16;
-  /// After no view read an item, a grasp at its spot prefers a face pair not yet
-  /// tried there, for the rest of the checkout (grasp_faces.h): pairs whose widths
-  /// differ by at most this are the same.
+  /// After no view read an item, its next grasp prefers a face pair not yet tried
+  /// on it (grasp_faces.h): pairs whose widths differ by at most this are the same.
   /// The fingers' spread tells the width; robot_sim's boxes differ by >= 10 mm.
   double face_pair_tolerance_m = 0.008;
   /// When the planner finds no grasp on a table that is not empty, a driver that

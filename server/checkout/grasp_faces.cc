@@ -64,47 +64,4 @@ nlohmann::json to_json(const FacePair& f) {
                                                  : "unknown"}};
 }
 
-void UnreadGrasps::add(const std::array<double, 2>& spot, const FacePair& pair) {
-  tried_.push_back({spot, pair});
-}
-
-bool UnreadGrasps::is_near(const std::array<double, 2>& a, const std::array<double, 2>& b) const {
-  return std::hypot(a[0] - b[0], a[1] - b[1]) <= radius_;
-}
-
-bool UnreadGrasps::tried(const std::array<double, 2>& spot, const FacePair& pair) const {
-  for (const Tried& t : tried_)
-    if (is_near(t.spot, spot) && same_face_pair(t.pair, pair, tolerance_)) return true;
-  return false;
-}
-
-void UnreadGrasps::forget_near(const std::array<double, 2>& spot) {
-  std::erase_if(tried_, [&](const Tried& t) { return is_near(t.spot, spot); });
-}
-
-nlohmann::json UnreadGrasps::near(const std::array<double, 2>& spot) const {
-  nlohmann::json out = nlohmann::json::array();
-  for (const Tried& t : tried_)
-    if (is_near(t.spot, spot)) out.push_back(to_json(t.pair));
-  return out;
-}
-
-std::array<double, 2> spot_of(const checkout_grasp& g) {
-  return {g.pose.position[0], g.pose.position[1]};
-}
-
-int choose_grasp(const std::vector<checkout_grasp>& grasps, const std::vector<FacePair>& faces,
-                 const std::vector<bool>& usable, const UnreadGrasps& unread) {
-  int best = -1;
-  for (size_t i = 0; i < grasps.size(); ++i) {
-    if (!usable[i]) continue;
-    if (best < 0) best = static_cast<int>(i);
-    // An alternative the planner saw colliding is no better than the hidden label:
-    // on work seed 2, 2 of 4 preferred grasps were not collision-free and collided.
-    const bool clear = grasps[i].collision_free != 0 || grasps[best].collision_free == 0;
-    if (clear && !unread.tried(spot_of(grasps[i]), faces[i])) return static_cast<int>(i);
-  }
-  return best;
-}
-
 }  // namespace checkout::runner

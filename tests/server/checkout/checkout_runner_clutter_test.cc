@@ -1,6 +1,6 @@
 // The runner's clutter edges (issue 11) end to end against the scripted fake
-// robot: a label the pads hide again and again (also when another item comes
-// between), and a table where nothing is graspable until the items are pushed apart.
+// robot: a label the pads hide again and again, and a table where nothing is
+// graspable until the items are pushed apart.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -65,27 +65,6 @@ TEST(CheckoutRunnerClutter, WhenEveryPairWasTriedTheBestGraspIsTakenAgainWithinT
   ASSERT_EQ(planned.size(), 3u);
   EXPECT_DOUBLE_EQ(planned[1]["grasp"]["spread"].get<double>(), 0.04);
   EXPECT_DOUBLE_EQ(planned[2]["grasp"]["spread"].get<double>(), 0.05);
-}
-
-TEST(CheckoutRunnerClutter, AnUnreadItemComingBackAfterAnotherIsGraspedAcrossAnotherPair) {
-  // The soap's best grasp hides its label; placed back, it goes behind the second
-  // item, which is bagged. Coming back, the soap offers the same best grasp: the
-  // runner remembers its spot and pair, and takes the other pair at once.
-  json soap = {{"gtin", kSoap}, {"hidden_by_spread", {0.05}}, {"next_after_place_back", true}};
-  json other = {{"gtin", "04006381333931"}, {"spot", 2}};
-  Rig rig({{"signals", true}, {"items", json::array({soap, other})}});
-  const auto r = rig.run();
-  EXPECT_EQ(r.state, "completed") << r.reason;
-  EXPECT_EQ(r.items, 2);
-  EXPECT_EQ(r.regrasps, 1);
-  EXPECT_THAT(rig.failure_kinds(), ElementsAre("barcode_not_found"));
-  const auto planned = rig.events_of("grasp.planned");
-  ASSERT_EQ(planned.size(), 3u);
-  EXPECT_DOUBLE_EQ(planned[0]["grasp"]["spread"].get<double>(), 0.05);
-  EXPECT_FALSE(planned[1].contains("prefer"));  // the other item: nothing tried there
-  EXPECT_DOUBLE_EQ(planned[2]["grasp"]["spread"].get<double>(), 0.04);
-  ASSERT_TRUE(planned[2].contains("prefer"));
-  EXPECT_EQ(planned[2]["prefer"]["tried"].at(0)["width_m"], 0.05);
 }
 
 TEST(CheckoutRunnerClutter, PushWhenNothingIsGraspable) {

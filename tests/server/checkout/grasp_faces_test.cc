@@ -70,42 +70,5 @@ TEST(GraspFaces, SamePairByWidthAndAxis) {
   EXPECT_EQ(to_json(c)["axis"], "across");
 }
 
-TEST(UnreadGrasps, RemembersAPairAtItsSpotUntilAnItemThereIsBagged) {
-  UnreadGrasps unread(0.06, 0.008);
-  EXPECT_TRUE(unread.empty());
-  unread.add({0.5, 0.0}, {0.05, FaceAxis::kAlong});
-  EXPECT_TRUE(unread.tried({0.53, 0.02}, {0.052, FaceAxis::kAlong}));
-  EXPECT_FALSE(unread.tried({0.53, 0.02}, {0.05, FaceAxis::kAcross}));  // another pair
-  EXPECT_FALSE(unread.tried({0.6, 0.0}, {0.05, FaceAxis::kAlong}));     // another item
-  EXPECT_EQ(unread.near({0.5, 0.05}).size(), 1u);
-  unread.forget_near({0.7, 0.0});
-  EXPECT_TRUE(unread.tried({0.5, 0.0}, {0.05, FaceAxis::kAlong}));
-  unread.forget_near({0.52, 0.0});
-  EXPECT_TRUE(unread.empty());
-}
-
-TEST(ChooseGrasp, PassesOverAPairTriedUnreadAtItsSpotButNotOntoACollidingGrasp) {
-  auto g = [](double x, int free) {
-    checkout_grasp c{};
-    c.pose.position[0] = x;
-    c.collision_free = free;
-    return c;
-  };
-  const FacePair along{0.05, FaceAxis::kAlong}, across{0.03, FaceAxis::kAcross};
-  UnreadGrasps unread(0.06, 0.008);
-  const std::vector<checkout_grasp> grasps{g(0.5, 1), g(0.5, 0), g(0.7, 1), g(0.5, 1)};
-  const std::vector<FacePair> faces{along, across, along, across};
-  const std::vector<bool> all(4, true);
-  EXPECT_EQ(choose_grasp(grasps, faces, all, unread), 0);
-  unread.add({0.5, 0.0}, along);
-  // Not the colliding grasp across the other pair: the free one on another item.
-  EXPECT_EQ(choose_grasp(grasps, faces, all, unread), 2);
-  EXPECT_EQ(choose_grasp(grasps, faces, {true, true, false, true}, unread), 3);
-  // Only tried pairs left: the best usable grasp.
-  unread.add({0.5, 0.0}, across);
-  EXPECT_EQ(choose_grasp(grasps, faces, {false, true, false, true}, unread), 1);
-  EXPECT_EQ(choose_grasp(grasps, faces, std::vector<bool>(4, false), unread), -1);
-}
-
 }  // namespace
 }  // namespace checkout::runner
