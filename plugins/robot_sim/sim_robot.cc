@@ -131,6 +131,7 @@ SimConfig SimConfig::parse(const std::string& text) {
     c.items_path = j.value("items", c.items_path);
     c.hide_truth = j.value("hide_truth", c.hide_truth);
     c.contact_scale = j.value("contact_scale", c.contact_scale);
+    c.present_tilt_deg = j.value("present_tilt_deg", c.present_tilt_deg);
     for (const auto& [key, v] : {std::pair{"head_camera", &c.head_camera}, std::pair{"head_look_at", &c.head_look_at}}) {
       if (!j.contains(key)) continue;
       const auto xyz = j.at(key).get<std::vector<double>>();
@@ -144,6 +145,8 @@ SimConfig SimConfig::parse(const std::string& text) {
     throw std::invalid_argument("robot_sim config: grip_force_n must be in (0, 200]");
   if (!(c.contact_scale > 0 && c.contact_scale <= 10))
     throw std::invalid_argument("robot_sim config: contact_scale must be in (0, 10]");
+  if (!(c.present_tilt_deg >= 0 && c.present_tilt_deg <= 60))
+    throw std::invalid_argument("robot_sim config: present_tilt_deg must be in [0, 60]");
   return c;
 }
 
@@ -197,6 +200,9 @@ void SimRobot::reset_scene(const SceneSpec& spec) {
     throw sdk::Fault(*fault_);
   }
   last_truth_ = {};
+  gone_log_.clear();
+  gone_.assign(static_cast<size_t>(world_->num_items()), 0);
+  for (int i = 0; i < world_->num_items(); ++i) gone_[static_cast<size_t>(i)] = world_->parked(i);
   begin_signals(false);  // what the sensors read with the hand at home
 }
 
@@ -545,8 +551,12 @@ Outcome SimRobot::present(double wrist_angle, bool flipped, ColorImage* image) {
   begin_signals(true);
   Outcome out{GraspResult::kHeld, held_ >= 0 ? "holding " + world_->item(held_).name : ""};
   // The grasp point (not the item's true centre) goes to the camera's focus.
+  // The camera looks along +x; tipped about -y, the fingertips point away from it.
   const Eigen::Matrix3d base =
-      flipped ? frame(-Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()) : kDown;
+      flipped ? frame(-Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY())
+              : Eigen::AngleAxisd(-config_.present_tilt_deg * M_PI / 180, Eigen::Vector3d::UnitY())
+                        .toRotationMatrix() *
+                    kDown;
   const Eigen::Matrix3d rot =
       base * Eigen::AngleAxisd(wrist_angle, Eigen::Vector3d::UnitX()).toRotationMatrix();
   Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
@@ -731,6 +741,7 @@ void SimRobot::drop_in_bag() {
     const Eigen::Vector3d p = world_->item_pose(i).translation();
     if (std::abs(p.x() - b.x()) < 0.17 && std::abs(p.y() - b.y()) < 0.14 && p.z() < b.z() + 0.28) {
       world_->park_item(i);
+      gone_[static_cast<size_t>(i)] = 1;
       ++bagged_;
       bagged_names_.push_back(world_->item(i).name);
     }
@@ -747,6 +758,19 @@ void SimRobot::drop_in_bag() {
     }
   }
   sample_signals();
+}
+
+void SimRobot::note_gone(const std::string& op, int held_before) noexcept {
+  try {
+    for (int i = 0; i < world_->num_items() && static_cast<size_t>(i) < gone_.size(); ++i) {
+      if (gone_[static_cast<size_t>(i)] || !world_->parked(i)) continue;
+      gone_[static_cast<size_t>(i)] = 1;
+      gone_log_.push_back({op, world_->item(i).name, i == held_before});
+    }
+  } catch (...) {
+    // Truth for experiments only: a log entry lost is better than a driver that
+    // dies unwinding a fault.
+  }
 }
 
 bool SimRobot::table_empty() const {
@@ -779,6 +803,8 @@ std::string SimRobot::status_json() const {
   j["lost"] = lost_;
   j["bagged_items"] = bagged_names_;
   j["lost_items"] = lost_names_;
+  j["gone"] = nlohmann::json::array();
+  for (const Gone& g : gone_log_) j["gone"].push_back({{"op", g.op}, {"item", g.item}, {"held", g.held}});
   j["truth"] = {{"lift", truth_.to_json()}};
   return j.dump();
 }

@@ -1,6 +1,7 @@
 #ifndef CHECKOUT_ROBOT_SIM_SIM_ROBOT_H_
 #define CHECKOUT_ROBOT_SIM_SIM_ROBOT_H_
 
+#include <bit>
 #include <memory>
 #include <optional>
 #include <random>
@@ -77,12 +78,19 @@ struct SimConfig {
   double contact_scale = 1.0;  ///< times the calibrated torsional/rolling friction (sensitivity runs)
   /// Head depth camera position and aim (the paper-method study moves it).
   Eigen::Vector3d head_camera = layout::kHeadCamera, head_look_at = layout::kHeadLookAt;
+  /// The first sweep's presentation (not flipped) tips the fingertips this far
+  /// away from the colour camera, about the horizontal axis across its view: 0 =
+  /// fingers straight down, the camera level with the item (it sees the four side
+  /// faces, two of them under the pads); tipped, it also looks past the palm onto
+  /// the face the palm covers from above, the side faces at that slant.
+  double present_tilt_deg = 0.0;
   /// The plugin hides every piece of simulator truth: outcomes are
   /// CHECKOUT_GRASP_UNJUDGED with no item names, status_json has no item lists,
   /// table_empty is unsupported. The physics is the same either way.
   bool hide_truth = false;
   /// Parses {"grip_force_n", "depth_noise", "color_noise", "color_crop", "noise_seed", "items",
-  /// "hide_truth", "contact_scale", "head_camera": [x, y, z], "head_look_at": [x, y, z]}.
+  /// "hide_truth", "contact_scale", "present_tilt_deg", "head_camera": [x, y, z],
+  /// "head_look_at": [x, y, z]}.
   /// @throws std::invalid_argument naming the bad field.
   static SimConfig parse(const std::string& json);
 };
@@ -129,12 +137,19 @@ class SimRobot {
   World& world() { return *world_; }
   const Catalogue& catalogue() const { return *catalogue_; }
   int held_item() const { return held_; }
+  /// The item held, or else the one the last grasp closed on (before lift decides), or -1.
+  int item_at_hand() const { return held_ >= 0 ? held_ : grasped_mask_ ? std::countr_zero(grasped_mask_) : -1; }
   const std::optional<std::string>& fault() const { return fault_; }
   double sim_time() const { return sim_time_ + (world_ ? world_->time() : 0); }
   const DepthCamera& depth_camera() const { return depth_; }
   const ColorCamera& color_camera() const { return color_; }
   /// Grip force for the next grasps (the Coulomb test sweeps it).
   void set_grip_force(double newtons);
+  /// Truth for experiments: items that left the table (parked off it, not bagged)
+  /// since the last call are logged against `op`, as held (the item in the hand
+  /// or grasped when `op` began, `held_before`: item_at_hand) or not (a neighbour knocked off or carried
+  /// along). Called by the plugin after every motion operation, also one that threw.
+  void note_gone(const std::string& op, int held_before) noexcept;
 
  private:
   void move_hand(const Eigen::Isometry3d& target, double speed, double max_force_n, bool* blocked);
@@ -187,6 +202,12 @@ class SimRobot {
   double sim_time_ = 0;
   int bagged_ = 0, lost_ = 0;
   std::vector<std::string> bagged_names_, lost_names_;
+  struct Gone {
+    std::string op, item;
+    bool held;
+  };
+  std::vector<Gone> gone_log_;  ///< what left the table, in order (note_gone)
+  std::vector<char> gone_;      ///< per item: parked already accounted for (table, bag)
   std::optional<std::string> fault_;
   std::string block_reason_;
   LiftVerdict truth_;  ///< the judge's verdict on the last lift (experiments only)

@@ -34,6 +34,8 @@ struct Trial {
   /// Single-item scenes: per item its name, success and failure class.
   std::vector<std::tuple<std::string, bool, std::string>> item_rows;
   std::map<std::string, std::pair<double, int>> stages;  ///< planner, reader: wall ms, calls
+  /// Items that left the table (truth), as "op (held)" or "op (not held)".
+  std::vector<std::string> gone;
 };
 
 Trial run_trial(const CheckoutExperiment& e, int trial, ledger::Ledger& ledger,
@@ -127,6 +129,9 @@ Trial run_trial(const CheckoutExperiment& e, int trial, ledger::Ledger& ledger,
                                 std::to_string(after["on_table"].size()) + " item(s) left");
   }
   out.fully_right = out.ok == out.n_items && scanned.empty();
+  for (const auto& g : after.value("gone", nlohmann::json::array()))
+    out.gone.push_back(g.value("op", "?") + (g.value("held", false) ? " (the item grasped)"
+                                                                     : " (another item)"));
   if (rr.state == "completed" && out.ok < out.n_items) out.end = "completed, items missing";
   out.folder = e.png_dir.empty() ? "" : (std::filesystem::path(e.png_dir) / id).string();
   out.record = {
@@ -147,6 +152,7 @@ Trial run_trial(const CheckoutExperiment& e, int trial, ledger::Ledger& ledger,
        std::round((after.value("sim_time_s", 0.0) - before.value("sim_time_s", 0.0)) * 1e3) / 1e3},
       {"believed_table_clear", rr.state == "completed"},
       {"true_left_on_table", after["on_table"]},
+      {"true_gone", after.value("gone", nlohmann::json::array())},
       {"physics_use", after.value("physics_use", nlohmann::json())}};
   return out;
 }
@@ -164,6 +170,8 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
       false_clear = 0;
   std::vector<std::string> disagreement_list;
   FailureIndex why;
+  // Items off the table (truth), per operation: count and the first trials.
+  std::map<std::string, std::pair<int, std::vector<std::string>>> gone;
   const auto wall0 = std::chrono::steady_clock::now();
   // Per stage, wall ms and calls: the driver's own operations (its status_json's
   // op_wall_ms), the planner and the reader from the runner's events.
@@ -228,6 +236,10 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
     disagreement_list.insert(disagreement_list.end(), t.disagreements.begin(),
                              t.disagreements.end());
     why.add(trial_name, t.kinds, t.end, t.fully_right, t.folder);
+    for (const std::string& g : t.gone) {
+      auto& [count, where] = gone[g];
+      if (++count <= 4 && (where.empty() || where.back() != trial_name)) where.push_back(trial_name);
+    }
     for (const auto& [stage, v] : t.stages) {
       stages[stage].first += v.first;
       stages[stage].second += v.second;
@@ -251,6 +263,14 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
       believed_ok, good_items, disagreements, false_clear);
   for (const std::string& d : disagreement_list) std::printf("  disagree: %s\n", d.c_str());
   why.print(stdout);
+  if (!gone.empty()) {
+    std::printf("items that left the table, not into the bag (simulator truth), by operation:\n");
+    for (const auto& [op, v] : gone) {
+      std::string where;
+      for (const std::string& w : v.second) where += (where.empty() ? "" : ", ") + w;
+      std::printf("  %-36s %3d: %s\n", op.c_str(), v.first, where.c_str());
+    }
+  }
   if (!e.png_dir.empty()) {
     try {
       why.write_links(e.png_dir);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "scene.h"
 #include "sim_robot.h"
@@ -100,6 +101,28 @@ TEST_F(PhysicsTest, HeldItemSurvivesPresentAndGoesToBag) {
   robot_->drop_in_bag();
   EXPECT_TRUE(robot_->table_empty());
   EXPECT_NE(robot_->status_json().find("\"bagged\":1"), std::string::npos) << robot_->status_json();
+}
+
+// The experiments' truth of what left the table: once, against the operation it
+// left in, as the held item or another; a bagged item is not gone.
+TEST_F(PhysicsTest, AnItemOffTheTableIsLoggedOnceAgainstItsOperation) {
+  const Eigen::Vector3d at(0.6, 0.0, 0.02);
+  place({"small_box", "kilo_box"}, {at, Eigen::Vector3d(0.6, 0.3, 0.03)});
+  ASSERT_EQ(grasp_and_lift(top_down(at, 0.03, 0.02)), GraspResult::kHeld) << last_;
+  const int held = robot_->held_item();
+  World& w = robot_->world();
+  const int other = 1 - held;
+  w.set_item_pose(other, make_pose({1.3, 0.3, 0.03}, Eigen::Quaterniond::Identity()));
+  settle(w, 0.5);
+  robot_->note_gone("present", held);
+  robot_->note_gone("place_back", held);
+  robot_->drop_in_bag();
+  robot_->note_gone("drop_in_bag", held);
+  const auto gone = nlohmann::json::parse(robot_->status_json())["gone"];
+  ASSERT_EQ(gone.size(), 1u) << gone;
+  EXPECT_EQ(gone[0]["op"], "present");
+  EXPECT_EQ(gone[0]["item"], w.item(other).name);
+  EXPECT_FALSE(gone[0]["held"].get<bool>());
 }
 
 TEST_F(PhysicsTest, PlaceBackLandsOnAnotherFace) {
