@@ -804,7 +804,8 @@ std::string SimRobot::status_json() const {
   j["bagged_items"] = bagged_names_;
   j["lost_items"] = lost_names_;
   j["gone"] = nlohmann::json::array();
-  for (const Gone& g : gone_log_) j["gone"].push_back({{"op", g.op}, {"item", g.item}, {"held", g.held}});
+  for (const Gone& g : gone_log_)
+    j["gone"].push_back({{"op", g.op}, {"item", g.item}, {"held", g.held}});
   j["truth"] = {{"lift", truth_.to_json()}};
   return j.dump();
 }

@@ -138,7 +138,9 @@ class SimRobot {
   const Catalogue& catalogue() const { return *catalogue_; }
   int held_item() const { return held_; }
   /// The item held, or else the one the last grasp closed on (before lift decides), or -1.
-  int item_at_hand() const { return held_ >= 0 ? held_ : grasped_mask_ ? std::countr_zero(grasped_mask_) : -1; }
+  int item_at_hand() const {
+    return held_ >= 0 ? held_ : grasped_mask_ ? std::countr_zero(grasped_mask_) : -1;
+  }
   const std::optional<std::string>& fault() const { return fault_; }
   double sim_time() const { return sim_time_ + (world_ ? world_->time() : 0); }
   const DepthCamera& depth_camera() const { return depth_; }
@@ -147,8 +149,8 @@ class SimRobot {
   void set_grip_force(double newtons);
   /// Truth for experiments: items that left the table (parked off it, not bagged)
   /// since the last call are logged against `op`, as held (the item in the hand
-  /// or grasped when `op` began, `held_before`: item_at_hand) or not (a neighbour knocked off or carried
-  /// along). Called by the plugin after every motion operation, also one that threw.
+  /// or grasped when `op` began, `held_before`: item_at_hand) or not (a neighbour knocked off or
+  /// carried along). Called by the plugin after every motion operation, also one that threw.
   void note_gone(const std::string& op, int held_before) noexcept;
 
  private:

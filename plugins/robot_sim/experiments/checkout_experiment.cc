@@ -130,8 +130,8 @@ Trial run_trial(const CheckoutExperiment& e, int trial, ledger::Ledger& ledger,
   }
   out.fully_right = out.ok == out.n_items && scanned.empty();
   for (const auto& g : after.value("gone", nlohmann::json::array()))
-    out.gone.push_back(g.value("op", "?") + (g.value("held", false) ? " (the item grasped)"
-                                                                     : " (another item)"));
+    out.gone.push_back(g.value("op", "?") +
+                       (g.value("held", false) ? " (the item grasped)" : " (another item)"));
   if (rr.state == "completed" && out.ok < out.n_items) out.end = "completed, items missing";
   out.folder = e.png_dir.empty() ? "" : (std::filesystem::path(e.png_dir) / id).string();
   out.record = {
@@ -238,7 +238,8 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
     why.add(trial_name, t.kinds, t.end, t.fully_right, t.folder);
     for (const std::string& g : t.gone) {
       auto& [count, where] = gone[g];
-      if (++count <= 4 && (where.empty() || where.back() != trial_name)) where.push_back(trial_name);
+      if (++count <= 4 && (where.empty() || where.back() != trial_name))
+        where.push_back(trial_name);
     }
     for (const auto& [stage, v] : t.stages) {
       stages[stage].first += v.first;
