@@ -131,7 +131,6 @@ SimConfig SimConfig::parse(const std::string& text) {
     c.items_path = j.value("items", c.items_path);
     c.hide_truth = j.value("hide_truth", c.hide_truth);
     c.contact_scale = j.value("contact_scale", c.contact_scale);
-    c.present_tilt_deg = j.value("present_tilt_deg", c.present_tilt_deg);
     for (const auto& [key, v] : {std::pair{"head_camera", &c.head_camera}, std::pair{"head_look_at", &c.head_look_at}}) {
       if (!j.contains(key)) continue;
       const auto xyz = j.at(key).get<std::vector<double>>();
@@ -145,8 +144,6 @@ SimConfig SimConfig::parse(const std::string& text) {
     throw std::invalid_argument("robot_sim config: grip_force_n must be in (0, 200]");
   if (!(c.contact_scale > 0 && c.contact_scale <= 10))
     throw std::invalid_argument("robot_sim config: contact_scale must be in (0, 10]");
-  if (!(c.present_tilt_deg >= 0 && c.present_tilt_deg <= 60))
-    throw std::invalid_argument("robot_sim config: present_tilt_deg must be in [0, 60]");
   return c;
 }
 
@@ -551,12 +548,8 @@ Outcome SimRobot::present(double wrist_angle, bool flipped, ColorImage* image) {
   begin_signals(true);
   Outcome out{GraspResult::kHeld, held_ >= 0 ? "holding " + world_->item(held_).name : ""};
   // The grasp point (not the item's true centre) goes to the camera's focus.
-  // The camera looks along +x; tipped about -y, the fingertips point away from it.
   const Eigen::Matrix3d base =
-      flipped ? frame(-Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY())
-              : Eigen::AngleAxisd(-config_.present_tilt_deg * M_PI / 180, Eigen::Vector3d::UnitY())
-                        .toRotationMatrix() *
-                    kDown;
+      flipped ? frame(-Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()) : kDown;
   const Eigen::Matrix3d rot =
       base * Eigen::AngleAxisd(wrist_angle, Eigen::Vector3d::UnitX()).toRotationMatrix();
   Eigen::Isometry3d target = Eigen::Isometry3d::Identity();

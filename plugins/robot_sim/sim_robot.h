@@ -78,19 +78,12 @@ struct SimConfig {
   double contact_scale = 1.0;  ///< times the calibrated torsional/rolling friction (sensitivity runs)
   /// Head depth camera position and aim (the paper-method study moves it).
   Eigen::Vector3d head_camera = layout::kHeadCamera, head_look_at = layout::kHeadLookAt;
-  /// The first sweep's presentation (not flipped) tips the fingertips this far
-  /// away from the colour camera, about the horizontal axis across its view: 0 =
-  /// fingers straight down, the camera level with the item (it sees the four side
-  /// faces, two of them under the pads); tipped, it also looks past the palm onto
-  /// the face the palm covers from above, the side faces at that slant.
-  double present_tilt_deg = 0.0;
   /// The plugin hides every piece of simulator truth: outcomes are
   /// CHECKOUT_GRASP_UNJUDGED with no item names, status_json has no item lists,
   /// table_empty is unsupported. The physics is the same either way.
   bool hide_truth = false;
   /// Parses {"grip_force_n", "depth_noise", "color_noise", "color_crop", "noise_seed", "items",
-  /// "hide_truth", "contact_scale", "present_tilt_deg", "head_camera": [x, y, z],
-  /// "head_look_at": [x, y, z]}.
+  /// "hide_truth", "contact_scale", "head_camera": [x, y, z], "head_look_at": [x, y, z]}.
   /// @throws std::invalid_argument naming the bad field.
   static SimConfig parse(const std::string& json);
 };
@@ -148,9 +141,9 @@ class SimRobot {
   /// Grip force for the next grasps (the Coulomb test sweeps it).
   void set_grip_force(double newtons);
   /// Truth for experiments: items that left the table (parked off it, not bagged)
-  /// since the last call are logged against `op`, as held (the item in the hand
-  /// or grasped when `op` began, `held_before`: item_at_hand) or not (a neighbour knocked off or
-  /// carried along). Called by the plugin after every motion operation, also one that threw.
+  /// since the last call are logged against `op`, as held (`held_before`, the
+  /// item_at_hand when `op` began) or not (a neighbour knocked off or carried
+  /// along). Called by the plugin after every motion operation, also one that threw.
   void note_gone(const std::string& op, int held_before) noexcept;
 
  private:
