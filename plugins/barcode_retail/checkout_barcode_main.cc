@@ -26,13 +26,16 @@ const char* kUsage =
     "usage: checkout-barcode --input FILE|DIR [--json out.json] [--mode fast|sweep] [--threads T]\n"
     "                        [--rotate DEG | --random-rotate SEED] [--crops DIR] [--worker PATH]\n"
     "                        [--scale F] [--blur SIGMA] [--noise SIGMA] [--all-sets] [--quiet]\n"
+    "                        [--config JSON]\n"
     "  DIR: every .png/.jpg in DIR and its sub-folders (sets); sets named qrcode* are skipped\n"
     "  unless --all-sets. <image>.txt beside an image is its expected text.\n"
     "  --scale, --blur (Gaussian, px), --noise (Gaussian, grey levels; fixed seed) perturb each\n"
-    "  image before the rotation, to check robustness beyond the photos as they are.\n";
+    "  image before the rotation, to check robustness beyond the photos as they are.\n"
+    "  --config: the plugin's config JSON (README \"Config\"); its mode and threads are\n"
+    "  those of --mode and --threads (defaults fast, 2), its worker_path --worker's if given.\n";
 
 struct Options {
-  std::string input, json, crops, worker;
+  std::string input, json, crops, worker, config;
   Mode mode = Mode::kFast;
   int threads = 2;
   double rotate = 0, scale = 1, blur = 0, noise = 0;
@@ -54,10 +57,16 @@ Options parse_args(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     try {
-      if (a == "--input") o.input = value(i);
-      else if (a == "--json") o.json = value(i);
-      else if (a == "--crops") o.crops = value(i);
-      else if (a == "--worker") o.worker = value(i);
+      if (a == "--input")
+        o.input = value(i);
+      else if (a == "--json")
+        o.json = value(i);
+      else if (a == "--crops")
+        o.crops = value(i);
+      else if (a == "--worker")
+        o.worker = value(i);
+      else if (a == "--config")
+        o.config = value(i);
       else if (a == "--mode") {
         const std::string m = value(i);
         if (m != "fast" && m != "sweep") fail("--mode must be fast or sweep, got '" + m + "'");
@@ -65,8 +74,10 @@ Options parse_args(int argc, char** argv) {
       } else if (a == "--threads") {
         o.threads = std::stoi(value(i));
         if (o.threads < 1 || o.threads > 16) fail("--threads must be 1..16");
-      } else if (a == "--rotate") o.rotate = std::stod(value(i));
-      else if (a == "--random-rotate") o.random_rotate = true, o.seed = static_cast<unsigned>(std::stoul(value(i)));
+      } else if (a == "--rotate")
+        o.rotate = std::stod(value(i));
+      else if (a == "--random-rotate")
+        o.random_rotate = true, o.seed = static_cast<unsigned>(std::stoul(value(i)));
       else if (a == "--scale") {
         o.scale = std::stod(value(i));
         if (!(o.scale > 0.05 && o.scale <= 8)) fail("--scale must be in (0.05, 8]");
@@ -76,10 +87,14 @@ Options parse_args(int argc, char** argv) {
       } else if (a == "--noise") {
         o.noise = std::stod(value(i));
         if (!(o.noise >= 0 && o.noise <= 100)) fail("--noise must be 0..100 grey levels");
-      } else if (a == "--all-sets") o.all_sets = true;
-      else if (a == "--quiet") o.quiet = true;
-      else if (a == "--help" || a == "-h") std::fputs(kUsage, stdout), std::exit(0);
-      else fail("unknown argument '" + a + "'\n" + kUsage);
+      } else if (a == "--all-sets")
+        o.all_sets = true;
+      else if (a == "--quiet")
+        o.quiet = true;
+      else if (a == "--help" || a == "-h")
+        std::fputs(kUsage, stdout), std::exit(0);
+      else
+        fail("unknown argument '" + a + "'\n" + kUsage);
     } catch (const std::logic_error&) {
       fail("bad number after " + a);
     }
@@ -118,10 +133,14 @@ std::string read_text(const fs::path& p) {
 
 const char* verdict_name(int v) {
   switch (v) {
-    case CHECKOUT_READ_ACCEPTED: return "accepted";
-    case CHECKOUT_READ_UNCONFIRMED: return "unconfirmed";
-    case CHECKOUT_READ_CONFLICT: return "conflict";
-    case CHECKOUT_READ_BAD_CHECK: return "bad-check";
+    case CHECKOUT_READ_ACCEPTED:
+      return "accepted";
+    case CHECKOUT_READ_UNCONFIRMED:
+      return "unconfirmed";
+    case CHECKOUT_READ_CONFLICT:
+      return "conflict";
+    case CHECKOUT_READ_BAD_CHECK:
+      return "bad-check";
   }
   return "?";
 }
@@ -132,12 +151,12 @@ int main(int argc, char** argv) {
   const Options opt = parse_args(argc, argv);
   const std::vector<fs::path> images = list_images(opt);
   const bool single = images.size() == 1 && !fs::is_directory(opt.input);
-  ReaderConfig cfg;
-  cfg.mode = opt.mode;
-  cfg.threads = opt.threads;
-  cfg.worker_path = opt.worker;
   std::unique_ptr<Reader> reader;
   try {
+    ReaderConfig cfg = parse_config(opt.config);
+    cfg.mode = opt.mode;
+    cfg.threads = opt.threads;
+    if (!opt.worker.empty()) cfg.worker_path = opt.worker;
     reader = std::make_unique<Reader>(cfg);
   } catch (const std::exception& e) {
     fail(e.what());
@@ -156,12 +175,14 @@ int main(int argc, char** argv) {
     cv::Mat gray = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
     Tally& tally = tallies[set.empty() ? "(input)" : set];
     if (gray.empty()) {
-      std::fprintf(stderr, "checkout-barcode: cannot read image '%s' (not an image or empty)\n", path.c_str());
+      std::fprintf(stderr, "checkout-barcode: cannot read image '%s' (not an image or empty)\n",
+                   path.c_str());
       ++errors, ++tally.errors;
       continue;
     }
     if (opt.scale != 1)
-      cv::resize(gray, gray, cv::Size(), opt.scale, opt.scale, opt.scale < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
+      cv::resize(gray, gray, cv::Size(), opt.scale, opt.scale,
+                 opt.scale < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
     if (opt.blur > 0) cv::GaussianBlur(gray, gray, {0, 0}, opt.blur);
     if (opt.noise > 0) {
       cv::Mat n(gray.size(), CV_16S), wide;
@@ -191,21 +212,28 @@ int main(int argc, char** argv) {
       if (j.verdict == CHECKOUT_READ_CONFLICT) ++tally.conflicts;
       nlohmann::json corners = nlohmann::json::array();
       for (const Point& p : s.corners) corners.push_back({p.u, p.v});
-      syms.push_back({{"text", j.read.text}, {"symbology", j.read.symbology}, {"gtin14", j.read.gtin14},
-                      {"verdict", verdict_name(j.verdict)}, {"confirmations", j.confirmations},
-                      {"sources", s.sources}, {"corners", corners}});
+      syms.push_back({{"text", j.read.text},
+                      {"symbology", j.read.symbology},
+                      {"gtin14", j.read.gtin14},
+                      {"verdict", verdict_name(j.verdict)},
+                      {"confirmations", j.confirmations},
+                      {"sources", s.sources},
+                      {"corners", corners}});
       if (!opt.crops.empty() && j.verdict == CHECKOUT_READ_ACCEPTED) {
         cv::Matx23d unused;
         const cv::Mat crop = aligned_crop(gray, s.region, 0.3, 32, 0, unused);
-        const std::string name = (set.empty() ? "" : set + "_") + path.stem().string() + "_" + std::to_string(k++) + ".png";
+        const std::string name = (set.empty() ? "" : set + "_") + path.stem().string() + "_" +
+                                 std::to_string(k++) + ".png";
         cv::imwrite((fs::path(opt.crops) / name).string(), crop);
       }
     }
     tally.crashes_contained += r.crashes.crashes;
     tally.timeouts += r.crashes.timeouts;
     tally.total_ms += r.total_ms;
-    nlohmann::json entry = {{"image", path.string()}, {"set", set}, {"angle_deg", angle}, {"ms", r.total_ms},
-                            {"symbols", syms}, {"report", nlohmann::json::parse(r.report_json)}};
+    nlohmann::json entry = {
+        {"image", path.string()}, {"set", set},
+        {"angle_deg", angle},     {"ms", r.total_ms},
+        {"symbols", syms},        {"report", nlohmann::json::parse(r.report_json)}};
     fs::path expected_path = path;
     expected_path.replace_extension(".txt");
     std::string status;
@@ -222,11 +250,12 @@ int main(int argc, char** argv) {
     }
     report.push_back(entry);
     if (!opt.quiet || (status != "correct" && !status.empty())) {
-      std::printf("%-22s %-24s %6.1f deg %7.1f ms %-13s", set.c_str(), path.filename().c_str(), angle, r.total_ms,
-                  status.c_str());
+      std::printf("%-22s %-24s %6.1f deg %7.1f ms %-13s", set.c_str(), path.filename().c_str(),
+                  angle, r.total_ms, status.c_str());
       for (const Symbol& s : r.symbols)
-        std::printf(" [%s %s %s x%d]", verdict_name(s.judged.verdict), s.judged.read.symbology.c_str(),
-                    s.judged.read.text.c_str(), s.judged.confirmations);
+        std::printf(" [%s %s %s x%d]", verdict_name(s.judged.verdict),
+                    s.judged.read.symbology.c_str(), s.judged.read.text.c_str(),
+                    s.judged.confirmations);
       if (r.crashes.crashes) std::printf(" {crashes contained: %d}", r.crashes.crashes);
       std::printf("\n");
     }
@@ -235,15 +264,26 @@ int main(int argc, char** argv) {
   if (!opt.json.empty()) {
     nlohmann::json sets = nlohmann::json::object();
     for (const auto& [name, t] : tallies)
-      sets[name] = {{"images", t.images}, {"correct", t.correct}, {"wrong", t.wrong}, {"addon_missing", t.addon_missing},
-                    {"missed", t.missed}, {"conflicts", t.conflicts}, {"crashes_contained", t.crashes_contained},
-                    {"timeouts", t.timeouts}, {"errors", t.errors}, {"ms_per_image", t.images ? t.total_ms / t.images : 0}};
-    std::ofstream(opt.json) << nlohmann::json{{"mode", opt.mode == Mode::kFast ? "fast" : "sweep"},
-                                              {"threads", opt.threads}, {"rotate_deg", opt.rotate},
-                                              {"scale", opt.scale}, {"blur", opt.blur}, {"noise", opt.noise},
-                                              {"random_rotate_seed", opt.random_rotate ? nlohmann::json(opt.seed) : nlohmann::json()},
-                                              {"sets", sets}, {"images", report}}
-                                   .dump(1);
+      sets[name] = {{"images", t.images},
+                    {"correct", t.correct},
+                    {"wrong", t.wrong},
+                    {"addon_missing", t.addon_missing},
+                    {"missed", t.missed},
+                    {"conflicts", t.conflicts},
+                    {"crashes_contained", t.crashes_contained},
+                    {"timeouts", t.timeouts},
+                    {"errors", t.errors},
+                    {"ms_per_image", t.images ? t.total_ms / t.images : 0}};
+    std::ofstream(opt.json) << nlohmann::json{
+        {"mode", opt.mode == Mode::kFast ? "fast" : "sweep"},
+        {"threads", opt.threads},
+        {"rotate_deg", opt.rotate},
+        {"scale", opt.scale},
+        {"blur", opt.blur},
+        {"noise", opt.noise},
+        {"random_rotate_seed", opt.random_rotate ? nlohmann::json(opt.seed) : nlohmann::json()},
+        {"sets", sets},
+        {"images", report}}.dump(1);
   }
   return errors ? 1 : 0;
 }

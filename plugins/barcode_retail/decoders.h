@@ -21,13 +21,13 @@ struct GrayView {
 RawReads decode_zxing(const GrayView& image, bool aligned);
 
 /// Decodes the retail symbologies in `image` with zbar 0.23 (EAN/UPC with
-/// add-ons, DataBar, DataBar Expanded, ITF, Code 128). Scans rows and columns,
-/// or rows only when `aligned`. Thread-compatible.
-/// @pre image.data != nullptr, width, height > 0.
-RawReads decode_zbar(const GrayView& image, bool aligned);
+/// add-ons, DataBar, DataBar Expanded, ITF, Code 128). Scans every `density`-th
+/// row and column, or rows only when `aligned`. Thread-compatible.
+/// @pre image.data != nullptr, width, height > 0, density >= 1.
+RawReads decode_zbar(const GrayView& image, bool aligned, int density = 1);
 
-/// Dispatches to decode_zxing or decode_zbar.
-RawReads decode_with(Decoder decoder, const GrayView& image, bool aligned);
+/// Dispatches to decode_zxing or decode_zbar (`zbar_density`: zbar's `density`).
+RawReads decode_with(Decoder decoder, const GrayView& image, bool aligned, int zbar_density = 1);
 
 }  // namespace checkout::barcode_retail
 

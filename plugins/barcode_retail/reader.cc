@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -13,12 +14,15 @@
 #include "gtin.h"
 #include "localise.h"
 #include "partial.h"
+#include "worker_protocol.h"
 
 namespace checkout::barcode_retail {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 
 // Decoders need a few parallel scan lines; thinner inputs are scan-line strips.
 constexpr int kMinRows = 32;
@@ -34,14 +38,27 @@ struct View {
   cv::Mat image;
   cv::Matx23d to_image;  // view pixels -> original pixels
   std::string name;
-  bool aligned = false;  // turned so the bars stand upright
-  int candidate = -1;    // localiser region it was cut from, or -1
+  bool aligned = false;           // turned so the bars stand upright
+  int candidate = -1;             // localiser region it was cut from, or -1
   Filter filter = Filter::kNone;  // enhancement filter applied after sampling
-  bool fine = false;     // sampled finer than usual (enhancement round)
+  bool fine = false;              // sampled finer than usual (enhancement round)
   // zbar decodes only this part of `image` (nullopt: all of it; an empty
   // rectangle: none of it). See whole_view().
   std::optional<cv::Rect> zbar_part;
 };
+
+// How many rows apart zbar's scan lines are in `v`. An upright view sampled n
+// times finer than the photo across the scan has n rows per photo row, all
+// interpolations between the same two photo rows: with kPhoto zbar scans one of
+// them (README "zbar's scan lines"). A view not turned upright is also scanned
+// along its columns, whose spacing this would change: every row.
+int zbar_line_step(const View& v, ZbarRows rows) {
+  if (rows == ZbarRows::kEvery || !v.aligned) return 1;
+  const double photo_per_row = std::hypot(v.to_image(0, 1), v.to_image(1, 1));
+  const int n = static_cast<int>(std::floor(1.0 / std::max(photo_per_row, 1e-6) + 1e-6));
+  // Leave zbar at least kMinRows scan lines.
+  return std::clamp(n, 1, std::clamp(v.image.rows / kMinRows, 1, static_cast<int>(kMaxDensity)));
+}
 
 // `m` followed by the axis scaling `f` of a full view (which has no rotation):
 // rotated pixels -> stretched full view -> original.
@@ -111,14 +128,17 @@ void deblur_region(const cv::Mat& gray, const Candidate& c, cv::Mat& out) {
 View padded_view(const View& full) {
   const int pad = std::max(16, std::max(full.image.cols, full.image.rows) / 10);
   View v;
-  cv::copyMakeBorder(full.image, v.image, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(cv::mean(full.image.row(0))[0]));
+  cv::copyMakeBorder(full.image, v.image, pad, pad, pad, pad, cv::BORDER_CONSTANT,
+                     cv::Scalar(cv::mean(full.image.row(0))[0]));
   const cv::Matx23d& f = full.to_image;
-  v.to_image = cv::Matx23d(f(0, 0), 0, f(0, 2) - f(0, 0) * pad, 0, f(1, 1), f(1, 2) - f(1, 1) * pad);
+  v.to_image =
+      cv::Matx23d(f(0, 0), 0, f(0, 2) - f(0, 0) * pad, 0, f(1, 1), f(1, 2) - f(1, 1) * pad);
   v.name = "padded";
   return v;
 }
 
-View crop_view(const cv::Mat& gray, const cv::RotatedRect& box, double margin, double target_len, std::string name) {
+View crop_view(const cv::Mat& gray, const cv::RotatedRect& box, double margin, double target_len,
+               std::string name) {
   View v;
   v.image = aligned_crop(gray, box, margin, kMinRows, target_len, v.to_image);
   v.name = std::move(name);
@@ -138,9 +158,11 @@ cv::RotatedRect box_along(const std::vector<Point>& pts, double t) {
   }
   const double len = std::max(a1 - a0, 16.0);
   const double across = std::max(b1 - b0, 0.3 * len);
-  return cv::RotatedRect(cv::Point2f(static_cast<float>(cu + 0.5 * (a0 + a1) * ct - 0.5 * (b0 + b1) * st),
-                                     static_cast<float>(cv_ + 0.5 * (a0 + a1) * st + 0.5 * (b0 + b1) * ct)),
-                         cv::Size2f(static_cast<float>(len), static_cast<float>(across)), static_cast<float>(t * 180 / CV_PI));
+  return cv::RotatedRect(
+      cv::Point2f(static_cast<float>(cu + 0.5 * (a0 + a1) * ct - 0.5 * (b0 + b1) * st),
+                  static_cast<float>(cv_ + 0.5 * (a0 + a1) * st + 0.5 * (b0 + b1) * ct)),
+      cv::Size2f(static_cast<float>(len), static_cast<float>(across)),
+      static_cast<float>(t * 180 / CV_PI));
 }
 
 cv::RotatedRect box_along_scan(const std::vector<Point>& pts, const View& v) {
@@ -150,7 +172,8 @@ cv::RotatedRect box_along_scan(const std::vector<Point>& pts, const View& v) {
 // The box to re-read `o` from. A view that was not turned upright scans its rows
 // whatever the bars' angle, so there the direction comes from the localiser
 // region the read lies in, if any.
-cv::RotatedRect box_of_read(const Observation& o, const View& v, const std::vector<Candidate>& found) {
+cv::RotatedRect box_of_read(const Observation& o, const View& v,
+                            const std::vector<Candidate>& found) {
   const std::vector<Point> pts(o.corners.begin(), o.corners.end());
   if (!v.aligned) {
     cv::Point2f centre(0, 0);
@@ -167,7 +190,8 @@ cv::RotatedRect box_of_read(const Observation& o, const View& v, const std::vect
 
 // Normalises one job's reads; zbar reports an add-on as its own symbol, so it
 // is joined to the EAN/UPC read of the same job.
-void collect(const RawReads& raws, const View& view, int view_index, std::vector<Observation>& out) {
+void collect(const RawReads& raws, const View& view, int view_index,
+             std::vector<Observation>& out) {
   std::string addon;
   for (const RawRead& r : raws)
     if (is_addon_read(r)) addon = r.text;
@@ -185,8 +209,15 @@ void collect(const RawReads& raws, const View& view, int view_index, std::vector
   }
 }
 
-void decode_views(WorkerPool& pool, const std::vector<View>& views, size_t first, std::vector<Observation>& obs,
-                  CrashCounts& counts) {
+// zbar's scan lines in megapixels (lines x their length) per stage of read().
+struct ZbarWork {
+  double decode = 0, fallback = 0, confirm = 0, enhance = 0;
+  double* now = &decode;  // the stage running
+};
+
+void decode_views(WorkerPool& pool, const std::vector<View>& views, size_t first,
+                  std::vector<Observation>& obs, CrashCounts& counts, ZbarWork& work,
+                  ZbarRows rows) {
   std::vector<DecodeJob> jobs;
   std::vector<size_t> job_view;
   std::vector<cv::Rect> job_part;  // the part of the view decoded
@@ -197,7 +228,17 @@ void decode_views(WorkerPool& pool, const std::vector<View>& views, size_t first
       if (d == Decoder::kZbar && v.zbar_part) part = *v.zbar_part;
       if (part.empty()) continue;
       const cv::Mat m = v.image(part);
-      jobs.push_back({GrayView{m.data, m.cols, m.rows, static_cast<int>(m.step)}, d, v.aligned, {}, DecodeOutcome::kOk});
+      const int density = d == Decoder::kZbar ? zbar_line_step(v, rows) : 1;
+      jobs.push_back({GrayView{m.data, m.cols, m.rows, static_cast<int>(m.step)},
+                      d,
+                      v.aligned,
+                      {},
+                      DecodeOutcome::kOk,
+                      density});
+      if (d == Decoder::kZbar)
+        *work.now += (static_cast<double>(m.rows / density) * m.cols +
+                      (v.aligned ? 0.0 : static_cast<double>(m.cols / density) * m.rows)) /
+                     1e6;
       job_view.push_back(i);
       job_part.push_back(part);
     }
@@ -213,15 +254,17 @@ void decode_views(WorkerPool& pool, const std::vector<View>& views, size_t first
   }
   // Neither library reads DataBar Limited: our own decoder, on the same views.
   for (size_t i = first; i < views.size(); ++i)
-    collect(read_databar_limited(views[i].image, views[i].aligned), views[i], static_cast<int>(i), obs);
+    collect(read_databar_limited(views[i].image, views[i].aligned), views[i], static_cast<int>(i),
+            obs);
 }
 
 // Flags the reads from `first` on whose bars continue past their decoded
 // extent. The scan direction: the view's rows when it was turned upright, else
 // the localiser region the read lies in, else ZXing's own outline (it runs
 // along the scan), else whichever of the view's axes the outline is longer on.
-void mark_partial(const cv::Mat& gray, const std::vector<View>& views, const std::vector<Candidate>& found,
-                  std::vector<Observation>& obs, size_t first) {
+void mark_partial(const cv::Mat& gray, const std::vector<View>& views,
+                  const std::vector<Candidate>& found, std::vector<Observation>& obs,
+                  size_t first) {
   for (size_t i = first; i < obs.size(); ++i) {
     Observation& o = obs[i];
     // Only the short symbologies: they are what a part of a longer symbol
@@ -245,7 +288,8 @@ void mark_partial(const cv::Mat& gray, const std::vector<View>& views, const std
       for (const Candidate& cand : found) {
         cv::Point2f q[4];
         cand.box.points(q);
-        if (cv::pointPolygonTest(std::vector<cv::Point2f>(q, q + 4), cv::Point2f(c.u, c.v), false) >= 0) {
+        if (cv::pointPolygonTest(std::vector<cv::Point2f>(q, q + 4), cv::Point2f(c.u, c.v),
+                                 false) >= 0) {
           theta = cand.box.angle * CV_PI / 180.0;
           in_region = true;
           break;
@@ -282,7 +326,8 @@ void mark_partial(const cv::Mat& gray, const std::vector<View>& views, const std
 std::array<Point, 4> corners_of(const cv::RotatedRect& r) {
   cv::Point2f p[4];
   r.points(p);  // bottom-left, top-left, top-right, bottom-right
-  return {Point{p[1].x, p[1].y}, Point{p[2].x, p[2].y}, Point{p[3].x, p[3].y}, Point{p[0].x, p[0].y}};
+  return {Point{p[1].x, p[1].y}, Point{p[2].x, p[2].y}, Point{p[3].x, p[3].y},
+          Point{p[0].x, p[0].y}};
 }
 
 }  // namespace
@@ -299,7 +344,8 @@ ReaderConfig parse_config(const std::string& text) {
   for (const auto& [key, value] : j.items()) {
     if (key == "mode") {
       if (!value.is_string() || (value != "fast" && value != "sweep"))
-        throw std::invalid_argument("barcode_retail config: \"mode\" must be \"fast\" or \"sweep\"");
+        throw std::invalid_argument(
+            "barcode_retail config: \"mode\" must be \"fast\" or \"sweep\"");
       c.mode = value == "fast" ? Mode::kFast : Mode::kSweep;
     } else if (key == "threads") {
       if (!value.is_number_integer() || value.get<int>() < 1 || value.get<int>() > 16)
@@ -307,28 +353,41 @@ ReaderConfig parse_config(const std::string& text) {
       c.threads = value.get<int>();
     } else if (key == "timeout_ms") {
       if (!value.is_number_integer() || value.get<int>() < 100)
-        throw std::invalid_argument("barcode_retail config: \"timeout_ms\" must be an integer >= 100");
+        throw std::invalid_argument(
+            "barcode_retail config: \"timeout_ms\" must be an integer >= 100");
       c.timeout_ms = value.get<int>();
     } else if (key == "worker_path") {
-      if (!value.is_string()) throw std::invalid_argument("barcode_retail config: \"worker_path\" must be a string");
+      if (!value.is_string())
+        throw std::invalid_argument("barcode_retail config: \"worker_path\" must be a string");
       c.worker_path = value.get<std::string>();
     } else if (key == "catalogue") {
-      if (!value.is_array()) throw std::invalid_argument("barcode_retail config: \"catalogue\" must be an array of GTINs");
+      if (!value.is_array())
+        throw std::invalid_argument(
+            "barcode_retail config: \"catalogue\" must be an array of GTINs");
       for (const auto& g : value) {
         const auto g14 = g.is_string() ? to_gtin14(g.get<std::string>()) : std::nullopt;
-        if (!g14) throw std::invalid_argument("barcode_retail config: catalogue entry " + g.dump() + " is not a valid GTIN");
+        if (!g14)
+          throw std::invalid_argument("barcode_retail config: catalogue entry " + g.dump() +
+                                      " is not a valid GTIN");
         c.catalogue.insert(*g14);
       }
     } else if (key == "itf_lengths") {
       if (!value.is_array())
-        throw std::invalid_argument("barcode_retail config: \"itf_lengths\" must be an array of even digit counts");
+        throw std::invalid_argument(
+            "barcode_retail config: \"itf_lengths\" must be an array of even digit counts");
       c.itf_lengths.clear();
       for (const auto& n : value) {
-        if (!n.is_number_integer() || n.get<int>() < 2 || n.get<int>() > 30 || n.get<int>() % 2 != 0)
+        if (!n.is_number_integer() || n.get<int>() < 2 || n.get<int>() > 30 ||
+            n.get<int>() % 2 != 0)
           throw std::invalid_argument("barcode_retail config: itf_lengths entry " + n.dump() +
                                       " is not an even digit count 2..30");
         c.itf_lengths.insert(static_cast<size_t>(n.get<int>()));
       }
+    } else if (key == "zbar_rows") {
+      if (!value.is_string() || (value != "photo" && value != "every"))
+        throw std::invalid_argument(
+            "barcode_retail config: \"zbar_rows\" must be \"photo\" or \"every\"");
+      c.zbar_rows = value == "photo" ? ZbarRows::kPhoto : ZbarRows::kEvery;
     } else {
       throw std::invalid_argument("barcode_retail config: unknown key \"" + key + "\"");
     }
@@ -340,26 +399,31 @@ Reader::Reader(ReaderConfig config)
     : config_([&] {
         if (config.worker_path.empty()) config.worker_path = default_worker_path();
         if (config.worker_path.empty())
-          throw std::runtime_error("barcode_retail: checkout-barcode-worker not found beside the plugin; set \"worker_path\"");
+          throw std::runtime_error(
+              "barcode_retail: checkout-barcode-worker not found beside the plugin; set "
+              "\"worker_path\"");
         return config;
       }()),
       pool_(config_.worker_path, config_.threads, config_.timeout_ms) {}
 
 ReadResult Reader::read(const cv::Mat& gray) {
-  if (gray.empty() || gray.type() != CV_8UC1) throw std::invalid_argument("barcode_retail: image must be non-empty 8-bit grey");
+  if (gray.empty() || gray.type() != CV_8UC1)
+    throw std::invalid_argument("barcode_retail: image must be non-empty 8-bit grey");
   const auto t0 = Clock::now();
   ReadResult result;
   std::vector<View> views;
   std::vector<Observation> obs;
   double localise_ms = 0, decode_ms = 0, fallback_ms = 0, confirm_ms = 0, enhance_ms = 0;
   int candidates = 0, enhance_skipped = 0;
+  ZbarWork zbar;
   std::vector<Candidate> found;
   // Reads are checked for being partial before each judgement.
   size_t marked = 0;
   auto judge_now = [&] {
     mark_partial(gray, views, found, obs, marked);
     marked = obs.size();
-    return judge(obs, config_.catalogue, config_.mode == Mode::kFast ? OneDecoder::kAny : OneDecoder::kZxingOnly,
+    return judge(obs, config_.catalogue,
+                 config_.mode == Mode::kFast ? OneDecoder::kAny : OneDecoder::kZxingOnly,
                  config_.itf_lengths);
   };
 
@@ -373,7 +437,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
       views.push_back(std::move(v));
     }
     const auto t1 = Clock::now();
-    decode_views(pool_, views, 0, obs, result.crashes);
+    decode_views(pool_, views, 0, obs, result.crashes, zbar, config_.zbar_rows);
     decode_ms = ms_since(t1);
     found = localise_barcodes(gray);  // only for the scan directions of the partial-symbol test
   } else {
@@ -410,7 +474,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
     }
     localise_ms = ms_since(t1);
     const auto t2 = Clock::now();
-    decode_views(pool_, views, 0, obs, result.crashes);
+    decode_views(pool_, views, 0, obs, result.crashes, zbar, config_.zbar_rows);
     decode_ms = ms_since(t2);
 
     // Nothing valid from the crops of a large frame: fall back to the whole frame.
@@ -418,8 +482,9 @@ ReadResult Reader::read(const cv::Mat& gray) {
     for (const Observation& o : obs) any_valid = any_valid || o.read.check_ok;
     if (!any_valid && views.front().name != "full") {
       const auto tf = Clock::now();
+      zbar.now = &zbar.fallback;
       views.push_back(whole_view(gray));
-      decode_views(pool_, views, views.size() - 1, obs, result.crashes);
+      decode_views(pool_, views, views.size() - 1, obs, result.crashes, zbar, config_.zbar_rows);
       fallback_ms = ms_since(tf);
     }
 
@@ -475,9 +540,11 @@ ReadResult Reader::read(const cv::Mat& gray) {
         // A lone read is also re-read through the other filters: an
         // independent look at the same pixels.
         if (reread_filtered)
-          for (Filter f : {Filter::kNone, Filter::kUnsharp, Filter::kLocalContrast, Filter::kDeblur})
+          for (Filter f :
+               {Filter::kNone, Filter::kUnsharp, Filter::kLocalContrast, Filter::kDeblur})
             if (f != src.filter) {
-              const View other = crop_view(source(f), box_of_read(o, src, found), 0.35, 900, "reread" + std::to_string(views.size()));
+              const View other = crop_view(source(f), box_of_read(o, src, found), 0.35, 900,
+                                           "reread" + std::to_string(views.size()));
               views.push_back(filtered(other, f));
             }
         if (earlier) continue;
@@ -488,17 +555,21 @@ ReadResult Reader::read(const cv::Mat& gray) {
           views.push_back(padded_view(src));
         }
         // Wider margins when the add-on (right of the main symbol) must be inside.
-        View re = crop_view(source(src.filter), box_of_read(o, src, found), addon_reads ? 0.6 : 0.35, src.fine ? 900 : 400,
-                            "recrop" + std::to_string(views.size()));
+        View re =
+            crop_view(source(src.filter), box_of_read(o, src, found), addon_reads ? 0.6 : 0.35,
+                      src.fine ? 900 : 400, "recrop" + std::to_string(views.size()));
         views.push_back(filtered(re, src.filter));
         // A read from a region crop is also retried on that region cut wider and
         // sampled finer: other pixels, same symbol.
         if (unconfirmed && src.candidate >= 0 && from_view == 0)
-          views.push_back(crop_view(gray, found[src.candidate].box, 0.4, 900, "wide" + std::to_string(src.candidate)));
+          views.push_back(crop_view(gray, found[src.candidate].box, 0.4, 900,
+                                    "wide" + std::to_string(src.candidate)));
       }
-      if (views.size() > before) decode_views(pool_, views, before, obs, result.crashes);
+      if (views.size() > before)
+        decode_views(pool_, views, before, obs, result.crashes, zbar, config_.zbar_rows);
     };
     const auto t3 = Clock::now();
+    zbar.now = &zbar.confirm;
     confirm_round(0);
     confirm_ms = ms_since(t3);
 
@@ -509,6 +580,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
     bool accepted = false;
     for (const Judged& j : judge_now()) accepted = accepted || j.verdict == CHECKOUT_READ_ACCEPTED;
     if (!accepted) {
+      zbar.now = &zbar.enhance;
       const size_t first_enhanced = views.size();
       // A small symbol can be merged with text or edges around it into one
       // large region: look again inside each region, and take the strongest
@@ -552,7 +624,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
         }
       }
       if (views.size() > first_enhanced)
-        decode_views(pool_, views, first_enhanced, obs, result.crashes);
+        decode_views(pool_, views, first_enhanced, obs, result.crashes, zbar, config_.zbar_rows);
       confirm_round(first_enhanced);
     }
     enhance_ms = ms_since(t4);
@@ -563,7 +635,8 @@ ReadResult Reader::read(const cv::Mat& gray) {
     std::vector<Point> pts;
     for (int i : j.observations) {
       pts.insert(pts.end(), obs[i].corners.begin(), obs[i].corners.end());
-      s.sources.push_back(std::string(decoder_name(obs[i].decoder)) + "@" + views[obs[i].view].name);
+      s.sources.push_back(std::string(decoder_name(obs[i].decoder)) + "@" +
+                          views[obs[i].view].name);
     }
     // Width along the scan direction of a view that had the bars upright.
     int along = obs[j.observations.front()].view;
@@ -577,9 +650,9 @@ ReadResult Reader::read(const cv::Mat& gray) {
     s.judged = std::move(j);
     result.symbols.push_back(std::move(s));
   }
-  std::stable_sort(result.symbols.begin(), result.symbols.end(), [](const Symbol& a, const Symbol& b) {
-    return a.judged.verdict < b.judged.verdict;
-  });
+  std::stable_sort(
+      result.symbols.begin(), result.symbols.end(),
+      [](const Symbol& a, const Symbol& b) { return a.judged.verdict < b.judged.verdict; });
 
   lifetime_.crashes += result.crashes.crashes;
   lifetime_.timeouts += result.crashes.timeouts;
@@ -592,6 +665,11 @@ ReadResult Reader::read(const cv::Mat& gray) {
       {"decodes", 2 * views.size()},
       {"candidates", candidates},
       {"enhance_regions_skipped", enhance_skipped},
+      {"zbar_mpx",
+       {{"decode", zbar.decode},
+        {"fallback", zbar.fallback},
+        {"confirm", zbar.confirm},
+        {"enhance", zbar.enhance}}},
       {"timing_ms",
        {{"localise", localise_ms},
         {"decode", decode_ms},

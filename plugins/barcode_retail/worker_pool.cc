@@ -22,7 +22,8 @@ namespace checkout::barcode_retail {
 WorkerProcess::WorkerProcess(const std::string& path) {
   int fds[2];
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0)
-    throw std::runtime_error(std::string("barcode worker: socketpair failed: ") + std::strerror(errno));
+    throw std::runtime_error(std::string("barcode worker: socketpair failed: ") +
+                             std::strerror(errno));
   // fd 3 in the child is the worker's end; dup2 clears CLOEXEC on the copy.
   int child_end = fds[1];
   if (child_end == 3) {
@@ -71,10 +72,11 @@ std::string WorkerProcess::reap(bool kill_first) {
   return "ended";
 }
 
-DecodeOutcome WorkerProcess::decode(Decoder decoder, bool aligned, const GrayView& image, int timeout_ms, RawReads& out,
+DecodeOutcome WorkerProcess::decode(Decoder decoder, bool aligned, int zbar_density,
+                                    const GrayView& image, int timeout_ms, RawReads& out,
                                     std::string& detail) {
   out.clear();
-  if (send_request(fd_, decoder, aligned, image)) {
+  if (send_request(fd_, decoder, aligned, image, zbar_density)) {
     if (auto reply = receive_reply(fd_, timeout_ms)) {
       out = std::move(*reply);
       return DecodeOutcome::kOk;
@@ -87,7 +89,8 @@ DecodeOutcome WorkerProcess::decode(Decoder decoder, bool aligned, const GrayVie
   if (!alive) {
     ::close(fd_), fd_ = -1;
     pid_ = -1;
-    detail = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")"
+    detail = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + " (" +
+                                       strsignal(WTERMSIG(status)) + ")"
                                  : "exit " + std::to_string(WEXITSTATUS(status));
     return DecodeOutcome::kCrashed;
   }
@@ -96,7 +99,8 @@ DecodeOutcome WorkerProcess::decode(Decoder decoder, bool aligned, const GrayVie
   if (::waitpid(pid_, &status, WNOHANG) == pid_) {
     ::close(fd_), fd_ = -1;
     pid_ = -1;
-    detail = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")"
+    detail = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + " (" +
+                                       strsignal(WTERMSIG(status)) + ")"
                                  : "exit " + std::to_string(WEXITSTATUS(status));
     return DecodeOutcome::kCrashed;
   }
@@ -119,7 +123,8 @@ void WorkerPool::run(std::vector<DecodeJob>& jobs, CrashCounts& counts) {
     for (size_t i = next++; i < jobs.size(); i = next++) {
       DecodeJob& job = jobs[i];
       std::string detail;
-      job.outcome = workers_[w]->decode(job.decoder, job.aligned, job.image, timeout_ms_, job.reads, detail);
+      job.outcome = workers_[w]->decode(job.decoder, job.aligned, job.zbar_density, job.image,
+                                        timeout_ms_, job.reads, detail);
       if (job.outcome == DecodeOutcome::kOk) continue;
       std::lock_guard lock(mu);
       (job.outcome == DecodeOutcome::kCrashed ? counts.crashes : counts.timeouts)++;
@@ -150,12 +155,15 @@ void WorkerPool::run(std::vector<DecodeJob>& jobs, CrashCounts& counts) {
     }
   bool any = false;
   for (auto& w : workers_) any = any || w;
-  if (!any) throw std::runtime_error("barcode worker: no worker process could be started from '" + path_ + "'");
+  if (!any)
+    throw std::runtime_error("barcode worker: no worker process could be started from '" + path_ +
+                             "'");
 }
 
 std::string default_worker_path() {
   Dl_info info{};
-  if (::dladdr(reinterpret_cast<void*>(&default_worker_path), &info) == 0 || !info.dli_fname) return "";
+  if (::dladdr(reinterpret_cast<void*>(&default_worker_path), &info) == 0 || !info.dli_fname)
+    return "";
   std::error_code ec;
   std::filesystem::path self = std::filesystem::canonical("/proc/self/exe", ec);
   std::filesystem::path here = std::filesystem::canonical(info.dli_fname, ec);
@@ -163,7 +171,8 @@ std::string default_worker_path() {
   const std::filesystem::path dir = here.parent_path();
   for (const auto& cand : {dir / "checkout-barcode-worker", dir / "../bin/checkout-barcode-worker",
                            dir / "../libexec/checkout-barcode-worker"}) {
-    if (::access(cand.c_str(), X_OK) == 0) return std::filesystem::weakly_canonical(cand, ec).string();
+    if (::access(cand.c_str(), X_OK) == 0)
+      return std::filesystem::weakly_canonical(cand, ec).string();
   }
   return "";
 }

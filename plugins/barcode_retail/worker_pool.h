@@ -21,9 +21,9 @@ enum class DecodeOutcome { kOk, kCrashed, kTimedOut };
 
 /// Counters of contained worker failures, over the pool's life and per call.
 struct CrashCounts {
-  int crashes = 0;       ///< worker died (signal or exit) during a request
-  int timeouts = 0;      ///< worker exceeded the time limit and was killed
-  int restarts = 0;      ///< workers started to replace dead ones
+  int crashes = 0;                   ///< worker died (signal or exit) during a request
+  int timeouts = 0;                  ///< worker exceeded the time limit and was killed
+  int restarts = 0;                  ///< workers started to replace dead ones
   std::vector<std::string> details;  ///< e.g. "zxing: signal 6 (Aborted)"
 };
 
@@ -40,8 +40,8 @@ class WorkerProcess {
   /// Sends `image` to `decoder` and waits up to `timeout_ms` for the reply.
   /// On kCrashed / kTimedOut the process is gone (reaped) and `detail` says why;
   /// the object must then be replaced.
-  DecodeOutcome decode(Decoder decoder, bool aligned, const GrayView& image, int timeout_ms, RawReads& out,
-                       std::string& detail);
+  DecodeOutcome decode(Decoder decoder, bool aligned, int zbar_density, const GrayView& image,
+                       int timeout_ms, RawReads& out, std::string& detail);
 
  private:
   std::string reap(bool kill_first);
@@ -53,9 +53,10 @@ class WorkerProcess {
 struct DecodeJob {
   GrayView image;
   Decoder decoder = Decoder::kZxing;
-  bool aligned = false;                  ///< bars already upright in `image`
-  RawReads reads;                        ///< filled by run()
+  bool aligned = false;  ///< bars already upright in `image`
+  RawReads reads;        ///< filled by run()
   DecodeOutcome outcome = DecodeOutcome::kOk;
+  int zbar_density = 1;  ///< zbar scans every n-th line
 };
 
 /// A fixed set of worker processes, one per thread, restarted when they die.

@@ -78,9 +78,13 @@ bool recv_string(int fd, std::string& s, int timeout_ms) {
 
 }  // namespace
 
-bool send_request(int fd, Decoder decoder, bool aligned, const GrayView& image) {
-  uint32_t header[5] = {kRequestMagic, static_cast<uint32_t>(decoder), aligned ? 1u : 0u,
-                        static_cast<uint32_t>(image.width), static_cast<uint32_t>(image.height)};
+bool send_request(int fd, Decoder decoder, bool aligned, const GrayView& image, int zbar_density) {
+  uint32_t header[6] = {kRequestMagic,
+                        static_cast<uint32_t>(decoder),
+                        aligned ? 1u : 0u,
+                        static_cast<uint32_t>(zbar_density),
+                        static_cast<uint32_t>(image.width),
+                        static_cast<uint32_t>(image.height)};
   std::vector<iovec> iov;
   iov.reserve(static_cast<size_t>(image.height) + 1);
   iov.push_back({header, sizeof header});
@@ -96,16 +100,18 @@ bool send_request(int fd, Decoder decoder, bool aligned, const GrayView& image) 
 }
 
 std::optional<ReceivedRequest> receive_request(int fd) {
-  uint32_t h[5];  // magic, decoder, aligned, width, height
+  uint32_t h[6];  // magic, decoder, aligned, zbar density, width, height
   if (!recv_all(fd, h, sizeof h, -1) || h[0] != kRequestMagic || h[1] > 1 || h[2] > 1 ||
-      h[3] == 0 || h[4] == 0 || static_cast<uint64_t>(h[3]) * h[4] > kMaxPixels)
+      h[3] == 0 || h[3] > kMaxDensity || h[4] == 0 || h[5] == 0 ||
+      static_cast<uint64_t>(h[4]) * h[5] > kMaxPixels)
     return std::nullopt;
   ReceivedRequest req;
   req.decoder = static_cast<Decoder>(h[1]);
   req.aligned = h[2] != 0;
-  req.width = static_cast<int>(h[3]);
-  req.height = static_cast<int>(h[4]);
-  req.pixels.resize(static_cast<size_t>(h[3]) * h[4]);
+  req.zbar_density = static_cast<int>(h[3]);
+  req.width = static_cast<int>(h[4]);
+  req.height = static_cast<int>(h[5]);
+  req.pixels.resize(static_cast<size_t>(h[4]) * h[5]);
   if (!recv_all(fd, req.pixels.data(), req.pixels.size(), -1)) return std::nullopt;
   return req;
 }

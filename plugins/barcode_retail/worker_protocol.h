@@ -9,7 +9,8 @@
 namespace checkout::barcode_retail {
 
 /// Framing between the host and checkout-barcode-worker over a stream socket.
-/// Request: magic, decoder, aligned flag, width, height, then width*height grey bytes.
+/// Request: magic, decoder, aligned flag, zbar scan-line density (1..kMaxDensity),
+/// width, height, then width*height grey bytes.
 /// Reply: magic, count, then per read: decoder, gs1, format, text, 8 floats.
 /// All integers are host-endian uint32 (both ends are the same build).
 /// Every function returns false / nullopt when the peer is gone or the frame is
@@ -18,14 +19,19 @@ inline constexpr uint32_t kRequestMagic = 0x42524551;  // "BREQ"
 inline constexpr uint32_t kReplyMagic = 0x42524550;    // "BREP"
 /// Largest image a worker accepts (8 MP covers any camera we drive).
 inline constexpr uint32_t kMaxPixels = 8u << 20;
+/// Largest zbar scan-line density a request may ask for.
+inline constexpr uint32_t kMaxDensity = 16;
 
-/// Sends one decode request.
-bool send_request(int fd, Decoder decoder, bool aligned, const GrayView& image);
+/// Sends one decode request (`zbar_density`: zbar scans every n-th line).
+/// @pre 1 <= zbar_density <= kMaxDensity.
+bool send_request(int fd, Decoder decoder, bool aligned, const GrayView& image,
+                  int zbar_density = 1);
 
 /// A request as received by the worker; owns its pixels.
 struct ReceivedRequest {
   Decoder decoder = Decoder::kZxing;
   bool aligned = false;
+  int zbar_density = 1;
   int width = 0, height = 0;
   std::string pixels;
   GrayView view() const {

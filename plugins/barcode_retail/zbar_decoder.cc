@@ -17,7 +17,7 @@ struct ImageDeleter {
   void operator()(zbar_image_t* i) const { zbar_image_destroy(i); }
 };
 
-std::unique_ptr<zbar_image_scanner_t, ScannerDeleter> make_scanner(bool aligned) {
+std::unique_ptr<zbar_image_scanner_t, ScannerDeleter> make_scanner(bool aligned, int density) {
   std::unique_ptr<zbar_image_scanner_t, ScannerDeleter> s(zbar_image_scanner_create());
   zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_ENABLE, 0);
   for (zbar_symbol_type_t t : {ZBAR_EAN13, ZBAR_EAN8, ZBAR_UPCA, ZBAR_UPCE, ZBAR_EAN2, ZBAR_EAN5,
@@ -28,8 +28,8 @@ std::unique_ptr<zbar_image_scanner_t, ScannerDeleter> make_scanner(bool aligned)
   zbar_image_scanner_set_config(s.get(), ZBAR_CODE128, ZBAR_CFG_BINARY, 1);
   zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_POSITION, 1);
   // X density = vertical scan lines: useless when the bars already stand upright.
-  zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_X_DENSITY, aligned ? 0 : 1);
-  zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_Y_DENSITY, 1);
+  zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_X_DENSITY, aligned ? 0 : density);
+  zbar_image_scanner_set_config(s.get(), ZBAR_NONE, ZBAR_CFG_Y_DENSITY, density);
   return s;
 }
 
@@ -55,11 +55,12 @@ void append_symbol(const zbar_symbol_t* sym, RawReads& out) {
 
 }  // namespace
 
-RawReads decode_zbar(const GrayView& image, bool aligned) {
-  auto scanner = make_scanner(aligned);
+RawReads decode_zbar(const GrayView& image, bool aligned, int density) {
+  auto scanner = make_scanner(aligned, std::max(density, 1));
   std::unique_ptr<zbar_image_t, ImageDeleter> img(zbar_image_create());
   zbar_image_set_format(img.get(), zbar_fourcc('Y', '8', '0', '0'));
-  zbar_image_set_size(img.get(), static_cast<unsigned>(image.width), static_cast<unsigned>(image.height));
+  zbar_image_set_size(img.get(), static_cast<unsigned>(image.width),
+                      static_cast<unsigned>(image.height));
   // zbar wants a packed buffer; copy rows when the view has padding.
   std::string packed;
   const uint8_t* data = image.data;
@@ -70,10 +71,12 @@ RawReads decode_zbar(const GrayView& image, bool aligned) {
                   packed.data() + static_cast<size_t>(y) * image.width);
     data = reinterpret_cast<const uint8_t*>(packed.data());
   }
-  zbar_image_set_data(img.get(), data, static_cast<unsigned long>(image.width) * image.height, nullptr);
+  zbar_image_set_data(img.get(), data, static_cast<unsigned long>(image.width) * image.height,
+                      nullptr);
   RawReads out;
   if (zbar_scan_image(scanner.get(), img.get()) <= 0) return out;
-  for (const zbar_symbol_t* sym = zbar_image_first_symbol(img.get()); sym; sym = zbar_symbol_next(sym)) {
+  for (const zbar_symbol_t* sym = zbar_image_first_symbol(img.get()); sym;
+       sym = zbar_symbol_next(sym)) {
     if (zbar_symbol_get_type(sym) == ZBAR_COMPOSITE) {
       // Main symbol and add-on arrive as components; keep them as separate reads.
       for (const zbar_symbol_t* c = zbar_symbol_first_component(sym); c; c = zbar_symbol_next(c))
@@ -85,8 +88,9 @@ RawReads decode_zbar(const GrayView& image, bool aligned) {
   return out;
 }
 
-RawReads decode_with(Decoder decoder, const GrayView& image, bool aligned) {
-  return decoder == Decoder::kZxing ? decode_zxing(image, aligned) : decode_zbar(image, aligned);
+RawReads decode_with(Decoder decoder, const GrayView& image, bool aligned, int zbar_density) {
+  return decoder == Decoder::kZxing ? decode_zxing(image, aligned)
+                                    : decode_zbar(image, aligned, zbar_density);
 }
 
 }  // namespace checkout::barcode_retail

@@ -3,7 +3,9 @@
 // every fourth image to keep ctest short. The full rotated runs are the CLI's
 // job (see plugins/barcode_retail/README.md). Floors are regression guards set
 // below the measured scores, not the targets.
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -32,7 +34,8 @@ std::vector<Sample> retail_images(int every) {
   std::vector<fs::path> all;
   for (const auto& e : fs::recursive_directory_iterator(kData)) {
     const auto ext = e.path().extension();
-    if ((ext == ".png" || ext == ".jpg") && e.path().parent_path().filename().string().rfind("qrcode", 0) != 0)
+    if ((ext == ".png" || ext == ".jpg") &&
+        e.path().parent_path().filename().string().rfind("qrcode", 0) != 0)
       all.push_back(e.path());
   }
   std::sort(all.begin(), all.end());
@@ -71,7 +74,8 @@ Score run(Reader& reader, const std::vector<Sample>& samples, double angle, unsi
     s.correct += o == Outcome::kCorrect;
     s.wrong += o == Outcome::kWrong;
     s.crashes += r.crashes.crashes;
-    if (o == Outcome::kWrong) ADD_FAILURE() << "wrong read accepted: " << x.image << " at " << a << " deg";
+    if (o == Outcome::kWrong)
+      ADD_FAILURE() << "wrong read accepted: " << x.image << " at " << a << " deg";
   }
   return s;
 }
@@ -79,7 +83,8 @@ Score run(Reader& reader, const std::vector<Sample>& samples, double angle, unsi
 class BarcodeRetailDataset : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(kData / "manifest.tsv")) GTEST_SKIP() << "barcode data missing at " << kData << " (from the repo root)";
+    if (!fs::exists(kData / "manifest.tsv"))
+      GTEST_SKIP() << "barcode data missing at " << kData << " (from the repo root)";
     ReaderConfig cfg;
     cfg.worker_path = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkout-barcode-worker";
     reader_ = std::make_unique<Reader>(cfg);
@@ -93,7 +98,8 @@ TEST_F(BarcodeRetailDataset, AllRetailImagesAtZeroDegrees) {
   const Score s = run(*reader_, samples, 0);
   RecordProperty("correct", s.correct);
   RecordProperty("crashes_contained", s.crashes);
-  std::printf("0 deg: %d/%d correct, %d wrong, %d crashes contained\n", s.correct, s.images, s.wrong, s.crashes);
+  std::printf("0 deg: %d/%d correct, %d wrong, %d crashes contained\n", s.correct, s.images,
+              s.wrong, s.crashes);
   EXPECT_EQ(s.wrong, 0);
   EXPECT_GE(s.correct, 193);  // measured 196 (target 195)
 }
@@ -104,8 +110,8 @@ TEST_F(BarcodeRetailDataset, RotatedSampleKeepsMostReads) {
   for (double angle : {22.5, 45.0, -1.0}) {
     const Score s = angle < 0 ? run(*reader_, samples, 0, 7) : run(*reader_, samples, angle);
     std::printf("%s: %d/%d correct (0 deg: %d), %d wrong, %d crashes contained\n",
-                angle < 0 ? "random (seed 7)" : (std::to_string(angle) + " deg").c_str(), s.correct, s.images,
-                base.correct, s.wrong, s.crashes);
+                angle < 0 ? "random (seed 7)" : (std::to_string(angle) + " deg").c_str(), s.correct,
+                s.images, base.correct, s.wrong, s.crashes);
     EXPECT_EQ(s.wrong, 0);
     EXPECT_GE(s.correct, 0.85 * base.correct);  // measured 0.96-0.97 on all 199 (target 0.95)
   }
@@ -138,6 +144,34 @@ TEST_F(BarcodeRetailDataset, ALabelOnTheFlatBackdropOfALargeFrameReadsWhereItIs)
     EXPECT_GE(p.v, at.y - 2);
     EXPECT_LE(p.v, at.br().y + 2);
   }
+}
+
+// A small label in a large frame: its crop is sampled about 3x finer than the
+// photo, so with "zbar_rows": "photo" zbar scans every third row of it (README
+// "zbar's scan lines"). The same symbols either way, for fewer of zbar's pixels.
+TEST_F(BarcodeRetailDataset, AnUpscaledCropReadsTheSameOnOneZbarLinePerPhotoRow) {
+  const cv::Mat photo = cv::imread((kData / "ean13-1" / "1.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(photo.empty());
+  cv::Mat small, frame(1200, 1600, CV_8U, cv::Scalar(90));
+  cv::resize(photo, small, cv::Size(), 0.33, 0.33, cv::INTER_AREA);
+  small.copyTo(frame(cv::Rect(700, 500, small.cols, small.rows)));
+  ReaderConfig every_cfg;
+  every_cfg.worker_path = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkout-barcode-worker";
+  every_cfg.zbar_rows = ZbarRows::kEvery;
+  Reader every(every_cfg);
+  const ReadResult a = every.read(frame), b = reader_->read(frame);
+  ASSERT_FALSE(a.symbols.empty());
+  ASSERT_EQ(a.symbols.size(), b.symbols.size());
+  for (size_t i = 0; i < a.symbols.size(); ++i) {
+    EXPECT_EQ(a.symbols[i].judged.read.text, b.symbols[i].judged.read.text);
+    EXPECT_EQ(a.symbols[i].judged.verdict, b.symbols[i].judged.verdict);
+  }
+  EXPECT_EQ(a.symbols.front().judged.verdict, CHECKOUT_READ_ACCEPTED);
+  const auto zbar_mpx = [](const ReadResult& r) {
+    const auto j = nlohmann::json::parse(r.report_json)["zbar_mpx"];
+    return j["decode"].get<double>() + j["confirm"].get<double>() + j["enhance"].get<double>();
+  };
+  EXPECT_LT(zbar_mpx(b), 0.6 * zbar_mpx(a)) << b.report_json;
 }
 
 }  // namespace

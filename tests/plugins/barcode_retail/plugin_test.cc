@@ -13,7 +13,8 @@
 namespace {
 
 const checkout_plugin* load() {
-  void* lib = dlopen((std::string(CHECKOUT_PLUGIN_DIR) + "/libbarcode_retail.so").c_str(), RTLD_NOW | RTLD_LOCAL);
+  void* lib = dlopen((std::string(CHECKOUT_PLUGIN_DIR) + "/libbarcode_retail.so").c_str(),
+                     RTLD_NOW | RTLD_LOCAL);
   if (!lib) return nullptr;
   auto entry = reinterpret_cast<checkout_plugin_entry_fn>(dlsym(lib, CHECKOUT_ENTRY_SYMBOL));
   return entry ? entry(CHECKOUT_ABI_MAJOR) : nullptr;
@@ -32,6 +33,8 @@ TEST(BarcodeRetailPlugin, DescriptorAndBadConfig) {
   EXPECT_NE(std::string(err).find("4006381333932"), std::string::npos) << err;
   EXPECT_EQ(p->create("{\"itf_lengths\": [10, 7]}", err, sizeof err), nullptr);
   EXPECT_NE(std::string(err).find("itf_lengths entry 7"), std::string::npos) << err;
+  EXPECT_EQ(p->create("{\"zbar_rows\": 2}", err, sizeof err), nullptr);
+  EXPECT_NE(std::string(err).find("zbar_rows"), std::string::npos) << err;
 }
 
 TEST(BarcodeRetailPlugin, ReadsAnRgbImageThroughTheAbi) {

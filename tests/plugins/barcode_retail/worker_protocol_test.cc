@@ -30,12 +30,13 @@ void round_trip(int width, int height, int stride) {
   SocketPair s;
   std::optional<ReceivedRequest> got;
   std::thread worker([&] { got = receive_request(s.fd[1]); });
-  const bool sent = send_request(s.fd[0], Decoder::kZbar, true, view);
+  const bool sent = send_request(s.fd[0], Decoder::kZbar, true, view, 3);
   worker.join();
   ASSERT_TRUE(sent);
   ASSERT_TRUE(got.has_value());
   EXPECT_EQ(got->decoder, Decoder::kZbar);
   EXPECT_TRUE(got->aligned);
+  EXPECT_EQ(got->zbar_density, 3);
   ASSERT_EQ(got->width, width);
   ASSERT_EQ(got->height, height);
   for (int y = 0; y < height; ++y)
@@ -73,10 +74,16 @@ TEST(WorkerProtocol, ReplyRoundTrip) {
 }
 
 TEST(WorkerProtocol, MalformedRequestIsRefused) {
-  SocketPair s;
-  const uint32_t bad[5] = {kRequestMagic, 7, 0, 10, 10};  // no decoder 7
-  ASSERT_EQ(::send(s.fd[0], bad, sizeof bad, 0), static_cast<ssize_t>(sizeof bad));
-  EXPECT_FALSE(receive_request(s.fd[1]).has_value());
+  // magic, decoder, aligned, zbar density, width, height
+  const uint32_t bad[][6] = {{kRequestMagic, 7, 0, 1, 10, 10},                 // no decoder 7
+                             {kRequestMagic, 1, 0, 0, 10, 10},                 // density 0
+                             {kRequestMagic, 1, 0, kMaxDensity + 1, 10, 10}};  // too sparse
+  for (const auto& b : bad) {
+    SocketPair s;
+    ASSERT_EQ(::send(s.fd[0], b, sizeof b, 0), static_cast<ssize_t>(sizeof b));
+    EXPECT_FALSE(receive_request(s.fd[1]).has_value())
+        << "decoder " << b[1] << ", density " << b[3];
+  }
 }
 
 TEST(WorkerProtocol, SilentWorkerTimesOut) {
