@@ -4,6 +4,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <malloc.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -148,6 +150,12 @@ const char* verdict_name(int v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Keep freed image buffers in the heap: by default glibc maps and unmaps each
+  // multi-MB view and filter result, and the page faults and unmapping of a
+  // fresh mapping per view were a fifth of this tool's CPU on the simulated
+  // scans (README "Measured after session 9"). The reads are the same.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   const Options opt = parse_args(argc, argv);
   const std::vector<fs::path> images = list_images(opt);
   const bool single = images.size() == 1 && !fs::is_directory(opt.input);
