@@ -29,10 +29,6 @@ constexpr int kMinRows = 32;
 // Frames above this are only decoded through localised crops in fast mode:
 // a full 2 MP decode costs 25-60 ms per decoder.
 constexpr double kFullFrameMaxPixels = 1.0e6;
-// Fewest bar edges (count_bar_edges) for a region to enter the enhancement
-// round. The shortest symbol (UPC-E) has 34 edges; set well below on the DEV
-// photos so that blurred or half-hidden symbols keep their round.
-constexpr int kMinBarEdges = 12;
 
 struct View {
   cv::Mat image;
@@ -383,6 +379,11 @@ ReaderConfig parse_config(const std::string& text) {
                                       " is not an even digit count 2..30");
         c.itf_lengths.insert(static_cast<size_t>(n.get<int>()));
       }
+    } else if (key == "enhance_min_bar_edges") {
+      if (!value.is_number_integer() || value.get<int>() < 0 || value.get<int>() > 200)
+        throw std::invalid_argument(
+            "barcode_retail config: \"enhance_min_bar_edges\" must be an integer 0..200");
+      c.enhance_min_bar_edges = value.get<int>();
     } else if (key == "zbar_rows") {
       if (!value.is_string() || (value != "photo" && value != "every"))
         throw std::invalid_argument(
@@ -416,6 +417,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
   double localise_ms = 0, decode_ms = 0, fallback_ms = 0, confirm_ms = 0, enhance_ms = 0;
   int candidates = 0, enhance_skipped = 0;
   ZbarWork zbar;
+  std::vector<int> region_edges;  // count_bar_edges of each region at the enhancement round
   std::vector<Candidate> found;
   // Reads are checked for being partial before each judgement.
   size_t marked = 0;
@@ -596,7 +598,8 @@ ReadResult Reader::read(const cv::Mat& gray) {
       // their filtered views cost most of a miss (README "Bar-edge gate").
       std::vector<size_t> barred;
       for (size_t i = 0; i < found.size(); ++i) {
-        if (count_bar_edges(gray, found[i].box) >= kMinBarEdges) barred.push_back(i);
+        region_edges.push_back(count_bar_edges(gray, found[i].box));
+        if (region_edges.back() >= config_.enhance_min_bar_edges) barred.push_back(i);
       }
       enhance_skipped = static_cast<int>(found.size() - barred.size());
       const bool up2 = small_deblur;
@@ -665,6 +668,7 @@ ReadResult Reader::read(const cv::Mat& gray) {
       {"decodes", 2 * views.size()},
       {"candidates", candidates},
       {"enhance_regions_skipped", enhance_skipped},
+      {"enhance_region_edges", region_edges},
       {"zbar_mpx",
        {{"decode", zbar.decode},
         {"fallback", zbar.fallback},

@@ -35,6 +35,11 @@ struct ReaderConfig {
   /// Plain ITF lengths (digits) accepted; ITF-14 (check digit) is not affected.
   std::set<size_t> itf_lengths = kDefaultItfLengths;
   ZbarRows zbar_rows = ZbarRows::kPhoto;
+  /// Fewest bar edges (count_bar_edges) for a region to enter the enhancement
+  /// round: just under the shortest whole symbol's (UPC-E, 34), so a region no
+  /// scan line crosses a whole symbol in is not enhanced (README "Bar-edge gate";
+  /// 12 until session 9).
+  int enhance_min_bar_edges = 30;
 };
 
 /// Parses the plugin config JSON: {"mode": "fast"|"sweep", "threads": 1..16,

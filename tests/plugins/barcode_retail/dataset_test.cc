@@ -174,5 +174,23 @@ TEST_F(BarcodeRetailDataset, AnUpscaledCropReadsTheSameOnOneZbarLinePerPhotoRow)
   EXPECT_LT(zbar_mpx(b), 0.6 * zbar_mpx(a)) << b.report_json;
 }
 
+// Ten dark stripes (20 bar edges) on a 2 MP frame: the localiser finds them
+// bar-like, but no whole symbol has fewer than 34 edges, so by default they get
+// no enhancement round ("enhance_min_bar_edges": 30); with the old 12 they did.
+TEST_F(BarcodeRetailDataset, StripesWithFewerEdgesThanAnySymbolGetNoEnhancementRound) {
+  cv::Mat frame(1200, 1600, CV_8U, cv::Scalar(150));
+  for (int k = 0; k < 10; ++k) frame(cv::Rect(700 + 16 * k, 500, 8, 160)).setTo(30);
+  ReaderConfig old_cfg;
+  old_cfg.worker_path = std::string(CHECKOUT_BINARY_DIR) + "/bin/checkout-barcode-worker";
+  old_cfg.enhance_min_bar_edges = 12;
+  Reader old_gate(old_cfg);
+  const auto report = [](const ReadResult& r) { return nlohmann::json::parse(r.report_json); };
+  const auto now = report(reader_->read(frame)), before = report(old_gate.read(frame));
+  ASSERT_GE(now["candidates"].get<int>(), 1);
+  EXPECT_EQ(now["enhance_regions_skipped"], now["enhance_region_edges"].size());
+  EXPECT_LT(before["enhance_regions_skipped"].get<int>(), before["enhance_region_edges"].size());
+  EXPECT_LT(now["views"].get<int>(), before["views"].get<int>());
+}
+
 }  // namespace
 }  // namespace checkout::barcode_retail

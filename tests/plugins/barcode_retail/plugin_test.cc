@@ -35,6 +35,8 @@ TEST(BarcodeRetailPlugin, DescriptorAndBadConfig) {
   EXPECT_NE(std::string(err).find("itf_lengths entry 7"), std::string::npos) << err;
   EXPECT_EQ(p->create("{\"zbar_rows\": 2}", err, sizeof err), nullptr);
   EXPECT_NE(std::string(err).find("zbar_rows"), std::string::npos) << err;
+  EXPECT_EQ(p->create("{\"enhance_min_bar_edges\": -1}", err, sizeof err), nullptr);
+  EXPECT_NE(std::string(err).find("enhance_min_bar_edges"), std::string::npos) << err;
 }
 
 TEST(BarcodeRetailPlugin, ReadsAnRgbImageThroughTheAbi) {
