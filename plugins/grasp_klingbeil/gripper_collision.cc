@@ -7,11 +7,13 @@ namespace checkout::grasp_klingbeil {
 namespace {
 
 // Box spanning [x0, x1] x [y0, y1] x [z0, z1] in the gripper frame of `g`.
-Box frame_box(const RobustGrasp& g, double x0, double x1, double y0, double y1, double z0, double z1) {
+Box frame_box(const RobustGrasp& g, double x0, double x1, double y0, double y1, double z0,
+              double z1) {
   Box b;
   b.rotation = g.rotation;
   b.half_extent = {0.5 * (x1 - x0), 0.5 * (y1 - y0), 0.5 * (z1 - z0)};
-  b.centre = g.position + g.rotation * Eigen::Vector3d(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1));
+  b.centre =
+      g.position + g.rotation * Eigen::Vector3d(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1));
   return b;
 }
 
@@ -21,13 +23,14 @@ std::array<Box, 3> gripper_boxes(const RobustGrasp& g, const PlannerConfig& c) {
   const double tip = c.tip_overshoot;
   const double palm_face = tip - c.max_grasp_depth;
   const double back = c.check_approach_path ? c.pregrasp_distance : 0.0;
-  const double inner = 0.5 * g.spread + c.finger_clearance;
+  // The hand opens finger_clearance past each contact, at most to max_opening.
+  const double inner = std::min(0.5 * g.spread + c.finger_clearance, 0.5 * c.max_opening);
   const double outer = inner + c.finger_thickness;
   const double hw = 0.5 * c.pad_width;
   return {frame_box(g, palm_face - back, tip, -outer, -inner, -hw, hw),
           frame_box(g, palm_face - back, tip, inner, outer, -hw, hw),
-          frame_box(g, palm_face - c.palm_depth - back, palm_face, -0.5 * c.palm_width, 0.5 * c.palm_width,
-                    -0.5 * c.palm_height, 0.5 * c.palm_height)};
+          frame_box(g, palm_face - c.palm_depth - back, palm_face, -0.5 * c.palm_width,
+                    0.5 * c.palm_width, -0.5 * c.palm_height, 0.5 * c.palm_height)};
 }
 
 std::array<int, 3> count_points_in_boxes(const std::array<Box, 3>& boxes, const SceneCloud& s) {
@@ -37,7 +40,8 @@ std::array<int, 3> count_points_in_boxes(const std::array<Box, 3>& boxes, const 
     double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
     bool behind = false;
     for (int corner = 0; corner < 8; ++corner) {
-      const Eigen::Vector3d d((corner & 1 ? 1 : -1) * box.half_extent.x(), (corner & 2 ? 1 : -1) * box.half_extent.y(),
+      const Eigen::Vector3d d((corner & 1 ? 1 : -1) * box.half_extent.x(),
+                              (corner & 2 ? 1 : -1) * box.half_extent.y(),
                               (corner & 4 ? 1 : -1) * box.half_extent.z());
       const Eigen::Vector3d p = box.centre + box.rotation * d;
       if (p.z() < 0.05) {
@@ -67,12 +71,25 @@ std::array<int, 3> count_points_in_boxes(const std::array<Box, 3>& boxes, const 
         const float* p = s.xyz + 3 * (static_cast<size_t>(v) * s.width + u);
         if (!(p[2] > 0)) continue;
         const Eigen::Vector3f d = rt * (Eigen::Vector3f(p[0], p[1], p[2]) - centre);
-        if (std::abs(d.x()) <= half.x() && std::abs(d.y()) <= half.y() && std::abs(d.z()) <= half.z()) ++n;
+        if (std::abs(d.x()) <= half.x() && std::abs(d.y()) <= half.y() &&
+            std::abs(d.z()) <= half.z())
+          ++n;
       }
     }
     counts[b] = n;
   }
   return counts;
+}
+
+bool reaches_further_into_unseen(const std::array<int, 3>& before, const std::array<int, 3>& after,
+                                 const PlannerConfig& c) {
+  for (int b = 0; b < 3; ++b) {
+    const int allowed = before[b] >= c.collision_min_points
+                            ? static_cast<int>((1 + c.unseen_move_tolerance) * before[b])
+                            : c.collision_min_points - 1;
+    if (after[b] > allowed) return true;
+  }
+  return false;
 }
 
 }  // namespace checkout::grasp_klingbeil

@@ -22,8 +22,9 @@ struct Box {
 
 /// Gripper frame boxes of `grasp` in the camera frame, in this order: finger at
 /// contact[0], finger at contact[1], palm. The fingers stand finger_clearance
-/// outside the contacts, reach tip_overshoot past them and max_grasp_depth back to
-/// the palm face; with check_approach_path they are swept back to the pre-grasp.
+/// outside the contacts (at most max_opening / 2 from the grasp's centre), reach tip_overshoot past
+/// them and max_grasp_depth back to the palm face; with check_approach_path they are swept back to
+/// the pre-grasp.
 std::array<Box, 3> gripper_boxes(const RobustGrasp& grasp, const PlannerConfig& config);
 
 /// The full-resolution measured cloud the boxes are checked against.
@@ -36,6 +37,14 @@ struct SceneCloud {
 /// Number of scene points inside each box (only pixels whose rays can meet the box
 /// are visited).
 std::array<int, 3> count_points_in_boxes(const std::array<Box, 3>& boxes, const SceneCloud& scene);
+
+/// Whether a squared or slid grasp, whose boxes hold `after` unseen points (one
+/// count per box, as count_points_in_boxes), reaches further into the unseen
+/// space than the grasp before the move (`before`): a box clear of it before
+/// (under collision_min_points) must stay clear; one already in it may hold up
+/// to unseen_move_tolerance as a share more points.
+bool reaches_further_into_unseen(const std::array<int, 3>& before, const std::array<int, 3>& after,
+                                 const PlannerConfig& config);
 
 }  // namespace checkout::grasp_klingbeil
 

@@ -44,7 +44,7 @@ void check_frame(const DepthFrameView& f) {
 // Where contacts may lie. Base frame = the frame the views' poses are given in
 // (the robot base, or the table frame when the table was found in the frame).
 struct ItemRegion {
-  bool plane = false;                 // base z = 0 is the table
+  bool plane = false;  // base z = 0 is the table
   // The table in the base frame, for the thin-item edge rule only: with a
   // given pose the base frame's z = 0 need not be the table, so it is found
   // in the frame. Unset: no table known (edges are depth jumps only).
@@ -221,6 +221,8 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   c.max_hole_px = in.max_hole_px;
   c.desired_grasp_depth = in.desired_grasp_depth;
   c.threads = in.threads;
+  if (in.view == GraspView::kTopDown && !c.top_down_search_angles_deg.empty())
+    c.search_angles_deg = c.top_down_search_angles_deg;
 
   auto t = Clock::now();
   PlanningImage img =
@@ -324,10 +326,7 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
           counted = true;
         }
         const std::array<int, 3> q = count_points_in_boxes(boxes, unseen_scene);
-        bool deeper = false;
-        for (int b = 0; b < 3; ++b)
-          deeper = deeper || q[b] > std::max(unseen_before[b], c.collision_min_points - 1);
-        if (deeper) {
+        if (reaches_further_into_unseen(unseen_before, q, c)) {
           ++rep.moves_into_unseen;
           continue;
         }

@@ -94,7 +94,7 @@ struct PlanReport {
   /// Angle-search and sampling jobs of one view run by the other view's thread
   /// once that was done (threads >= 2, both views).
   int lent_jobs = 0;
-  int item_pixels = 0;      ///< planning pixels a contact may lie on (with a table or workspace)
+  int item_pixels = 0;  ///< planning pixels a contact may lie on (with a table or workspace)
   /// The table looked for in the frame; pose unknown: plane_estimated = it was
   /// found and planned with, as if it gave the pose.
   SupportPlane support;
@@ -106,6 +106,8 @@ struct PlanReport {
   std::vector<std::array<Eigen::Vector3d, 2>> workspace_outline;
   /// Every returned grasp collides with the scene by the gripper model.
   bool all_colliding = false;
+  /// Planar grasps found per search angle, summed by index over the views
+  /// (their angle sets may differ: top_down_search_angles_deg).
   std::vector<int64_t> planar_per_angle;
   int64_t pairs_evaluated = 0;
   int64_t samples = 0, no_partner = 0, infeasible = 0, scored = 0;

@@ -47,6 +47,7 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("distrust_normals_near_edges", c.distrust_normals_near_edges);
   v("tip_overshoot", c.tip_overshoot);
   v("finger_clearance", c.finger_clearance);
+  v("max_opening", c.max_opening);
   v("finger_thickness", c.finger_thickness);
   v("palm_width", c.palm_width);
   v("palm_height", c.palm_height);
@@ -59,6 +60,7 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("max_closing_tilt_deg", c.max_closing_tilt_deg);
   v("approach_view", c.approach_view);
   v("grasp_orientation", c.grasp_orientation);
+  v("top_down_search_angles_deg", c.top_down_search_angles_deg);
   v("top_down_max_hole_px", c.top_down_max_hole_px);
   v("unseen_contact_margin", c.unseen_contact_margin);
   v("top_down_desired_grasp_depth", c.top_down_desired_grasp_depth);
@@ -68,6 +70,7 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("rank_clear_of_unseen", c.rank_clear_of_unseen);
   v("demote_colliding_top_down", c.demote_colliding_top_down);
   v("unseen_height_margin", c.unseen_height_margin);
+  v("unseen_move_tolerance", c.unseen_move_tolerance);
   v("support_plane", c.support_plane);
   v("max_table_tilt_deg", c.max_table_tilt_deg);
   v("plane_distance_threshold", c.plane_distance_threshold);
@@ -175,6 +178,8 @@ void validate(const PlannerConfig& c) {
           "must be in [-1, 1]");
   require(!c.search_angles_deg.empty() && c.search_angles_deg.size() <= 36, "search_angles_deg",
           "must hold 1 to 36 angles");
+  require(c.top_down_search_angles_deg.size() <= 36, "top_down_search_angles_deg",
+          "must hold at most 36 angles (empty = search_angles_deg)");
   require(c.planar_top_k >= 2, "planar_top_k", "must be >= 2");
   require(c.iterations >= 1 && c.iterations <= 1000000, "iterations", "must be in [1, 1e6]");
   require(c.similar_depth_tolerance >= 0, "similar_depth_tolerance", "must be >= 0");
@@ -193,6 +198,8 @@ void validate(const PlannerConfig& c) {
   require(c.normal_smoothing_size > 0, "normal_smoothing_size", "must be > 0");
   require(c.normal_max_depth_change > 0, "normal_max_depth_change", "must be > 0");
   require(c.finger_clearance >= 0, "finger_clearance", "must be >= 0");
+  require(c.max_opening >= c.max_spread && c.max_opening < 1, "max_opening",
+          "must be in [max_spread, 1) m");
   require(c.finger_thickness > 0, "finger_thickness", "must be > 0");
   require(c.palm_width > 0 && c.palm_height > 0 && c.palm_depth > 0, "palm_width",
           "palm_width, palm_height and palm_depth must be > 0");
@@ -203,8 +210,8 @@ void validate(const PlannerConfig& c) {
           "must be in [0, 90]");
   require(c.approach_view == "camera" || c.approach_view == "top_down" || c.approach_view == "both",
           "approach_view", "must be \"camera\", \"top_down\" or \"both\"");
-  require(c.grasp_orientation == "optical_axis" || c.grasp_orientation == "contact_plane", "grasp_orientation",
-          "must be \"optical_axis\" or \"contact_plane\"");
+  require(c.grasp_orientation == "optical_axis" || c.grasp_orientation == "contact_plane",
+          "grasp_orientation", "must be \"optical_axis\" or \"contact_plane\"");
   require(c.top_down_max_hole_px >= 0 && c.top_down_max_hole_px <= 200, "top_down_max_hole_px",
           "must be in [0, 200]");
   require(c.unseen_contact_margin >= 0 && c.unseen_contact_margin <= 0.05, "unseen_contact_margin",
@@ -214,6 +221,7 @@ void validate(const PlannerConfig& c) {
   require(c.max_centre_offset >= 0, "max_centre_offset", "must be >= 0 m");
   require(c.unseen_height_margin >= 0 && c.unseen_height_margin <= 0.05, "unseen_height_margin",
           "must be in [0, 0.05] m");
+  require(c.unseen_move_tolerance >= 0, "unseen_move_tolerance", "must be >= 0");
   require(c.collision_min_points >= 1, "collision_min_points", "must be >= 1");
   require(c.support_plane == "auto" || c.support_plane == "off", "support_plane",
           "must be \"auto\" or \"off\"");

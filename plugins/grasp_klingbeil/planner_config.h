@@ -106,8 +106,13 @@ struct PlannerConfig {
   // ---- gripper boxes for the collision check (gripper frame, origin = contact midpoint) ----
   /// The fingertips reach this far past the contacts along the approach.
   double tip_overshoot = 0.005;
-  /// Each finger opens this much wider than its contact before closing.
+  /// Each finger opens this much wider than its contact before closing ...
   double finger_clearance = 0.005;
+  /// ... but the hand opens no wider than this (finger gap fully open): near it
+  /// the finger boxes stand where the pads really are, closer to the contacts
+  /// (robot_sim opens spread + 20 mm but at most 90 mm, so at a spread of 83 mm
+  /// its pads stand 3.5 mm outside the contacts). The PR2's 0.09 (facts.md).
+  double max_opening = 0.09;
   double finger_thickness = 0.010;
   /// Palm box (behind the fingers): width along closing, height along pad width,
   /// depth along the approach.
@@ -147,6 +152,12 @@ struct PlannerConfig {
   /// paper's q = h(v, u): approach along the normal u of the contacts' plane, pads
   /// along v; paper_orientation.h).
   std::string grasp_orientation = "optical_axis";
+  /// Search angles of the top-down view (empty = search_angles_deg). Closing
+  /// axes come out within half a step of the search angles, and across a lying
+  /// cylinder a closing 22.5 deg off square (4 angles) closes at 71 mm on the
+  /// 66 mm soda bottle, which the pads then turn square, twisting the bottle out
+  /// of their grip (ROTATED); 8 angles keep every closing within 11.25 deg.
+  std::vector<double> top_down_search_angles_deg = {0, 22.5, 45, 67.5, 90, 112.5, 135, 157.5};
   /// max_hole_px for the top-down view: its holes are mostly the real camera's
   /// shadow behind items, about as long as the item is tall.
   int top_down_max_hole_px = 60;
@@ -169,17 +180,17 @@ struct PlannerConfig {
   double max_centre_offset = 0.015;
   /// Slide each top-down grasp along the pads onto the item's estimated centre of
   /// mass when the item is as wide there and the hand stays free
-  /// (slide_to_weight()). Off by default: in clutter a moved finger can land on
-  /// pixels the camera never measured (a neighbour's shadow, filled as table), and
-  /// on work seed 3 (cluttered x 4) collisions went 6 -> 12 with both moves on,
-  /// while single items grasped better (README, step 7). Since session 8 a move
-  /// may not reach further into the unseen space (rank_clear_of_unseen's model);
-  /// the clutter runs still do not show the moves free of cost (README).
-  bool slide_to_weight = false;
+  /// (slide_to_weight()). In clutter a moved finger can land where the camera
+  /// never measured (a neighbour's shadow): a move may not reach further into
+  /// the unseen space (unseen_move_tolerance). On since session 9: with
+  /// align_closing, unseen_move_tolerance and the top-down view's 8 search
+  /// angles, single items on work seeds 1-3 734 -> 773/840, the soda bottle
+  /// 18 -> 31/60 (README, with the clutter runs).
+  bool slide_to_weight = true;
   /// Turn each top-down grasp about its approach to the closing direction across
   /// which the item is narrowest (align_closing()), when the hand stays free.
-  /// Off by default, as slide_to_weight.
-  bool align_closing = false;
+  /// On with slide_to_weight.
+  bool align_closing = true;
   /// In the top-down view the gripper boxes are also counted against the space the
   /// real camera could not see (unseen_space(): a neighbour may stand in an item's
   /// shadow, which the hole filling made table). A squared or slid grasp is kept
@@ -196,6 +207,13 @@ struct PlannerConfig {
   /// Unseen space counts where it rises more than this above what a never-measured
   /// pixel holds (its densify fill): below it is the sensor's noise.
   double unseen_height_margin = 0.004;
+  /// A squared or slid grasp whose finger box already reached into the unseen
+  /// space before the move may hold up to this share more unseen points after
+  /// it (0 = none more). A lying cylinder's far finger stands in the cylinder's
+  /// own shadow (20-35 points on the soda bottle), and turning it square changes
+  /// that count by a few points either way: with 0 most squarings were refused.
+  /// A box clear of the unseen space before the move must stay clear.
+  double unseen_move_tolerance = 0.25;
   // ---- support plane and workspace (support_plane.h) ----
   /// "auto": when the frame's camera_pose is unknown (identity), find the table
   /// in the frame, take its normal as gravity and plan as with a known pose;

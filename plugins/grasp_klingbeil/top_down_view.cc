@@ -205,13 +205,16 @@ double weight_offset(const PlanningImage& img, const RobustGrasp& g) {
     queue.push_back(v * w + u);
   }
   // Each pixel weighs its height above the contacts: the item's volume there if
-  // its hidden lower half mirrors the seen upper one.
+  // its hidden lower half mirrors the seen upper one. Pixels the camera never
+  // measured (hole-filled: the shadow behind an item's far end) join the item
+  // but weigh nothing: a lying tube pointing away from the camera has its
+  // shadow behind one end only, which pulled the estimate 15-20 mm that way.
   const Eigen::Vector3d axis = g.rotation.col(2);  // the pads' width axis
   double mass = 0, moment = 0;
   for (size_t q = 0; q < queue.size(); ++q) {
     const int i = queue[q], u = i % w, v = i / w;
     const Eigen::Vector3d p(img.xyz[3 * i], img.xyz[3 * i + 1], img.xyz[3 * i + 2]);
-    const double weight = level - p.z();
+    const double weight = img.source[i] >= 0 ? level - p.z() : 0.0;
     mass += weight;
     moment += weight * (p - g.position).dot(axis);
     for (int dv = -1; dv <= 1; ++dv)

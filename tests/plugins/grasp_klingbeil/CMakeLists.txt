@@ -10,6 +10,9 @@ checkout_add_test(grasp_klingbeil_top_down_view_test
 checkout_add_test(grasp_klingbeil_unseen_space_test
   SOURCES unseen_space_test.cc synthetic_frames.cc
   LIBS grasp_klingbeil_core)
+checkout_add_test(grasp_klingbeil_gripper_collision_test
+  SOURCES gripper_collision_test.cc
+  LIBS grasp_klingbeil_core)
 checkout_add_test(grasp_klingbeil_ranking_test
   SOURCES ranking_test.cc
   LIBS grasp_klingbeil_core)

@@ -33,13 +33,15 @@ bool on_object(const SyntheticFrame& f, const Grasp& g) {
 // A 6 x 16 x 10 cm box: the hand must close across the 6 cm side, on the two
 // long faces (normals -x and +x: opposed), and approach from above.
 void expect_narrow_side_grasp(double tilt_deg) {
-  const SyntheticFrame f = render(0.9, tilt_deg, SceneBox{{0, 0, 0.10}, {0.06, 0.16}}, std::nullopt);
+  const SyntheticFrame f =
+      render(0.9, tilt_deg, SceneBox{{0, 0, 0.10}, {0.06, 0.16}}, std::nullopt);
   const std::vector<Grasp> grasps = plan_in_world(f);
   ASSERT_FALSE(grasps.empty());
   const Grasp& g = grasps.front();
-  EXPECT_TRUE(on_object(f, g)) << "contacts " << g.contact[0].transpose() << " / " << g.contact[1].transpose()
-                               << " at px " << g.contact_px[0][0] << "," << g.contact_px[0][1] << " / "
-                               << g.contact_px[1][0] << "," << g.contact_px[1][1];
+  EXPECT_TRUE(on_object(f, g)) << "contacts " << g.contact[0].transpose() << " / "
+                               << g.contact[1].transpose() << " at px " << g.contact_px[0][0] << ","
+                               << g.contact_px[0][1] << " / " << g.contact_px[1][0] << ","
+                               << g.contact_px[1][1];
   EXPECT_GT(std::abs(g.closing.x()), 0.95) << "closing " << g.closing.transpose();
   EXPECT_LT(g.spread, PlannerConfig{}.max_spread);
   EXPECT_NEAR(g.spread, 0.06, 0.012);
@@ -55,8 +57,8 @@ void expect_narrow_side_grasp(double tilt_deg) {
   // an oblique camera the approach is oblique too and the palm may touch the
   // top: that is what the collision check is for, not asserted here.)
   if (tilt_deg == 0.0) {
-    EXPECT_TRUE(g.collision_free) << "points in finger, finger, palm: " << g.points_in_boxes[0] << " "
-                                  << g.points_in_boxes[1] << " " << g.points_in_boxes[2];
+    EXPECT_TRUE(g.collision_free) << "points in finger, finger, palm: " << g.points_in_boxes[0]
+                                  << " " << g.points_in_boxes[1] << " " << g.points_in_boxes[2];
   }
   EXPECT_NEAR((g.pregrasp - g.position).norm(), PlannerConfig{}.pregrasp_distance, 1e-9);
   EXPECT_NEAR(g.approach.dot(g.closing), 0.0, 1e-9);
@@ -64,7 +66,9 @@ void expect_narrow_side_grasp(double tilt_deg) {
 }
 
 TEST(GraspKlingbeilPlanner, BoxFromAboveClosesAcrossNarrowSide) { expect_narrow_side_grasp(0.0); }
-TEST(GraspKlingbeilPlanner, BoxFromObliqueCameraClosesAcrossNarrowSide) { expect_narrow_side_grasp(30.0); }
+TEST(GraspKlingbeilPlanner, BoxFromObliqueCameraClosesAcrossNarrowSide) {
+  expect_narrow_side_grasp(30.0);
+}
 
 // A 7 x 5 x 10 cm box seen by a head camera 47 deg below the horizon (43 deg from
 // straight down, tilted about world x). Closing across the 5 cm side (world y) lies
@@ -84,7 +88,8 @@ TEST(GraspKlingbeilPlanner, TiltedCameraPoseMakesTheClosingAxisHorizontal) {
   const std::vector<Grasp> unconstrained = plan_in_world(f, off);
   ASSERT_FALSE(unconstrained.empty());
   EXPECT_GT(std::abs(unconstrained.front().closing.z()), max_sin)
-      << "without the preference the best grasp should close in the camera's vertical plane; closing "
+      << "without the preference the best grasp should close in the camera's vertical plane; "
+         "closing "
       << unconstrained.front().closing.transpose();
 
   const std::vector<Grasp> grasps = plan_in_world(f, camera);
@@ -240,9 +245,9 @@ bool finger_meets_cylinder(const Grasp& g, const SceneCylinder& cyl, const Plann
     const double sign = side == 0 ? -1.0 : 1.0;
     for (double across = 0; across <= c.finger_thickness + 1e-9; across += 0.001)
       for (double w = -0.5 * c.pad_width; w <= 0.5 * c.pad_width + 1e-9; w += 0.001) {
-        const Eigen::Vector3d p = g.position +
-                                  sign * (0.5 * g.spread + c.finger_clearance + across) * g.closing +
-                                  w * pad;
+        const Eigen::Vector3d p =
+            g.position + sign * (0.5 * g.spread + c.finger_clearance + across) * g.closing +
+            w * pad;
         if (std::hypot(p.x() - cyl.axis_xy.x(), p.y() - cyl.axis_xy.y()) < cyl.radius) return true;
       }
   }
@@ -285,9 +290,10 @@ TEST(GraspKlingbeilPlanner, ObjectWiderThanMaxSpreadGetsNoGrasp) {
   for (const Grasp& g : plan_in_world(f)) {
     EXPECT_FALSE(f.label_at(g.contact_px[0][0], g.contact_px[0][1]) == 1 ||
                  f.label_at(g.contact_px[1][0], g.contact_px[1][1]) == 1)
-        << "grasp on the wide box, spread " << g.spread << " px " << g.contact_px[0][0] << "," << g.contact_px[0][1]
-        << " " << g.contact_px[1][0] << "," << g.contact_px[1][1] << " angle " << g.search_angle_deg << " depth "
-        << g.grasp_depth << " contacts " << g.contact[0].transpose() << " | " << g.contact[1].transpose();
+        << "grasp on the wide box, spread " << g.spread << " px " << g.contact_px[0][0] << ","
+        << g.contact_px[0][1] << " " << g.contact_px[1][0] << "," << g.contact_px[1][1] << " angle "
+        << g.search_angle_deg << " depth " << g.grasp_depth << " contacts "
+        << g.contact[0].transpose() << " | " << g.contact[1].transpose();
   }
 }
 
@@ -311,7 +317,8 @@ TEST(GraspKlingbeilPlanner, AllNaNFrameIsAClearError) {
 TEST(GraspKlingbeilPlanner, MalformedFramesAreClearErrors) {
   Planner planner(PlannerConfig{});
   std::vector<float> xyz(3 * 64 * 48, 1.0f);
-  EXPECT_THROW(planner.plan({0, 48, xyz.data(), {525, 525, 31.5, 23.5}, {}}), std::invalid_argument);
+  EXPECT_THROW(planner.plan({0, 48, xyz.data(), {525, 525, 31.5, 23.5}, {}}),
+               std::invalid_argument);
   EXPECT_THROW(planner.plan({64, 48, nullptr, {525, 525, 31.5, 23.5}, {}}), std::invalid_argument);
   EXPECT_THROW(planner.plan({64, 48, xyz.data(), {0, 525, 31.5, 23.5}, {}}), std::invalid_argument);
 }
@@ -336,15 +343,18 @@ TEST(GraspKlingbeilPlanner, ReportHasEveryStage) {
   Planner planner(PlannerConfig{});
   planner.plan(f.view());
   const std::string json = planner.last_report_json();
-  for (const char* stage : {"plane", "render_top_down", "prepare", "densify", "normals", "planar", "robust",
-                            "collision", "camera_view", "top_down_view", "total", "support_plane", "all_colliding"})
+  for (const char* stage :
+       {"plane", "render_top_down", "prepare", "densify", "normals", "planar", "robust",
+        "collision", "camera_view", "top_down_view", "total", "support_plane", "all_colliding"})
     EXPECT_NE(json.find(std::string("\"") + stage + "\""), std::string::npos) << stage;
   EXPECT_GT(planner.last_report().times.total_ms, 0.0);
-  EXPECT_EQ(planner.last_report().planar_per_angle.size(), 4u);
+  // Summed by index over both views: the top-down view searches 8 angles.
+  EXPECT_EQ(planner.last_report().planar_per_angle.size(), 8u);
 }
 
 TEST(GraspKlingbeilConfig, KeysAreTheParameterNames) {
-  const PlannerConfig c = config_from_json(R"({"max_spread": 0.07, "theta": [1, 2, 3], "seed": 7})");
+  const PlannerConfig c =
+      config_from_json(R"({"max_spread": 0.07, "theta": [1, 2, 3], "seed": 7})");
   EXPECT_DOUBLE_EQ(c.max_spread, 0.07);
   EXPECT_DOUBLE_EQ(c.theta[1], 2.0);
   EXPECT_EQ(c.seed, 7u);

@@ -9,10 +9,15 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-double hit_box(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const SceneBox& b) {
-  const Eigen::Vector3d lo(b.centre_xy_h.x() - b.size_xy.x() / 2, b.centre_xy_h.y() - b.size_xy.y() / 2, 0);
-  const Eigen::Vector3d hi(b.centre_xy_h.x() + b.size_xy.x() / 2, b.centre_xy_h.y() + b.size_xy.y() / 2,
-                           b.centre_xy_h.z());
+double hit_box(const Eigen::Vector3d& o_world, const Eigen::Vector3d& d_world, const SceneBox& b) {
+  // The ray in the box's own frame (origin below its centre on the table).
+  const Eigen::Vector3d centre(b.centre_xy_h.x(), b.centre_xy_h.y(), 0);
+  const Eigen::Matrix3d to_box =
+      Eigen::AngleAxisd(-b.yaw_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
+  const Eigen::Vector3d o = to_box * (o_world - centre), d = to_box * d_world;
+  const Eigen::Vector3d lo(-b.size_xy.x() / 2, -b.size_xy.y() / 2, 0);
+  const Eigen::Vector3d hi(b.size_xy.x() / 2, b.size_xy.y() / 2, b.centre_xy_h.z());
   double t0 = 0, t1 = kInf;
   for (int a = 0; a < 3; ++a) {
     if (std::abs(d[a]) < 1e-12) {
@@ -56,7 +61,8 @@ int SyntheticFrame::label_at(double u, double v) const {
 }
 
 SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneBox>& box,
-                      const std::optional<SceneCylinder>& cylinder, const std::optional<double>& wall_y) {
+                      const std::optional<SceneCylinder>& cylinder,
+                      const std::optional<double>& wall_y) {
   SyntheticFrame f;
   f.width = 640;
   f.height = 480;
@@ -67,7 +73,8 @@ SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneB
   down.col(1) = -Eigen::Vector3d::UnitY();
   down.col(2) = -Eigen::Vector3d::UnitZ();
   const double tilt = tilt_deg * std::numbers::pi / 180.0;
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).toRotationMatrix() * down;
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).toRotationMatrix() * down;
   // Keep the world origin at the image centre.
   const Eigen::Vector3d C = -R.col(2) * (height / std::cos(tilt));
   f.world_from_camera.linear() = R;
@@ -77,7 +84,8 @@ SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneB
   f.label.assign(n, -1);
   for (int v = 0; v < f.height; ++v) {
     for (int u = 0; u < f.width; ++u) {
-      const Eigen::Vector3d dc((u - f.intrinsics.cx) / f.intrinsics.fx, (v - f.intrinsics.cy) / f.intrinsics.fy, 1);
+      const Eigen::Vector3d dc((u - f.intrinsics.cx) / f.intrinsics.fx,
+                               (v - f.intrinsics.cy) / f.intrinsics.fy, 1);
       const Eigen::Vector3d dw = R * dc;
       double t = dw.z() < -1e-9 ? -C.z() / dw.z() : kInf;
       int label = t < kInf ? 0 : -1;

@@ -13,10 +13,12 @@
 
 namespace checkout::grasp_klingbeil::testing {
 
-/// World: z up, table z = 0. Boxes are axis-aligned on the table.
+/// World: z up, table z = 0. Boxes stand on the table, turned by yaw_deg about
+/// the vertical through their centre (0 = axis-aligned).
 struct SceneBox {
   Eigen::Vector3d centre_xy_h;  ///< (x, y) of the centre, height
-  Eigen::Vector2d size_xy;      ///< extent along x and y
+  Eigen::Vector2d size_xy;      ///< extent along its own x and y
+  double yaw_deg = 0;
 };
 struct SceneCylinder {
   Eigen::Vector2d axis_xy;
@@ -31,7 +33,9 @@ struct SyntheticFrame {
   Intrinsics intrinsics;
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
 
-  DepthFrameView view() const { return {width, height, xyz.data(), intrinsics, Eigen::Isometry3d::Identity()}; }
+  DepthFrameView view() const {
+    return {width, height, xyz.data(), intrinsics, Eigen::Isometry3d::Identity()};
+  }
   int label_at(double u, double v) const;
 };
 

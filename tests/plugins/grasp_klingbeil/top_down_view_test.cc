@@ -115,6 +115,38 @@ TEST(GraspKlingbeilPlanner, TopDownViewGraspsComeStraightDownAndCloseLevel) {
   EXPECT_TRUE(with_plane.last_report().plane_estimated);
 }
 
+// Closings come out near the search angles: with 4 of them a bar turned 20 deg
+// is closed 20-25 deg off square (on a lying 66 mm bottle: 71 mm, and the pads
+// twist it as they square up: ROTATED). The top-down view searches 8 angles.
+TEST(GraspKlingbeilPlanner, ABarTurnedBetweenTheSearchAnglesIsClosedNearlySquare) {
+  const double yaw = 20.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector2d across(-std::sin(yaw), std::cos(yaw));
+  const SyntheticFrame f =
+      render(0.9, kTilt, SceneBox{{0, 0, 0.066}, {0.20, 0.066}, 20.0}, std::nullopt);
+  PlannerConfig c;
+  c.approach_view = "top_down";
+  c.align_closing = false;  // the search angles alone
+  Planner planner(c);
+  DepthFrameView view = f.view();
+  view.camera_pose = f.world_from_camera;
+  const std::vector<Grasp> grasps = planner.plan(view);
+  ASSERT_FALSE(grasps.empty());
+  const Grasp& g = grasps.front();
+  EXPECT_EQ(g.view, GraspView::kTopDown);
+  EXPECT_GT(std::abs(g.closing.head<2>().normalized().dot(across)),
+            std::cos(12.0 * std::numbers::pi / 180.0))
+      << "closing " << g.closing.transpose() << " search angle " << g.search_angle_deg;
+  EXPECT_LT(g.spread, 0.066 / std::cos(12.0 * std::numbers::pi / 180.0) + 0.012);
+  // With the camera view's 4 angles (before) the closing was 20 deg or more off.
+  PlannerConfig four = c;
+  four.top_down_search_angles_deg.clear();
+  Planner before(four);
+  const std::vector<Grasp> old = before.plan(view);
+  ASSERT_FALSE(old.empty());
+  EXPECT_LT(std::abs(old.front().closing.head<2>().normalized().dot(across)),
+            std::cos(15.0 * std::numbers::pi / 180.0));
+}
+
 // A flat planning image 1 m away, 1 cm per pixel; columns from `unseen_from` on,
 // `unseen_width` wide, were never measured.
 PlanningImage image_with_unseen_columns(int unseen_from, int unseen_width) {
@@ -222,6 +254,20 @@ TEST(GraspKlingbeilTopDownView, CentreOffsetIsMeasuredFromTheWeightNotTheExtent)
     for (int u = 10; u <= 34; ++u) box.xyz[3 * (static_cast<size_t>(v) * 60 + u) + 2] = 0.95f;
   EXPECT_LT(centre_offset(box, grasp_across_bottle_at(22.0)), 0.004);
   EXPECT_NEAR(centre_offset(box, grasp_across_bottle_at(14.0)), 0.08, 0.004);
+}
+
+// The camera never measured what lies behind an item's far end; hole filling
+// makes it item-high there. It joins the item but weighs nothing.
+TEST(GraspKlingbeilTopDownView, TheNeverMeasuredDoesNotWeigh) {
+  PlanningImage img = image_of_lying_bottle();
+  const double measured = centre_offset(img, grasp_across_bottle_at(18.0));
+  for (int v = 27; v <= 33; ++v)
+    for (int u = 3; u <= 9; ++u) {  // a filled shadow beyond the body's end
+      const size_t i = static_cast<size_t>(v) * 60 + u;
+      img.xyz[3 * i + 2] = 1.f - 0.06f;
+      img.source[i] = -1;
+    }
+  EXPECT_NEAR(centre_offset(img, grasp_across_bottle_at(18.0)), measured, 1e-9);
 }
 
 TEST(GraspKlingbeilTopDownView, GraspSlidesOntoTheWeightWhereTheItemIsAsWide) {
