@@ -153,11 +153,15 @@ struct PlannerConfig {
   /// along v; paper_orientation.h).
   std::string grasp_orientation = "optical_axis";
   /// Search angles of the top-down view (empty = search_angles_deg). Closing
-  /// axes come out within half a step of the search angles, and across a lying
+  /// axes come out within half a step of the search angles: across a lying
   /// cylinder a closing 22.5 deg off square (4 angles) closes at 71 mm on the
   /// 66 mm soda bottle, which the pads then turn square, twisting the bottle out
-  /// of their grip (ROTATED); 8 angles keep every closing within 11.25 deg.
-  std::vector<double> top_down_search_angles_deg = {0, 22.5, 45, 67.5, 90, 112.5, 135, 157.5};
+  /// of their grip (ROTATED); 8 angles (0, 22.5, ..., 157.5) keep every closing
+  /// within 11.25 deg. Empty by default: without align_closing the J_G order
+  /// with the centred rule then prefers a centred oblique closing on a box to
+  /// an off-centre square one (planner_test BoxFromObliqueCamera...), and the
+  /// work clutter scenes did not show 8 angles free of cost (README).
+  std::vector<double> top_down_search_angles_deg;
   /// max_hole_px for the top-down view: its holes are mostly the real camera's
   /// shadow behind items, about as long as the item is tall.
   int top_down_max_hole_px = 60;
@@ -182,15 +186,15 @@ struct PlannerConfig {
   /// mass when the item is as wide there and the hand stays free
   /// (slide_to_weight()). In clutter a moved finger can land where the camera
   /// never measured (a neighbour's shadow): a move may not reach further into
-  /// the unseen space (unseen_move_tolerance). On since session 9: with
-  /// align_closing, unseen_move_tolerance and the top-down view's 8 search
-  /// angles, single items on work seeds 1-3 734 -> 773/840, the soda bottle
-  /// 18 -> 31/60 (README, with the clutter runs).
-  bool slide_to_weight = true;
+  /// the unseen space (unseen_move_tolerance). Off by default: on single items
+  /// it pays (session 9, work seeds 1-3 with align_closing: the soda bottle
+  /// ROTATED far less), but on the work clutter scenes it cost items and
+  /// collisions in every session that measured it (README).
+  bool slide_to_weight = false;
   /// Turn each top-down grasp about its approach to the closing direction across
   /// which the item is narrowest (align_closing()), when the hand stays free.
-  /// On with slide_to_weight.
-  bool align_closing = true;
+  /// Off by default, as slide_to_weight.
+  bool align_closing = false;
   /// In the top-down view the gripper boxes are also counted against the space the
   /// real camera could not see (unseen_space(): a neighbour may stand in an item's
   /// shadow, which the hole filling made table). A squared or slid grasp is kept

@@ -348,8 +348,7 @@ TEST(GraspKlingbeilPlanner, ReportHasEveryStage) {
         "collision", "camera_view", "top_down_view", "total", "support_plane", "all_colliding"})
     EXPECT_NE(json.find(std::string("\"") + stage + "\""), std::string::npos) << stage;
   EXPECT_GT(planner.last_report().times.total_ms, 0.0);
-  // Summed by index over both views: the top-down view searches 8 angles.
-  EXPECT_EQ(planner.last_report().planar_per_angle.size(), 8u);
+  EXPECT_EQ(planner.last_report().planar_per_angle.size(), 4u);
 }
 
 TEST(GraspKlingbeilConfig, KeysAreTheParameterNames) {

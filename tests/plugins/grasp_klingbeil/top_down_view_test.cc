@@ -117,7 +117,7 @@ TEST(GraspKlingbeilPlanner, TopDownViewGraspsComeStraightDownAndCloseLevel) {
 
 // Closings come out near the search angles: with 4 of them a bar turned 20 deg
 // is closed 20-25 deg off square (on a lying 66 mm bottle: 71 mm, and the pads
-// twist it as they square up: ROTATED). The top-down view searches 8 angles.
+// twist it as they square up: ROTATED). top_down_search_angles_deg: 8 angles.
 TEST(GraspKlingbeilPlanner, ABarTurnedBetweenTheSearchAnglesIsClosedNearlySquare) {
   const double yaw = 20.0 * std::numbers::pi / 180.0;
   const Eigen::Vector2d across(-std::sin(yaw), std::cos(yaw));
@@ -125,7 +125,7 @@ TEST(GraspKlingbeilPlanner, ABarTurnedBetweenTheSearchAnglesIsClosedNearlySquare
       render(0.9, kTilt, SceneBox{{0, 0, 0.066}, {0.20, 0.066}, 20.0}, std::nullopt);
   PlannerConfig c;
   c.approach_view = "top_down";
-  c.align_closing = false;  // the search angles alone
+  c.top_down_search_angles_deg = {0, 22.5, 45, 67.5, 90, 112.5, 135, 157.5};
   Planner planner(c);
   DepthFrameView view = f.view();
   view.camera_pose = f.world_from_camera;
@@ -137,7 +137,7 @@ TEST(GraspKlingbeilPlanner, ABarTurnedBetweenTheSearchAnglesIsClosedNearlySquare
             std::cos(12.0 * std::numbers::pi / 180.0))
       << "closing " << g.closing.transpose() << " search angle " << g.search_angle_deg;
   EXPECT_LT(g.spread, 0.066 / std::cos(12.0 * std::numbers::pi / 180.0) + 0.012);
-  // With the camera view's 4 angles (before) the closing was 20 deg or more off.
+  // With the camera view's 4 angles (the default) the closing is 20 deg or more off.
   PlannerConfig four = c;
   four.top_down_search_angles_deg.clear();
   Planner before(four);
