@@ -269,7 +269,7 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
   if (j.contains("runner")) {
     const json& x = j["runner"];
     r.only_keys(x, "runner", {"max_grasp_failures", "max_regrasps", "max_empty_plans", "max_driver_faults",
-                              "max_items", "wrist_step_deg", "flip", "plan_top_n", "tabu_radius_m",
+                              "max_items", "wrist_step_deg", "flip", "flip_step_deg", "plan_top_n", "tabu_radius_m",
                               "same_item_radius_m", "max_attempts_without_progress", "face_pair_tolerance_m",
                               "unread_view_scale", "read_while_moving", "signals", "table_check", "push",
                               "fell"});
@@ -281,6 +281,7 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     if (x.contains("max_items")) R.max_items = r.integer(x["max_items"], "runner.max_items", 1, 10000);
     if (x.contains("wrist_step_deg")) R.wrist_step_deg = r.integer(x["wrist_step_deg"], "runner.wrist_step_deg", 1, 360);
     if (x.contains("flip")) R.flip = r.boolean(x["flip"], "runner.flip");
+    if (x.contains("flip_step_deg")) R.flip_step_deg = r.integer(x["flip_step_deg"], "runner.flip_step_deg", 1, 360);
     if (x.contains("plan_top_n")) R.plan_top_n = r.integer(x["plan_top_n"], "runner.plan_top_n", 1, 256);
     if (x.contains("tabu_radius_m")) R.tabu_radius_m = r.number(x["tabu_radius_m"], "runner.tabu_radius_m", 0, 1);
     if (x.contains("same_item_radius_m"))
@@ -377,7 +378,7 @@ Config file fields (all optional):
            checkout's safe point; then the plugin call it is in is abandoned as
            hung (checkout aborted, needs a person; lane out of service).
   runner: {max_grasp_failures, max_regrasps, max_empty_plans, max_driver_faults,
-           max_items, wrist_step_deg, flip, plan_top_n, tabu_radius_m,
+           max_items, wrist_step_deg, flip, flip_step_deg, plan_top_n, tabu_radius_m,
            same_item_radius_m, max_attempts_without_progress,
            signals: {closed_opening_m, min_pad_force_n, two_items_extra_m,
                      slip_opening_drop_m, slip_effort_fraction, collision_wrist_force_n},
@@ -533,6 +534,7 @@ json describe(const Config& c) {
             {"max_items", c.runner.max_items},
             {"wrist_step_deg", c.runner.wrist_step_deg},
             {"flip", c.runner.flip},
+            {"flip_step_deg", c.runner.flip_step_deg},
             {"plan_top_n", c.runner.plan_top_n},
             {"tabu_radius_m", c.runner.tabu_radius_m},
             {"same_item_radius_m", c.runner.same_item_radius_m},

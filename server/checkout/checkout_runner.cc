@@ -481,9 +481,9 @@ class CheckoutRunner::Run {
       if (ahead.pending()) j().event(id_, "scan.view", scan.add(ahead.wait()));
     };
     std::vector<ViewPlace> places;
-    const int step = std::clamp(cfg().wrist_step_deg, 1, 360);
     for (int flipped = 0; flipped <= (cfg().flip ? 1 : 0); ++flipped)
-      for (int deg = 0; deg < 360; deg += step)
+      for (int deg = 0, step = std::clamp(flipped ? cfg().flip_step_deg : cfg().wrist_step_deg, 1, 360);
+           deg < 360; deg += step)
         places.push_back({static_cast<int>(places.size()), deg, flipped != 0});
     for (const ViewPlace& p : places) {
       if (scan.decided()) break;

@@ -29,6 +29,12 @@ struct RunnerConfig {
   int max_items = 60;          ///< items per checkout, a guard against a table that never clears
   int wrist_step_deg = 30;     ///< wrist roll between views, 0..360
   bool flip = true;            ///< after the wrist sweep, flip and sweep again
+  /// Wrist roll between the flipped views. Flipped, the hidden face looks along the
+  /// wrist axis at the camera, so a roll turns it only in the image, which the
+  /// reader's in-plane tries (45 deg steps) already cover: robot_sim's 12 flipped
+  /// views at 30 deg were one face 12 times (work seed 2, single x 30: 8 of the
+  /// 24 views of an unread scan saved, no read lost; see the README).
+  int flip_step_deg = 90;
   uint32_t plan_top_n = 8;     ///< grasps asked of the planner per frame
   double tabu_radius_m = 0.02; ///< skip grasps this close to one that already failed on this item
   /// The runner cannot tell items apart, only where it grasps: a grasp farther

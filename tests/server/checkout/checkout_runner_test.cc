@@ -64,8 +64,25 @@ TEST(CheckoutRunner, RegraspsWhenTheGripperHidesTheBarcode) {
   EXPECT_THAT(rig.failure_kinds(), ElementsAre("barcode_not_found"));
   const auto t = rig.event_types();
   EXPECT_EQ(std::count(t.begin(), t.end(), "item.placed_back"), 1);
-  // 12 wrist views + 12 after the flip before giving up on the first grasp.
-  EXPECT_GE(std::count(t.begin(), t.end(), "scan.view"), 24);
+  // 12 wrist views + 4 after the flip before giving up on the first grasp.
+  EXPECT_GE(std::count(t.begin(), t.end(), "scan.view"), 16);
+}
+
+// Flipped, a wrist roll only turns the hidden face in the image: that sweep has a
+// step of its own.
+TEST(CheckoutRunner, TheFlippedSweepTurnsTheWristAtItsOwnStep) {
+  RunnerConfig cfg;
+  cfg.max_regrasps = 0;
+  cfg.flip_step_deg = 120;
+  Rig rig(items_scene({item("05012345678900", {{"read_views", json::array()}})}), cfg);
+  rig.run();
+  std::vector<std::pair<bool, int>> places;
+  for (const auto& v : rig.events_of("scan.view"))
+    places.emplace_back(v["flipped"].get<bool>(), v["wrist_deg"].get<int>());
+  std::vector<std::pair<bool, int>> expected;
+  for (int deg = 0; deg < 360; deg += 30) expected.emplace_back(false, deg);
+  for (int deg : {0, 120, 240}) expected.emplace_back(true, deg);
+  EXPECT_EQ(places, expected);
 }
 
 TEST(CheckoutRunner, AnItemThatNeverReadsNeedsAPerson) {
