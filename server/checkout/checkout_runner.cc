@@ -481,10 +481,11 @@ class CheckoutRunner::Run {
       if (ahead.pending()) j().event(id_, "scan.view", scan.add(ahead.wait()));
     };
     std::vector<ViewPlace> places;
-    for (int flipped = 0; flipped <= (cfg().flip ? 1 : 0); ++flipped)
-      for (int deg = 0, step = std::clamp(flipped ? cfg().flip_step_deg : cfg().wrist_step_deg, 1, 360);
-           deg < 360; deg += step)
+    for (int flipped = 0; flipped <= (cfg().flip ? 1 : 0); ++flipped) {
+      const int step = std::clamp(flipped ? cfg().flip_step_deg : cfg().wrist_step_deg, 1, 360);
+      for (int deg = 0; deg < 360; deg += step)
         places.push_back({static_cast<int>(places.size()), deg, flipped != 0});
+    }
     for (const ViewPlace& p : places) {
       if (scan.decided()) break;
       if (control_.cancel_requested() || control_.shutdown_requested()) {
