@@ -25,10 +25,12 @@ struct LineBuffer {
   std::vector<float> nx, ny, n_along;
   std::vector<uint8_t> left, right, occl_left, occl_right;
   std::vector<int32_t> px;
+  // The float arrays are written before they are read (free_* only where a
+  // contact needs them); the flags are read at every pixel, holes included.
   void resize(int n) {
-    for (auto* v : {&x, &y, &z, &free_before, &free_after, &nx, &ny, &n_along}) v->assign(n, 0.f);
+    for (auto* v : {&x, &y, &z, &free_before, &free_after, &nx, &ny, &n_along}) v->resize(n);
     for (auto* v : {&left, &right, &occl_left, &occl_right}) v->assign(n, 0);
-    px.assign(n, 0);
+    px.resize(n);
     block_min.assign((n + kBlock - 1) / kBlock, INFINITY);
     block_stop.assign((n + kBlock - 1) / kBlock, 0);
   }
@@ -90,6 +92,10 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
     const int n = lines.length(l);
     if (n < 2) continue;
     const int32_t* pix = lines.pixels(l);
+    // Without a pixel a contact may lie on, a line holds no grasp.
+    if (!img.item.empty() &&
+        std::none_of(pix, pix + n, [&](int32_t p) { return img.item[p] != 0; }))
+      continue;
     b.resize(n);
     for (int k = 0; k < n; ++k) {
       const int p = pix[k];
@@ -108,14 +114,15 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
     for (int k = 0; k < n; ++k) {
       const float z = b.z[k];
       if (std::isnan(z)) continue;
-      // NaN compares false: a hole is neither an edge nor free space.
-      b.occl_left[k] = k > 0 && img.edge_between(c, b.px[k], b.px[k - 1]);
-      b.occl_right[k] = k + 1 < n && img.edge_between(c, b.px[k], b.px[k + 1]);
       const float a = b.n_along[k];
       // Contacts only on items inside the workspace (everywhere without a table).
       const bool allowed = img.contact_allowed(b.px[k]);
       b.left[k] = allowed && !std::isnan(a) && -a >= tau;
       b.right[k] = allowed && !std::isnan(a) && a >= tau;
+      // Edges are only asked of a first contact's left and a second's right.
+      // NaN compares false: a hole is neither an edge nor free space.
+      b.occl_left[k] = b.left[k] && k > 0 && img.edge_between(c, b.px[k], b.px[k - 1]);
+      b.occl_right[k] = b.right[k] && k + 1 < n && img.edge_between(c, b.px[k], b.px[k + 1]);
       // The space outside a contact: where a finger slides down a hidden side, and
       // where it needs room beside a visible one. Only walked where it is used.
       const bool room = c.require_finger_room;

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <ctime>
 #include <exception>
-#include <limits>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
@@ -138,22 +137,28 @@ void transform_grasp(const Eigen::Isometry3d& T, Grasp* g) {
   g->pregrasp = T * g->pregrasp;
 }
 
-// PCL's smoothing window straddles an occluding edge within half its size of
-// it; those normals lean toward the edge and fake side walls on top faces.
-void drop_normals_near_edges(const PlanningImage& img, const std::vector<float>& edge_normals,
-                             const PlannerConfig& c, std::vector<float>* normals) {
-  const int r = static_cast<int>(std::ceil(0.5 * c.normal_smoothing_size));
+// The pixels whose smoothed normal find_planar_grasps never reads: no contact
+// may lie there, or an occluding edge's normal stands in for it, or (with
+// distrust_normals_near_edges) PCL's smoothing window straddles an occluding
+// edge within half its size of it: those normals lean toward the edge and fake
+// side walls on top faces, so they are left NaN.
+std::vector<uint8_t> normals_not_needed(const PlanningImage& img,
+                                        const std::vector<float>& edge_normals,
+                                        const PlannerConfig& c) {
   const int w = img.width, h = img.height;
-  std::vector<uint8_t> near(static_cast<size_t>(w) * h, 0);
+  std::vector<uint8_t> skip(static_cast<size_t>(w) * h, 0);
+  const int r = c.distrust_normals_near_edges
+                    ? static_cast<int>(std::ceil(0.5 * c.normal_smoothing_size))
+                    : 0;
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
-      if (std::isnan(edge_normals[2 * (v * w + u)])) continue;
+      const int i = v * w + u;
+      if (!img.contact_allowed(i)) skip[i] = 1;
+      if (std::isnan(edge_normals[2 * i])) continue;
       for (int dv = std::max(0, v - r); dv <= std::min(h - 1, v + r); ++dv)
-        for (int du = std::max(0, u - r); du <= std::min(w - 1, u + r); ++du) near[dv * w + du] = 1;
+        for (int du = std::max(0, u - r); du <= std::min(w - 1, u + r); ++du) skip[dv * w + du] = 1;
     }
-  for (size_t i = 0; i < near.size(); ++i)
-    if (near[i] && std::isnan(edge_normals[2 * i]))
-      for (int a = 0; a < 3; ++a) (*normals)[3 * i + a] = std::numeric_limits<float>::quiet_NaN();
+  return skip;
 }
 
 // Marks the pixels a contact may lie on: with a table, what stands between
@@ -245,9 +250,9 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   for (int i = 0; i < img.width * img.height; ++i) rep.valid_pixels += img.valid(i);
 
   t = Clock::now();
-  std::vector<float> normals = estimate_normals(img, c);
   const std::vector<float> edge_normals = occluding_edge_normals(img, c);
-  if (c.distrust_normals_near_edges) drop_normals_near_edges(img, edge_normals, c, &normals);
+  const std::vector<uint8_t> skip = normals_not_needed(img, edge_normals, c);
+  const std::vector<float> normals = estimate_normals(img, c, &skip, &sharing, c.threads);
   rep.times.normals_ms += ms_since(t);
 
   t = Clock::now();

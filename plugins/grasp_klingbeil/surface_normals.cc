@@ -91,7 +91,9 @@ std::vector<float> distance_to_depth_change(const float* xyz, int w, int h, floa
 
 }  // namespace
 
-std::vector<float> estimate_normals(const PlanningImage& img, const PlannerConfig& c) {
+std::vector<float> estimate_normals(const PlanningImage& img, const PlannerConfig& c,
+                                    const std::vector<uint8_t>* skip, WorkSharing* sharing,
+                                    int threads) {
   const int w = img.width, h = img.height;
   const float* xyz = img.xyz.data();
   std::vector<float> out(3 * static_cast<size_t>(w) * h, kNaN);
@@ -104,50 +106,61 @@ std::vector<float> estimate_normals(const PlanningImage& img, const PlannerConfi
   const DepthIntegral depth(xyz, w, h);
   auto at = [&](size_t i) { return xyz + 3 * i; };
 
-  for (int v = border; v < h - border; ++v) {
-    for (int u = border; u < w - border; ++u) {
-      const size_t i = static_cast<size_t>(v) * w + u;
-      const float z = at(i)[2];
-      if (!std::isfinite(z)) continue;
-      // Depth-dependent smoothing, never across a depth change.
-      const float smoothing = std::min(dist[i], smoothing_size + z / 10.0f);
-      if (!(smoothing > 2.0f)) continue;
-      const int s = static_cast<int>(smoothing), s2 = s / 2, s4 = s / 4;
-      // Mean depths of the half-size boxes left, right, above and below.
-      float zl, zr, zu, zd;
-      if (!depth.mean(u - s2, v - s4, s2, s2, &zl) || !depth.mean(u + 1, v - s4, s2, s2, &zr) ||
-          !depth.mean(u - s4, v - s2, s2, s2, &zu) || !depth.mean(u - s4, v + 1, s2, s2, &zd))
-        continue;
-      // The lateral steps between points a quarter window away (PCL takes the
-      // vertical pair one pixel to the side; kept, so the normals are PCL's).
-      const float* pl = at(i - s4 - 1);
-      const float* pr = at(i + s4 + 1);
-      const float* pu = at(i - static_cast<size_t>(s4) * w - 1);
-      const float* pd = at(i + static_cast<size_t>(s4) * w + 1);
-      const float dx_z = zr - zl, dy_z = zd - zu;
-      const float dx_x = pr[0] - pl[0], dx_y = pr[1] - pl[1];
-      const float dy_x = pd[0] - pu[0], dy_y = pd[1] - pu[1];
-      float nx = dx_y * dy_z - dx_z * dy_y;
-      float ny = dx_z * dy_x - dx_x * dy_z;
-      float nz = dx_x * dy_y - dx_y * dy_x;
-      const float len2 = nx * nx + ny * ny + nz * nz;
-      if (len2 == 0.0f || !std::isfinite(len2)) continue;
-      const float* p = at(i);
-      if (nx * p[0] + ny * p[1] + nz * p[2] > 0) {  // point it back at the camera
-        nx = -nx;
-        ny = -ny;
-        nz = -nz;
+  auto rows = [&](int v0, int v1) {
+    for (int v = v0; v < v1; ++v) {
+      for (int u = border; u < w - border; ++u) {
+        const size_t i = static_cast<size_t>(v) * w + u;
+        const float z = at(i)[2];
+        if (!std::isfinite(z) || (skip && (*skip)[i])) continue;
+        // Depth-dependent smoothing, never across a depth change.
+        const float smoothing = std::min(dist[i], smoothing_size + z / 10.0f);
+        if (!(smoothing > 2.0f)) continue;
+        const int s = static_cast<int>(smoothing), s2 = s / 2, s4 = s / 4;
+        // Mean depths of the half-size boxes left, right, above and below.
+        float zl, zr, zu, zd;
+        if (!depth.mean(u - s2, v - s4, s2, s2, &zl) || !depth.mean(u + 1, v - s4, s2, s2, &zr) ||
+            !depth.mean(u - s4, v - s2, s2, s2, &zu) || !depth.mean(u - s4, v + 1, s2, s2, &zd))
+          continue;
+        // The lateral steps between points a quarter window away (PCL takes the
+        // vertical pair one pixel to the side; kept, so the normals are PCL's).
+        const float* pl = at(i - s4 - 1);
+        const float* pr = at(i + s4 + 1);
+        const float* pu = at(i - static_cast<size_t>(s4) * w - 1);
+        const float* pd = at(i + static_cast<size_t>(s4) * w + 1);
+        const float dx_z = zr - zl, dy_z = zd - zu;
+        const float dx_x = pr[0] - pl[0], dx_y = pr[1] - pl[1];
+        const float dy_x = pd[0] - pu[0], dy_y = pd[1] - pu[1];
+        float nx = dx_y * dy_z - dx_z * dy_y;
+        float ny = dx_z * dy_x - dx_x * dy_z;
+        float nz = dx_x * dy_y - dx_y * dy_x;
+        const float len2 = nx * nx + ny * ny + nz * nz;
+        if (len2 == 0.0f || !std::isfinite(len2)) continue;
+        const float* p = at(i);
+        if (nx * p[0] + ny * p[1] + nz * p[2] > 0) {  // point it back at the camera
+          nx = -nx;
+          ny = -ny;
+          nz = -nz;
+        }
+        const float scale = 1.0f / std::sqrt(len2);
+        nx *= scale;
+        ny *= scale;
+        nz *= scale;
+        const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
+        if (len < 1e-6f) continue;
+        out[3 * i] = nx / len;
+        out[3 * i + 1] = ny / len;
+        out[3 * i + 2] = nz / len;
       }
-      const float scale = 1.0f / std::sqrt(len2);
-      nx *= scale;
-      ny *= scale;
-      nz *= scale;
-      const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
-      if (len < 1e-6f) continue;
-      out[3 * i] = nx / len;
-      out[3 * i + 1] = ny / len;
-      out[3 * i + 2] = nz / len;
     }
+  };
+  // Each pixel's normal depends on the image alone: bands of rows in any order.
+  constexpr int kBands = 8;
+  const int band = (h - 2 * border + kBands - 1) / kBands;
+  auto job = [&](int b) { rows(border + b * band, std::min(h - border, border + (b + 1) * band)); };
+  if (sharing) {
+    sharing->parallel_for(kBands, threads, job);
+  } else {
+    for (int b = 0; b < kBands; ++b) job(b);
   }
   return out;
 }

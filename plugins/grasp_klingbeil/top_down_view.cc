@@ -11,11 +11,29 @@
 namespace checkout::grasp_klingbeil {
 namespace {
 
-// The q-th quantile of v (v is reordered).
-float quantile(std::vector<float>& v, double q) {
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+size_t quantile_index(const std::vector<float>& v, double q) {
+  return std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+}
+
+// The q-th quantile of v (v is reordered). With `from`, v's elements before it
+// are already no greater than any after it (an earlier, lower quantile's
+// nth_element), so only the rest is searched: the same value, at less cost.
+float quantile(std::vector<float>& v, double q, size_t from = 0) {
+  const size_t k = quantile_index(v, q);
+  std::nth_element(v.begin() + static_cast<std::ptrdiff_t>(std::min(from, k)),
+                   v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
+}
+
+// std::lround for |x| < 2^31, inline: x minus its truncation is exact, so the
+// half-way cases round away from zero as lround's do (a libm call per point
+// otherwise, 2 % of a plan).
+int round_half_away(double x) {
+  int r = static_cast<int>(x);
+  const double frac = x - r;
+  if (frac >= 0.5) ++r;
+  if (frac <= -0.5) --r;
+  return r;
 }
 
 // A window wider than this (pixels) is rendered coarser instead: the planner's
@@ -89,7 +107,7 @@ TopDownView render_top_down(const float* xyz, int width, int height,
   auto quantile_of = [&](int axis, double lo, double hi, double* a, double* b) {
     for (size_t i = 0; i < q.size(); ++i) scratch[i] = q[i][axis];
     *a = quantile(scratch, lo);
-    if (b) *b = quantile(scratch, hi);
+    if (b) *b = quantile(scratch, hi, quantile_index(scratch, lo) + 1);
   };
   double x0, x1, y0, y1, z_median;
   quantile_of(0, 0.01, 0.99, &x0, &x1);
@@ -122,7 +140,7 @@ TopDownView render_top_down(const float* xyz, int width, int height,
     const double v = vk.fy * (p.y() - cam_q.y()) / d + vk.cy;
     // Nearest pixel; far outside (or NaN) is dropped before rounding.
     if (!(u > -1.0 && v > -1.0 && u < w + 1.0 && v < h + 1.0)) continue;
-    const int uu = static_cast<int>(std::lround(u)), vv = static_cast<int>(std::lround(v));
+    const int uu = round_half_away(u), vv = round_half_away(v);
     if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
     float& z = view.depth[static_cast<size_t>(vv) * w + uu];
     if (std::isinf(z)) ++view.seen_pixels;

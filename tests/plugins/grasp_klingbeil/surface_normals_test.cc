@@ -97,6 +97,34 @@ TEST(SurfaceNormals, MatchPclOnADevScene) {
   }
 }
 
+// The planner asks only for the normals it reads, on both of its threads: the
+// pixels asked for get the same normals bit for bit, the others none.
+TEST(SurfaceNormals, SkippedPixelsHaveNoneAndTheRestAreTheSameOnTwoThreads) {
+  const PlannerConfig c;
+  const testing::SyntheticFrame f =
+      testing::render(0.9, 30.0, testing::SceneBox{{0, 0, 0.10}, {0.07, 0.05}}, std::nullopt);
+  PlanningImage img = make_planning_image(f.xyz.data(), f.width, f.height, f.intrinsics, c);
+  densify(img, c);
+  const std::vector<float> all = estimate_normals(img, c);
+  std::vector<uint8_t> skip(static_cast<size_t>(img.width) * img.height, 0);
+  for (size_t i = 0; i < skip.size(); ++i) skip[i] = (i / img.width + i % 7) % 3 == 0;
+  WorkSharing sharing;
+  const std::vector<float> some = estimate_normals(img, c, &skip, &sharing, 2);
+  ASSERT_EQ(some.size(), all.size());
+  size_t kept = 0;
+  for (size_t i = 0; i < skip.size(); ++i)
+    for (int a = 0; a < 3; ++a) {
+      const float want = skip[i] ? std::nanf("") : all[3 * i + a];
+      if (std::isnan(want)) {
+        EXPECT_TRUE(std::isnan(some[3 * i + a])) << "pixel " << i;
+      } else {
+        EXPECT_EQ(some[3 * i + a], want) << "pixel " << i;
+        kept += a == 0;
+      }
+    }
+  EXPECT_GT(kept, skip.size() / 4) << "too few normals to compare";
+}
+
 TEST(SurfaceNormals, TinyImageHasNone) {
   PlanningImage img;
   img.width = img.height = 8;
