@@ -85,6 +85,7 @@ void BM_PlanWithPose(benchmark::State& state, const char* approach_view) {
     benchmark::DoNotOptimize(grasps);
     lent += planner.last_report().lent_jobs;
     const gk::StageTimes& t = planner.last_report().times;
+    sum.plane_ms += t.plane_ms;
     sum.render_ms += t.render_ms;
     sum.prepare_ms += t.prepare_ms + t.densify_ms;
     sum.normals_ms += t.normals_ms;
@@ -97,6 +98,7 @@ void BM_PlanWithPose(benchmark::State& state, const char* approach_view) {
   }
   // Stage times are summed over both views (which run at once with 2 threads).
   const double n = static_cast<double>(state.iterations());
+  state.counters["plane_ms"] = sum.plane_ms / n;
   state.counters["render_ms"] = sum.render_ms / n;
   state.counters["prepare_densify_ms"] = sum.prepare_ms / n;
   state.counters["normals_ms"] = sum.normals_ms / n;
