@@ -2,7 +2,7 @@
 # The speed of checkoutd where its users feel it (issue 15), as one table of
 # medians against each bound, then every other Google Benchmark in build/bench.
 #
-#   deploy/bench.sh            everything (about 10 minutes on 2 cores)
+#   deploy/bench.sh            everything (about 15 minutes on 2 cores)
 #   deploy/bench.sh --table    only the table of bounds
 #
 # Each row: a median of at least 5 runs (7 for whole processes); the load average
@@ -59,19 +59,31 @@ if [ -x "$build/bin/checkout-grasp" ] && [ -f "$cloud" ]; then
   add_row "checkout-grasp shared libraries (ldd)" "$(ldd "$build/bin/checkout-grasp" | wc -l)" "" ""
 fi
 
-# 4. Fifty simulated single-item checkouts (evaluation seed).
+# 4. Fifty simulated single-item checkouts (evaluation seed), CHECKOUT_BENCH_SIM_RUNS times
+#    (default 5, about 7 minutes on 2 cores): the median wall and CPU, and whether every
+#    run ended every trial the same (the speed work must not change what it measures).
 if [ -x "$build/bin/checkout-sim" ]; then
   l=$(load)
-  start=$(date +%s.%N)
-  # CPU too (the simulator's and its reader workers'): the wall time moves with the load.
-  # The success table beside the time: the speed work must not change what it measures.
+  runs="${CHECKOUT_BENCH_SIM_RUNS:-5}"
   sim_log="$build/bench-checkout-sim.log"
-  cpu=$( { TIMEFORMAT='%U %S'; time "$build/bin/checkout-sim" checkout --scenario single --trials 50 --eval \
-    --json "$build/bench-checkout-sim.json" >"$sim_log" 2>&1; } 2>&1 | awk '{printf "%.1f", $1 + $2}' ) || true
-  add_row "checkout-sim single x50, wall (s)" "$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN {printf "%.1f", b - a}')" "<= 100" "load $l"
-  add_row "checkout-sim single x50, CPU user+sys (s)" "$cpu" "" "load $l"
+  walls=(); cpus=(); tables=()
+  for r in $(seq "$runs"); do
+    start=$(date +%s.%N)
+    # CPU too (the simulator's and its reader workers'): the wall time moves with the load.
+    cpu=$( { TIMEFORMAT='%U %S'; time "$build/bin/checkout-sim" checkout --scenario single --trials 50 --eval \
+      --json "$build/bench-checkout-sim.json" >"$sim_log" 2>&1; } 2>&1 | awk '{printf "%.1f", $1 + $2}' ) || true
+    walls+=("$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN {printf "%.1f", b - a}')")
+    cpus+=("$cpu")
+    # The success table without its timing lines: the same in every run or not.
+    tables+=("$(sed -n '/^Checkout success/,/^wall time/p' "$sim_log" | grep -v '^wall time' | md5sum | cut -c1-8)")
+    echo "checkout-sim run $r/$runs: ${walls[-1]} s wall, ${cpus[-1]} s CPU (load $(load))" >&2
+  done
+  same=$(printf '%s\n' "${tables[@]}" | sort -u | wc -l)
+  add_row "checkout-sim single x50, wall (s)" "$(printf '%s\n' "${walls[@]}" | median)" "<= 100" \
+    "load $l; runs: ${walls[*]}"
+  add_row "checkout-sim single x50, CPU user+sys (s)" "$(printf '%s\n' "${cpus[@]}" | median)" "" "load $l"
   add_row "checkout-sim single x50, items bagged+read" "$(sed -n 's/^items \([0-9]*\/[0-9]*\).*/\1/p' "$sim_log")" "" \
-    "$(sed -n 's/^wall time .*(\(.*\))/\1/p' "$sim_log"); table: $sim_log"
+    "$([ "$same" = 1 ] && echo "the same table in all $runs runs" || echo "TABLES DIFFER between runs"); table: $sim_log"
 fi
 
 echo
