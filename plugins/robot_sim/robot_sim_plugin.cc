@@ -7,6 +7,7 @@
 
 #include "checkout/plugin.h"
 #include "checkout/plugin_guard.h"
+#include "label_truth.h"
 #include "sim_robot.h"
 
 namespace checkout::robot_sim {
@@ -40,6 +41,50 @@ struct Driver : sdk::Instance {
   /// Wall time and calls per operation since the driver was made (status_json's
   /// "op_wall_ms": the per-stage table of an experiment).
   nlohmann::json op_totals = nlohmann::json::object();
+
+  /// Truth for experiments (not with hide_truth): per scan of a held item (the
+  /// presents from wrist 0 unflipped on), how well its label could be seen in its
+  /// best view, and what ended the scan (status_json's "label_scans").
+  nlohmann::json label_scans = nlohmann::json::array();
+  bool scanning = false;
+
+  void note_view(double wrist_angle, bool flipped) {
+    const int item = robot.held_item();
+    if (robot.hides_truth()) return;
+    if (item < 0) {  // it slipped during this present
+      end_scan("slipped");
+      return;
+    }
+    const LabelSight s = label_sight(primitives_of(robot.world()), item,
+                                     robot.color_camera().pose(), robot.color_camera().model().k);
+    if (!scanning || (wrist_angle == 0 && !flipped)) {
+      label_scans.push_back({{"item", robot.world().item(item).name},
+                             {"labelled", s.labelled},
+                             {"views", 0},
+                             {"best_row", 0.0},
+                             {"best_view", -1},
+                             {"px_per_module", 0.0},
+                             {"facing_deg", 180.0},
+                             {"ended", "open"}});
+      scanning = true;
+    }
+    nlohmann::json& scan = label_scans.back();
+    const int view = scan["views"].get<int>();
+    scan["views"] = view + 1;
+    if (s.best_row > scan["best_row"].get<double>() ||
+        (s.best_row == scan["best_row"].get<double>() && s.best_row > 0 &&
+         s.px_per_module > scan["px_per_module"].get<double>())) {
+      scan["best_row"] = s.best_row;
+      scan["best_view"] = view;
+      scan["px_per_module"] = std::round(100 * s.px_per_module) / 100;
+      scan["facing_deg"] = std::round(s.facing_deg);
+    }
+  }
+  // The scan in progress ends with this operation (bagged, placed back, ...).
+  void end_scan(const char* how) {
+    if (scanning) label_scans.back()["ended"] = how;
+    scanning = false;
+  }
 
   void report(const char* op, std::chrono::steady_clock::time_point t0) {
     const double ms =
@@ -154,6 +199,7 @@ checkout_status present(void* self, double wrist_angle, int32_t flipped,
     const auto t0 = std::chrono::steady_clock::now();
     const NoteGone gone(d.robot, "present");
     fill(held, d.robot.present(wrist_angle, flipped != 0, &d.image), d.robot);
+    d.note_view(wrist_angle, flipped != 0);
     image->width = d.image.width;
     image->height = d.image.height;
     image->stride = d.image.width * 3;
@@ -170,6 +216,7 @@ checkout_status place_back(void* self, checkout_grasp_outcome* out) {
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
     const NoteGone gone(d.robot, "place_back");
+    d.end_scan("place_back");
     fill(out, d.robot.place_back(), d.robot);
     d.report("place_back", t0);
     return CHECKOUT_OK;
@@ -194,6 +241,7 @@ checkout_status drop_in_bag(void* self) {
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
     const NoteGone gone(d.robot, "drop_in_bag");
+    d.end_scan("drop_in_bag");
     d.robot.drop_in_bag();
     d.report("drop_in_bag", t0);
     return CHECKOUT_OK;
@@ -219,6 +267,8 @@ checkout_status reset_scene(void* self, const char* scene_json) {
     const auto t0 = std::chrono::steady_clock::now();
     try {
       d.robot.reset_scene(SceneSpec::parse(scene_json ? scene_json : "{}"));
+      d.label_scans = nlohmann::json::array();
+      d.scanning = false;
     } catch (const std::invalid_argument& e) {
       throw sdk::InvalidInput(e.what());
     }
@@ -256,6 +306,7 @@ const char* status_json(void* self) {
   try {
     nlohmann::json j = nlohmann::json::parse(d.robot.status_json());
     j["op_wall_ms"] = d.op_totals;
+    if (!d.robot.hides_truth()) j["label_scans"] = d.label_scans;
     d.status = j.dump();
   } catch (const std::exception& e) {
     d.status = nlohmann::json{{"fault", std::string("status failed: ") + e.what()}}.dump();

@@ -153,6 +153,7 @@ Trial run_trial(const CheckoutExperiment& e, int trial, ledger::Ledger& ledger,
       {"believed_table_clear", rr.state == "completed"},
       {"true_left_on_table", after["on_table"]},
       {"true_gone", after.value("gone", nlohmann::json::array())},
+      {"true_label_scans", after.value("label_scans", nlohmann::json::array())},
       {"physics_use", after.value("physics_use", nlohmann::json())}};
   return out;
 }
@@ -170,6 +171,7 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
       false_clear = 0;
   std::vector<std::string> disagreement_list;
   FailureIndex why;
+  LabelScanIndex label_scans;
   // Items off the table (truth), per operation: count and the first trials.
   std::map<std::string, std::pair<int, std::vector<std::string>>> gone;
   const auto wall0 = std::chrono::steady_clock::now();
@@ -236,6 +238,7 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
     disagreement_list.insert(disagreement_list.end(), t.disagreements.begin(),
                              t.disagreements.end());
     why.add(trial_name, t.kinds, t.end, t.fully_right, t.folder);
+    for (const auto& scan : t.record["true_label_scans"]) label_scans.add(trial_name, scan);
     for (const std::string& g : t.gone) {
       auto& [count, where] = gone[g];
       if (++count <= 4 && (where.empty() || where.back() != trial_name))
@@ -272,6 +275,7 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
       std::printf("  %-36s %3d: %s\n", op.c_str(), v.first, where.c_str());
     }
   }
+  label_scans.print(stdout);
   if (!e.png_dir.empty()) {
     try {
       why.write_links(e.png_dir);

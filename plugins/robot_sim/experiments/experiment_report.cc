@@ -111,6 +111,71 @@ void FailureIndex::print(std::FILE* out, int first_n) const {
     std::fprintf(out, "  %-40.40s %3zu: %s\n", end.c_str(), ids.size(), first_ids(ids, first_n).c_str());
 }
 
+std::string LabelScanIndex::sight(const nlohmann::json& scan) {
+  if (!scan.value("labelled", false)) return "unlabelled";
+  const double row = scan.value("best_row", 0.0);
+  return row >= 1.0 ? "whole" : row > 0 ? "part" : "none";
+}
+
+void LabelScanIndex::add(const std::string& trial, const nlohmann::json& scan) {
+  scans_.push_back({trial, scan.value("item", "?"), scan.value("ended", "?"), sight(scan),
+                    scan.value("px_per_module", 0.0)});
+}
+
+void LabelScanIndex::print(std::FILE* out, int first_n) const {
+  struct Group {
+    int count = 0;
+    std::map<std::string, int> items;
+    std::vector<std::string> trials;
+    std::vector<double> px;
+  };
+  std::map<std::string, Group> unread;
+  int placed_back = 0, bagged = 0, bagged_whole = 0;
+  for (const Scan& s : scans_) {
+    if (s.ended == "drop_in_bag") {
+      ++bagged;
+      bagged_whole += s.sight == "whole";
+    }
+    if (s.ended != "place_back") continue;
+    ++placed_back;
+    Group& g = unread[s.sight];
+    ++g.count;
+    ++g.items[s.item];
+    if (g.trials.empty() || g.trials.back() != s.trial) g.trials.push_back(s.trial);
+    if (s.sight == "whole") g.px.push_back(s.px_per_module);
+  }
+  if (scans_.empty()) return;
+  std::fprintf(out,
+               "scans placed back (no code read), by what the colour camera could see of the label "
+               "in its best view (simulator truth): %d\n",
+               placed_back);
+  for (const char* kind : {"whole", "part", "none", "unlabelled"}) {
+    const auto it = unread.find(kind);
+    if (it == unread.end()) continue;
+    const Group& g = it->second;
+    std::string items;
+    for (const auto& [name, n] : g.items)
+      items += (items.empty() ? "" : ", ") + name + " " + std::to_string(n);
+    std::string px;
+    if (!g.px.empty()) {
+      std::vector<double> v = g.px;
+      std::sort(v.begin(), v.end());
+      char buf[64];
+      std::snprintf(buf, sizeof buf, ", median %.1f px/module", v[v.size() / 2]);
+      px = buf;
+    }
+    const char* what = std::string(kind) == "whole"
+                           ? "a row across every bar in view (the reader missed)"
+                       : std::string(kind) == "part" ? "part of the bars in view"
+                       : std::string(kind) == "none" ? "never in view (the hand or the pose hid it)"
+                                                     : "no label on the item";
+    std::fprintf(out, "  %-52s %4d%s: %s; %s\n", what, g.count, px.c_str(), items.c_str(),
+                 first_ids(g.trials, first_n).c_str());
+  }
+  std::fprintf(out, "  (scans bagged: %d, the label whole in view in %d of them)\n", bagged,
+               bagged_whole);
+}
+
 void FailureIndex::write_links(const std::string& dir) const {
   namespace fs = std::filesystem;
   const fs::path root = fs::path(dir) / "failures";

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "checkout/plugin.h"
 
 namespace checkout::robot_sim {
@@ -62,6 +64,32 @@ class FailureIndex {
     bool fully_right = true;
   };
   std::vector<Trial> trials_;
+};
+
+/// Why scans ended unread, by the simulator's truth of the label (robot_sim's
+/// status_json "label_scans", label_truth.h): a label the camera saw whole in
+/// some view and the reader missed, against one the hand or the item's pose
+/// kept out of every view.
+class LabelScanIndex {
+ public:
+  /// One scan of a held item: its trial id and the driver's label_scans entry
+  /// ({"labelled", "best_row", "px_per_module", "ended", "item", ...}).
+  void add(const std::string& trial, const nlohmann::json& scan);
+  /// Scans placed back (the runner found no code): per kind of sight, the count,
+  /// the items and the first `first_n` trials; then the bagged scans' share for
+  /// comparison.
+  void print(std::FILE* out, int first_n = 5) const;
+
+  /// A scan's kind of sight: "whole" (a row across every bar in view in some
+  /// view), "part" (some of the bars), "none", or "unlabelled".
+  static std::string sight(const nlohmann::json& scan);
+
+ private:
+  struct Scan {
+    std::string trial, item, ended, sight;
+    double px_per_module = 0;
+  };
+  std::vector<Scan> scans_;
 };
 
 /// Writes the depth frame as a colour-mapped PNG with the grasp's contacts and

@@ -6,6 +6,7 @@ checkout_add_test(robot_sim_keyed_noise_test SOURCES keyed_noise_test.cc LIBS ro
 checkout_add_test(robot_sim_catalogue_test SOURCES catalogue_test.cc LIBS robot_sim_core)
 checkout_add_test(robot_sim_contact_model_test SOURCES contact_model_test.cc LIBS robot_sim_core)
 checkout_add_test(robot_sim_judge_test SOURCES judge_test.cc LIBS robot_sim_core)
+checkout_add_test(robot_sim_label_truth_test SOURCES label_truth_test.cc LIBS robot_sim_core)
 checkout_add_test(robot_sim_plugin_test SOURCES plugin_test.cc LIBS robot_sim_core ${CMAKE_DL_LIBS})
 target_compile_definitions(robot_sim_plugin_test PRIVATE ROBOT_SIM_PLUGIN_PATH="$<TARGET_FILE:robot_sim>")
 add_dependencies(robot_sim_plugin_test robot_sim)

@@ -12,7 +12,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string printed(const FailureIndex& index) {
+template <class Index>
+std::string printed(const Index& index) {
   std::FILE* f = std::tmpfile();
   index.print(f, 2);
   std::rewind(f);
@@ -21,6 +22,36 @@ std::string printed(const FailureIndex& index) {
   while (std::fgets(buf, sizeof buf, f)) out += buf;
   std::fclose(f);
   return out;
+}
+
+TEST(LabelScanIndex, SortsUnreadScansByWhatTheCameraCouldSee) {
+  LabelScanIndex index;
+  auto scan = [](const char* item, double row, double px, const char* ended) {
+    return nlohmann::json{{"item", item},
+                          {"labelled", true},
+                          {"best_row", row},
+                          {"px_per_module", px},
+                          {"ended", ended}};
+  };
+  index.add("single #0", scan("soap_bar", 1.0, 2.5, "place_back"));
+  index.add("single #0", scan("soap_bar", 1.0, 2.2, "drop_in_bag"));
+  index.add("single #1", scan("tums", 0.4, 0.0, "place_back"));
+  index.add("single #2", scan("tums", 0.0, 0.0, "place_back"));
+  index.add("single #3", scan("tums", 0.0, 0.0, "place_back"));
+  index.add("single #4", scan("glue", 0.0, 0.0, "slipped"));
+  index.add("single #5", {{"item", "plain"}, {"labelled", false}, {"ended", "place_back"}});
+  EXPECT_EQ(LabelScanIndex::sight(scan("x", 1.0, 2, "")), "whole");
+  EXPECT_EQ(LabelScanIndex::sight(scan("x", 0.95, 2, "")), "part");
+  const std::string out = printed(index);
+  EXPECT_NE(out.find("in its best view (simulator truth): 5\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("(the reader missed)      1, median 2.5 px/module: soap_bar 1; single #0\n"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("2: tums 2; single #2, single #3\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("no label on the item"), std::string::npos) << out;
+  EXPECT_NE(out.find("(scans bagged: 1, the label whole in view in 1 of them)"), std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("glue"), std::string::npos) << "a slip is no unread scan\n" << out;
 }
 
 TEST(FailureIndex, SaysPerClassHowOftenAndInWhichTrials) {
