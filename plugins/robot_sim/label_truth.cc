@@ -1,9 +1,11 @@
 #include "label_truth.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "catalogue.h"
+#include "world.h"
 
 namespace checkout::robot_sim {
 namespace {
@@ -52,37 +54,59 @@ LabelSight label_sight(const std::vector<Primitive>& prims, int item,
     *px = {k.fx * c.x() / c.z() + k.cx, k.fy * c.y() / c.z() + k.cy};
     return px->x() >= 0 && px->y() >= 0 && px->x() < k.width && px->y() < k.height;
   };
-  // Seen: the first hit on the ray from the eye is this label's point, facing
-  // the camera within kMaxFacingDeg, inside the frame.
-  auto seen = [&](double u, double v, double* facing_cos) {
+  // Why a sample point is not seen (or kSeen): the first hit on the ray from the
+  // eye must be this label's point, facing the camera within kMaxFacingDeg,
+  // inside the frame.
+  enum Cause { kSeen, kOutside, kGrazing, kPad, kPalm, kSelf, kOther, kCauses };
+  auto look = [&](double u, double v, double* facing_cos) {
     const Eigen::Vector3d w = world_of(u, v);
     Eigen::Vector2d px;
-    if (!pixel_of(w, &px)) return false;
+    if (!pixel_of(w, &px)) return kOutside;
     const Eigen::Vector3d d = (w - eye).normalized();
     const double dist = (w - eye).norm();
     Hit hit;
-    if (!cast_ray(prims, eye, d, dist + 0.002, &hit) || hit.prim != idx) return false;
-    if ((eye + hit.t * d - w).norm() > 0.001) return false;
+    if (!cast_ray(prims, eye, d, dist + 0.002, &hit)) return kSelf;  // behind its own surface
+    const Primitive& first = prims[static_cast<size_t>(hit.prim)];
+    if (hit.prim != idx || (eye + hit.t * d - w).norm() > 0.001) {
+      if (first.part == Part::kPadLeft || first.part == Part::kPadRight) return kPad;
+      if (first.part == Part::kPalm) return kPalm;
+      return first.item == item ? kSelf : kOther;
+    }
     const double c = -hit.normal.dot(d);
     if (facing_cos) *facing_cos = c;
-    return c >= max_cos;
+    return c >= max_cos ? kSeen : kGrazing;
   };
   const int n = static_cast<int>(l.modules.size());
   const double half_u = 0.5 * n * l.module_m, half_v = 0.5 * l.bar_height_m;
   constexpr int kColumns = 20;  // every ~5 modules of a 95-module symbol, both ends included
-  for (double fv : {-0.35, 0.0, 0.35}) {
-    int visible = 0;
+  double best_v = 0;
+  std::array<int, kCauses> best_causes{};
+  for (double fv : {0.0, -0.35, 0.35}) {
+    std::array<int, kCauses> causes{};
     for (int c = 0; c < kColumns; ++c)
-      visible += seen(-half_u + 2 * half_u * c / (kColumns - 1), fv * 2 * half_v, nullptr);
-    out.best_row = std::max(out.best_row, static_cast<double>(visible) / kColumns);
+      ++causes[look(-half_u + 2 * half_u * c / (kColumns - 1), fv * 2 * half_v, nullptr)];
+    if (static_cast<double>(causes[kSeen]) / kColumns > out.best_row || fv == 0.0) {
+      out.best_row = static_cast<double>(causes[kSeen]) / kColumns;
+      best_v = fv * 2 * half_v;
+      best_causes = causes;
+    }
   }
-  double facing_cos = -1;  // stays -1 when the centre is hidden
-  seen(0, 0, &facing_cos);
+  static const char* const kNames[kCauses] = {"",     "outside the frame", "grazing",     "pad",
+                                              "palm", "the item itself",   "another item"};
+  int most = 0;
+  for (int c = kOutside; c < kCauses; ++c)
+    if (best_causes[c] > most) {
+      most = best_causes[c];
+      out.hidden_by = kNames[c];
+    }
+  // Facing and module size in the middle of the best row.
+  double facing_cos = -1;  // stays -1 when that point is hidden
+  look(0, best_v, &facing_cos);
   if (facing_cos > -1) {
     out.facing_deg = std::acos(std::clamp(facing_cos, -1.0, 1.0)) * 180 / M_PI;
     Eigen::Vector2d a, b;
-    if (facing_cos >= max_cos && pixel_of(world_of(-0.5 * l.module_m, 0), &a) &&
-        pixel_of(world_of(0.5 * l.module_m, 0), &b))
+    if (facing_cos >= max_cos && pixel_of(world_of(-0.5 * l.module_m, best_v), &a) &&
+        pixel_of(world_of(0.5 * l.module_m, best_v), &b))
       out.px_per_module = (b - a).norm();
   }
   return out;

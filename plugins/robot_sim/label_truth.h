@@ -4,6 +4,7 @@
 #ifndef CHECKOUT_ROBOT_SIM_LABEL_TRUTH_H_
 #define CHECKOUT_ROBOT_SIM_LABEL_TRUTH_H_
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -20,10 +21,14 @@ struct LabelSight {
   /// end to end) that the camera sees unoccluded, inside the frame and facing it
   /// within kMaxFacingDeg. 1 = a scan line crosses the whole symbol.
   double best_row = 0;
-  /// Image size of one module at the symbol's centre, pixels (0 when hidden).
+  /// Image size of one module in the middle of that row, pixels (0 when hidden).
   double px_per_module = 0;
-  /// Angle between the label's normal and the ray to the camera at its centre.
+  /// Angle between the label's normal and the ray to the camera there.
   double facing_deg = 180;
+  /// What hides most of the best row's unseen samples: "pad", "palm", "the item
+  /// itself" (facing away, round its curve), "another item", "grazing",
+  /// "outside the frame"; empty when the whole row is seen.
+  std::string hidden_by;
 };
 
 /// Beyond this the bars are too foreshortened for a reader (and for the share).

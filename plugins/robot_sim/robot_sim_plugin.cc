@@ -65,6 +65,7 @@ struct Driver : sdk::Instance {
                              {"best_view", -1},
                              {"px_per_module", 0.0},
                              {"facing_deg", 180.0},
+                             {"hidden_by", "the item itself"},
                              {"ended", "open"}});
       scanning = true;
     }
@@ -78,6 +79,7 @@ struct Driver : sdk::Instance {
       scan["best_view"] = view;
       scan["px_per_module"] = std::round(100 * s.px_per_module) / 100;
       scan["facing_deg"] = std::round(s.facing_deg);
+      scan["hidden_by"] = s.hidden_by;
     }
   }
   // The scan in progress ends with this operation (bagged, placed back, ...).

@@ -119,13 +119,13 @@ std::string LabelScanIndex::sight(const nlohmann::json& scan) {
 
 void LabelScanIndex::add(const std::string& trial, const nlohmann::json& scan) {
   scans_.push_back({trial, scan.value("item", "?"), scan.value("ended", "?"), sight(scan),
-                    scan.value("px_per_module", 0.0)});
+                    scan.value("hidden_by", ""), scan.value("px_per_module", 0.0)});
 }
 
 void LabelScanIndex::print(std::FILE* out, int first_n) const {
   struct Group {
     int count = 0;
-    std::map<std::string, int> items;
+    std::map<std::string, int> items, hidden_by;
     std::vector<std::string> trials;
     std::vector<double> px;
   };
@@ -141,6 +141,7 @@ void LabelScanIndex::print(std::FILE* out, int first_n) const {
     Group& g = unread[s.sight];
     ++g.count;
     ++g.items[s.item];
+    if (!s.hidden_by.empty()) ++g.hidden_by[s.hidden_by];
     if (g.trials.empty() || g.trials.back() != s.trial) g.trials.push_back(s.trial);
     if (s.sight == "whole") g.px.push_back(s.px_per_module);
   }
@@ -169,8 +170,13 @@ void LabelScanIndex::print(std::FILE* out, int first_n) const {
                        : std::string(kind) == "part" ? "part of the bars in view"
                        : std::string(kind) == "none" ? "never in view (the hand or the pose hid it)"
                                                      : "no label on the item";
-    std::fprintf(out, "  %-52s %4d%s: %s; %s\n", what, g.count, px.c_str(), items.c_str(),
-                 first_ids(g.trials, first_n).c_str());
+    std::string by;
+    if (std::string(kind) != "whole")
+      for (const auto& [cause, n] : g.hidden_by)
+        by += (by.empty() ? " (hidden by " : ", ") + cause + " " + std::to_string(n);
+    if (!by.empty()) by += ")";
+    std::fprintf(out, "  %-52s %4d%s%s: %s; %s\n", what, g.count, px.c_str(), by.c_str(),
+                 items.c_str(), first_ids(g.trials, first_n).c_str());
   }
   std::fprintf(out, "  (scans bagged: %d, the label whole in view in %d of them)\n", bagged,
                bagged_whole);

@@ -73,7 +73,7 @@ class FailureIndex {
 class LabelScanIndex {
  public:
   /// One scan of a held item: its trial id and the driver's label_scans entry
-  /// ({"labelled", "best_row", "px_per_module", "ended", "item", ...}).
+  /// ({"labelled", "best_row", "px_per_module", "hidden_by", "ended", "item", ...}).
   void add(const std::string& trial, const nlohmann::json& scan);
   /// Scans placed back (the runner found no code): per kind of sight, the count,
   /// the items and the first `first_n` trials; then the bagged scans' share for
@@ -86,7 +86,7 @@ class LabelScanIndex {
 
  private:
   struct Scan {
-    std::string trial, item, ended, sight;
+    std::string trial, item, ended, sight, hidden_by;
     double px_per_module = 0;
   };
   std::vector<Scan> scans_;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "catalogue.h"
+#include "world.h"
 
 namespace checkout::robot_sim {
 namespace {
@@ -50,6 +51,8 @@ TEST(LabelTruth, AFacingLabelIsWholeAndATurnedAwayOneIsNot) {
   EXPECT_TRUE(t.labelled);
   EXPECT_EQ(t.best_row, 0.0);
   EXPECT_EQ(t.px_per_module, 0.0);
+  EXPECT_EQ(t.hidden_by, "the item itself");
+  EXPECT_EQ(s.hidden_by, "");
 
   // Turned past kMaxFacingDeg the bars no longer count, though the face is in view.
   const Scene grazing(80 * M_PI / 180);
@@ -69,6 +72,9 @@ TEST(LabelTruth, APadBeforeTheLabelHidesPartOfIt) {
   EXPECT_GT(sight.best_row, 0.0);
   EXPECT_LT(sight.best_row, 1.0);
   EXPECT_EQ(sight.px_per_module, 0.0) << "the centre is behind the pad";
+  EXPECT_EQ(sight.hidden_by, "another item") << "the pad here is a solid of no item, no hand part";
+  s.prims.back().part = Part::kPadLeft;
+  EXPECT_EQ(label_sight(s.prims, 0, Eigen::Isometry3d::Identity(), s.k).hidden_by, "pad");
 }
 
 TEST(LabelTruth, AnItemWithoutALabelSaysSo) {

@@ -36,8 +36,10 @@ TEST(LabelScanIndex, SortsUnreadScansByWhatTheCameraCouldSee) {
   index.add("single #0", scan("soap_bar", 1.0, 2.5, "place_back"));
   index.add("single #0", scan("soap_bar", 1.0, 2.2, "drop_in_bag"));
   index.add("single #1", scan("tums", 0.4, 0.0, "place_back"));
-  index.add("single #2", scan("tums", 0.0, 0.0, "place_back"));
-  index.add("single #3", scan("tums", 0.0, 0.0, "place_back"));
+  nlohmann::json palm = scan("tums", 0.0, 0.0, "place_back");
+  palm["hidden_by"] = "palm";
+  index.add("single #2", palm);
+  index.add("single #3", palm);
   index.add("single #4", scan("glue", 0.0, 0.0, "slipped"));
   index.add("single #5", {{"item", "plain"}, {"labelled", false}, {"ended", "place_back"}});
   EXPECT_EQ(LabelScanIndex::sight(scan("x", 1.0, 2, "")), "whole");
@@ -47,7 +49,8 @@ TEST(LabelScanIndex, SortsUnreadScansByWhatTheCameraCouldSee) {
   EXPECT_NE(out.find("(the reader missed)      1, median 2.5 px/module: soap_bar 1; single #0\n"),
             std::string::npos)
       << out;
-  EXPECT_NE(out.find("2: tums 2; single #2, single #3\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("2 (hidden by palm 2): tums 2; single #2, single #3\n"), std::string::npos)
+      << out;
   EXPECT_NE(out.find("no label on the item"), std::string::npos) << out;
   EXPECT_NE(out.find("(scans bagged: 1, the label whole in view in 1 of them)"), std::string::npos)
       << out;
