@@ -149,12 +149,14 @@ double settle(World& world, double max_s, bool damped) {
   }
   for (int i = 0; i < world.num_items(); ++i) {
     if (world.parked(i)) continue;
-    const Eigen::Vector3d p = world.item_pose(i).translation();
-    if (p.z() < -0.02 || p.x() < layout::kTableX[0] || p.x() > layout::kTableX[1] ||
-        p.y() < layout::kTableY[0] || p.y() > layout::kTableY[1])
-      world.park_item(i);
+    if (off_table(world.item_pose(i).translation())) world.park_item(i);
   }
   return world.time() - t0;
+}
+
+bool off_table(const Eigen::Vector3d& p) {
+  return p.z() < -0.02 || p.x() < layout::kTableX[0] || p.x() > layout::kTableX[1] ||
+         p.y() < layout::kTableY[0] || p.y() > layout::kTableY[1];
 }
 
 double build_scene(World& world, const SceneSpec& spec, std::mt19937_64& rng) {

@@ -33,6 +33,9 @@ double support(const Item& item, const Eigen::Matrix3d& rot, const Eigen::Vector
 /// Items that fall off the table are parked. Returns the settle time in seconds.
 double build_scene(World& world, const SceneSpec& spec, std::mt19937_64& rng);
 
+/// An item centred at `p` has left the table: below its top or beyond its edges.
+bool off_table(const Eigen::Vector3d& p);
+
 /// Steps until every item rests (speed < 3 mm/s for 0.1 s) or `max_s` passes;
 /// parks items that left the table. `damped` bleeds 2 % of the items' velocity per
 /// step, as a hand setting items down would (MuJoCo's condim 4 has no rolling

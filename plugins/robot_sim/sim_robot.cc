@@ -755,8 +755,12 @@ void SimRobot::drop_in_bag() {
 
 void SimRobot::note_gone(const std::string& op, int held_before) noexcept {
   try {
+    // Parked (a settle found it off the table), or off the table now: an item
+    // still rolling when an operation's settle ended leaves in a later one, and
+    // is logged in the first that ends with it gone, not when it is parked.
     for (int i = 0; i < world_->num_items() && static_cast<size_t>(i) < gone_.size(); ++i) {
-      if (gone_[static_cast<size_t>(i)] || !world_->parked(i)) continue;
+      if (gone_[static_cast<size_t>(i)] || i == held_) continue;
+      if (!world_->parked(i) && !off_table(world_->item_pose(i).translation())) continue;
       gone_[static_cast<size_t>(i)] = 1;
       gone_log_.push_back({op, world_->item(i).name, i == held_before});
     }
@@ -766,9 +770,13 @@ void SimRobot::note_gone(const std::string& op, int held_before) noexcept {
   }
 }
 
+bool SimRobot::on_table(int i) const {
+  return !world_->parked(i) && i != held_ && !off_table(world_->item_pose(i).translation());
+}
+
 bool SimRobot::table_empty() const {
   for (int i = 0; i < world_->num_items(); ++i)
-    if (!world_->parked(i) && i != held_) return false;
+    if (on_table(i)) return false;
   return true;
 }
 
@@ -791,7 +799,7 @@ std::string SimRobot::status_json() const {
   j["held"] = held_ >= 0 ? nlohmann::json::parse(item_json_name(*world_, held_)) : nlohmann::json(nullptr);
   j["on_table"] = nlohmann::json::array();
   for (int i = 0; i < world_->num_items(); ++i)
-    if (!world_->parked(i) && i != held_) j["on_table"].push_back(nlohmann::json::parse(item_json_name(*world_, i)));
+    if (on_table(i)) j["on_table"].push_back(nlohmann::json::parse(item_json_name(*world_, i)));
   j["bagged"] = bagged_;
   j["lost"] = lost_;
   j["bagged_items"] = bagged_names_;

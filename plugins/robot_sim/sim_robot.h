@@ -140,11 +140,15 @@ class SimRobot {
   const ColorCamera& color_camera() const { return color_; }
   /// Grip force for the next grasps (the Coulomb test sweeps it).
   void set_grip_force(double newtons);
-  /// Truth for experiments: items that left the table (parked off it, not bagged)
+  /// Truth for experiments: items that left the table (parked off it, or past its
+  /// edges when `op` ended; not bagged)
   /// since the last call are logged against `op`, as held (`held_before`, the
   /// item_at_hand when `op` began) or not (a neighbour knocked off or carried
   /// along). Called by the plugin after every motion operation, also one that threw.
   void note_gone(const std::string& op, int held_before) noexcept;
+  /// Item i lies on the table: not parked, not in the hand, not past its edges
+  /// (the simulated table's plane goes on beyond them, where nothing stays).
+  bool on_table(int i) const;
 
  private:
   void move_hand(const Eigen::Isometry3d& target, double speed, double max_force_n, bool* blocked);

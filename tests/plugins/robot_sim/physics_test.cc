@@ -125,6 +125,27 @@ TEST_F(PhysicsTest, AnItemOffTheTableIsLoggedOnceAgainstItsOperation) {
   EXPECT_FALSE(gone[0]["held"].get<bool>());
 }
 
+// Parking waits for a settle; the log does not: an item past the table's edge at
+// the end of an operation left in it, though no settle has parked it yet (a bottle
+// still rolling when present's settle ended went on to be logged in place_back).
+TEST_F(PhysicsTest, AnItemPastTheEdgeIsLoggedInTheOperationItLeftInBeforeItIsParked) {
+  const Eigen::Vector3d at(0.6, 0.0, 0.02);
+  place({"small_box", "kilo_box"}, {at, Eigen::Vector3d(0.6, 0.3, 0.03)});
+  ASSERT_EQ(grasp_and_lift(top_down(at, 0.03, 0.02)), GraspResult::kHeld) << last_;
+  const int held = robot_->held_item();
+  World& w = robot_->world();
+  const int other = 1 - held;
+  w.set_item_pose(other, make_pose({0.6, 0.60, 0.03}, Eigen::Quaterniond::Identity()));
+  ASSERT_FALSE(w.parked(other));
+  robot_->note_gone("present", held);
+  settle(w, 0.5);
+  robot_->note_gone("place_back", held);
+  const auto gone = nlohmann::json::parse(robot_->status_json())["gone"];
+  ASSERT_EQ(gone.size(), 1u) << gone;
+  EXPECT_EQ(gone[0]["op"], "present");
+  EXPECT_FALSE(gone[0]["held"].get<bool>());
+}
+
 TEST_F(PhysicsTest, PlaceBackLandsOnAnotherFace) {
   const Eigen::Vector3d at(0.6, 0.0, 0.02);
   place({"small_box"}, {at}, M_PI / 2);
