@@ -150,13 +150,22 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
   });
 }
 
-// After a motion, whether it returned or threw: what left the table in it (truth).
-class NoteGone {
+// After a motion, whether it returned or threw: items past the table's edges fall
+// off it, and what left the table in the motion is logged (truth).
+class AfterMotion {
  public:
-  NoteGone(SimRobot& robot, const char* op) : robot_(robot), op_(op), held_(robot.item_at_hand()) {}
-  ~NoteGone() { robot_.note_gone(op_, held_); }
-  NoteGone(const NoteGone&) = delete;
-  NoteGone& operator=(const NoteGone&) = delete;
+  AfterMotion(SimRobot& robot, const char* op)
+      : robot_(robot), op_(op), held_(robot.item_at_hand()) {}
+  ~AfterMotion() {
+    try {
+      robot_.drop_past_edges();
+    } catch (...) {
+      // A fault in the operation is the one that counts.
+    }
+    robot_.note_gone(op_, held_);
+  }
+  AfterMotion(const AfterMotion&) = delete;
+  AfterMotion& operator=(const AfterMotion&) = delete;
 
  private:
   SimRobot& robot_;
@@ -174,7 +183,7 @@ checkout_status execute_grasp(void* self, const checkout_grasp* grasp,
     cmd.pose = pose_of(grasp->pose);
     cmd.spread = grasp->spread;
     cmd.grasp_depth = grasp->grasp_depth;
-    const NoteGone gone(d.robot, "execute_grasp");
+    const AfterMotion gone(d.robot, "execute_grasp");
     fill(out, d.robot.execute_grasp(cmd), d.robot);
     d.report("execute_grasp", t0);
     return CHECKOUT_OK;
@@ -186,7 +195,7 @@ checkout_status lift(void* self, checkout_grasp_outcome* out) {
     if (!out) throw sdk::InvalidInput("lift: out is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    const NoteGone gone(d.robot, "lift");
+    const AfterMotion gone(d.robot, "lift");
     fill(out, d.robot.lift(), d.robot);
     d.report("lift", t0);
     return CHECKOUT_OK;
@@ -199,7 +208,7 @@ checkout_status present(void* self, double wrist_angle, int32_t flipped,
     if (!image || !held) throw sdk::InvalidInput("present: image or held is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    const NoteGone gone(d.robot, "present");
+    const AfterMotion gone(d.robot, "present");
     fill(held, d.robot.present(wrist_angle, flipped != 0, &d.image), d.robot);
     d.note_view(wrist_angle, flipped != 0);
     image->width = d.image.width;
@@ -217,7 +226,7 @@ checkout_status place_back(void* self, checkout_grasp_outcome* out) {
     if (!out) throw sdk::InvalidInput("place_back: out is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    const NoteGone gone(d.robot, "place_back");
+    const AfterMotion gone(d.robot, "place_back");
     d.end_scan("place_back");
     fill(out, d.robot.place_back(), d.robot);
     d.report("place_back", t0);
@@ -230,7 +239,7 @@ checkout_status push(void* self, const checkout_push* p) {
     if (!p) throw sdk::InvalidInput("push: push is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    const NoteGone gone(d.robot, "push");
+    const AfterMotion gone(d.robot, "push");
     d.robot.push({Eigen::Vector3d(p->start[0], p->start[1], p->start[2]),
                   Eigen::Vector3d(p->direction[0], p->direction[1], p->direction[2]), p->distance});
     d.report("push", t0);
@@ -242,7 +251,7 @@ checkout_status drop_in_bag(void* self) {
   return guard(self, [&] {
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    const NoteGone gone(d.robot, "drop_in_bag");
+    const AfterMotion gone(d.robot, "drop_in_bag");
     d.end_scan("drop_in_bag");
     d.robot.drop_in_bag();
     d.report("drop_in_bag", t0);

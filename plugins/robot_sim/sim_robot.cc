@@ -753,6 +753,12 @@ void SimRobot::drop_in_bag() {
   sample_signals();
 }
 
+void SimRobot::drop_past_edges() {
+  for (int i = 0; i < world_->num_items(); ++i)
+    if (i != held_ && !world_->parked(i) && off_table(world_->item_pose(i).translation()))
+      world_->park_item(i);
+}
+
 void SimRobot::note_gone(const std::string& op, int held_before) noexcept {
   try {
     // Parked (a settle found it off the table), or off the table now: an item

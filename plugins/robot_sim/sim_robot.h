@@ -146,6 +146,10 @@ class SimRobot {
   /// item_at_hand when `op` began) or not (a neighbour knocked off or carried
   /// along). Called by the plugin after every motion operation, also one that threw.
   void note_gone(const std::string& op, int held_before) noexcept;
+  /// The table ends at its edges (its collider is an infinite plane, for MuJoCo
+  /// 2.2.2's sake): an item past them, not in the hand, falls to the floor
+  /// (parked). Called by the plugin after every motion operation, before note_gone.
+  void drop_past_edges();
   /// Item i lies on the table: not parked, not in the hand, not past its edges
   /// (the simulated table's plane goes on beyond them, where nothing stays).
   bool on_table(int i) const;

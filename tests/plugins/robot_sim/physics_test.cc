@@ -146,6 +146,23 @@ TEST_F(PhysicsTest, AnItemPastTheEdgeIsLoggedInTheOperationItLeftInBeforeItIsPar
   EXPECT_FALSE(gone[0]["held"].get<bool>());
 }
 
+// The table's collider goes on past its edges; the table does not: an item there
+// falls off it when the operation ends, and the hand's item stays in the hand.
+TEST_F(PhysicsTest, AnItemPastTheEdgeFallsOffWhenTheOperationEnds) {
+  const Eigen::Vector3d at(0.6, 0.0, 0.02);
+  place({"small_box", "kilo_box"}, {at, Eigen::Vector3d(0.6, 0.3, 0.03)});
+  ASSERT_EQ(grasp_and_lift(top_down(at, 0.03, 0.02)), GraspResult::kHeld) << last_;
+  const int held = robot_->held_item();
+  World& w = robot_->world();
+  const int other = 1 - held;
+  w.set_item_pose(other, make_pose({1.10, 0.3, 0.03}, Eigen::Quaterniond::Identity()));
+  robot_->drop_past_edges();
+  EXPECT_TRUE(w.parked(other));
+  EXPECT_FALSE(w.parked(held));
+  EXPECT_EQ(robot_->held_item(), held);
+  EXPECT_TRUE(robot_->table_empty()) << "the held item is not on the table, the other fell";
+}
+
 TEST_F(PhysicsTest, PlaceBackLandsOnAnotherFace) {
   const Eigen::Vector3d at(0.6, 0.0, 0.02);
   place({"small_box"}, {at}, M_PI / 2);
