@@ -49,6 +49,7 @@ class PhysicsTest : public ::testing::Test {
   std::string last_;
 
   std::unique_ptr<SimRobot> robot_;
+  void hold_one_and_move_the_other(const Eigen::Vector3d& to, int* held, int* other);
 };
 
 // A 1 kg box with mu 0.5 needs m g / (2 mu) = 9.81 N per finger to hang on friction.
@@ -103,16 +104,22 @@ TEST_F(PhysicsTest, HeldItemSurvivesPresentAndGoesToBag) {
   EXPECT_NE(robot_->status_json().find("\"bagged\":1"), std::string::npos) << robot_->status_json();
 }
 
-// The experiments' truth of what left the table: once, against the operation it
-// left in, as the held item or another; a bagged item is not gone.
-TEST_F(PhysicsTest, AnItemOffTheTableIsLoggedOnceAgainstItsOperation) {
+// The small box grasped and lifted from (0.6, 0), the kilo box moved to `to`.
+void PhysicsTest::hold_one_and_move_the_other(const Eigen::Vector3d& to, int* held, int* other) {
   const Eigen::Vector3d at(0.6, 0.0, 0.02);
   place({"small_box", "kilo_box"}, {at, Eigen::Vector3d(0.6, 0.3, 0.03)});
   ASSERT_EQ(grasp_and_lift(top_down(at, 0.03, 0.02)), GraspResult::kHeld) << last_;
-  const int held = robot_->held_item();
+  *held = robot_->held_item();
+  *other = 1 - *held;
+  robot_->world().set_item_pose(*other, make_pose(to, Eigen::Quaterniond::Identity()));
+}
+
+// The experiments' truth of what left the table: once, against the operation it
+// left in, as the held item or another; a bagged item is not gone.
+TEST_F(PhysicsTest, AnItemOffTheTableIsLoggedOnceAgainstItsOperation) {
+  int held = -1, other = -1;
+  ASSERT_NO_FATAL_FAILURE(hold_one_and_move_the_other({1.3, 0.3, 0.03}, &held, &other));
   World& w = robot_->world();
-  const int other = 1 - held;
-  w.set_item_pose(other, make_pose({1.3, 0.3, 0.03}, Eigen::Quaterniond::Identity()));
   settle(w, 0.5);
   robot_->note_gone("present", held);
   robot_->note_gone("place_back", held);
@@ -129,13 +136,9 @@ TEST_F(PhysicsTest, AnItemOffTheTableIsLoggedOnceAgainstItsOperation) {
 // the end of an operation left in it, though no settle has parked it yet (a bottle
 // still rolling when present's settle ended went on to be logged in place_back).
 TEST_F(PhysicsTest, AnItemPastTheEdgeIsLoggedInTheOperationItLeftInBeforeItIsParked) {
-  const Eigen::Vector3d at(0.6, 0.0, 0.02);
-  place({"small_box", "kilo_box"}, {at, Eigen::Vector3d(0.6, 0.3, 0.03)});
-  ASSERT_EQ(grasp_and_lift(top_down(at, 0.03, 0.02)), GraspResult::kHeld) << last_;
-  const int held = robot_->held_item();
+  int held = -1, other = -1;
+  ASSERT_NO_FATAL_FAILURE(hold_one_and_move_the_other({0.6, 0.60, 0.03}, &held, &other));
   World& w = robot_->world();
-  const int other = 1 - held;
-  w.set_item_pose(other, make_pose({0.6, 0.60, 0.03}, Eigen::Quaterniond::Identity()));
   ASSERT_FALSE(w.parked(other));
   robot_->note_gone("present", held);
   settle(w, 0.5);
@@ -149,13 +152,9 @@ TEST_F(PhysicsTest, AnItemPastTheEdgeIsLoggedInTheOperationItLeftInBeforeItIsPar
 // The table's collider goes on past its edges; the table does not: an item there
 // falls off it when the operation ends, and the hand's item stays in the hand.
 TEST_F(PhysicsTest, AnItemPastTheEdgeFallsOffWhenTheOperationEnds) {
-  const Eigen::Vector3d at(0.6, 0.0, 0.02);
-  place({"small_box", "kilo_box"}, {at, Eigen::Vector3d(0.6, 0.3, 0.03)});
-  ASSERT_EQ(grasp_and_lift(top_down(at, 0.03, 0.02)), GraspResult::kHeld) << last_;
-  const int held = robot_->held_item();
+  int held = -1, other = -1;
+  ASSERT_NO_FATAL_FAILURE(hold_one_and_move_the_other({1.10, 0.3, 0.03}, &held, &other));
   World& w = robot_->world();
-  const int other = 1 - held;
-  w.set_item_pose(other, make_pose({1.10, 0.3, 0.03}, Eigen::Quaterniond::Identity()));
   robot_->drop_past_edges();
   EXPECT_TRUE(w.parked(other));
   EXPECT_FALSE(w.parked(held));
