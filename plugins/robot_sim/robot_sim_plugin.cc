@@ -156,14 +156,7 @@ class AfterMotion {
  public:
   AfterMotion(SimRobot& robot, const char* op)
       : robot_(robot), op_(op), held_(robot.item_at_hand()) {}
-  ~AfterMotion() {
-    try {
-      robot_.drop_past_edges();
-    } catch (...) {
-      // A fault in the operation is the one that counts.
-    }
-    robot_.note_gone(op_, held_);
-  }
+  ~AfterMotion() { robot_.end_motion(op_, held_); }
   AfterMotion(const AfterMotion&) = delete;
   AfterMotion& operator=(const AfterMotion&) = delete;
 
@@ -183,7 +176,7 @@ checkout_status execute_grasp(void* self, const checkout_grasp* grasp,
     cmd.pose = pose_of(grasp->pose);
     cmd.spread = grasp->spread;
     cmd.grasp_depth = grasp->grasp_depth;
-    const AfterMotion gone(d.robot, "execute_grasp");
+    const AfterMotion after(d.robot, "execute_grasp");
     fill(out, d.robot.execute_grasp(cmd), d.robot);
     d.report("execute_grasp", t0);
     return CHECKOUT_OK;
@@ -195,7 +188,7 @@ checkout_status lift(void* self, checkout_grasp_outcome* out) {
     if (!out) throw sdk::InvalidInput("lift: out is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    const AfterMotion gone(d.robot, "lift");
+    const AfterMotion after(d.robot, "lift");
     fill(out, d.robot.lift(), d.robot);
     d.report("lift", t0);
     return CHECKOUT_OK;
@@ -208,7 +201,7 @@ checkout_status present(void* self, double wrist_angle, int32_t flipped,
     if (!image || !held) throw sdk::InvalidInput("present: image or held is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    const AfterMotion gone(d.robot, "present");
+    const AfterMotion after(d.robot, "present");
     fill(held, d.robot.present(wrist_angle, flipped != 0, &d.image), d.robot);
     d.note_view(wrist_angle, flipped != 0);
     image->width = d.image.width;
@@ -226,7 +219,7 @@ checkout_status place_back(void* self, checkout_grasp_outcome* out) {
     if (!out) throw sdk::InvalidInput("place_back: out is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    const AfterMotion gone(d.robot, "place_back");
+    const AfterMotion after(d.robot, "place_back");
     d.end_scan("place_back");
     fill(out, d.robot.place_back(), d.robot);
     d.report("place_back", t0);
@@ -239,7 +232,7 @@ checkout_status push(void* self, const checkout_push* p) {
     if (!p) throw sdk::InvalidInput("push: push is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    const AfterMotion gone(d.robot, "push");
+    const AfterMotion after(d.robot, "push");
     d.robot.push({Eigen::Vector3d(p->start[0], p->start[1], p->start[2]),
                   Eigen::Vector3d(p->direction[0], p->direction[1], p->direction[2]), p->distance});
     d.report("push", t0);
@@ -251,7 +244,7 @@ checkout_status drop_in_bag(void* self) {
   return guard(self, [&] {
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
-    const AfterMotion gone(d.robot, "drop_in_bag");
+    const AfterMotion after(d.robot, "drop_in_bag");
     d.end_scan("drop_in_bag");
     d.robot.drop_in_bag();
     d.report("drop_in_bag", t0);

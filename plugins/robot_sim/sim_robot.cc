@@ -753,20 +753,21 @@ void SimRobot::drop_in_bag() {
   sample_signals();
 }
 
-void SimRobot::drop_past_edges() {
-  for (int i = 0; i < world_->num_items(); ++i)
-    if (i != held_ && !world_->parked(i) && off_table(world_->item_pose(i).translation()))
-      world_->park_item(i);
+void SimRobot::end_motion(const std::string& op, int held_before) noexcept {
+  try {
+    for (int i = 0; i < world_->num_items(); ++i)
+      if (i != held_ && !world_->parked(i) && off_table(world_->item_pose(i).translation()))
+        world_->park_item(i);
+  } catch (...) {
+    // A fault in the operation is the one that counts.
+  }
+  note_gone(op, held_before);
 }
 
 void SimRobot::note_gone(const std::string& op, int held_before) noexcept {
   try {
-    // Parked (a settle found it off the table), or off the table now: an item
-    // still rolling when an operation's settle ended leaves in a later one, and
-    // is logged in the first that ends with it gone, not when it is parked.
     for (int i = 0; i < world_->num_items() && static_cast<size_t>(i) < gone_.size(); ++i) {
-      if (gone_[static_cast<size_t>(i)] || i == held_) continue;
-      if (!world_->parked(i) && !off_table(world_->item_pose(i).translation())) continue;
+      if (gone_[static_cast<size_t>(i)] || !world_->parked(i)) continue;
       gone_[static_cast<size_t>(i)] = 1;
       gone_log_.push_back({op, world_->item(i).name, i == held_before});
     }
@@ -776,9 +777,7 @@ void SimRobot::note_gone(const std::string& op, int held_before) noexcept {
   }
 }
 
-bool SimRobot::on_table(int i) const {
-  return !world_->parked(i) && i != held_ && !off_table(world_->item_pose(i).translation());
-}
+bool SimRobot::on_table(int i) const { return !world_->parked(i) && i != held_; }
 
 bool SimRobot::table_empty() const {
   for (int i = 0; i < world_->num_items(); ++i)

@@ -140,18 +140,17 @@ class SimRobot {
   const ColorCamera& color_camera() const { return color_; }
   /// Grip force for the next grasps (the Coulomb test sweeps it).
   void set_grip_force(double newtons);
-  /// Truth for experiments: items that left the table (parked off it, or past its
-  /// edges when `op` ended; not bagged)
-  /// since the last call are logged against `op`, as held (`held_before`, the
-  /// item_at_hand when `op` began) or not (a neighbour knocked off or carried
-  /// along). Called by the plugin after every motion operation, also one that threw.
-  void note_gone(const std::string& op, int held_before) noexcept;
+  /// Called by the plugin after every motion operation `op`, also one that threw.
   /// The table ends at its edges (its collider is an infinite plane, for MuJoCo
   /// 2.2.2's sake): an item past them, not in the hand, falls to the floor
-  /// (parked). Called by the plugin after every motion operation, before note_gone.
-  void drop_past_edges();
-  /// Item i lies on the table: not parked, not in the hand, not past its edges
-  /// (the simulated table's plane goes on beyond them, where nothing stays).
+  /// (parked). Then, truth for experiments: items that left the table (parked,
+  /// not bagged) since the last call are logged against `op`, as held
+  /// (`held_before`, the item_at_hand when `op` began) or not (a neighbour knocked
+  /// off or carried along).
+  void end_motion(const std::string& op, int held_before) noexcept;
+  /// The log half of end_motion alone: what a settle parked is logged against `op`.
+  void note_gone(const std::string& op, int held_before) noexcept;
+  /// Item i lies on the table: not parked, not in the hand.
   bool on_table(int i) const;
 
  private:

@@ -238,7 +238,7 @@ int run_checkout_experiment(const CheckoutExperiment& e, ledger::Ledger& ledger,
     disagreement_list.insert(disagreement_list.end(), t.disagreements.begin(),
                              t.disagreements.end());
     why.add(trial_name, t.kinds, t.end, t.fully_right, t.folder);
-    for (const auto& scan : t.record["true_label_scans"]) label_scans.add(trial_name, scan);
+    for (const auto& scan : t.record.at("true_label_scans")) label_scans.add(trial_name, scan);
     for (const std::string& g : t.gone) {
       auto& [count, where] = gone[g];
       if (++count <= 4 && (where.empty() || where.back() != trial_name))

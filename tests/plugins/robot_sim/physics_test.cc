@@ -132,17 +132,17 @@ TEST_F(PhysicsTest, AnItemOffTheTableIsLoggedOnceAgainstItsOperation) {
   EXPECT_FALSE(gone[0]["held"].get<bool>());
 }
 
-// Parking waits for a settle; the log does not: an item past the table's edge at
-// the end of an operation left in it, though no settle has parked it yet (a bottle
-// still rolling when present's settle ended went on to be logged in place_back).
+// An item past the table's edge at the end of an operation left in it, though no
+// settle has parked it yet (a bottle still rolling when present's settle ended
+// was logged in a later place_back).
 TEST_F(PhysicsTest, AnItemPastTheEdgeIsLoggedInTheOperationItLeftInBeforeItIsParked) {
   int held = -1, other = -1;
   ASSERT_NO_FATAL_FAILURE(hold_one_and_move_the_other({0.6, 0.60, 0.03}, &held, &other));
   World& w = robot_->world();
   ASSERT_FALSE(w.parked(other));
-  robot_->note_gone("present", held);
+  robot_->end_motion("present", held);
   settle(w, 0.5);
-  robot_->note_gone("place_back", held);
+  robot_->end_motion("place_back", held);
   const auto gone = nlohmann::json::parse(robot_->status_json())["gone"];
   ASSERT_EQ(gone.size(), 1u) << gone;
   EXPECT_EQ(gone[0]["op"], "present");
@@ -155,7 +155,7 @@ TEST_F(PhysicsTest, AnItemPastTheEdgeFallsOffWhenTheOperationEnds) {
   int held = -1, other = -1;
   ASSERT_NO_FATAL_FAILURE(hold_one_and_move_the_other({1.10, 0.3, 0.03}, &held, &other));
   World& w = robot_->world();
-  robot_->drop_past_edges();
+  robot_->end_motion("present", held);
   EXPECT_TRUE(w.parked(other));
   EXPECT_FALSE(w.parked(held));
   EXPECT_EQ(robot_->held_item(), held);
