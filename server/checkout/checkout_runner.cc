@@ -300,8 +300,9 @@ class CheckoutRunner::Run {
                                               {"raised_px", tc.raised_px},
                                               {"max_height_m", tc.max_height_m}}
                                        : json{{"camera_pose", "unknown"}}}});
-    if (auto t = table_clear_now(tc, table_clear); t || table_clear) return t;
+    // Recounted first: the frame after a bag may be clear because a neighbour left.
     recount(tc, blobs);
+    if (auto t = table_clear_now(tc, table_clear); t || table_clear) return t;
     if (tc.pose_known) unbagged_since_seen_ = true;
     std::vector<checkout_grasp> grasps = r_.plugins_.planner.plan(frame, cfg().plan_top_n);
     // The best grasp not already failed. When it is on an item no view read

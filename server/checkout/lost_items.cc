@@ -23,8 +23,9 @@ void LostItems::before_grasp(const std::vector<TableBlob>& blobs, const checkout
   if (frame_cells_ < 0) return;
   const int k = nearest_blob(blobs, g.pose.position[0], g.pose.position[1]);
   if (k < 0) return;
-  last_grasp_ = {frame_cells_, covered_cells(std::span(blobs).subspan(k, 1), config_.cell_m),
-                 frame_volume_};
+  const auto grasped = std::span(blobs).subspan(k, 1);
+  last_grasp_ = {frame_cells_, covered_cells(grasped, config_.cell_m), frame_volume_,
+                 covered_volume(grasped, config_.cell_m / 2)};
 }
 
 void LostItems::after_attempt(const std::string& how) {
@@ -51,10 +52,11 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
             {"item_cells", p->before.item},
             {"cell_m", config_.cell_m},
             {"volume_before_cm3", std::round(1e6 * p->before.volume)},
+            {"item_volume_cm3", std::round(1e6 * p->before.item_volume)},
             {"volume_now_cm3", std::round(1e6 * frame_volume_)}};
-  const bool placed_back = p->how == "barcode_not_found";
+  const bool placed_back = p->how == "barcode_not_found", bagged = p->how == "bagged";
   const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
-  const double less_volume = p->before.volume - frame_volume_;
+  const double less_volume = p->before.volume - (bagged ? p->before.item_volume : 0) - frame_volume_;
   char why[300];
   if (missing >= (placed_back ? config_.placed_back_gone_share : config_.gone_share) * p->before.item) {
     const char* what = p->how == "slipped"  ? "an item slipped from the hand and is not on the table"
@@ -65,7 +67,13 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
                   "%s: the frame shows %.0f cm2 less of it covered than expected after the grasp "
                   "(%s), and the grasped item covered %.0f cm2",
                   what, missing * cm2, p->how.c_str(), p->before.item * cm2);
-  } else if (p->how != "bagged" && less_volume >= config_.gone_volume_m3) {
+  } else if (bagged && less_volume >= config_.gone_volume_m3) {
+    std::snprintf(why, sizeof why,
+                  "an item may have left the table while another was bagged: the frame showed "
+                  "%.0f cm3 less raised above the table than before, beyond the %.0f cm3 of the "
+                  "grasped item and what touched it",
+                  1e6 * less_volume, 1e6 * p->before.item_volume);
+  } else if (less_volume >= config_.gone_volume_m3) {
     std::snprintf(why, sizeof why,
                   "an item may have left the table: after an attempt that bagged nothing (%s) the "
                   "frame showed %.0f cm3 less raised above the table than before it",

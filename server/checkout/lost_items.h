@@ -25,14 +25,16 @@ struct FellConfig {
   /// place-back turns it on purpose, and a lying item stood on its end covers a
   /// fifth of what it did.
   double placed_back_gone_share = 0.9;
-  /// After an attempt that bagged nothing, an item may have left the table when the
-  /// next frame shows at least this much less volume raised above it (m^3): the
-  /// footprint rules above scale with the grasped blob, which in a pile is the
-  /// whole pile. Then a table that looks clear is not believed (a person looks).
-  /// robot_sim work seeds 1-2, clutter: after 54 such attempts in checkouts with
-  /// nothing gone, -65..+58 cm^3 less, but for two (220 and 318 cm^3 less, the
-  /// footprint 91 and 74 cm^2 larger, as when an item falls over); where an item
-  /// went, 178..789 cm^3 less. The smallest catalogue item is 42 cm^3 (blister plasters).
+  /// An item may have left the table when the next frame shows at least this much
+  /// less volume raised above it (m^3) than the frame before the attempt, less,
+  /// after a bag, all the grasped blob held (the bagged item is somewhere in it,
+  /// and no bigger): the footprint rules above scale with the grasped blob, which
+  /// in a pile is the whole pile. Then a table that looks clear is not believed (a
+  /// person looks). robot_sim work seeds 1-2, clutter: after 54 attempts that bagged
+  /// nothing in checkouts with nothing gone, -65..+58 cm^3 less, but for two (220
+  /// and 318 cm^3 less, the footprint 91 and 74 cm^2 larger, as when an item falls
+  /// over); where an item went, 178..789 cm^3 less. The smallest catalogue item is
+  /// 42 cm^3 (blister plasters).
   double gone_volume_m3 = 100e-6;
   /// Footprints are counted in square cells of this side on the table (m).
   double cell_m = 0.01;
@@ -67,8 +69,8 @@ class LostItems {
   /// items put down on purpose (two items set down) are not recounted.
   void after_attempt(const std::string& how);
 
-  /// Call on every frame that is not clear (pose_known: the frame's camera pose is
-  /// known, so its blobs stand on the table). After an attempt, a recount: when it
+  /// Call on every frame, before asking unaccounted_when_clear() (pose_known: the
+  /// frame's camera pose is known, so its blobs stand on the table). After an attempt, a recount: when it
   /// says an item may be gone from the table, the first such reason is kept as
   /// the suspicion. `event` receives the recount (the table.recount event's
   /// payload, with `suspect` when it raised one) when there was one to make.
@@ -93,8 +95,9 @@ class LostItems {
     std::string gtin14, label;
   };
   struct Cover {
-    int all = 0, item = 0;  // covered cells of the frame, of the grasped item
-    double volume = 0;      // the frame's covered volume, m^3
+    int all = 0, item = 0;   // covered cells of the frame, of the grasped item
+    double volume = 0;       // the frame's covered volume, m^3
+    double item_volume = 0;  // the grasped blob's, m^3
   };
   FellConfig config_;
   std::vector<Lost> on_the_way_;

@@ -20,6 +20,9 @@
 //       "next_after_place_back": false,  // a place-back sends it behind the others
 //       "falls_at_lift": false,          // the lift knocks it off the table: gone, not bagged
 //       "knocked_off": false,            // a failed grasp of it knocks it off the table: gone
+//       "neighbour_falls_at": "",        // "lift" | "present": while it is lifted (the first
+//                                        //   present), the next item leaves the table: gone
+//       "patch_px": [3, 8],              // its patch, columns x rows (at most 5 wide to grasp)
 //       "rolls_off_when_placed_back": false,  // placed back unread, it rolls off the table: gone
 //       "hidden_by_spread": [0.05],      // a grasp of that spread (+-3 mm) covers the label:
 //                                        //   no view reads while it is held so
@@ -192,6 +195,8 @@ struct Item {
   std::deque<checkout_gripper_signals> close_signals, lift_signals, present_signals;
   bool falls_at_lift = false;
   bool knocked_off = false;
+  std::string neighbour_falls_at;
+  int patch_w = 3, patch_rows = 8;
   bool rolls_off_when_placed_back = false;
   std::deque<int32_t> grasps, lifts;
   std::vector<int> read_views;
@@ -237,6 +242,12 @@ struct Robot : checkout::sdk::Instance {
       it.next_after_place_back = e.value("next_after_place_back", false);
       it.falls_at_lift = e.value("falls_at_lift", false);
       it.knocked_off = e.value("knocked_off", false);
+      it.neighbour_falls_at = e.value("neighbour_falls_at", std::string());
+      const auto patch = e.value("patch_px", std::vector<int>{3, 8});
+      if (patch.size() != 2 || patch[0] < 1 || patch[0] > 8 || patch[1] < 1 || patch[1] > 24)
+        throw checkout::sdk::InvalidInput("fake_robot: patch_px must be [1..8, 1..24]");
+      it.patch_w = patch[0];
+      it.patch_rows = patch[1];
       it.rolls_off_when_placed_back = e.value("rolls_off_when_placed_back", false);
       it.hidden_by_spread = e.value("hidden_by_spread", std::vector<double>{});
       it.pushes_to_separate = e.value("pushes_to_separate", 0);
@@ -250,6 +261,13 @@ struct Robot : checkout::sdk::Instance {
       items.push_back(std::move(it));
     }
     held = false;
+  }
+
+  // The scripted neighbour of the item in hand leaves the table during `op`, once.
+  void neighbour_falls(const char* op) {
+    if (items.size() < 2 || items.front().neighbour_falls_at != op) return;
+    items.front().neighbour_falls_at.clear();
+    items.erase(items.begin() + 1);
   }
 
   void pause() const {
@@ -298,8 +316,9 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
     // must then lie left of the others, where the planner looks first).
     for (size_t i = 0; i < r.items.size() && (i == 0 || r.show_all); ++i) {
       const uint32_t u0 = static_cast<uint32_t>(r.items[i].spot) * 8;
-      const uint32_t wide = r.items[i].pushes_to_separate > 0 ? 8 : 3;
-      for (uint32_t v = 8; v < 16; ++v)
+      const uint32_t wide = r.items[i].pushes_to_separate > 0 ? 8 : r.items[i].patch_w;
+      const uint32_t rows = r.items[i].patch_rows, v0 = 12 - rows / 2;
+      for (uint32_t v = v0; v < v0 + rows; ++v)
         for (uint32_t u = u0; u < std::min(u0 + wide, kW); ++u) {
           float* p = &r.xyz[(v * kW + u) * 3];
           p[0] = (u - 16.0f) * 0.01f;
@@ -380,6 +399,7 @@ checkout_status lift(void* self, checkout_grasp_outcome* out) {
       return CHECKOUT_OK;
     }
     r.held = res == CHECKOUT_GRASP_HELD;
+    r.neighbour_falls("lift");
     fill_outcome(out, r.verdict(res), "scripted");
     return CHECKOUT_OK;
   });
@@ -397,6 +417,7 @@ checkout_status present(void* self, double wrist, int32_t flipped, checkout_colo
       return CHECKOUT_OK;
     }
     if (!r.held) throw checkout::sdk::InvalidInput("fake_robot: present with nothing in the hand");
+    r.neighbour_falls("present");
     const Item& it = r.items.front();
     const int view = flipped * 12 + static_cast<int>(std::lround(wrist * 180.0 / M_PI / 30.0)) % 12;
     r.image.assign(64 * 8, 0);

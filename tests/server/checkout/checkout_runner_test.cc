@@ -278,7 +278,7 @@ TEST(CheckoutRunner, AnItemThatFellOffTheTableIsNotACompletedCheckout) {
   const auto r = rig.run();
   EXPECT_EQ(r.state, "needs_attention");
   EXPECT_EQ(r.items, 0);
-  EXPECT_THAT(r.reason, HasSubstr("an item fell"));
+  EXPECT_THAT(r.reason, HasSubstr("an item slipped from the hand and is not on the table"));
   EXPECT_THAT(rig.failure_kinds(), ElementsAre("slipped", "item_fell"));
 }
 
@@ -324,6 +324,53 @@ TEST(CheckoutRunner, AnItemThatSlippedOffTheTableIsNoticedInTheNextFrame) {
   EXPECT_LT(recount[0]["cells_now"].get<int>(), recount[0]["cells_before"].get<int>());
 }
 
+// The fake's frames have a point per square centimetre (1.25 cm3 of volume under
+// one at 5 cm), a tenth of a real frame's: the volume rule scaled alike.
+RunnerConfig sparse_frame_volume_rule() {
+  RunnerConfig cfg;
+  cfg.fell.gone_volume_m3 = 20e-6;
+  return cfg;
+}
+
+// A large item is presented; its small neighbour leaves the table meanwhile (the
+// arm's sweep: robot_sim eval seed, very-cluttered). The item is read and bagged,
+// and the next frame is clear. Its footprint rule sees less than 0.6 of the bagged
+// item's go, and the bag takes volume away on purpose: only the volume beyond the
+// grasped blob's tells that the clear table cannot be believed.
+TEST(CheckoutRunner, ANeighbourThatLeftWhileAnotherWasPresentedIsNoticed) {
+  json scene = signals_scene({item("05012345678900", {{"patch_px", {5, 16}}, {"neighbour_falls_at", "present"}}),
+                              item("00012345678905", {{"spot", 2}})});
+  scene["show_all_items"] = true;
+  Rig rig(scene, sparse_frame_volume_rule());
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_EQ(r.items, 1);
+  EXPECT_THAT(r.reason, HasSubstr("may have left the table while another was bagged"));
+  const auto recount = rig.events_of("table.recount");
+  ASSERT_EQ(recount.size(), 1u);
+  EXPECT_EQ(recount[0]["after"], "bagged");
+  EXPECT_EQ(recount[0]["cells_now"], 0);
+  EXPECT_LT(recount[0]["cells_expected"].get<int>(), 0.6 * recount[0]["item_cells"].get<int>());
+}
+
+// A neighbour riding on the lifted item falls off the table at the lift; the item
+// is not read and is placed back. The frame after the place-back shows less raised
+// than before the grasp: the run bags the item on the regrasp, then asks a person.
+TEST(CheckoutRunner, ANeighbourThatLeftDuringTheLiftOfAnUnreadItemIsNoticed) {
+  json scene = signals_scene({item("05012345678900", {{"patch_px", {5, 16}},
+                                                      {"neighbour_falls_at", "lift"},
+                                                      {"readable_after_regrasps", 1}}),
+                              item("00012345678905", {{"spot", 2}})});
+  scene["show_all_items"] = true;
+  Rig rig(scene, sparse_frame_volume_rule());
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_EQ(r.items, 1);
+  EXPECT_THAT(r.reason, HasSubstr("an item may have left the table: after an attempt that bagged "
+                                  "nothing (barcode_not_found)"));
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("barcode_not_found", "item_fell"));
+}
+
 // A slip back onto the table covers what the item covered before: the run goes on.
 TEST(CheckoutRunner, AnItemThatSlippedBackOntoTheTableIsGraspedAgain) {
   json scene = signals_scene({item("05012345678900", {{"lifts", {"slipped"}}}),
@@ -334,13 +381,18 @@ TEST(CheckoutRunner, AnItemThatSlippedBackOntoTheTableIsGraspedAgain) {
   EXPECT_EQ(r.state, "completed") << r.reason;
   EXPECT_EQ(r.items, 2);
   EXPECT_THAT(rig.failure_kinds(), ElementsAre("slipped"));
-  // Recounted after the slip and after the first bag; neither finds an item gone.
+  // Recounted after the slip and after each bag (the last on the clear frame);
+  // none finds an item gone.
   const auto recount = rig.events_of("table.recount");
-  ASSERT_EQ(recount.size(), 2u);
+  ASSERT_EQ(recount.size(), 3u);
   EXPECT_EQ(recount[0]["after"], "slipped");
   EXPECT_EQ(recount[0]["cells_now"], recount[0]["cells_before"]);
-  EXPECT_EQ(recount[1]["after"], "bagged");
-  EXPECT_GE(recount[1]["cells_now"].get<int>(), recount[1]["cells_expected"].get<int>());
+  for (int k : {1, 2}) {
+    EXPECT_EQ(recount[k]["after"], "bagged");
+    EXPECT_GE(recount[k]["cells_now"].get<int>(), recount[k]["cells_expected"].get<int>());
+    EXPECT_FALSE(recount[k].contains("suspect"));
+  }
+  EXPECT_EQ(recount[2]["cells_now"], 0);
 }
 
 // A grasp that collides knocks the item off the table, beside another that stays:

@@ -82,8 +82,8 @@ TEST(LostItems, ABoxPlacedBackOnItsEndIsNotGone) {
   EXPECT_FALSE(lost.unaccounted_when_clear());
 }
 
-// A bag takes an item's volume away on purpose: only the footprint rule applies.
-TEST(LostItems, TheVolumeRuleSkipsAnAttemptThatBagged) {
+// A bag takes an item's volume away on purpose, at most its blob's: no suspicion.
+TEST(LostItems, ABagTakesAwayAtMostTheGraspedBlobsVolume) {
   const auto a = box(0.56, -0.06, 0.08, 0.05, 0.05), b = box(0.66, 0.06, 0.06, 0.05, 0.05);
   const TableFrame both([&](double x, double y) { return std::max(a(x, y), b(x, y)); }, 0.001, 6);
   const TableFrame one(b, 0.001, 7);
@@ -94,12 +94,40 @@ TEST(LostItems, TheVolumeRuleSkipsAnAttemptThatBagged) {
   lost.after_attempt("bagged");
   lost.recount(true, blobs_of(one), &ev);
   EXPECT_FALSE(lost.unaccounted_when_clear());
+  EXPECT_NEAR(ev["item_volume_cm3"].get<double>(), 200, 30);
   lost.before_grasp(blobs_of(one), grasp_at(0.66, 0.06));
   lost.after_attempt("missed");
   const TableFrame empty([](double, double) { return 0.0; }, 0.001, 8);
   lost.recount(true, blobs_of(empty), &ev);
   ASSERT_TRUE(lost.unaccounted_when_clear());  // the footprint rule
   EXPECT_NE(lost.unaccounted_when_clear()->find("knocked off"), std::string::npos);
+}
+
+// The bagged item came from a pile (one blob with a small box touching it); a
+// separate neighbour left the table meanwhile (robot_sim: knocked off by the arm
+// while the other was presented). Its footprint is under 0.6 of the pile's, so
+// only the volume, beyond what the pile held, tells.
+TEST(LostItems, ANeighbourThatLeftWhileAnotherWasBaggedIsMissedByItsVolume) {
+  const auto big = box(0.58, 0, 0.12, 0.10, 0.06), small = box(0.65, 0, 0.03, 0.04, 0.04);
+  const auto other = box(0.60, 0.11, 0.06, 0.05, 0.07);
+  const TableFrame before(
+      [&](double x, double y) { return std::max({big(x, y), small(x, y), other(x, y)}); }, 0.001, 9);
+  const TableFrame after(small, 0.001, 10);
+  ASSERT_EQ(blobs_of(before).size(), 2u);
+  LostItems lost({});
+  nlohmann::json ev;
+  lost.recount(true, blobs_of(before), &ev);
+  lost.before_grasp(blobs_of(before), grasp_at(0.58, 0));
+  lost.after_attempt("bagged");
+  lost.recount(true, blobs_of(after), &ev);
+  ASSERT_TRUE(ev.contains("suspect")) << ev.dump();
+  EXPECT_LT(ev["cells_expected"].get<int>() - ev["cells_now"].get<int>(),
+            0.6 * ev["item_cells"].get<int>());  // the footprint rule would not tell
+  const auto why = lost.unaccounted_when_clear();
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("while another was bagged"), std::string::npos) << *why;
+  // 210 cm3 gone, less the 48 cm3 of the small box left of the pile.
+  EXPECT_NE(why->find("cm3 less"), std::string::npos) << *why;
 }
 
 }  // namespace
