@@ -56,7 +56,8 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
             {"volume_now_cm3", std::round(1e6 * frame_volume_)}};
   const bool placed_back = p->how == "barcode_not_found", bagged = p->how == "bagged";
   const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
-  const double less_volume = p->before.volume - (bagged ? p->before.item_volume : 0) - frame_volume_;
+  const double less_volume =
+      p->before.volume - (bagged ? p->before.item_volume : 0) - frame_volume_;
   char why[300];
   if (missing >= (placed_back ? config_.placed_back_gone_share : config_.gone_share) * p->before.item) {
     const char* what = p->how == "slipped"  ? "an item slipped from the hand and is not on the table"

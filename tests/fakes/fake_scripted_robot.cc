@@ -47,9 +47,10 @@
 // to handle next is a 3x8 px patch 5 cm above the table (z = 0), the rest has no
 // depth. fake_planner plans five grasps at the first row of a patch at most 5 px
 // wide (none on a wider one: two items touching); the second is across the patch
-// (closing y, spread 4 cm), the others along it (closing x, spread 5 cm). The colour image is 64x8 grey; a readable view carries "GTIN:<14 digits>"
-// in row 0, which fake_reader decodes; a view in "view_reads" carries "READS:<json>"
-// in the whole buffer instead.
+// (closing y, spread 4 cm), the others along it (closing x, spread 5 cm). The
+// colour image is 64x8 grey; a readable view carries "GTIN:<14 digits>" in row 0,
+// which fake_reader decodes; a view in "view_reads" carries "READS:<json>" in the
+// whole buffer instead.
 #include <algorithm>
 #include <chrono>
 #include <cmath>

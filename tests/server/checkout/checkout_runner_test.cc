@@ -338,8 +338,9 @@ RunnerConfig sparse_frame_volume_rule() {
 // item's go, and the bag takes volume away on purpose: only the volume beyond the
 // grasped blob's tells that the clear table cannot be believed.
 TEST(CheckoutRunner, ANeighbourThatLeftWhileAnotherWasPresentedIsNoticed) {
-  json scene = signals_scene({item("05012345678900", {{"patch_px", {5, 16}}, {"neighbour_falls_at", "present"}}),
-                              item("00012345678905", {{"spot", 2}})});
+  json scene = signals_scene(
+      {item("05012345678900", {{"patch_px", {5, 16}}, {"neighbour_falls_at", "present"}}),
+       item("00012345678905", {{"spot", 2}})});
   scene["show_all_items"] = true;
   Rig rig(scene, sparse_frame_volume_rule());
   const auto r = rig.run();

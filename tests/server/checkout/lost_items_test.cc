@@ -111,7 +111,10 @@ TEST(LostItems, ANeighbourThatLeftWhileAnotherWasBaggedIsMissedByItsVolume) {
   const auto big = box(0.58, 0, 0.12, 0.10, 0.06), small = box(0.65, 0, 0.03, 0.04, 0.04);
   const auto other = box(0.60, 0.11, 0.06, 0.05, 0.07);
   const TableFrame before(
-      [&](double x, double y) { return std::max({big(x, y), small(x, y), other(x, y)}); }, 0.001, 9);
+      [&](double x, double y) {
+        return std::max({big(x, y), small(x, y), other(x, y)});
+      },
+      0.001, 9);
   const TableFrame after(small, 0.001, 10);
   ASSERT_EQ(blobs_of(before).size(), 2u);
   LostItems lost({});
