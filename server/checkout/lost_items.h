@@ -72,8 +72,9 @@ class LostItems {
   /// Call on every frame, before asking unaccounted_when_clear() (pose_known: the
   /// frame's camera pose is known, so its blobs stand on the table). After an
   /// attempt, a recount: when it says an item may be gone from the table, the
-  /// first such reason is kept as the suspicion. `event` receives the recount (the table.recount event's
-  /// payload, with `suspect` when it raised one) when there was one to make.
+  /// first such reason is kept as the suspicion. `event` receives the recount
+  /// (the table.recount event's payload, with `suspect` when it raised one) when
+  /// there was one to make.
   /// Not a stop: the footprint rules misfire in piles (robot_sim work seed 1
   /// very-cluttered #1 and #4: "left while another was bagged", "knocked off",
   /// nothing gone, and the checkout stopped with items on the table), and an item
