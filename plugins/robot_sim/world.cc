@@ -85,7 +85,13 @@ std::string World::mjcf(const Catalogue& catalogue, const std::vector<int>& item
     << "  <worldbody>\n"
     // The table top collides as a plane (MuJoCo 2.2.2's analytic plane colliders; its
     // convex box-cylinder path launched dropped short cylinders), and is seen as a box.
-    << "    <geom name=\"table\" type=\"plane\" size=\"0 0 1\" rgba=\"0.55 0.42 0.3 1\"/>\n"
+    // condim 6: the table resists rolling (the larger of its 0.1 mm and the item
+    // part's roll length, MuJoCo's mixing). Without it a lying bottle nudged at
+    // 7 mm/s rolled on at 7 mm/s for 35 cm and off the edge (work seed 3,
+    // very-cluttered #1): handbooks give 0.5-2 mm for hard materials under load
+    // (README, "Calibrated contact").
+    << "    <geom name=\"table\" type=\"plane\" size=\"0 0 1\" condim=\"6\" friction=\"0.1 0.004 "
+    << kTableRollM << "\" rgba=\"0.55 0.42 0.3 1\"/>\n"
     << "    <geom name=\"table_top\" type=\"box\" pos=\"" << vec(tcx, tcy, -0.025) << "\" size=\""
     << vec(thx, thy, 0.025) << "\" contype=\"0\" conaffinity=\"0\" rgba=\"0.55 0.42 0.3 1\"/>\n"
     // The bag's floor is the table plane too (seen as a box): a cylinder let go on a

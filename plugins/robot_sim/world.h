@@ -20,6 +20,7 @@ inline constexpr double kPadWidth = 0.023;       ///< across the closing directi
 inline constexpr double kPadThickness = 0.008;
 inline constexpr double kTableX[2] = {0.10, 1.00};
 inline constexpr double kTableY[2] = {-0.55, 0.55};
+inline constexpr double kTableRollM = 1e-4;  ///< the table top's rolling resistance length
 inline constexpr double kWorkX[2] = {0.45, 0.75};  ///< where scenes put items
 inline constexpr double kWorkY[2] = {-0.16, 0.16};
 inline const Eigen::Vector3d kHeadCamera{0.05, 0.0, 0.62};

@@ -262,6 +262,24 @@ TEST(PhysicsCatalogueTest, ALyingCylinderPlacedBackIsRolledAboutItsAxis) {
   EXPECT_FALSE(robot.table_empty());
 }
 
+// A lying bottle nudged sideways rolls to a stop within centimetres: the table
+// resists rolling (world.cc). Without it (condim 4) it rolled on at two thirds of
+// the nudge's speed, 10 cm in these 3 s, and in checkouts off the table's edge.
+TEST(PhysicsCatalogueTest, ANudgedLyingBottleRollsToAStop) {
+  SimRobot robot(noiseless_main_catalogue());
+  const Eigen::Quaterniond along_x(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  lay_down(robot, "tums", along_x);
+  World& w = robot.world();
+  const Eigen::Vector3d start = w.item_pose(0).translation();
+  const int dof = w.model()->nv - 6 * w.num_items();
+  w.data()->qvel[dof + 1] = 0.05;  // 5 cm/s along y, across its axis
+  w.step(1500);                    // 3 s
+  const Eigen::Vector3d end = w.item_pose(0).translation();
+  EXPECT_LT((end - start).norm(), 0.05) << "rolled from " << start.transpose() << " to " << end.transpose();
+  EXPECT_LT(w.item_velocity(0).norm(), 0.002);
+  EXPECT_GT(std::abs(end.y() - start.y()), 0.002) << "it did not move at all";
+}
+
 }  // namespace
 }  // namespace checkout::robot_sim
 
