@@ -58,8 +58,15 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
   const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
   const double less_volume =
       p->before.volume - (bagged ? p->before.item_volume : 0) - frame_volume_;
+  // Placed back, its footprint shrinks on purpose (a box stood on its end, a tube
+  // on its cap), its volume does not: half the blob's volume must go too (work
+  // seed 4, cluttered #4 and very-cluttered #4: 62 and 63 of 67 and 66 cm2 less,
+  // 7 and 29 cm3 more, nothing gone).
+  const bool footprint_gone =
+      missing >= (placed_back ? config_.placed_back_gone_share : config_.gone_share) * p->before.item &&
+      (!placed_back || less_volume >= std::min(config_.gone_volume_m3, 0.5 * p->before.item_volume));
   char why[300];
-  if (missing >= (placed_back ? config_.placed_back_gone_share : config_.gone_share) * p->before.item) {
+  if (footprint_gone) {
     const char* what = p->how == "slipped"  ? "an item slipped from the hand and is not on the table"
                        : p->how == "bagged" ? "an item left the table while another was bagged"
                        : placed_back        ? "an item placed back on the table unread is not on it"

@@ -21,7 +21,8 @@ struct FellConfig {
   /// shows at least this share of its footprint (before its grasp) less covered.
   double gone_share = 0.6;
   /// An item placed back unread is gone from the table when the next frame shows
-  /// at least this share of its footprint less covered. Higher than gone_share: the
+  /// at least this share of its footprint less covered, and less volume raised by
+  /// half its blob's (at most gone_volume_m3). Higher than gone_share: the
   /// place-back turns it on purpose, and a lying item stood on its end covers a
   /// fifth of what it did.
   double placed_back_gone_share = 0.9;

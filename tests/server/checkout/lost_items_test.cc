@@ -82,6 +82,31 @@ TEST(LostItems, ABoxPlacedBackOnItsEndIsNotGone) {
   EXPECT_FALSE(lost.unaccounted_when_clear());
 }
 
+// Stood on its long edge by the place-back, a flat 10 mm carton covers less than
+// a tenth of what it did: the footprint alone would call it gone, its volume says
+// it is there.
+TEST(LostItems, ACartonPlacedBackOnItsEdgeIsNotGoneThoughItsFootprintAlmostIs) {
+  const TableFrame lying(box(0.6, 0, 0.05, 0.24, 0.01), 0.001, 11);
+  const TableFrame standing(box(0.6, 0, 0.05, 0.01, 0.24), 0.001, 12);
+  const TableFrame gone([](double, double) { return 0.0; }, 0.001, 13);
+  for (const TableFrame* after : {&standing, &gone}) {
+    LostItems lost({});
+    nlohmann::json ev;
+    lost.recount(true, blobs_of(lying), &ev);
+    lost.before_grasp(blobs_of(lying), grasp_at(0.6, 0));
+    lost.after_attempt("barcode_not_found");
+    lost.recount(true, blobs_of(*after), &ev);
+    if (after == &standing) {
+      EXPECT_GE(ev["cells_expected"].get<int>() - ev["cells_now"].get<int>(),
+                0.9 * ev["item_cells"].get<int>()) << ev.dump();
+      EXPECT_FALSE(ev.contains("suspect")) << ev.dump();
+    } else {
+      ASSERT_TRUE(ev.contains("suspect")) << ev.dump();
+      EXPECT_NE(ev["suspect"].get<std::string>().find("placed back on the table unread"), std::string::npos);
+    }
+  }
+}
+
 // A bag takes an item's volume away on purpose, at most its blob's: no suspicion.
 TEST(LostItems, ABagTakesAwayAtMostTheGraspedBlobsVolume) {
   const auto a = box(0.56, -0.06, 0.08, 0.05, 0.05), b = box(0.66, 0.06, 0.06, 0.05, 0.05);
