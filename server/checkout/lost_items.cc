@@ -63,8 +63,10 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
   // seed 4, cluttered #4 and very-cluttered #4: 62 and 63 of 67 and 66 cm2 less,
   // 7 and 29 cm3 more, nothing gone).
   const bool footprint_gone =
-      missing >= (placed_back ? config_.placed_back_gone_share : config_.gone_share) * p->before.item &&
-      (!placed_back || less_volume >= std::min(config_.gone_volume_m3, 0.5 * p->before.item_volume));
+      missing >=
+          (placed_back ? config_.placed_back_gone_share : config_.gone_share) * p->before.item &&
+      (!placed_back ||
+       less_volume >= std::min(config_.gone_volume_m3, 0.5 * p->before.item_volume));
   char why[300];
   if (footprint_gone) {
     const char* what = p->how == "slipped"  ? "an item slipped from the hand and is not on the table"

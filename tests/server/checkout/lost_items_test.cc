@@ -98,11 +98,13 @@ TEST(LostItems, ACartonPlacedBackOnItsEdgeIsNotGoneThoughItsFootprintAlmostIs) {
     lost.recount(true, blobs_of(*after), &ev);
     if (after == &standing) {
       EXPECT_GE(ev["cells_expected"].get<int>() - ev["cells_now"].get<int>(),
-                0.9 * ev["item_cells"].get<int>()) << ev.dump();
+                0.9 * ev["item_cells"].get<int>())
+          << ev.dump();
       EXPECT_FALSE(ev.contains("suspect")) << ev.dump();
     } else {
       ASSERT_TRUE(ev.contains("suspect")) << ev.dump();
-      EXPECT_NE(ev["suspect"].get<std::string>().find("placed back on the table unread"), std::string::npos);
+      EXPECT_NE(ev["suspect"].get<std::string>().find("placed back on the table unread"),
+                std::string::npos);
     }
   }
 }
