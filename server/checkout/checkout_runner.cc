@@ -346,6 +346,17 @@ class CheckoutRunner::Run {
       write_artifact(artifact_folder(cfg().artifacts_root, id_), name, render_grasp_overlay(frame, grasps, chosen));
       planned["artifact"] = name;
     }
+    if (!tried_faces_.empty()) {
+      // What the choice on an unread item had to choose from: which grasps were on
+      // it, failed before, collision-free, and where along the item they lay.
+      json options = json::array();
+      for (size_t i = 0; i < grasps.size(); ++i)
+        options.push_back({{"near", near_last(grasps[i])},
+                           {"tabu", is_tabu(grasps[i])},
+                           {"collision_free", grasps[i].collision_free != 0},
+                           {"face_pair", to_json(faces[i])}});
+      planned["options"] = options;
+    }
     if (chosen >= 0) {
       planned["grasp"] = grasp_json(grasps[chosen]);
       planned["face_pair"] = to_json(faces[chosen]);

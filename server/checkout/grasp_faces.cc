@@ -49,6 +49,24 @@ FacePair face_pair_of(const checkout_grasp& g, const checkout_depth_frame& frame
   const double hx = g.closing[0], hy = g.closing[1], h = std::hypot(hx, hy);
   if (h < 0.5) return f;  // a closing axis mostly vertical: not a top-down pair
   f.axis = std::abs(ax * hx + ay * hy) / h > std::sqrt(0.5) ? FaceAxis::kAlong : FaceAxis::kAcross;
+  // The outline's extent along the axis through the grasp: a strip as wide as the
+  // outline (a uniform width W has variance W^2 / 12), out to the first empty 4 mm bin
+  // on each side, so that an item beyond a gap in the same blob is not counted.
+  const double strip = std::sqrt(3 * l2) + 0.005, bin = 0.004;
+  constexpr int kBins = 40;  // 16 cm each way: longer than any item the hand holds
+  bool filled[2][kBins] = {};
+  for (const auto& p : blob->points) {
+    const double x = p[0] - c[0], y = p[1] - c[1];
+    if (std::abs(-ay * x + ax * y) > strip) continue;
+    const double t = ax * x + ay * y;
+    const int k = static_cast<int>(std::abs(t) / bin);
+    if (k < kBins) filled[t < 0 ? 0 : 1][k] = true;
+  }
+  double reach[2] = {0, 0};
+  for (int side = 0; side < 2; ++side)
+    for (int k = 0; k < kBins && filled[side][k]; ++k) reach[side] = (k + 1) * bin;
+  f.length_m = reach[0] + reach[1];
+  if (f.length_m > 0) f.end_share = std::abs(reach[1] - reach[0]) / f.length_m;
   return f;
 }
 
@@ -59,6 +77,8 @@ bool same_face_pair(const FacePair& a, const FacePair& b, double tolerance_m) {
 
 nlohmann::json to_json(const FacePair& f) {
   return {{"width_m", f.width_m},
+          {"length_m", f.length_m},
+          {"end_share", f.end_share},
           {"axis", f.axis == FaceAxis::kAlong    ? "along"
                    : f.axis == FaceAxis::kAcross ? "across"
                                                  : "unknown"}};

@@ -23,6 +23,11 @@ enum class FaceAxis { kUnknown = -1, kAcross = 0, kAlong = 1 };
 struct FacePair {
   double width_m = 0;
   FaceAxis axis = FaceAxis::kUnknown;
+  /// With a long axis: the outline's length along it (its raised points in a strip
+  /// as wide as the outline, up to the first gap of 4-8 mm), and how far the grasp
+  /// is from the middle of that length, 0 = the middle, 1 = an end.
+  double length_m = 0;
+  double end_share = 0;
 };
 
 /// The face pair `g` closes on. The long axis comes from the raised points of the

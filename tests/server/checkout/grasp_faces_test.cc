@@ -60,6 +60,27 @@ TEST(GraspFaces, NoLongAxisOnASquareOrOffTheOutline) {
   EXPECT_EQ(pair_on(fr, grasp_at(0.66, 0.1, 0, 1, 0.04)).axis, FaceAxis::kUnknown);
 }
 
+TEST(GraspFaces, WhereAlongTheLongAxisTheGraspIs) {
+  // A tube 11 cm along x, 3 cm across; beyond a 1 cm gap a box the same blob
+  // reaches by a bridge outside the tube's strip (a neighbour in clutter).
+  const TableFrame fr(
+      [](double x, double y) {
+        if (std::abs(x - 0.6) < 0.055 && std::abs(y) < 0.015) return 0.03;
+        if (x > 0.665 && x < 0.70 && std::abs(y) < 0.04) return 0.04;
+        if (x > 0.63 && x < 0.70 && y > 0.025 && y < 0.04) return 0.04;
+        return 0.0;
+      },
+      0.001, 3);
+  const FacePair middle = pair_on(fr, grasp_at(0.6, 0, 0, 1, 0.03));
+  EXPECT_EQ(middle.axis, FaceAxis::kAcross);
+  EXPECT_NEAR(middle.length_m, 0.11, 0.01);  // the box beyond the gap is not the tube
+  EXPECT_LT(middle.end_share, 0.1);
+  const FacePair end = pair_on(fr, grasp_at(0.56, 0, 0, 1, 0.03));
+  EXPECT_NEAR(end.length_m, 0.11, 0.01);
+  EXPECT_NEAR(end.end_share, 0.73, 0.1);
+  EXPECT_EQ(to_json(end)["end_share"], end.end_share);
+}
+
 TEST(GraspFaces, SamePairByWidthAndAxis) {
   const FacePair a{0.05, FaceAxis::kAlong}, b{0.055, FaceAxis::kAlong}, c{0.05, FaceAxis::kAcross},
       d{0.065, FaceAxis::kUnknown}, e{0.052, FaceAxis::kUnknown};
