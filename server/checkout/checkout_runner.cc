@@ -213,6 +213,7 @@ class CheckoutRunner::Run {
     last_spot_.reset();
     attempts_since_bagged_ = 0;
     tried_faces_.clear();
+    unread_weight_n_ = 0;
     pushes_ = 0;
   }
 
@@ -225,6 +226,7 @@ class CheckoutRunner::Run {
       grasp_failures_ = 0;
       regrasps_ = 0;
       tried_faces_.clear();
+      unread_weight_n_ = 0;
     }
     last_spot_ = spot;
     ++attempts_since_bagged_;
@@ -309,7 +311,13 @@ class CheckoutRunner::Run {
     // that item across another pair; else still the best (the place-back turned
     // the item, so the same grasp may show other faces). The preference never
     // moves to a lower-ranked grasp elsewhere: that would restart the item's bounds.
-    int chosen = -1, best = -1;
+    // One exception: with no untried pair on the item, or the best grasp elsewhere,
+    // a grasp on it near one end of its long axis when suits_an_end_regrasp (the
+    // pads held a thin item's middle, where a tube's label runs; robot_sim's label
+    // truth on a tube / glue / cream catalogue: a pad on the label after 5 of 12
+    // grasps near an end, 42 of 82 in the middle). Taken over a better grasp on
+    // another item, since in clutter the next best is mostly elsewhere.
+    int chosen = -1, best = -1, end = -1;
     std::vector<FacePair> faces;
     for (const checkout_grasp& g : grasps) faces.push_back(face_pair_of(g, frame, blobs));
     for (size_t i = 0; i < grasps.size(); ++i) {
@@ -325,6 +333,13 @@ class CheckoutRunner::Run {
         break;
       }
     }
+    for (size_t i = 0; i < grasps.size() && !tried_faces_.empty() && end < 0; ++i) {
+      if (is_tabu(grasps[i]) || !near_last(grasps[i])) continue;
+      const bool clear = grasps[i].collision_free != 0 || grasps[best].collision_free == 0;
+      if (clear && suits_an_end_regrasp(faces[i], tried_faces_.back(), unread_weight_n_))
+        end = static_cast<int>(i);
+    }
+    if (end >= 0 && (chosen < 0 || !near_last(grasps[chosen]))) chosen = end;
     if (chosen < 0) chosen = best;
     if (!tc.pose_known) {
       nothing_planned_ = grasps.empty() ? nothing_planned_ + 1 : 0;
@@ -363,9 +378,11 @@ class CheckoutRunner::Run {
       if (chosen != best) {
         json tried = json::array();
         for (const FacePair& t : tried_faces_) tried.push_back(to_json(t));
-        planned["prefer"] = {{"why", "a face pair not yet tried on this unread item"},
-                             {"passed_over", chosen - best},
-                             {"tried", tried}};
+        planned["prefer"] = {
+            {"why", chosen == end ? "near an end of this unread item"
+                                  : "a face pair not yet tried on this unread item"},
+            {"passed_over", chosen - best},
+            {"tried", tried}};
       }
     }
     planned["timing"] = json::parse(r_.plugins_.planner.last_report(), nullptr, false);
@@ -557,6 +574,10 @@ class CheckoutRunner::Run {
     if (decided.action != ScanAction::kCharge) {
       // The pads hid the label: the next grasp of this item takes other faces.
       tried_faces_.push_back(current_face_);
+      // Its weight, for the lever of a grasp off its middle (suits_an_end_regrasp).
+      if (const auto s = signals(); s && (s->measured & CHECKOUT_SIGNAL_WRIST))
+        unread_weight_n_ =
+            std::hypot(s->wrist_force_n[0], s->wrist_force_n[1], s->wrist_force_n[2]);
       ++regrasps_;
       ++result_.regrasps;
       const checkout_grasp_outcome put = driver().place_back();
@@ -648,6 +669,7 @@ class CheckoutRunner::Run {
   std::string last_trouble_ = "none";
   int nothing_planned_ = 0;  // frames in a row with no grasp at all (pose unknown)
   std::vector<FacePair> tried_faces_;  // face pairs of this item grasped with no read
+  double unread_weight_n_ = 0;         // the wrist force holding it at its last unread scan
   FacePair current_face_;              // of the grasp in hand
   int pushes_ = 0;                     // pushes since the last bagged item
   std::optional<checkout_gripper_signals> closed_;  // signals when the grasp closed

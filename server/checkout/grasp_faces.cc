@@ -70,6 +70,18 @@ FacePair face_pair_of(const checkout_grasp& g, const checkout_depth_frame& frame
   return f;
 }
 
+namespace {
+bool near_an_end(const FacePair& f) {
+  return f.axis == FaceAxis::kAcross && f.length_m >= 0.09 && f.end_share >= 0.6;
+}
+}  // namespace
+
+bool suits_an_end_regrasp(const FacePair& f, const FacePair& last_tried, double weight_n) {
+  constexpr double kMaxWidthM = 0.032, kMaxTorqueNm = 0.07;
+  return near_an_end(f) && !near_an_end(last_tried) && f.width_m <= kMaxWidthM && weight_n > 0 &&
+         weight_n * f.end_share * f.length_m / 2 <= kMaxTorqueNm;
+}
+
 bool same_face_pair(const FacePair& a, const FacePair& b, double tolerance_m) {
   if (std::abs(a.width_m - b.width_m) > tolerance_m) return false;
   return a.axis == FaceAxis::kUnknown || b.axis == FaceAxis::kUnknown || a.axis == b.axis;

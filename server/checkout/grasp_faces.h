@@ -38,6 +38,18 @@ struct FacePair {
 FacePair face_pair_of(const checkout_grasp& g, const checkout_depth_frame& frame,
                       const std::vector<TableBlob>& blobs, double radius_m = 0.08);
 
+/// Whether `f` suits the regrasp of an unread item near one end of its long axis,
+/// so that the pads leave the middle of the body free (a tube's label runs along
+/// its axis there): across a long outline (>= 9 cm), >= 0.6 of the half-length
+/// off its middle, a thin item (<= 32 mm between the pads: a tube, a carton on
+/// its side; on the 45-56 mm bottles the work seeds showed no gain, and a partial
+/// view of the glue's label was misread), `last_tried` (the item's last unread
+/// pair) not already near an end, and the item's weight `weight_n` (as the wrist
+/// felt it) times the lever at most 0.07 N m, a third of what a pad's line contact
+/// on a cylinder resists in robot_sim (2 x 2.6 mm x 40 N): a 190 g scrub tube
+/// held 40 mm off its middle slipped in the present. `weight_n` <= 0 (unknown): false.
+bool suits_an_end_regrasp(const FacePair& f, const FacePair& last_tried, double weight_n);
+
 /// Same pair: widths within `tolerance_m` and the same axis (either unknown
 /// counts as the same).
 bool same_face_pair(const FacePair& a, const FacePair& b, double tolerance_m);

@@ -79,6 +79,18 @@ TEST(GraspFaces, WhereAlongTheLongAxisTheGraspIs) {
   EXPECT_NEAR(end.length_m, 0.11, 0.01);
   EXPECT_NEAR(end.end_share, 0.73, 0.1);
   EXPECT_EQ(to_json(end)["end_share"], end.end_share);
+
+  // The regrasp near an end: a 37 g tube (0.36 N) last held in the middle.
+  EXPECT_TRUE(suits_an_end_regrasp(end, middle, 0.36));
+  EXPECT_FALSE(suits_an_end_regrasp(middle, middle, 0.36));  // the middle again
+  EXPECT_FALSE(suits_an_end_regrasp(end, end, 0.36));        // an end was tried
+  EXPECT_FALSE(suits_an_end_regrasp(end, middle, 0));        // weight unknown
+  EXPECT_FALSE(suits_an_end_regrasp(end, middle, 1.9));      // 190 g x 40 mm: it turns
+  // Closing along the axis (across the ends) is no grasp of the mantle.
+  EXPECT_FALSE(suits_an_end_regrasp(pair_on(fr, grasp_at(0.56, 0, 1, 0, 0.08)), middle, 0.36));
+  // A short outline has no end to speak of; a 45 mm bottle is not thin.
+  EXPECT_FALSE(suits_an_end_regrasp({0.03, FaceAxis::kAcross, 0.06, 0.8}, middle, 0.36));
+  EXPECT_FALSE(suits_an_end_regrasp({0.045, FaceAxis::kAcross, 0.13, 0.7}, middle, 0.36));
 }
 
 TEST(GraspFaces, SamePairByWidthAndAxis) {
