@@ -23,6 +23,11 @@ enum class FaceAxis { kUnknown = -1, kAcross = 0, kAlong = 1 };
 struct FacePair {
   double width_m = 0;
   FaceAxis axis = FaceAxis::kUnknown;
+  /// With a long axis: the outline's length along it (its raised points in a strip
+  /// as wide as the outline, up to the first gap of 4-8 mm), and how far the grasp
+  /// is from the middle of that length, 0 = the middle, 1 = an end.
+  double length_m = 0;
+  double end_share = 0;
 };
 
 /// The face pair `g` closes on. The long axis comes from the raised points of the
@@ -32,6 +37,18 @@ struct FacePair {
 /// @pre `blobs` come from check_table on `frame`.
 FacePair face_pair_of(const checkout_grasp& g, const checkout_depth_frame& frame,
                       const std::vector<TableBlob>& blobs, double radius_m = 0.08);
+
+/// Whether `f` suits the regrasp of an unread item near one end of its long axis,
+/// so that the pads leave the middle of the body free (a tube's label runs along
+/// its axis there): across a long outline (>= 9 cm), >= 0.6 of the half-length
+/// off its middle, a thin item (<= 32 mm between the pads: a tube, a carton on
+/// its side; on the 45-56 mm bottles the work seeds showed no gain, and a partial
+/// view of the glue's label was misread), `last_tried` (the item's last unread
+/// pair) not already near an end, and the item's weight `weight_n` (as the wrist
+/// felt it) times the lever at most 0.07 N m, a third of what a pad's line contact
+/// on a cylinder resists in robot_sim (2 x 2.6 mm x 40 N): a 190 g scrub tube
+/// held 40 mm off its middle slipped in the present. `weight_n` <= 0 (unknown): false.
+bool suits_an_end_regrasp(const FacePair& f, const FacePair& last_tried, double weight_n);
 
 /// Same pair: widths within `tolerance_m` and the same axis (either unknown
 /// counts as the same).
