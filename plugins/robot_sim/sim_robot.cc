@@ -817,17 +817,7 @@ std::string SimRobot::status_json() const {
 }
 
 void SimRobot::capture(DepthImage* out) {
-  if (held_ >= 0) {
-    // A look while holding (the runner's, at the presentation point) draws its
-    // noise from a stream of its own, keyed by the scene and the time: the frames
-    // between grasps keep the noise they had without it, so a run with the look
-    // and one without differ by what the look decides, not by every later frame.
-    NoiseRng look(config_.noise_seed ^ (spec_.seed * 0xD1B54A32D192ED03ull) ^
-                  (static_cast<uint64_t>(world_->time() * 1e6) * 0x9E3779B97F4A7C15ull));
-    depth_.render(primitives_of(*world_), look, out);
-    return;
-  }
-  go_home();
+  if (held_ < 0) go_home();
   depth_.render(primitives_of(*world_), noise_rng_, out);
 }
 
