@@ -412,16 +412,6 @@ class CheckoutRunner::Run {
     return t;
   }
 
-  // The table with the held item gone from it and the hand out of the head
-  // camera's view (at the presentation point): what the frame after this attempt
-  // must still show, less what the hand puts back (lost_items.h).
-  void look_while_presenting() {
-    const checkout_depth_frame frame = driver().capture_scene();
-    std::vector<TableBlob> blobs;
-    const TableCheck tc = check_table(frame, cfg().table_check, &blobs);
-    lost_.while_presenting(tc.pose_known, blobs);
-  }
-
   std::optional<Trouble> grasp_lift_scan(const checkout_grasp& g) {
     const Judged closed = judge_close(driver().execute_grasp(g), g);
     j().event(id_, "grasp.executed", closed.event);
@@ -552,7 +542,6 @@ class CheckoutRunner::Run {
       }
       const Judged h = judge_hold(held);
       collect();
-      if (p.view == 0 && h.result == CHECKOUT_GRASP_HELD) look_while_presenting();
       if (h.result != CHECKOUT_GRASP_HELD) {
         json e = h.event;
         if (scan.decided() && scan.decided()->action == ScanAction::kCharge)

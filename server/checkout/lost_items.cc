@@ -20,7 +20,6 @@ void LostItems::charged(const std::string& gtin14) {
 
 void LostItems::before_grasp(const std::vector<TableBlob>& blobs, const checkout_grasp& g) {
   last_grasp_ = {};
-  presenting_volume_.reset();
   if (frame_cells_ < 0) return;
   const int k = nearest_blob(blobs, g.pose.position[0], g.pose.position[1]);
   if (k < 0) return;
@@ -29,18 +28,11 @@ void LostItems::before_grasp(const std::vector<TableBlob>& blobs, const checkout
                  covered_volume(grasped, config_.cell_m / 2)};
 }
 
-void LostItems::while_presenting(bool pose_known, const std::vector<TableBlob>& blobs) {
-  presenting_volume_.reset();
-  if (pose_known) presenting_volume_ = covered_volume(blobs, config_.cell_m / 2);
-}
-
 void LostItems::after_attempt(const std::string& how) {
   pending_.reset();
   if (how != "slipped" && how != "collision" && how != "missed" && how != "bagged" &&
-      how != "barcode_not_found") {
-    presenting_volume_.reset();
+      how != "barcode_not_found")
     return;
-  }
   pending_ = Pending{last_grasp_, last_grasp_.all - (how == "bagged" ? last_grasp_.item : 0), how};
 }
 
@@ -50,9 +42,7 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
   // grows with the edges' height, a footprint's does not.
   frame_volume_ = pose_known ? covered_volume(blobs, config_.cell_m / 2) : 0;
   const std::optional<Pending> p = pending_;
-  const std::optional<double> presenting = presenting_volume_;
   pending_.reset();
-  presenting_volume_.reset();
   if (!p || p->before.item <= 0 || frame_cells_ < 0) return;
   const int now = frame_cells_, missing = p->expected - now;
   *event = {{"after", p->how},
@@ -64,7 +54,6 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
             {"volume_before_cm3", std::round(1e6 * p->before.volume)},
             {"item_volume_cm3", std::round(1e6 * p->before.item_volume)},
             {"volume_now_cm3", std::round(1e6 * frame_volume_)}};
-  if (presenting) (*event)["volume_presenting_cm3"] = std::round(1e6 * *presenting);
   const bool placed_back = p->how == "barcode_not_found", bagged = p->how == "bagged";
   const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
   const double less_volume =
@@ -88,11 +77,6 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
                   "%s: the frame shows %.0f cm2 less of it covered than expected after the grasp "
                   "(%s), and the grasped item covered %.0f cm2",
                   what, missing * cm2, p->how.c_str(), p->before.item * cm2);
-  } else if (presenting && *presenting - frame_volume_ >= config_.gone_volume_m3) {
-    std::snprintf(why, sizeof why,
-                  "an item may have left the table while another was held (%s): the frame showed "
-                  "%.0f cm3 less raised above the table than while that one was presented",
-                  p->how.c_str(), 1e6 * (*presenting - frame_volume_));
   } else if (bagged && less_volume >= config_.gone_volume_m3) {
     std::snprintf(why, sizeof why,
                   "an item may have left the table while another was bagged: the frame showed "
@@ -123,7 +107,6 @@ void LostItems::clear() {
   on_the_way_.clear();
   suspicion_.reset();
   pending_.reset();
-  presenting_volume_.reset();
 }
 
 }  // namespace checkout::runner

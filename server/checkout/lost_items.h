@@ -69,15 +69,6 @@ class LostItems {
   /// "missed", "barcode_not_found" = placed back unread, ...) or "bagged". Other
   /// items put down on purpose (two items set down) are not recounted.
   void after_attempt(const std::string& how);
-  /// Call with a frame taken while the grasped item is held out of the table's
-  /// view (robot_sim: at the presentation point, 46 deg off the head camera's
-  /// axis): the table as it is with the item gone from it. The next recount then
-  /// also says an item may have left the table when it shows gone_volume_m3 less
-  /// than this frame, whatever became of the held item (bagged, placed back,
-  /// slipped): a neighbour the lift disturbed (a pile that collapsed, a bottle that
-  /// rolled) and that left the table during the presents or on the way to the bag,
-  /// which the bag's rule above cannot tell from the bagged item in one pile.
-  void while_presenting(bool pose_known, const std::vector<TableBlob>& blobs);
 
   /// Call on every frame, before asking unaccounted_when_clear() (pose_known: the
   /// frame's camera pose is known, so its blobs stand on the table). After an
@@ -121,7 +112,6 @@ class LostItems {
   double frame_volume_ = 0;
   Cover last_grasp_;
   std::optional<Pending> pending_;
-  std::optional<double> presenting_volume_;  // m^3, of the frame while_presenting() had
   std::optional<std::string> suspicion_;
 };
 

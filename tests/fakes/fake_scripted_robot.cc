@@ -20,9 +20,8 @@
 //       "next_after_place_back": false,  // a place-back sends it behind the others
 //       "falls_at_lift": false,          // the lift knocks it off the table: gone, not bagged
 //       "knocked_off": false,            // a failed grasp of it knocks it off the table: gone
-//       "neighbour_falls_at": "",        // "lift" | "present" | "second_present": while it
-//                                        //   is lifted (presented the first, second time), the
-//                                        //   next item leaves the table: gone
+//       "neighbour_falls_at": "",        // "lift" | "present": while it is lifted (the first
+//                                        //   present), the next item leaves the table: gone
 //       "patch_px": [3, 8],              // its patch, columns x rows (at most 5 wide to grasp)
 //       "rolls_off_when_placed_back": false,  // placed back unread, it rolls off the table: gone
 //       "hidden_by_spread": [0.05],      // a grasp of that spread (+-3 mm) covers the label:
@@ -292,11 +291,9 @@ struct Robot : checkout::sdk::Instance {
   bool report_signals = false, pose_known = true, show_all = false;
   double grasp_spread = 0;  // of the last executed grasp
   int pushes = 0;
-  int presents = 0;  // since the last execute_grasp
   checkout_gripper_signals last_signals{};
   std::deque<Item> items;
   bool held = false;
-  bool lifted = false;  // held and off the table: from a held lift to the next motion that lets go
   std::vector<float> xyz;
   std::vector<uint8_t> image;
 };
@@ -319,7 +316,6 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
     // fake planner grasps there (with show_all_items, one per item: the next one
     // must then lie left of the others, where the planner looks first).
     for (size_t i = 0; i < r.items.size() && (i == 0 || r.show_all); ++i) {
-      if (i == 0 && r.lifted) continue;  // in the hand, off the table
       const uint32_t u0 = static_cast<uint32_t>(r.items[i].spot) * 8;
       const uint32_t wide = r.items[i].pushes_to_separate > 0 ? 8 : r.items[i].patch_w;
       const uint32_t rows = r.items[i].patch_rows, v0 = 12 - rows / 2;
@@ -364,8 +360,6 @@ checkout_status execute_grasp(void* self, const checkout_grasp* g, checkout_gras
     }
     Item& it = r.items.front();
     r.grasp_spread = g->spread;
-    r.presents = 0;
-    r.lifted = false;
     if (it.faults > 0) {
       --it.faults;
       throw checkout::sdk::Fault("fake_robot: arm stopped (scripted fault)");
@@ -405,7 +399,7 @@ checkout_status lift(void* self, checkout_grasp_outcome* out) {
       fill_outcome(out, r.verdict(CHECKOUT_GRASP_SLIPPED), "scripted: fell off the table");
       return CHECKOUT_OK;
     }
-    r.held = r.lifted = res == CHECKOUT_GRASP_HELD;
+    r.held = res == CHECKOUT_GRASP_HELD;
     r.neighbour_falls("lift");
     fill_outcome(out, r.verdict(res), "scripted");
     return CHECKOUT_OK;
@@ -424,7 +418,7 @@ checkout_status present(void* self, double wrist, int32_t flipped, checkout_colo
       return CHECKOUT_OK;
     }
     if (!r.held) throw checkout::sdk::InvalidInput("fake_robot: present with nothing in the hand");
-    r.neighbour_falls(++r.presents == 2 ? "second_present" : "present");
+    r.neighbour_falls("present");
     const Item& it = r.items.front();
     const int view = flipped * 12 + static_cast<int>(std::lround(wrist * 180.0 / M_PI / 30.0)) % 12;
     r.image.assign(64 * 8, 0);
@@ -444,9 +438,6 @@ checkout_status present(void* self, double wrist, int32_t flipped, checkout_colo
     }
     *img = checkout_color_image{64, 8, 64, CHECKOUT_PIXEL_GRAY8, r.image.data()};
     r.next_signals(r.items.front().present_signals, CHECKOUT_GRASP_HELD);
-    // Scripted empty pads: it slipped back onto the table.
-    if (std::max(r.last_signals.pad_force_n[0], r.last_signals.pad_force_n[1]) < 0.3)
-      r.lifted = false;
     fill_outcome(held, r.verdict(CHECKOUT_GRASP_HELD), "");
     return CHECKOUT_OK;
   });
@@ -465,7 +456,7 @@ checkout_status place_back(void* self, checkout_grasp_outcome* out) {
         r.items.pop_front();
       }
     }
-    r.held = r.lifted = false;
+    r.held = false;
     fill_outcome(out, CHECKOUT_GRASP_HELD, "placed back, turned over");
     return CHECKOUT_OK;
   });
@@ -476,7 +467,7 @@ checkout_status drop_in_bag(void* self) {
     auto& r = self_as<Robot>(self);
     r.pause();
     if (!r.held || r.items.empty()) throw checkout::sdk::InvalidInput("fake_robot: drop with nothing in the hand");
-    r.held = r.lifted = false;
+    r.held = false;
     if (r.items.front().drop_faults > 0) {
       --r.items.front().drop_faults;
       if (r.items.front().drop_lost) r.items.pop_front();

@@ -354,25 +354,6 @@ TEST(CheckoutRunner, ANeighbourThatLeftWhileAnotherWasPresentedIsNoticed) {
   EXPECT_LT(recount[0]["cells_expected"].get<int>(), 0.6 * recount[0]["item_cells"].get<int>());
 }
 
-// The neighbour leaves while the item is presented, after the runner looked at
-// the table with the item in the hand: the frame after the bag shows less than
-// that look (fake options: the held item is off the table in every frame).
-TEST(CheckoutRunner, ANeighbourThatLeftAfterTheRunnerLookedWhilePresentingIsNoticed) {
-  json scene = signals_scene(
-      {item("05012345678900", {{"patch_px", {5, 16}}, {"neighbour_falls_at", "second_present"}}),
-       item("00012345678905", {{"spot", 2}})});
-  scene["show_all_items"] = true;
-  Rig rig(scene, sparse_frame_volume_rule());
-  const auto r = rig.run();
-  EXPECT_EQ(r.state, "needs_attention");
-  EXPECT_EQ(r.items, 1);
-  EXPECT_THAT(r.reason, HasSubstr("may have left the table while another was held (bagged)"));
-  const auto recount = rig.events_of("table.recount");
-  ASSERT_EQ(recount.size(), 1u);
-  EXPECT_EQ(recount[0]["volume_now_cm3"], 0);
-  EXPECT_GT(recount[0]["volume_presenting_cm3"].get<double>(), 20);
-}
-
 // A neighbour riding on the lifted item falls off the table at the lift; the item
 // is not read and is placed back. The frame after the place-back shows less raised
 // than before the grasp: the run bags the item on the regrasp, then asks a person.

@@ -160,30 +160,5 @@ TEST(LostItems, ANeighbourThatLeftWhileAnotherWasBaggedIsMissedByItsVolume) {
   EXPECT_NE(why->find("cm3 less"), std::string::npos) << *why;
 }
 
-// One pile: the bagged item and a neighbour the lift left rolling, which leaves
-// the table while the item is presented. The bag's rule sees the pile's volume
-// go, no more than it held; the look while presenting saw the neighbour there.
-TEST(LostItems, ANeighbourOfThePileThatLeftWhileTheItemWasPresentedIsMissed) {
-  const auto held = box(0.58, 0, 0.12, 0.10, 0.06), next = box(0.65, 0, 0.04, 0.06, 0.05);
-  const TableFrame pile([&](double x, double y) { return std::max(held(x, y), next(x, y)); }, 0.001,
-                        14);
-  const TableFrame presenting(next, 0.001, 15);
-  const TableFrame empty([](double, double) { return 0.0; }, 0.001, 16);
-  for (bool looked : {false, true}) {
-    LostItems lost({});
-    nlohmann::json ev;
-    lost.recount(true, blobs_of(pile), &ev);
-    lost.before_grasp(blobs_of(pile), grasp_at(0.58, 0));
-    if (looked) lost.while_presenting(true, blobs_of(presenting));
-    lost.after_attempt("bagged");
-    lost.recount(true, blobs_of(empty), &ev);
-    EXPECT_EQ(ev.contains("suspect"), looked) << ev.dump();
-    if (looked) {
-      EXPECT_NEAR(ev["volume_presenting_cm3"].get<double>(), 120, 30);
-      EXPECT_NE(ev["suspect"].get<std::string>().find("while another was held"), std::string::npos);
-    }
-  }
-}
-
 }  // namespace
 }  // namespace checkout::runner
