@@ -332,17 +332,22 @@ RunnerConfig sparse_frame_volume_rule() {
   return cfg;
 }
 
+// A 5 x 16 px item (the one handled first, scripted by `large`) and a 3 x 8 px
+// neighbour apart from it, both in every frame.
+json large_item_and_neighbour(json large) {
+  large["patch_px"] = {5, 16};
+  json scene = signals_scene({item("05012345678900", large), item("00012345678905", {{"spot", 2}})});
+  scene["show_all_items"] = true;
+  return scene;
+}
+
 // A large item is presented; its small neighbour leaves the table meanwhile (the
 // arm's sweep: robot_sim eval seed, very-cluttered). The item is read and bagged,
 // and the next frame is clear. Its footprint rule sees less than 0.6 of the bagged
 // item's go, and the bag takes volume away on purpose: only the volume beyond the
 // grasped blob's tells that the clear table cannot be believed.
 TEST(CheckoutRunner, ANeighbourThatLeftWhileAnotherWasPresentedIsNoticed) {
-  json scene = signals_scene(
-      {item("05012345678900", {{"patch_px", {5, 16}}, {"neighbour_falls_at", "present"}}),
-       item("00012345678905", {{"spot", 2}})});
-  scene["show_all_items"] = true;
-  Rig rig(scene, sparse_frame_volume_rule());
+  Rig rig(large_item_and_neighbour({{"neighbour_falls_at", "present"}}), sparse_frame_volume_rule());
   const auto r = rig.run();
   EXPECT_EQ(r.state, "needs_attention");
   EXPECT_EQ(r.items, 1);
@@ -358,12 +363,8 @@ TEST(CheckoutRunner, ANeighbourThatLeftWhileAnotherWasPresentedIsNoticed) {
 // is not read and is placed back. The frame after the place-back shows less raised
 // than before the grasp: the run bags the item on the regrasp, then asks a person.
 TEST(CheckoutRunner, ANeighbourThatLeftDuringTheLiftOfAnUnreadItemIsNoticed) {
-  json scene = signals_scene({item("05012345678900", {{"patch_px", {5, 16}},
-                                                      {"neighbour_falls_at", "lift"},
-                                                      {"readable_after_regrasps", 1}}),
-                              item("00012345678905", {{"spot", 2}})});
-  scene["show_all_items"] = true;
-  Rig rig(scene, sparse_frame_volume_rule());
+  Rig rig(large_item_and_neighbour({{"neighbour_falls_at", "lift"}, {"readable_after_regrasps", 1}}),
+          sparse_frame_volume_rule());
   const auto r = rig.run();
   EXPECT_EQ(r.state, "needs_attention");
   EXPECT_EQ(r.items, 1);
