@@ -270,7 +270,7 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     const json& x = j["runner"];
     r.only_keys(x, "runner", {"max_grasp_failures", "max_regrasps", "max_empty_plans", "max_driver_faults",
                               "max_items", "wrist_step_deg", "flip", "flip_step_deg", "plan_top_n", "tabu_radius_m",
-                              "same_item_radius_m", "max_attempts_without_progress", "face_pair_tolerance_m",
+                              "same_item_radius_m", "max_attempts_without_progress", "max_set_aside", "face_pair_tolerance_m",
                               "unread_view_scale", "read_while_moving", "signals", "table_check", "push",
                               "fell"});
     auto& R = c.runner;
@@ -289,6 +289,8 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     if (x.contains("max_attempts_without_progress"))
       R.max_attempts_without_progress =
           r.integer(x["max_attempts_without_progress"], "runner.max_attempts_without_progress", 1, 1000);
+    if (x.contains("max_set_aside"))
+      R.max_set_aside = r.integer(x["max_set_aside"], "runner.max_set_aside", 0, 100);
     if (x.contains("face_pair_tolerance_m"))
       R.face_pair_tolerance_m = r.number(x["face_pair_tolerance_m"], "runner.face_pair_tolerance_m", 0, 0.1);
     if (x.contains("unread_view_scale"))
@@ -380,6 +382,8 @@ Config file fields (all optional):
   runner: {max_grasp_failures, max_regrasps, max_empty_plans, max_driver_faults,
            max_items, wrist_step_deg, flip, flip_step_deg, plan_top_n, tabu_radius_m,
            same_item_radius_m, max_attempts_without_progress,
+           max_set_aside [3]: items given up on (no barcode read after max_regrasps,
+           max_grasp_failures) left on the table while the checkout goes on,
            signals: {closed_opening_m, min_pad_force_n, two_items_extra_m,
                      slip_opening_drop_m, slip_effort_fraction, collision_wrist_force_n},
            table_check: {min_height_m, max_height_m, min_blob_px,
@@ -539,6 +543,7 @@ json describe(const Config& c) {
             {"tabu_radius_m", c.runner.tabu_radius_m},
             {"same_item_radius_m", c.runner.same_item_radius_m},
             {"max_attempts_without_progress", c.runner.max_attempts_without_progress},
+            {"max_set_aside", c.runner.max_set_aside},
             {"signals", runner::to_json(c.runner.signals)},
             {"table_check", runner::to_json(c.runner.table_check)},
             {"face_pair_tolerance_m", c.runner.face_pair_tolerance_m},

@@ -1,6 +1,7 @@
 # What the runner infers from a robot's sensors (gripper signals, depth frames),
 # alone so that experiments and tests can judge recorded signals with it.
-add_library(checkout_perception STATIC grasp_signals.cc table_check.cc table_footprint.cc lost_items.cc grasp_faces.cc push_plan.cc)
+add_library(checkout_perception STATIC grasp_signals.cc table_check.cc table_footprint.cc lost_items.cc grasp_faces.cc push_plan.cc
+  set_aside.cc)
 target_include_directories(checkout_perception PUBLIC ${CMAKE_SOURCE_DIR}/server)
 target_link_libraries(checkout_perception PUBLIC checkout_sdk nlohmann_json::nlohmann_json)
 

@@ -15,6 +15,7 @@
 #include "checkout/table_check.h"
 #include "checkout/scan_evidence.h"
 #include "checkout/scan_loop.h"
+#include "checkout/set_aside.h"
 
 namespace checkout::runner {
 
@@ -112,7 +113,10 @@ class CheckoutRunner::Run {
         bool done = false;
         trouble = one_item(done);
         if (stop_) return *stop_;
-        if (done) return finish("completed", "");
+        if (done && set_aside_.empty()) return finish("completed", "");
+        if (done)
+          trouble = Trouble{"item_fell", "the table is clear, but " + set_aside_.summary() +
+                                             ": they are not on it"};
       } catch (const host::RobotDriverInterface::DriverFault& e) {
         trouble = Trouble{"driver_fault", e.what()};
         ++faults_;
@@ -133,27 +137,47 @@ class CheckoutRunner::Run {
   // Records the trouble, and when its bound is used up asks for a person.
   std::optional<RunResult> handle(const Trouble& t) {
     std::string why;
-    if (t.kind == "item_fell")
+    bool items_own_bound = false;  // used up on this item alone: it can be set aside
+    if (t.kind == "set_aside")
+      why = "nothing left to grasp but the items set aside";
+    else if (t.kind == "item_fell")
       why = "an item is unaccounted for: look at the table, the floor and the bag";
     else if (faults_ > cfg().max_driver_faults)
       why = "driver or plugin failed " + std::to_string(faults_) + " times: " + t.message;
-    else if (grasp_failures_ >= cfg().max_grasp_failures)
+    else if (grasp_failures_ >= cfg().max_grasp_failures) {
       why = std::to_string(grasp_failures_) + " grasps failed on this item (last: " + t.kind + ")";
-    else if (empty_plans_ > cfg().max_empty_plans)
+      items_own_bound = true;
+    } else if (empty_plans_ > cfg().max_empty_plans)
       why = "no grasp found on a table that is not empty" +
             (pushes_ > 0 ? " (after " + std::to_string(pushes_) + " pushes to separate the items)"
                          : std::string());
-    else if (regrasps_ > cfg().max_regrasps)
+    else if (regrasps_ > cfg().max_regrasps) {
       why = "no barcode read after " + std::to_string(regrasps_ - 1) + " regrasps";
-    else if (attempts_since_bagged_ >= cfg().max_attempts_without_progress)
+      items_own_bound = true;
+    } else if (attempts_since_bagged_ >= cfg().max_attempts_without_progress)
       why = std::to_string(attempts_since_bagged_) + " grasp attempts without bagging an item";
     if (why.empty()) {
       j().failure(id_, t.kind, t.message, false);
       return std::nullopt;
     }
+    if (items_own_bound && set_aside(t, why)) return std::nullopt;
     // A person called for something else also hears what the recounts suspect.
     if (const auto& s = lost_.suspicion(); s && t.kind != "item_fell") why += "; also " + *s;
+    if (!set_aside_.empty() && t.kind != "item_fell") why += "; " + set_aside_.summary();
     return needs_person(t.kind, why + " [" + t.message + "]");
+  }
+
+  // Leaves the item whose own bound `why` used up on the table, where it was last
+  // grasped, and goes on with the others; false when max_set_aside are already.
+  bool set_aside(const Trouble& t, const std::string& why) {
+    if (set_aside_.size() >= cfg().max_set_aside || !last_spot_) return false;
+    const SetAsideItem item{(*last_spot_)[0], (*last_spot_)[1],
+                            set_aside_radius(current_face_, cfg().same_item_radius_m), t.kind, why};
+    set_aside_.add(item);
+    j().failure(id_, t.kind, why + ": set aside [" + t.message + "]", false);
+    j().event(id_, "item.set_aside", to_json(item));
+    reset_item_counters();
+    return true;
   }
 
   std::optional<RunResult> needs_person(const std::string& kind, const std::string& reason) {
@@ -167,6 +191,7 @@ class CheckoutRunner::Run {
     switch (control_.wait_for_person()) {
       case RunControl::Wake::resumed:
         reset_item_counters();
+        set_aside_.clear();
         // A person has seen to the table: what was missing is accounted for.
         unbagged_since_seen_ = false;
         lost_.clear();
@@ -321,8 +346,13 @@ class CheckoutRunner::Run {
     int chosen = -1, best = -1, end = -1;
     std::vector<FacePair> faces;
     for (const checkout_grasp& g : grasps) faces.push_back(face_pair_of(g, frame, blobs));
+    int on_set_aside = 0;  // grasps passed over as on an item set aside
     for (size_t i = 0; i < grasps.size(); ++i) {
       if (is_tabu(grasps[i])) continue;
+      if (set_aside_.covers(grasps[i].pose.position[0], grasps[i].pose.position[1])) {
+        ++on_set_aside;
+        continue;
+      }
       if (best < 0) best = static_cast<int>(i);
       const bool near = near_last(grasps[i]);
       // An alternative the planner saw colliding is no better than the hidden label:
@@ -334,8 +364,10 @@ class CheckoutRunner::Run {
         break;
       }
     }
-    for (size_t i = 0; i < grasps.size() && !tried_faces_.empty() && end < 0; ++i) {
-      if (is_tabu(grasps[i]) || !near_last(grasps[i])) continue;
+    for (size_t i = 0; i < grasps.size() && !tried_faces_.empty() && end < 0 && best >= 0; ++i) {
+      if (is_tabu(grasps[i]) || !near_last(grasps[i]) ||
+          set_aside_.covers(grasps[i].pose.position[0], grasps[i].pose.position[1]))
+        continue;
       const bool clear = grasps[i].collision_free != 0 || grasps[best].collision_free == 0;
       if (clear && suits_an_end_regrasp(faces[i], tried_faces_.back(), unread_weight_n_))
         end = static_cast<int>(i);
@@ -388,6 +420,7 @@ class CheckoutRunner::Run {
     }
     planned["timing"] = json::parse(r_.plugins_.planner.last_report(), nullptr, false);
     j().event(id_, "grasp.planned", planned);
+    if (chosen < 0 && on_set_aside > 0) return Trouble{"set_aside", "every grasp found lies on an item set aside"};
     if (chosen < 0) {
       ++empty_plans_;
       std::string why = grasps.empty() ? "the planner found no grasp" : "every grasp found had already failed";
@@ -667,6 +700,7 @@ class CheckoutRunner::Run {
   // A frame showed something on the table and nothing was bagged since.
   bool unbagged_since_seen_ = false;
   LostItems lost_{cfg().fell};  // items out of the hand other than into the bag
+  SetAside set_aside_;          // items given up on, left on the table for a person
   std::string last_trouble_ = "none";
   int nothing_planned_ = 0;  // frames in a row with no grasp at all (pose unknown)
   std::vector<FacePair> tried_faces_;  // face pairs of this item grasped with no read

@@ -46,6 +46,11 @@ struct RunnerConfig {
   /// Grasp attempts since the last bagged item, on whichever items: the bound of
   /// a table where no item makes progress.
   int max_attempts_without_progress = 16;
+  /// Items per checkout given up on and left on the table (set_aside.h) when their
+  /// own bound is used up (max_regrasps: no view read the label; max_grasp_failures),
+  /// so that the checkout goes on with the others and then asks a person to scan
+  /// them. 0: the first such item stops the checkout for a person.
+  int max_set_aside = 3;
   /// After no view read an item, its next grasp prefers a face pair not yet tried
   /// on it (grasp_faces.h): pairs whose widths differ by at most this are the same.
   /// The fingers' spread tells the width; robot_sim's boxes differ by >= 10 mm.

@@ -34,7 +34,10 @@
 //       "present_signals": [{...}]}],    //   then signals that match the scripted outcome
 //    "signals": false,          // ABI 1.1: report gripper signals and leave outcomes UNJUDGED
 //    "camera_pose": "known",    // "unknown": identity pose, the table plane cannot be placed
-//    "show_all_items": false}   // the frame shows every item's patch, not only the next one's
+//    "show_all_items": false,   // the frame shows every item's patch, not only the next one's
+//    "grasp_picks_nearest": false}  // with show_all_items: a grasp takes the item whose patch
+//                               //   centre is nearest its x (none within 4.5 cm: missed),
+//                               //   not always the next one
 // Misbehaviour (create config only, so that a restarted worker misbehaves again),
 // for the isolation tests; in process it would take the test down with it:
 //   {"misbehave": {"op": "execute_grasp", "how": "crash" | "hang" | "garbage"}}
@@ -222,6 +225,7 @@ struct Robot : checkout::sdk::Instance {
     report_signals = FAKE_ABI_MINOR >= 1 && j.value("signals", false);
     pose_known = j.value("camera_pose", std::string("known")) != "unknown";
     show_all = j.value("show_all_items", false);
+    picks_nearest = j.value("grasp_picks_nearest", false);
     last_signals = signals_for(CHECKOUT_GRASP_HELD);
     last_signals.opening_m = last_signals.opening_min_m = 0.09;
     last_signals.pad_force_n[0] = last_signals.pad_force_n[1] = 0;
@@ -264,6 +268,25 @@ struct Robot : checkout::sdk::Instance {
     held = false;
   }
 
+  // Moves the item whose patch centre lies nearest frame x `x` to the front (the
+  // patch's column u is at x = (u - 16) cm); false when none is within 4.5 cm.
+  bool pick_nearest(double x) {
+    size_t k = 0;
+    double best = 1e9;
+    for (size_t i = 0; i < items.size(); ++i) {
+      const double d = std::abs(x - (items[i].spot * 8 + (items[i].patch_w - 1) / 2.0 - 16.0) * 0.01);
+      if (d < best) {
+        best = d;
+        k = i;
+      }
+    }
+    if (best > 0.045) return false;
+    Item picked = std::move(items[k]);
+    items.erase(items.begin() + static_cast<std::ptrdiff_t>(k));
+    items.push_front(std::move(picked));
+    return true;
+  }
+
   // The scripted neighbour of the item in hand leaves the table during `op`, once.
   void neighbour_falls(const char* op) {
     if (items.size() < 2 || items.front().neighbour_falls_at != op) return;
@@ -288,7 +311,7 @@ struct Robot : checkout::sdk::Instance {
   int32_t verdict(int32_t r) const { return report_signals ? CHECKOUT_GRASP_UNJUDGED : r; }
 
   int delay_ms = 0;
-  bool report_signals = false, pose_known = true, show_all = false;
+  bool report_signals = false, pose_known = true, show_all = false, picks_nearest = false;
   double grasp_spread = 0;  // of the last executed grasp
   int pushes = 0;
   checkout_gripper_signals last_signals{};
@@ -356,6 +379,11 @@ checkout_status execute_grasp(void* self, const checkout_grasp* g, checkout_gras
     if (r.items.empty()) {
       r.last_signals = signals_for(CHECKOUT_GRASP_MISSED);
       fill_outcome(out, r.verdict(CHECKOUT_GRASP_MISSED), "nothing on the table");
+      return CHECKOUT_OK;
+    }
+    if (r.picks_nearest && !r.pick_nearest(g->pose.position[0])) {
+      r.last_signals = signals_for(CHECKOUT_GRASP_MISSED);
+      fill_outcome(out, r.verdict(CHECKOUT_GRASP_MISSED), "no item under the grasp");
       return CHECKOUT_OK;
     }
     Item& it = r.items.front();

@@ -1,5 +1,6 @@
 checkout_add_test(checkout_runner_test SOURCES checkout_runner_test.cc checkout_runner_scan_test.cc
-  checkout_runner_clutter_test.cc checkout_runner_regrasp_test.cc LIBS checkout_runner)
+  checkout_runner_clutter_test.cc checkout_runner_regrasp_test.cc checkout_runner_set_aside_test.cc
+  LIBS checkout_runner)
 checkout_add_test(lane_manager_test SOURCES lane_manager_test.cc LIBS checkout_runner)
 add_dependencies(checkout_runner_test fake_plugins)
 add_dependencies(lane_manager_test fake_plugins)
@@ -14,3 +15,4 @@ checkout_add_test(scan_evidence_test SOURCES scan_evidence_test.cc LIBS checkout
 checkout_add_test(grasp_faces_test SOURCES grasp_faces_test.cc LIBS checkout_perception)
 checkout_add_test(push_plan_test SOURCES push_plan_test.cc LIBS checkout_perception)
 checkout_add_test(lost_items_test SOURCES lost_items_test.cc LIBS checkout_perception)
+checkout_add_test(set_aside_test SOURCES set_aside_test.cc LIBS checkout_perception)

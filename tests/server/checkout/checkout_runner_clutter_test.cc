@@ -58,6 +58,7 @@ TEST(CheckoutRunnerClutter, WhenEveryPairWasTriedTheBestGraspIsTakenAgainWithinT
   cfg.max_regrasps = 2;
   // The fake's five grasps lie 5 cm apart; here all are on the one item.
   cfg.same_item_radius_m = 0.25;
+  cfg.max_set_aside = 0;
   Rig rig(scene({{"hidden_by_spread", {0.05, 0.04}}}), cfg);
   const auto r = rig.run();
   EXPECT_EQ(r.state, "needs_attention");

@@ -24,6 +24,7 @@ const std::string kUnknown = "00012345678905";
 RunnerConfig scan_config(bool read_while_moving = true) {
   RunnerConfig cfg;
   cfg.max_regrasps = 1;
+  cfg.max_set_aside = 0;  // an unread item stops the checkout: its reason is the scan's
   cfg.read_while_moving = read_while_moving;
   return cfg;
 }

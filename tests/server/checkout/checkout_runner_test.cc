@@ -73,6 +73,7 @@ TEST(CheckoutRunner, RegraspsWhenTheGripperHidesTheBarcode) {
 TEST(CheckoutRunner, TheFlippedSweepTurnsTheWristAtItsOwnStep) {
   RunnerConfig cfg;
   cfg.max_regrasps = 0;
+  cfg.max_set_aside = 0;  // one scan: the item is not set aside and grasped again
   cfg.flip_step_deg = 120;
   Rig rig(items_scene({item("05012345678900", {{"read_views", json::array()}})}), cfg);
   rig.run();
@@ -88,6 +89,7 @@ TEST(CheckoutRunner, TheFlippedSweepTurnsTheWristAtItsOwnStep) {
 TEST(CheckoutRunner, AnItemThatNeverReadsNeedsAPerson) {
   RunnerConfig cfg;
   cfg.max_regrasps = 2;
+  cfg.max_set_aside = 0;  // the bound's own stop (checkout_runner_set_aside_test.cc)
   Rig rig(items_scene({item("05012345678900", {{"read_views", json::array()}})}), cfg);
   const auto r = rig.run();
   EXPECT_EQ(r.state, "needs_attention");
@@ -183,6 +185,7 @@ TEST(CheckoutRunner, RepeatedFaultsNeedAPerson) {
 TEST(CheckoutRunner, GraspFailuresAreBounded) {
   RunnerConfig cfg;
   cfg.max_grasp_failures = 3;
+  cfg.max_set_aside = 0;
   Rig rig(items_scene({item("05012345678900", {{"grasps", {"missed", "missed", "missed", "missed"}}})}), cfg);
   const auto r = rig.run();
   EXPECT_EQ(r.state, "needs_attention");
