@@ -7,7 +7,7 @@ target_link_libraries(checkout_perception PUBLIC checkout_sdk nlohmann_json::nlo
 
 # The checkout runner: the state machine, lanes, the event journal and artifacts.
 # checkoutd and the simulator's experiment tool (checkout-sim) both link it.
-add_library(checkout_runner STATIC event_bus.cc journal.cc artifacts.cc checkout_runner.cc lane_manager.cc
+add_library(checkout_runner STATIC event_bus.cc journal.cc artifacts.cc checkout_runner.cc checkout_run_scan.cc lane_manager.cc
   scan_evidence.cc scan_loop.cc)
 target_include_directories(checkout_runner PUBLIC ${CMAKE_SOURCE_DIR}/server)
 target_link_libraries(checkout_runner PUBLIC checkout_perception checkout_ledger checkout_plugin_host Threads::Threads

@@ -14,7 +14,8 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using Rig = testing::RunnerRig;
 
-const std::string kUnread = "05012345678900", kReadable = "04006381333931", kOther = "00012345678905";
+const std::string kUnread = "05012345678900", kReadable = "04006381333931",
+                  kOther = "00012345678905";
 
 // Items on spots 0 and 2 (16 cm apart), each seen, a grasp taking the one under
 // it. fake_planner's grasps lie at 0, 5, ... 20 cm from the left patch, so after
@@ -70,7 +71,8 @@ TEST(CheckoutRunnerSetAside, AnItemThatNeverReadsIsSetAsideAndTheOtherIsBagged) 
 TEST(CheckoutRunnerSetAside, WithNoneAllowedTheFirstUnreadItemStopsTheCheckout) {
   RunnerConfig cfg = one_regrasp();
   cfg.max_set_aside = 0;
-  Rig rig(two_items({{"gtin", kUnread}, {"read_views", json::array()}}, {{"gtin", kReadable}}), cfg);
+  Rig rig(two_items({{"gtin", kUnread}, {"read_views", json::array()}}, {{"gtin", kReadable}}),
+          cfg);
   const auto r = rig.run();
   EXPECT_EQ(r.state, "needs_attention");
   EXPECT_EQ(r.items, 0);
@@ -81,7 +83,8 @@ TEST(CheckoutRunnerSetAside, WithNoneAllowedTheFirstUnreadItemStopsTheCheckout) 
 TEST(CheckoutRunnerSetAside, AnItemWhoseGraspsAllFailIsSetAsideToo) {
   RunnerConfig cfg;
   cfg.max_grasp_failures = 2;
-  Rig rig(two_items({{"gtin", kUnread}, {"grasps", {"slipped", "slipped"}}}, {{"gtin", kReadable}}), cfg);
+  Rig rig(two_items({{"gtin", kUnread}, {"grasps", {"slipped", "slipped"}}}, {{"gtin", kReadable}}),
+          cfg);
   const auto r = rig.run();
   EXPECT_EQ(r.state, "needs_attention");
   EXPECT_THAT(rig.charged(), ElementsAre(kReadable));

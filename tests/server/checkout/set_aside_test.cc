@@ -37,7 +37,9 @@ TEST(SetAside, TheSummaryNamesEachItemsReasonAndPlace) {
             "(last grasped at x 0.62 m, y -0.14 m)");
   s.add({0.3, 0.2, 0.06, "slipped", "4 grasps failed on this item (last: slipped)"});
   EXPECT_THAT(s.summary(), HasSubstr("2 items set aside"));
-  EXPECT_THAT(s.summary(), HasSubstr("; 4 grasps failed on this item (last: slipped) (last grasped at x 0.30 m"));
+  EXPECT_THAT(
+      s.summary(),
+      HasSubstr("; 4 grasps failed on this item (last: slipped) (last grasped at x 0.30 m"));
 }
 
 TEST(SetAside, ALongItemIsCoveredToItsFarEnd) {

@@ -1,0 +1,242 @@
+// CheckoutRunner::Run's hands: grasp, lift, the scan's views, the bag, and the
+// ledger lines they charge (checkout_run.h).
+#include "checkout/checkout_run.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "checkout/artifacts.h"
+#include "checkout/grasp_signals.h"
+#include "checkout/scan_evidence.h"
+#include "checkout/scan_loop.h"
+
+namespace checkout::runner {
+
+using nlohmann::json;
+
+namespace {
+
+std::string attention_kind(const ScanDecision& d) {
+  return d.reason.rfind("unknown item", 0) == 0 ? "unknown_item" : "conflicting_barcodes";
+}
+
+}  // namespace
+
+std::optional<Trouble> CheckoutRunner::Run::grasp_lift_scan(const checkout_grasp& g) {
+  const Judged closed = judge_close(driver().execute_grasp(g), g);
+  j().event(id_, "grasp.executed", closed.event);
+  if (closed.result != CHECKOUT_GRASP_HELD) return grasp_failed(g, closed);
+  const Judged lifted = judge_hold(driver().lift());
+  j().event(id_, "item.lifted", lifted.event);
+  if (lifted.result != CHECKOUT_GRASP_HELD) {
+    if (lifted.result == CHECKOUT_GRASP_TWO_ITEMS || lifted.in_hand)
+      put_down("lifted: " + std::string(result_name(lifted.result)));
+    return grasp_failed(g, lifted);
+  }
+  return scan_and_bag();
+}
+
+CheckoutRunner::Run::Judged CheckoutRunner::Run::from_driver(const checkout_grasp_outcome& o) {
+  if (o.result == CHECKOUT_GRASP_UNJUDGED)
+    throw host::PluginError(driver().plugin_name() +
+                            ": leaves the grasp unjudged but reports no gripper signals");
+  return {o.result,
+          o.message[0] ? o.message : result_name(o.result),
+          {{"result", result_name(o.result)}, {"message", o.message}, {"by", "driver"}},
+          false};
+}
+
+std::optional<checkout_gripper_signals> CheckoutRunner::Run::signals() {
+  if (!driver().has_gripper_signals()) return std::nullopt;
+  const checkout_gripper_signals s = driver().gripper_signals();
+  if (!can_judge(s)) return std::nullopt;
+  return s;
+}
+
+CheckoutRunner::Run::Judged CheckoutRunner::Run::judge_close(const checkout_grasp_outcome& o,
+                                                             const checkout_grasp& g) {
+  const auto s = signals();
+  closed_ = s;
+  if (!s) return from_driver(o);
+  const GraspVerdict v = judge_closed(*s, g.spread, cfg().signals);
+  return {v.result,
+          v.reason,
+          {{"result", result_name(v.result)}, {"why", v.reason}, {"signals", signals_json(*s)}},
+          false};
+}
+
+CheckoutRunner::Run::Judged CheckoutRunner::Run::judge_hold(const checkout_grasp_outcome& o) {
+  const auto s = signals();
+  if (!s || !closed_) return from_driver(o);
+  const GraspVerdict v = judge_holding(*s, *closed_, cfg().signals);
+  return {v.result,
+          v.reason,
+          {{"result", result_name(v.result)}, {"why", v.reason}, {"signals", signals_json(*s)}},
+          v.result != CHECKOUT_GRASP_HELD && something_in_hand(*s, cfg().signals)};
+}
+
+void CheckoutRunner::Run::put_down(const std::string& why) {
+  const checkout_grasp_outcome put = driver().place_back();
+  json e{{"why", why}};
+  if (!driver().has_gripper_signals()) e["message"] = put.message;
+  j().event(id_, "item.placed_back", e);
+}
+
+std::optional<Trouble> CheckoutRunner::Run::grasp_failed(const checkout_grasp& g, const Judged& o) {
+  ++grasp_failures_;
+  tabu_.push_back({g.pose.position[0], g.pose.position[1], g.pose.position[2]});
+  last_trouble_ = result_name(o.result);
+  return Trouble{result_name(o.result), o.message};
+}
+
+std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
+  ScanRecord scan([this](const std::string& g) { return j().ledger().product(g).has_value(); },
+                  cfg().artifacts_root.empty() ? 0.0 : cfg().unread_view_scale);
+  ReadAhead ahead(r_.plugins_.reader);
+  const auto collect = [&] {
+    if (ahead.pending()) j().event(id_, "scan.view", scan.add(ahead.wait()));
+  };
+  std::vector<ViewPlace> places;
+  for (int flipped = 0; flipped <= (cfg().flip ? 1 : 0); ++flipped) {
+    const int step = std::clamp(flipped ? cfg().flip_step_deg : cfg().wrist_step_deg, 1, 360);
+    for (int deg = 0; deg < 360; deg += step)
+      places.push_back({static_cast<int>(places.size()), deg, flipped != 0});
+  }
+  for (const ViewPlace& p : places) {
+    if (scan.decided()) break;
+    if (control_.cancel_requested() || control_.shutdown_requested()) {
+      // The view in flight may still decide the item, as it would have before
+      // the wrist moved on.
+      collect();
+      if (scan.decided()) break;
+      if (auto end = at_safe_point(true)) {
+        stop_ = end;
+        return std::nullopt;
+      }
+    }
+    checkout_grasp_outcome held{};
+    checkout_color_image img{};
+    try {
+      img = driver().present(p.wrist_deg * M_PI / 180.0, p.flipped, &held);
+    } catch (...) {
+      // The view before still goes on record, as it did before this present;
+      // the driver's error is the one that counts, not the reader's.
+      try {
+        collect();
+      } catch (const host::PluginError&) {
+      }
+      throw;
+    }
+    const Judged h = judge_hold(held);
+    collect();
+    if (h.result != CHECKOUT_GRASP_HELD) {
+      json e = h.event;
+      if (scan.decided() && scan.decided()->action == ScanAction::kCharge)
+        e["not_charged"] = "view " + std::to_string(scan.decided()->view) + " read " +
+                           scan.decided()->gtin14 + ", but the item left the hand before the bag";
+      j().event(id_, "item.slipped", e);
+      // The image is not used: the driver's buffer dies with the next call.
+      if (h.in_hand) put_down("slipped while presenting");
+      ++grasp_failures_;
+      last_trouble_ = "slipped";
+      if (scan.decided() && scan.decided()->action == ScanAction::kNeedsAttention) {
+        stop_ = needs_person(attention_kind(*scan.decided()), scan.decided()->reason);
+        return std::nullopt;
+      }
+      return Trouble{"slipped", "lost the item while presenting it: " + h.message};
+    }
+    // The view before decided: this one was presented ahead and is not read.
+    if (scan.decided()) break;
+    ahead.start(img, p);
+    if (!cfg().read_while_moving) collect();
+  }
+  collect();
+  const ScanDecision decided = scan.finish();
+  if (decided.action == ScanAction::kNeedsAttention) {
+    // Never a choice between readings, never an unconfirmed unknown item:
+    // the item goes back on the table and a person decides.
+    put_down(decided.reason);
+    stop_ = needs_person(attention_kind(decided), decided.reason);
+    return std::nullopt;
+  }
+  if (decided.action != ScanAction::kCharge) {
+    // The pads hid the label: the next grasp of this item takes other faces.
+    tried_faces_.push_back(current_face_);
+    // Its weight, for the lever of a grasp off its middle (suits_an_end_regrasp).
+    if (const auto s = signals(); s && (s->measured & CHECKOUT_SIGNAL_WRIST))
+      unread_weight_n_ = std::hypot(s->wrist_force_n[0], s->wrist_force_n[1], s->wrist_force_n[2]);
+    ++regrasps_;
+    ++result_.regrasps;
+    const checkout_grasp_outcome put = driver().place_back();
+    json e{{"why", "no barcode read"}, {"regrasp", regrasps_}};
+    if (!driver().has_gripper_signals()) e["message"] = put.message;
+    if (!scan.view_pngs().empty()) {
+      const auto folder = artifact_folder(cfg().artifacts_root, id_);
+      json names = json::array();
+      for (const auto& [v, png] : scan.view_pngs()) {
+        char name[64];
+        std::snprintf(name, sizeof name, "view-%04d-%02d.png", result_.grasp_attempts, v);
+        if (write_artifact(folder, name, png)) names.push_back(name);
+      }
+      e["views"] = names;
+    }
+    j().event(id_, "item.placed_back", e);
+    last_trouble_ = "placed back";
+    return Trouble{"barcode_not_found",
+                   decided.reason + " in " + std::to_string(scan.views_read()) + " views"};
+  }
+  const Found found = scan.charged();
+  const int64_t line = record_item(found);
+  try {
+    driver().drop_in_bag();
+  } catch (const host::RobotDriverInterface::DriverFault&) {
+    // Sold but not in the bag (it slipped on the way): take the line back, so
+    // that reading it again when it is picked up does not charge it twice.
+    void_item(found, line);
+    last_trouble_ = "lost on the way to the bag";
+    throw;
+  }
+  j().event(id_, "item.bagged", {{"line_no", line}});
+  unbagged_since_seen_ = false;
+  reset_item_counters();
+  return std::nullopt;
+}
+
+int64_t CheckoutRunner::Run::record_item(const Found& f) {
+  ledger::LineItemInput li = line_of(f);
+  li.details = {{"view", f.view}, {"confirmations", f.read.confirmations}};
+  if (!cfg().artifacts_root.empty()) {
+    const std::string name = numbered("barcode", ++barcode_crops_);
+    write_artifact(artifact_folder(cfg().artifacts_root, id_), name, f.crop_png);
+    li.details["artifact"] = name;
+  }
+  const ledger::Event e = j().item(id_, li);
+  ++result_.items;
+  lost_.charged(li.gtin14);
+  return e.payload.at("line_no").get<int64_t>();
+}
+
+void CheckoutRunner::Run::void_item(const Found& f, int64_t line) {
+  ledger::LineItemInput li = line_of(f);
+  li.voids_line = line;
+  li.details = {{"why", "not in the bag"}};
+  j().item(id_, li);
+  --result_.items;
+  lost_.lost_on_the_way(li.gtin14,
+                        li.name ? *li.name + " (GTIN " + li.gtin14 + ")" : "GTIN " + li.gtin14);
+}
+
+ledger::LineItemInput CheckoutRunner::Run::line_of(const Found& f) {
+  ledger::LineItemInput li;
+  li.gtin14 = f.read.gtin14;
+  li.symbology = f.read.symbology;
+  li.raw_text = f.read.text;
+  if (auto p = j().ledger().product(li.gtin14)) {
+    li.name = p->name;
+    li.price_cents = p->price_cents;
+  }
+  return li;
+}
+
+}  // namespace checkout::runner
