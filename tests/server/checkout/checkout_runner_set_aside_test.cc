@@ -111,5 +111,22 @@ TEST(CheckoutRunnerSetAside, TheBoundOnItemsSetAsideStopsTheCheckout) {
   EXPECT_THAT(r.reason, HasSubstr("no barcode read after 1 regrasps; 1 item set aside"));
 }
 
+TEST(CheckoutRunnerSetAside, ATableClearOfAnItemSetAsideIsNeverCompleted) {
+  // The item set aside leaves the table while the other is lifted; with the
+  // recounts' thresholds out of reach only the set-aside list knows of it.
+  RunnerConfig cfg = one_regrasp();
+  cfg.fell.gone_share = 10;
+  cfg.fell.placed_back_gone_share = 10;
+  cfg.fell.gone_volume_m3 = 1;
+  Rig rig(two_items({{"gtin", kUnread}, {"read_views", json::array()}},
+                    {{"gtin", kReadable}, {"neighbour_falls_at", "lift"}}),
+          cfg);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(rig.charged(), ElementsAre(kReadable));
+  EXPECT_THAT(r.reason, HasSubstr("the table is clear, but 1 item set aside"));
+  EXPECT_EQ(rig.failure_kinds().back(), "item_fell");
+}
+
 }  // namespace
 }  // namespace checkout::runner
