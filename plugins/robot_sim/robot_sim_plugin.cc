@@ -195,15 +195,15 @@ checkout_status lift(void* self, checkout_grasp_outcome* out) {
   });
 }
 
-checkout_status present(void* self, double wrist_angle, int32_t flipped,
+checkout_status present(void* self, double wrist_angle, int32_t presentation,
                         checkout_color_image* image, checkout_grasp_outcome* held) {
   return guard(self, [&] {
     if (!image || !held) throw sdk::InvalidInput("present: image or held is NULL");
     auto& d = self_as<Driver>(self);
     const auto t0 = std::chrono::steady_clock::now();
     const AfterMotion after(d.robot, "present");
-    fill(held, d.robot.present(wrist_angle, flipped != 0, &d.image), d.robot);
-    d.note_view(wrist_angle, flipped != 0);
+    fill(held, d.robot.present(wrist_angle, presentation, &d.image), d.robot);
+    d.note_view(wrist_angle, presentation != CHECKOUT_PRESENT_UPRIGHT);
     image->width = d.image.width;
     image->height = d.image.height;
     image->stride = d.image.width * 3;

@@ -543,13 +543,21 @@ Outcome SimRobot::lift() {
   return judged({GraspResult::kHeld, msg.str()});
 }
 
-Outcome SimRobot::present(double wrist_angle, bool flipped, ColorImage* image) {
+Outcome SimRobot::present(double wrist_angle, int presentation, ColorImage* image) {
   if (!std::isfinite(wrist_angle)) throw sdk::InvalidInput("present: wrist_angle is not finite");
+  if (presentation < CHECKOUT_PRESENT_UPRIGHT || presentation > CHECKOUT_PRESENT_TILTED)
+    throw sdk::InvalidInput("present: presentation " + std::to_string(presentation) + " is unknown");
   begin_signals(true);
   Outcome out{GraspResult::kHeld, held_ >= 0 ? "holding " + world_->item(held_).name : ""};
   // The grasp point (not the item's true centre) goes to the camera's focus.
+  // The camera looks along +x at the presentation point: flipped, the fingers
+  // point back at it; tilted, halfway down.
   const Eigen::Matrix3d base =
-      flipped ? frame(-Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()) : kDown;
+      presentation == CHECKOUT_PRESENT_FLIPPED
+          ? frame(-Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY())
+      : presentation == CHECKOUT_PRESENT_TILTED
+          ? frame(Eigen::Vector3d(-1, 0, -1).normalized(), Eigen::Vector3d::UnitY())
+          : kDown;
   const Eigen::Matrix3d rot =
       base * Eigen::AngleAxisd(wrist_angle, Eigen::Vector3d::UnitX()).toRotationMatrix();
   Eigen::Isometry3d target = Eigen::Isometry3d::Identity();

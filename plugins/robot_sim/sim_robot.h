@@ -104,9 +104,12 @@ class SimRobot {
   Outcome execute_grasp(const GraspCommand& grasp);
   /// Lifts 20 cm, holds 1 s, and reports what came up.
   Outcome lift();
-  /// Brings the held item before the colour camera at a wrist roll; `flipped` turns
-  /// the fingertips toward the camera to show the faces hidden at the first grasp.
-  Outcome present(double wrist_angle, bool flipped, ColorImage* image);
+  /// Brings the held item before the colour camera at a wrist roll. `presentation`
+  /// (checkout_presentation): 0 fingers down; 1 (flipped) the fingertips toward the
+  /// camera, to show the faces hidden at the first grasp; 2 (tilted) halfway, the
+  /// fingers 45 deg down from the camera's axis.
+  /// @throws sdk::InvalidInput for another presentation or a wrist angle not finite.
+  Outcome present(double wrist_angle, int presentation, ColorImage* image);
   /// Puts the held item back on the table, opens and retracts: turned 90 deg
   /// about the closing axis, or rolled 45 deg about the pads' width axis when it
   /// was held about as high as it is wide (a lying cylinder; see place_back).

@@ -269,7 +269,8 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
   if (j.contains("runner")) {
     const json& x = j["runner"];
     r.only_keys(x, "runner", {"max_grasp_failures", "max_regrasps", "max_empty_plans", "max_driver_faults",
-                              "max_items", "wrist_step_deg", "flip", "flip_step_deg", "plan_top_n", "tabu_radius_m",
+                              "max_items", "wrist_step_deg", "flip", "flip_step_deg", "tilt", "tilt_step_deg",
+                              "plan_top_n", "tabu_radius_m",
                               "same_item_radius_m", "max_attempts_without_progress", "max_set_aside", "face_pair_tolerance_m",
                               "unread_view_scale", "read_while_moving", "signals", "table_check", "push",
                               "fell"});
@@ -282,6 +283,8 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     if (x.contains("wrist_step_deg")) R.wrist_step_deg = r.integer(x["wrist_step_deg"], "runner.wrist_step_deg", 1, 360);
     if (x.contains("flip")) R.flip = r.boolean(x["flip"], "runner.flip");
     if (x.contains("flip_step_deg")) R.flip_step_deg = r.integer(x["flip_step_deg"], "runner.flip_step_deg", 1, 360);
+    if (x.contains("tilt")) R.tilt = r.boolean(x["tilt"], "runner.tilt");
+    if (x.contains("tilt_step_deg")) R.tilt_step_deg = r.integer(x["tilt_step_deg"], "runner.tilt_step_deg", 1, 360);
     if (x.contains("plan_top_n")) R.plan_top_n = r.integer(x["plan_top_n"], "runner.plan_top_n", 1, 256);
     if (x.contains("tabu_radius_m")) R.tabu_radius_m = r.number(x["tabu_radius_m"], "runner.tabu_radius_m", 0, 1);
     if (x.contains("same_item_radius_m"))
@@ -380,7 +383,9 @@ Config file fields (all optional):
            checkout's safe point; then the plugin call it is in is abandoned as
            hung (checkout aborted, needs a person; lane out of service).
   runner: {max_grasp_failures, max_regrasps, max_empty_plans, max_driver_faults,
-           max_items, wrist_step_deg, flip, flip_step_deg, plan_top_n, tabu_radius_m,
+           max_items, wrist_step_deg, flip, flip_step_deg,
+           tilt [true], tilt_step_deg [45]: a sweep tilted halfway between upright and
+           flipped (drivers of ABI 1.3), plan_top_n, tabu_radius_m,
            same_item_radius_m, max_attempts_without_progress,
            max_set_aside [3]: items given up on (no barcode read after max_regrasps,
            max_grasp_failures) left on the table while the checkout goes on,
@@ -539,6 +544,8 @@ json describe(const Config& c) {
             {"wrist_step_deg", c.runner.wrist_step_deg},
             {"flip", c.runner.flip},
             {"flip_step_deg", c.runner.flip_step_deg},
+            {"tilt", c.runner.tilt},
+            {"tilt_step_deg", c.runner.tilt_step_deg},
             {"plan_top_n", c.runner.plan_top_n},
             {"tabu_radius_m", c.runner.tabu_radius_m},
             {"same_item_radius_m", c.runner.same_item_radius_m},

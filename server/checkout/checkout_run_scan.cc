@@ -103,6 +103,9 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
     for (int deg = 0; deg < 360; deg += step)
       places.push_back({static_cast<int>(places.size()), deg, flipped != 0});
   }
+  if (cfg().tilt && driver().has_tilted_present())
+    for (int deg = 0; deg < 360; deg += std::clamp(cfg().tilt_step_deg, 1, 360))
+      places.push_back({static_cast<int>(places.size()), deg, false, true});
   for (const ViewPlace& p : places) {
     if (scan.decided()) break;
     if (control_.cancel_requested() || control_.shutdown_requested()) {
@@ -118,7 +121,11 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
     checkout_grasp_outcome held{};
     checkout_color_image img{};
     try {
-      img = driver().present(p.wrist_deg * M_PI / 180.0, p.flipped, &held);
+      img = driver().present(p.wrist_deg * M_PI / 180.0,
+                             p.tilted    ? CHECKOUT_PRESENT_TILTED
+                             : p.flipped ? CHECKOUT_PRESENT_FLIPPED
+                                         : CHECKOUT_PRESENT_UPRIGHT,
+                             &held);
     } catch (...) {
       // The view before still goes on record, as it did before this present;
       // the driver's error is the one that counts, not the reader's.

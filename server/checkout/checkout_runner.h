@@ -35,6 +35,15 @@ struct RunnerConfig {
   /// views at 30 deg were one face 12 times (work seed 2, single x 30: 8 of the
   /// 24 views of an unread scan saved, no read lost; see the README).
   int flip_step_deg = 90;
+  /// After the flipped sweep, a sweep with the item tilted halfway between upright
+  /// and flipped (CHECKOUT_PRESENT_TILTED, drivers of ABI 1.3), at tilt_step_deg.
+  /// Upright, a cylinder held across shows its flanks only where the pads cover
+  /// them, and the flip shows only the fingertips' side: robot_sim work seed 1,
+  /// single x 50, the flip replaced by the tilt read a tums bottle, a blister
+  /// carton and a duct tape roll no view had read, and lost two cartons whose
+  /// label the flip faces (README).
+  bool tilt = true;
+  int tilt_step_deg = 45;
   uint32_t plan_top_n = 8;     ///< grasps asked of the planner per frame
   double tabu_radius_m = 0.02; ///< skip grasps this close to one that already failed on this item
   /// The runner cannot tell items apart, only where it grasps: a grasp farther

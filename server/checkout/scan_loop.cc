@@ -9,6 +9,18 @@
 
 namespace checkout::runner {
 
+namespace {
+
+// Where a view was taken, as events and charged lines record it: "tilted" only
+// for a tilted view, so that upright and flipped ones read as before ABI 1.3.
+nlohmann::json view_pose(const ViewPlace& p) {
+  nlohmann::json j{{"wrist_deg", p.wrist_deg}, {"flipped", p.flipped}};
+  if (p.tilted) j["tilted"] = true;
+  return j;
+}
+
+}  // namespace
+
 OwnedImage::OwnedImage(const checkout_color_image& image) {
   if (image.format != CHECKOUT_PIXEL_GRAY8 && image.format != CHECKOUT_PIXEL_RGB8)
     throw std::invalid_argument("colour image: pixel format " + std::to_string(image.format) +
@@ -114,17 +126,17 @@ nlohmann::json ScanRecord::add(const ReadAhead::Done& d) {
       candidates_.emplace(key,
                           Found{b,
                                 render_barcode_crop(img, b),
-                                {{"wrist_deg", d.place.wrist_deg}, {"flipped", d.place.flipped}}});
+                                view_pose(d.place)});
   }
   const ScanDecision dec = evidence_.add_view(frame);
   if (dec.action == ScanAction::kCharge || dec.action == ScanAction::kNeedsAttention)
     decided_ = dec;
   ++read_;
-  return {{"view", d.place.view},
-          {"wrist_deg", d.place.wrist_deg},
-          {"flipped", d.place.flipped},
-          {"reads", seen},
-          {"report", json::parse(d.report, nullptr, false)}};
+  json e = view_pose(d.place);
+  e["view"] = d.place.view;
+  e["reads"] = seen;
+  e["report"] = json::parse(d.report, nullptr, false);
+  return e;
 }
 
 const ScanDecision& ScanRecord::finish() {

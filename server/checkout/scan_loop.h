@@ -48,6 +48,7 @@ struct ViewPlace {
   int view = 0;
   int wrist_deg = 0;
   bool flipped = false;
+  bool tilted = false;  ///< CHECKOUT_PRESENT_TILTED (ABI 1.3); flipped is then false
 };
 
 /// One read at a time on a thread of its own, so that the caller's thread can move

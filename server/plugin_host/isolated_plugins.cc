@@ -126,6 +126,7 @@ void IsolatedPlugin::start() {
   version_ = version;
   has_gripper_signals_ = signals != 0;
   has_push_ = push != 0;
+  abi_minor_ = minor;
 }
 
 wire::Writer IsolatedPlugin::request(Op op) {
@@ -351,11 +352,12 @@ checkout_grasp_outcome IsolatedRobotDriver::lift() {
   return outcome_of(Op::lift, a);
 }
 
-checkout_color_image IsolatedRobotDriver::present(double wrist_angle, bool flipped,
+checkout_color_image IsolatedRobotDriver::present(double wrist_angle, int32_t presentation,
                                                   checkout_grasp_outcome* held) {
+  require_presentation(presentation, has_tilted_present(), name());
   const wire::Region region = arena().region(SharedArena::kDriverImage);
   wire::Writer req = request(Op::present);
-  req.pod(wrist_angle).pod(static_cast<int32_t>(flipped ? 1 : 0)).pod(region);
+  req.pod(wrist_angle).pod(presentation).pod(region);
   Answer a = call(Op::present, req);
   wire::ImageRef ref{};
   if (!a.in.pod(ref)) garbage(Op::present, "no image");

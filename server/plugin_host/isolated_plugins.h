@@ -81,6 +81,7 @@ class IsolatedPlugin {
   std::string last_report_ = "{}";
   bool has_gripper_signals_ = false;
   bool has_push_ = false;  ///< the driver's ABI minor >= 2 and it offers push
+  uint32_t abi_minor_ = 0;  ///< the plugin's, as its worker reported it
 
  private:
   void start();
@@ -132,7 +133,7 @@ class IsolatedRobotDriver : public IsolatedPlugin, public RobotDriverInterface {
   checkout_depth_frame capture_scene() override;
   checkout_grasp_outcome execute_grasp(const checkout_grasp& grasp) override;
   checkout_grasp_outcome lift() override;
-  checkout_color_image present(double wrist_angle, bool flipped,
+  checkout_color_image present(double wrist_angle, int32_t presentation,
                                checkout_grasp_outcome* held) override;
   checkout_grasp_outcome place_back() override;
   void drop_in_bag() override;
@@ -142,6 +143,7 @@ class IsolatedRobotDriver : public IsolatedPlugin, public RobotDriverInterface {
   void reset_scene(const std::string& scene_json) override;
   std::string status_json() override;
   bool has_push() const override { return has_push_; }
+  bool has_tilted_present() const override { return abi_minor_ >= 3; }
   void push(const checkout_push& push) override;
   bool interrupt(const std::string& why) override { return kill_worker(why); }
 

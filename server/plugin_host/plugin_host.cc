@@ -237,11 +237,13 @@ checkout_grasp_outcome RobotDriver::lift() {
   return o;
 }
 
-checkout_color_image RobotDriver::present(double wrist_angle, bool flipped, checkout_grasp_outcome* held) {
+checkout_color_image RobotDriver::present(double wrist_angle, int32_t presentation,
+                                          checkout_grasp_outcome* held) {
   CHECKOUT_REQUIRE_OP(present);
+  require_presentation(presentation, has_tilted_present(), library().name());
   checkout_color_image img{};
   checkout_grasp_outcome h{};
-  check_driver(d().robot_driver->present(self(), wrist_angle, flipped ? 1 : 0, &img, &h), "present");
+  check_driver(d().robot_driver->present(self(), wrist_angle, presentation, &img, &h), "present");
   if (held) *held = h;
   return img;
 }
@@ -279,6 +281,8 @@ checkout_gripper_signals RobotDriver::gripper_signals() {
   s.motion_fault_message[sizeof s.motion_fault_message - 1] = '\0';
   return s;
 }
+
+bool RobotDriver::has_tilted_present() const { return d().abi_minor >= 3; }
 
 bool RobotDriver::has_push() const {
   // Ops of an older minor end before push: never read the field.

@@ -135,7 +135,7 @@ class RobotDriver : public PluginInstance, public RobotDriverInterface {
   checkout_depth_frame capture_scene() override;
   checkout_grasp_outcome execute_grasp(const checkout_grasp& grasp) override;
   checkout_grasp_outcome lift() override;
-  checkout_color_image present(double wrist_angle, bool flipped,
+  checkout_color_image present(double wrist_angle, int32_t presentation,
                                checkout_grasp_outcome* held) override;
   checkout_grasp_outcome place_back() override;
   void drop_in_bag() override;
@@ -148,6 +148,7 @@ class RobotDriver : public PluginInstance, public RobotDriverInterface {
   std::string status_json() override;
   bool has_push() const override;
   void push(const checkout_push& push) override;
+  bool has_tilted_present() const override;
 
  private:
   void check_driver(checkout_status status, const char* op) const;

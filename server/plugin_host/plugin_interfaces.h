@@ -18,6 +18,16 @@ class PluginError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// @throws PluginError naming `driver` unless `presentation` is upright, flipped,
+///   or tilted with `tilted` (a driver of ABI minor >= 3): an older driver would
+///   take any nonzero value for the flip.
+inline void require_presentation(int32_t presentation, bool tilted, const std::string& driver) {
+  if (presentation == CHECKOUT_PRESENT_UPRIGHT || presentation == CHECKOUT_PRESENT_FLIPPED) return;
+  if (presentation == CHECKOUT_PRESENT_TILTED && tilted) return;
+  throw PluginError(driver + ".present: presentation " + std::to_string(presentation) +
+                    (presentation == CHECKOUT_PRESENT_TILTED ? " (tilted) needs ABI 1.3" : " is unknown"));
+}
+
 /// Something that can stop a plugin call running on another thread (an isolated
 /// plugin kills its worker). Thread-safe.
 class Interruptible {
@@ -68,8 +78,11 @@ class RobotDriverInterface : public Interruptible {
   virtual checkout_depth_frame capture_scene() = 0;
   virtual checkout_grasp_outcome execute_grasp(const checkout_grasp& grasp) = 0;
   virtual checkout_grasp_outcome lift() = 0;
-  /// Image valid until the next present; `held` is the slip check.
-  virtual checkout_color_image present(double wrist_angle, bool flipped,
+  /// Image valid until the next present; `held` is the slip check. `presentation`
+  /// is a checkout_presentation (0 upright, 1 flipped; 2 tilted when
+  /// has_tilted_present()).
+  /// @throws PluginError for a tilted present the driver does not offer.
+  virtual checkout_color_image present(double wrist_angle, int32_t presentation,
                                        checkout_grasp_outcome* held) = 0;
   virtual checkout_grasp_outcome place_back() = 0;
   virtual void drop_in_bag() = 0;
@@ -85,6 +98,8 @@ class RobotDriverInterface : public Interruptible {
   virtual std::string status_json() = 0;
   /// True when the plugin (ABI minor >= 2) offers push.
   virtual bool has_push() const { return false; }
+  /// True when the plugin (ABI minor >= 3) knows CHECKOUT_PRESENT_TILTED.
+  virtual bool has_tilted_present() const { return false; }
   /// A push with the empty hand (checkout_push in plugin.h).
   /// @throws PluginError when the driver does not offer it or refuses the push;
   ///   DriverFault on a robot fault.

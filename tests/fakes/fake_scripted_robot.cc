@@ -6,7 +6,8 @@
 //   {"delay_ms": 0, "items": [{"gtin": "05012345678900",
 //       "grasps": ["missed", "held"],   // execute_grasp outcomes in order, then "held"
 //       "lifts": ["slipped", "held"],   // lift outcomes in order, then "held"
-//       "read_views": [3],              // views (flipped * 12 + wrist/30deg) showing the code;
+//       "read_views": [3],              // views (presentation * 12 + wrist/30deg: 0-11 upright,
+//                                       // 12-23 flipped, 24-35 tilted) showing the code;
 //                                       // default [0, 1]: two neighbouring wrist views
 //       "view_reads": {"2": [["04006381333931", "accepted", 1, "EAN-13"]]},
 //                                       // what fake_reader reports in a view instead: GTIN-14,
@@ -448,6 +449,8 @@ checkout_status present(void* self, double wrist, int32_t flipped, checkout_colo
     if (!r.held) throw checkout::sdk::InvalidInput("fake_robot: present with nothing in the hand");
     r.neighbour_falls("present");
     const Item& it = r.items.front();
+    if (flipped < CHECKOUT_PRESENT_UPRIGHT || flipped > CHECKOUT_PRESENT_TILTED)
+      throw checkout::sdk::InvalidInput("fake_robot: unknown presentation");
     const int view = flipped * 12 + static_cast<int>(std::lround(wrist * 180.0 / M_PI / 30.0)) % 12;
     r.image.assign(64 * 8, 0);
     const std::string key = std::to_string(view);

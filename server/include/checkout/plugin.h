@@ -43,8 +43,10 @@ extern "C" {
  *      CHECKOUT_GRASP_UNJUDGED; table_empty deprecated. The host reads an appended
  *      operation only from a plugin whose abi_minor says it has it.
  * 1.2: checkout_push and checkout_robot_driver_ops.push (separate touching items
- *      when nothing on the table is graspable). */
-#define CHECKOUT_ABI_MINOR 2u
+ *      when nothing on the table is graspable).
+ * 1.3: present()'s CHECKOUT_PRESENT_TILTED (a third presentation, between the
+ *      upright one and the flip). */
+#define CHECKOUT_ABI_MINOR 3u
 
 #define CHECKOUT_ENTRY_SYMBOL "checkout_plugin_entry"
 
@@ -234,6 +236,20 @@ typedef struct checkout_barcode_reader_ops {
                           checkout_barcode* out, uint32_t capacity, uint32_t* count);
 } checkout_barcode_reader_ops;
 
+/* How present() holds the item before the camera. */
+typedef enum checkout_presentation {
+  /* As grasped: the camera looks across the grasp's approach axis, a wrist roll
+   * turns the item about it (the faces beside the pads and at the item's ends). */
+  CHECKOUT_PRESENT_UPRIGHT = 0,
+  /* Flipped: the fingertips' side of the item faces the camera. */
+  CHECKOUT_PRESENT_FLIPPED = 1,
+  /* ABI 1.3: the approach axis tilted halfway (45 deg) from upright toward
+   * flipped, so that a wrist roll shows the faces between the pads and the
+   * fingertips' side: the flanks of a cylinder held across, whose label the pads
+   * cover in the upright views and the flip does not face. */
+  CHECKOUT_PRESENT_TILTED = 2
+} checkout_presentation;
+
 typedef struct checkout_robot_driver_ops {
   /* One depth frame of the table. The frame's buffers stay valid until the next
    * capture_scene or destroy. */
@@ -244,8 +260,10 @@ typedef struct checkout_robot_driver_ops {
   /* Lift the closed gripper clear of the table and check what it holds. */
   checkout_status (*lift)(void* self, checkout_grasp_outcome* out);
   /* Bring the held item before the colour camera with the wrist rolled by
-   * `wrist_angle` rad; `flipped` != 0 first performs the flip manoeuvre that shows
-   * the faces hidden at the first grasp. The image is valid until the next present.
+   * `wrist_angle` rad; `flipped` (a checkout_presentation) != 0 first performs the
+   * flip manoeuvre that shows the faces hidden at the first grasp; ABI 1.3:
+   * CHECKOUT_PRESENT_TILTED, sent only to plugins whose abi_minor >= 3, the pose
+   * halfway between the two. The image is valid until the next present.
    * `held` reports whether the item is still in the hand (slip detection). */
   checkout_status (*present)(void* self, double wrist_angle, int32_t flipped,
                              checkout_color_image* image, checkout_grasp_outcome* held);

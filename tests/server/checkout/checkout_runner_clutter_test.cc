@@ -42,11 +42,11 @@ TEST(CheckoutRunnerClutter, LabelHiddenTwiceByTheSameFacesIsReadAcrossAnotherPai
   ASSERT_TRUE(planned[1].contains("prefer"));
   EXPECT_EQ(planned[1]["prefer"]["passed_over"], 1);
   EXPECT_EQ(planned[1]["prefer"]["tried"].at(0)["width_m"], 0.05);
-  // The 16 views that read nothing (12, then 4 flipped) are pictures beside the
-  // grasp overlays.
+  // The 24 views that read nothing (12, 4 flipped, 8 tilted) are pictures beside
+  // the grasp overlays.
   const auto placed = rig.events_of("item.placed_back");
   ASSERT_EQ(placed.size(), 1u);
-  ASSERT_EQ(placed[0]["views"].size(), 16u);
+  ASSERT_EQ(placed[0]["views"].size(), 24u);
   EXPECT_TRUE(std::filesystem::exists(rig.dir / "artifacts" / rig.id /
                                       placed[0]["views"][0].get<std::string>()));
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <tuple>
 
 #include "server/ledger/ledger_test_util.h"
 #include "server/checkout/runner_rig.h"
@@ -74,6 +75,7 @@ TEST(CheckoutRunner, TheFlippedSweepTurnsTheWristAtItsOwnStep) {
   RunnerConfig cfg;
   cfg.max_regrasps = 0;
   cfg.max_set_aside = 0;  // one scan: the item is not set aside and grasped again
+  cfg.tilt = false;
   cfg.flip_step_deg = 120;
   Rig rig(items_scene({item("05012345678900", {{"read_views", json::array()}})}), cfg);
   rig.run();
@@ -84,6 +86,38 @@ TEST(CheckoutRunner, TheFlippedSweepTurnsTheWristAtItsOwnStep) {
   for (int deg = 0; deg < 360; deg += 30) expected.emplace_back(false, deg);
   for (int deg : {0, 120, 240}) expected.emplace_back(true, deg);
   EXPECT_EQ(places, expected);
+}
+
+// After the flipped sweep, the tilted one (ABI 1.3 drivers): here only tilted
+// views show the code (fake_robot's views 27 and 29: tilted, wrist 90 and 135 deg;
+// a read counts once a second view confirms it).
+TEST(CheckoutRunner, TheTiltedSweepFollowsTheFlipAndCanRead) {
+  Rig rig(items_scene({item("05012345678900", {{"read_views", {27, 29}}})}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed") << r.reason;
+  EXPECT_EQ(r.regrasps, 0);
+  std::vector<std::tuple<bool, bool, int>> places;
+  for (const auto& v : rig.events_of("scan.view"))
+    places.emplace_back(v["flipped"].get<bool>(), v.value("tilted", false), v["wrist_deg"].get<int>());
+  // 12 upright, 4 flipped, then tilted at 0, 45, 90 and 135 deg, where it read.
+  ASSERT_EQ(places.size(), 20u);
+  EXPECT_EQ(places[12], std::make_tuple(true, false, 0));
+  EXPECT_EQ(places[16], std::make_tuple(false, true, 0));
+  EXPECT_EQ(places[17], std::make_tuple(false, true, 45));
+  EXPECT_EQ(places[18], std::make_tuple(false, true, 90));
+  EXPECT_EQ(places[19], std::make_tuple(false, true, 135));
+  const auto added = rig.events_of("item.added");
+  ASSERT_EQ(added.size(), 1u);
+  EXPECT_EQ(added[0]["view"]["tilted"], true);
+  // Without the tilt, or with a driver before ABI 1.3, no view reads it.
+  RunnerConfig no_tilt;
+  no_tilt.tilt = false;
+  no_tilt.max_set_aside = 0;
+  Rig off(items_scene({item("05012345678900", {{"read_views", {27, 29}}})}), no_tilt);
+  EXPECT_EQ(off.run().state, "needs_attention");
+  Rig old(items_scene({item("05012345678900", {{"read_views", {27, 29}}})}), no_tilt, "fake_robot_abi11");
+  EXPECT_EQ(old.run().state, "needs_attention");
+  for (const auto& v : old.events_of("scan.view")) EXPECT_FALSE(v.contains("tilted"));
 }
 
 TEST(CheckoutRunner, AnItemThatNeverReadsNeedsAPerson) {

@@ -102,6 +102,11 @@ TEST(IsolatedPlugins, AnIsolatedDriverForwardsPushOnlyWhenItsAbiHasIt) {
   EXPECT_FALSE(old.has_push());
   EXPECT_THROW(old.push(p), PluginError);
   EXPECT_EQ(old.starts(), 1);
+  // The worker's ABI minor also says whether the tilted present exists.
+  EXPECT_TRUE(driver.has_tilted_present());
+  EXPECT_FALSE(old.has_tilted_present());
+  EXPECT_THROW(old.present(0, CHECKOUT_PRESENT_TILTED, nullptr), PluginError);
+  EXPECT_EQ(old.starts(), 1);
 }
 
 TEST(IsolatedPlugins, APluginErrorLeavesTheWorkerRunning) {

@@ -1,6 +1,7 @@
 #include "plugin_host/plugin_host.h"
 
 #include <gmock/gmock.h>
+#include <cmath>
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -199,6 +200,35 @@ TEST(PluginHost, AnAbi12DriverPushesAndOlderOnesAreNeverAsked) {
       EXPECT_THAT(e.what(), ::testing::HasSubstr("not provided")) << old;
     }
   }
+}
+
+TEST(PluginHost, OnlyAnAbi13DriverIsAskedForATiltedPresent) {
+  PluginHost host({kFakes});
+  const char* scene = R"({"items": [{"gtin": "05012345678900", "read_views": [27]}]})";
+  RobotDriver now(host.load("fake_robot", CHECKOUT_KIND_ROBOT_DRIVER), scene);
+  ASSERT_TRUE(now.has_tilted_present());
+  checkout_grasp g{};
+  g.pose.orientation[0] = 1;
+  now.execute_grasp(g);
+  now.lift();
+  // fake_robot shows the code in tilted view 27 (wrist 90 deg) alone.
+  const checkout_color_image tilted = now.present(M_PI / 2, CHECKOUT_PRESENT_TILTED, nullptr);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(tilted.data), 5), "GTIN:");
+  const checkout_color_image upright = now.present(M_PI / 2, CHECKOUT_PRESENT_UPRIGHT, nullptr);
+  EXPECT_NE(std::string(reinterpret_cast<const char*>(upright.data), 5), "GTIN:");
+  EXPECT_THROW(now.present(0, 3, nullptr), PluginError);
+  // An ABI 1.1 driver would take any nonzero presentation for the flip.
+  RobotDriver old(host.load("fake_robot_abi11", CHECKOUT_KIND_ROBOT_DRIVER), scene);
+  EXPECT_FALSE(old.has_tilted_present());
+  old.execute_grasp(g);
+  old.lift();
+  try {
+    old.present(0, CHECKOUT_PRESENT_TILTED, nullptr);
+    FAIL() << "an ABI 1.1 driver was asked for a tilted present";
+  } catch (const PluginError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("needs ABI 1.3"));
+  }
+  EXPECT_NO_THROW(old.present(0, CHECKOUT_PRESENT_FLIPPED, nullptr));
 }
 
 }  // namespace
