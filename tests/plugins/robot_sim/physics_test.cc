@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "label_truth.h"
 #include "scene.h"
 #include "sim_robot.h"
 #include "test_items.h"
@@ -280,6 +281,37 @@ TEST(PhysicsCatalogueTest, ANudgedLyingBottleRollsToAStop) {
   EXPECT_GT(std::abs(end.y() - start.y()), 0.002) << "it did not move at all";
 }
 
+// The antiseptic cream tube lying with its label toward a pad, held across its
+// middle (robot_sim's evaluation runs: 32 of 63 pad-hidden scans were this tube):
+// upright, the camera looks at the pads and the tube's ends; flipped, at the
+// fingertips' side. Only the tilted sweep (ABI 1.3) sees the flank beside the pad
+// whole.
+TEST(PhysicsCatalogueTest, ATubesLabelBesideAPadIsSeenOnlyTilted) {
+  SimRobot robot(noiseless_main_catalogue());
+  // The tube's axis along x, its label (the body's local +x) toward +y.
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  lay_down(robot, "antiseptic_cream_tube", q);
+  const double top = robot.world().item_pose(0).translation().z() + 0.014;
+  Outcome o = robot.execute_grasp(testing::top_down_grasp({0.6, 0.0, top - 0.02}, 0.028, 0.02));
+  ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
+  ASSERT_EQ(robot.lift().result, GraspResult::kHeld);
+  ColorImage img;
+  const auto best_row = [&](int presentation, int step_deg) {
+    double best = 0;
+    for (int deg = 0; deg < 360; deg += step_deg) {
+      EXPECT_EQ(robot.present(deg * M_PI / 180, presentation, &img).result, GraspResult::kHeld);
+      const LabelSight s = label_sight(primitives_of(robot.world()), 0, robot.color_camera().pose(),
+                                       robot.color_camera().model().k);
+      best = std::max(best, s.best_row);
+    }
+    return best;
+  };
+  EXPECT_LT(best_row(0, 30), 1.0);
+  EXPECT_LT(best_row(1, 90), 1.0);
+  EXPECT_DOUBLE_EQ(best_row(2, 45), 1.0);
+  EXPECT_THROW(robot.present(0, 3, &img), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace checkout::robot_sim
-
