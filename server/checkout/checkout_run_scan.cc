@@ -162,9 +162,11 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
   const ScanDecision decided = scan.finish();
   if (decided.action == ScanAction::kNeedsAttention) {
     // Never a choice between readings, never an unconfirmed unknown item:
-    // the item goes back on the table and a person decides.
+    // the item goes back on the table and a person decides, after the others
+    // are bagged when it can be set aside.
     put_down(decided.reason);
-    stop_ = needs_person(attention_kind(decided), decided.reason);
+    const Trouble t{attention_kind(decided), decided.reason};
+    if (!set_aside(t, decided.reason)) stop_ = needs_person(t.kind, t.message);
     return std::nullopt;
   }
   if (decided.action != ScanAction::kCharge) {

@@ -111,6 +111,23 @@ TEST(CheckoutRunnerSetAside, TheBoundOnItemsSetAsideStopsTheCheckout) {
   EXPECT_THAT(r.reason, HasSubstr("no barcode read after 1 regrasps; 1 item set aside"));
 }
 
+TEST(CheckoutRunnerSetAside, AnUnknownItemWaitsForAPersonWhileTheOtherIsBagged) {
+  // One view accepts a GTIN that is not in the catalogue (a misread, or a product
+  // the pharmacy does not sell) and no later view confirms it: never charged, a
+  // person decides, but the checkout bags the other item first.
+  const json unknown = {{"0", json::array({json::array({kOther, "accepted", 2, "EAN-13"})})}};
+  Rig rig(two_items({{"gtin", kOther}, {"read_views", json::array()}, {"view_reads", unknown}},
+                    {{"gtin", kReadable}}),
+          one_regrasp());
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(rig.charged(), ElementsAre(kReadable));
+  const auto aside = rig.events_of("item.set_aside");
+  ASSERT_EQ(aside.size(), 1u);
+  EXPECT_EQ(aside[0]["kind"], "unknown_item");
+  EXPECT_THAT(r.reason, HasSubstr("1 item set aside on the table for a person to scan: unknown item: " + kOther));
+}
+
 TEST(CheckoutRunnerSetAside, ATableClearOfAnItemSetAsideIsNeverCompleted) {
   // The item set aside leaves the table while the other is lifted; with the
   // recounts' thresholds out of reach only the set-aside list knows of it.
