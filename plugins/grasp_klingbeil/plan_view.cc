@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "gripper_collision.h"
+#include "item_blobs.h"
 #include "planar_grasps.h"
 #include "robust_grasps.h"
 #include "surface_normals.h"
@@ -176,6 +177,16 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   if (region.active()) rep.item_pixels += mark_items(img, in.pose, region, c);
   rep.times.densify_ms += ms_since(t);
   for (int i = 0; i < img.width * img.height; ++i) rep.valid_pixels += img.valid(i);
+  // From above, the items as blobs: a lone item gets more search angles, and
+  // only an item clear of the others has its grasps squared and slid.
+  const bool top = in.view == GraspView::kTopDown;
+  const bool moves = top && (c.align_closing || c.slide_to_weight);
+  ItemBlobs blobs;
+  if (top && (moves || !c.lone_item_search_angles_deg.empty())) blobs = find_item_blobs(img, c);
+  if (blobs.lone() && !c.lone_item_search_angles_deg.empty()) {
+    c.search_angles_deg = c.lone_item_search_angles_deg;
+    rep.lone_item = true;
+  }
 
   t = Clock::now();
   const std::vector<float> edge_normals = occluding_edge_normals(img, c);
@@ -188,6 +199,11 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   // Top-down views change size with the scene: keep the cache small.
   if (!lines_cache.count(size) && lines_cache.size() >= 4) lines_cache.clear();
   std::vector<SearchLines>& lines = lines_cache[size];
+  // The top-down view's angles depend on the scene (a lone item gets more).
+  bool same_angles = lines.size() == c.search_angles_deg.size();
+  for (size_t a = 0; same_angles && a < lines.size(); ++a)
+    same_angles = lines[a].angle_deg() == c.search_angles_deg[a];
+  if (!same_angles) lines.clear();
   if (lines.empty()) {
     lines.reserve(c.search_angles_deg.size());
     for (double a : c.search_angles_deg) lines.emplace_back(img.width, img.height, a);
@@ -225,7 +241,6 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   const SceneCloud scene{img.xyz.data(), img.width, img.height, img.intrinsics};
   // From above, the space the real camera could not see (an item's shadow) may
   // hold a neighbour: the boxes are also counted against it.
-  const bool top = in.view == GraspView::kTopDown;
   std::vector<float> unseen;
   SceneCloud unseen_scene = scene;
   if (top) {
@@ -245,7 +260,10 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
       // hand stays free and reaches no further into the unseen space.
       std::array<int, 3> unseen_before{};
       bool counted = false;
+      const bool may_move = moves && on_isolated_item(blobs, img, robust[r], c);
+      rep.moves_near_others += moves && !may_move;
       for (const auto& [align, slide] : {std::pair{true, true}, {true, false}, {false, true}}) {
+        if (!may_move) break;
         if ((align && !c.align_closing) || (slide && !c.slide_to_weight)) continue;
         RobustGrasp moved = robust[r];
         bool changed = align && align_closing(img, c, &moved);
@@ -327,6 +345,8 @@ void merge(const PlanReport& v, PlanReport* out) {
   out->opened_wider += v.opened_wider;
   out->squared_or_slid += v.squared_or_slid;
   out->moves_into_unseen += v.moves_into_unseen;
+  out->moves_near_others += v.moves_near_others;
+  out->lone_item = out->lone_item || v.lone_item;
   out->clear_of_unseen += v.clear_of_unseen;
 }
 

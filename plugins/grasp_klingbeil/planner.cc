@@ -292,6 +292,8 @@ std::string Planner::last_report_json() const {
                  {"opened_wider", report_.opened_wider},
                  {"squared_or_slid", report_.squared_or_slid},
                  {"moves_into_unseen", report_.moves_into_unseen},
+                 {"moves_near_others", report_.moves_near_others},
+                 {"lone_item", report_.lone_item},
                  {"clear_of_unseen", report_.clear_of_unseen},
                  {"claim_checked", report_.claim_checked},
                  {"claim_collision_free", report_.claim_free}};

@@ -124,6 +124,11 @@ struct PlanReport {
   /// Squared or slid grasps not kept: a box would have reached further into the
   /// unseen space than before the move.
   int moves_into_unseen = 0;
+  /// Top-down grasps not squared or slid: their item has a neighbour within
+  /// move_clearance (or no table is known to tell).
+  int moves_near_others = 0;
+  /// The top-down view held one item only (lone_item_search_angles_deg used).
+  bool lone_item = false;
   /// Top-down grasps checked whose boxes are clear of the unseen space.
   int clear_of_unseen = 0;
 };

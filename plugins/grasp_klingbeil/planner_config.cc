@@ -67,6 +67,9 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("max_centre_offset", c.max_centre_offset);
   v("slide_to_weight", c.slide_to_weight);
   v("align_closing", c.align_closing);
+  v("move_clearance", c.move_clearance);
+  v("min_blob_area", c.min_blob_area);
+  v("lone_item_search_angles_deg", c.lone_item_search_angles_deg);
   v("rank_clear_of_unseen", c.rank_clear_of_unseen);
   v("demote_colliding_top_down", c.demote_colliding_top_down);
   v("unseen_height_margin", c.unseen_height_margin);
@@ -222,6 +225,11 @@ void validate(const PlannerConfig& c) {
   require(c.unseen_height_margin >= 0 && c.unseen_height_margin <= 0.05, "unseen_height_margin",
           "must be in [0, 0.05] m");
   require(c.unseen_move_tolerance >= 0, "unseen_move_tolerance", "must be >= 0");
+  require(c.move_clearance >= 0 && c.move_clearance <= 0.3, "move_clearance",
+          "must be in [0, 0.3] m");
+  require(c.min_blob_area >= 0, "min_blob_area", "must be >= 0 m^2");
+  require(c.lone_item_search_angles_deg.size() <= 36, "lone_item_search_angles_deg",
+          "must hold at most 36 angles (empty = top_down_search_angles_deg)");
   require(c.collision_min_points >= 1, "collision_min_points", "must be >= 1");
   require(c.support_plane == "auto" || c.support_plane == "off", "support_plane",
           "must be \"auto\" or \"off\"");

@@ -184,17 +184,34 @@ struct PlannerConfig {
   double max_centre_offset = 0.015;
   /// Slide each top-down grasp along the pads onto the item's estimated centre of
   /// mass when the item is as wide there and the hand stays free
-  /// (slide_to_weight()). In clutter a moved finger can land where the camera
-  /// never measured (a neighbour's shadow): a move may not reach further into
-  /// the unseen space (unseen_move_tolerance). Off by default: on single items
-  /// it pays (session 9, work seeds 1-3 with align_closing: the soda bottle
-  /// ROTATED far less), but on the work clutter scenes it cost items and
-  /// collisions in every session that measured it (README).
-  bool slide_to_weight = false;
+  /// (slide_to_weight()), on an item clear of all others (move_clearance). A
+  /// move may not reach further into the unseen space (unseen_move_tolerance).
+  /// On single items it pays (session 9, work seeds 1-3 with align_closing: the
+  /// soda bottle ROTATED far less); on the work clutter scenes, applied to every
+  /// grasp, it cost items and collisions in every session that measured it
+  /// (README), hence the clearance.
+  bool slide_to_weight = true;
   /// Turn each top-down grasp about its approach to the closing direction across
-  /// which the item is narrowest (align_closing()), when the hand stays free.
-  /// Off by default, as slide_to_weight.
-  bool align_closing = false;
+  /// which the item is narrowest (align_closing()), when the hand stays free, on
+  /// an item clear of all others (move_clearance), as slide_to_weight.
+  bool align_closing = true;
+  /// align_closing and slide_to_weight move a grasp only if its item (the blob
+  /// of raised pixels it closes on, item_blobs.h) has no other blob within this
+  /// distance, metres: a neighbour the top-down view sees near the item may be
+  /// where a moved finger goes down, and what stands in the item's shadow is
+  /// nearer still. 0 = every grasp may be moved (session 9's "on").
+  double move_clearance = 0.03;
+  /// Blobs of raised pixels smaller than this (m^2 of table) are sensor
+  /// specks, not items (item_blobs.h).
+  double min_blob_area = 2e-4;
+  /// The top-down view's search angles when it holds one item only (one blob):
+  /// with the squaring, 8 angles keep every closing within 11.25 deg of square
+  /// and let a lying 80 mm Band-Aid box be closed across its width under s_max
+  /// (session 9: whole catalogue 734 -> 773/840 with 8 angles and the moves).
+  /// Not used for more items: the work clutter scenes did not show 8 angles
+  /// free of cost, and they cost ~4-10 ms of CPU per plan. Empty = the usual
+  /// angles (top_down_search_angles_deg).
+  std::vector<double> lone_item_search_angles_deg{0, 22.5, 45, 67.5, 90, 112.5, 135, 157.5};
   /// In the top-down view the gripper boxes are also counted against the space the
   /// real camera could not see (unseen_space(): a neighbour may stand in an item's
   /// shadow, which the hole filling made table). A squared or slid grasp is kept

@@ -13,6 +13,9 @@ checkout_add_test(grasp_klingbeil_unseen_space_test
 checkout_add_test(grasp_klingbeil_gripper_collision_test
   SOURCES gripper_collision_test.cc
   LIBS grasp_klingbeil_core)
+checkout_add_test(grasp_klingbeil_item_blobs_test
+  SOURCES item_blobs_test.cc
+  LIBS grasp_klingbeil_core)
 checkout_add_test(grasp_klingbeil_ranking_test
   SOURCES ranking_test.cc
   LIBS grasp_klingbeil_core)

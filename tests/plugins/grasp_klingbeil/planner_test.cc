@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -285,6 +286,34 @@ TEST(GraspKlingbeilPlanner, AGraspClearOfTheUnseenSpaceRanksFirst) {
       << by_score.front().position.transpose() << " spread " << by_score.front().spread;
 }
 
+// From above, a lone item is planned with lone_item_search_angles_deg and its
+// grasps may be squared and slid; an item with a neighbour within
+// move_clearance keeps the paper's grasps (a moved finger may go down on the
+// neighbour), one with a neighbour farther away may be moved.
+TEST(GraspKlingbeilPlanner, GraspsAreMovedOnlyOnAnItemClearOfOthers) {
+  const SceneBox box{{0, 0, 0.10}, {0.07, 0.05}};
+  auto report_of = [&](const std::optional<SceneCylinder>& cyl) {
+    const SyntheticFrame f = render(0.9, 43.0, box, cyl);
+    Planner planner(PlannerConfig{});
+    DepthFrameView view = f.view();
+    view.camera_pose = f.world_from_camera;
+    planner.plan(view);
+    return planner.last_report();
+  };
+  const PlanReport alone = report_of(std::nullopt);
+  EXPECT_TRUE(alone.lone_item);
+  EXPECT_EQ(alone.planar_per_angle.size(), 8u);
+  EXPECT_EQ(alone.moves_near_others, 0);
+  const PlanReport near = report_of(SceneCylinder{{0.065, 0.0}, 0.015, 0.08});  // 1.5 cm gap
+  EXPECT_FALSE(near.lone_item);
+  EXPECT_EQ(near.planar_per_angle.size(), 4u);
+  EXPECT_GT(near.moves_near_others, 0);
+  EXPECT_EQ(near.squared_or_slid, 0);
+  const PlanReport far = report_of(SceneCylinder{{0.20, 0.0}, 0.015, 0.08});
+  EXPECT_FALSE(far.lone_item);
+  EXPECT_EQ(far.moves_near_others, 0);
+}
+
 TEST(GraspKlingbeilPlanner, ObjectWiderThanMaxSpreadGetsNoGrasp) {
   const SyntheticFrame f = render(0.9, 20.0, SceneBox{{0, 0, 0.08}, {0.12, 0.20}}, std::nullopt);
   for (const Grasp& g : plan_in_world(f)) {
@@ -345,10 +374,14 @@ TEST(GraspKlingbeilPlanner, ReportHasEveryStage) {
   const std::string json = planner.last_report_json();
   for (const char* stage :
        {"plane", "render_top_down", "prepare", "densify", "normals", "planar", "robust",
-        "collision", "camera_view", "top_down_view", "total", "support_plane", "all_colliding"})
+        "collision", "camera_view", "top_down_view", "total", "support_plane", "all_colliding",
+        "lone_item", "moves_near_others"})
     EXPECT_NE(json.find(std::string("\"") + stage + "\""), std::string::npos) << stage;
   EXPECT_GT(planner.last_report().times.total_ms, 0.0);
-  EXPECT_EQ(planner.last_report().planar_per_angle.size(), 4u);
+  // The camera view's 4 angles, summed by index with the top-down view's 8 (a
+  // lone item: lone_item_search_angles_deg).
+  EXPECT_TRUE(planner.last_report().lone_item);
+  EXPECT_EQ(planner.last_report().planar_per_angle.size(), 8u);
 }
 
 TEST(GraspKlingbeilConfig, KeysAreTheParameterNames) {

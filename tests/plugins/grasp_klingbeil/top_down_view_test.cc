@@ -137,9 +137,12 @@ TEST(GraspKlingbeilPlanner, ABarTurnedBetweenTheSearchAnglesIsClosedNearlySquare
             std::cos(12.0 * std::numbers::pi / 180.0))
       << "closing " << g.closing.transpose() << " search angle " << g.search_angle_deg;
   EXPECT_LT(g.spread, 0.066 / std::cos(12.0 * std::numbers::pi / 180.0) + 0.012);
-  // With the camera view's 4 angles (the default) the closing is 20 deg or more off.
+  // With the camera view's 4 angles (the default for more than one item) and
+  // no squaring, the closing is 20 deg or more off.
   PlannerConfig four = c;
   four.top_down_search_angles_deg.clear();
+  four.lone_item_search_angles_deg.clear();
+  four.align_closing = four.slide_to_weight = false;
   Planner before(four);
   const std::vector<Grasp> old = before.plan(view);
   ASSERT_FALSE(old.empty());
