@@ -5,8 +5,12 @@
 #ifndef CHECKOUT_PLUGINS_GRASP_KLINGBEIL_ITEM_BLOBS_H_
 #define CHECKOUT_PLUGINS_GRASP_KLINGBEIL_ITEM_BLOBS_H_
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "planner_config.h"
 #include "planning_image.h"
@@ -27,6 +31,9 @@ struct ItemBlobs {
   /// Per blob number (index 0 unused): no pixel of another blob lies within
   /// config.move_clearance of it.
   std::vector<uint8_t> isolated;
+  /// Per blob number: pixel count and the sums of x, y, xx, yy, xy of its
+  /// points (the image's frame), for its principal axes.
+  std::vector<std::array<double, 6>> moments;
 
   /// The view holds exactly one item.
   bool lone() const { return known && count == 1; }
@@ -40,6 +47,16 @@ ItemBlobs find_item_blobs(const PlanningImage& image, const PlannerConfig& confi
 /// its contacts (0 if none).
 /// @pre `grasp` was planned in `image`, the image `blobs` were found in.
 int blob_under(const ItemBlobs& blobs, const PlanningImage& image, const RobustGrasp& grasp);
+
+/// The long axis of blob `label` (unit, in the image's x-y plane) if the blob
+/// is elongated: the square root of the ratio of its second moments along its
+/// principal axes is at least config.long_item_axis_ratio (a lying 66 mm soda
+/// bottle seen from above: 2.6-4.5; a 95 x 80 mm box 1.2). A lying cylinder is
+/// held when closed square to this axis: across the visible part only (its far
+/// flank is in the camera's shadow) the narrowest closing is up to ~13 deg off.
+/// @pre 1 <= label <= blobs.count.
+std::optional<Eigen::Vector2d> long_axis(const ItemBlobs& blobs, int label,
+                                         const PlannerConfig& config);
 
 /// Whether the grasp closes on a blob clear of all others (ItemBlobs::isolated);
 /// with config.move_clearance 0 every grasp does (no condition).

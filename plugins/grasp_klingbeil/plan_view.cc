@@ -261,12 +261,17 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
       std::array<int, 3> unseen_before{};
       bool counted = false;
       const bool may_move = moves && on_isolated_item(blobs, img, robust[r], c);
+      // A long item is closed square to its long axis.
+      std::optional<Eigen::Vector2d> across;
+      if (may_move && blobs.known)
+        if (const int l = blob_under(blobs, img, robust[r]))
+          if (const auto axis = long_axis(blobs, l, c)) across = Eigen::Vector2d(-axis->y(), axis->x());
       rep.moves_near_others += moves && !may_move;
       for (const auto& [align, slide] : {std::pair{true, true}, {true, false}, {false, true}}) {
         if (!may_move) break;
         if ((align && !c.align_closing) || (slide && !c.slide_to_weight)) continue;
         RobustGrasp moved = robust[r];
-        bool changed = align && align_closing(img, c, &moved);
+        bool changed = align && align_closing(img, c, &moved, across ? &*across : nullptr);
         if (slide) changed = slide_to_weight(img, c, &moved) || changed;
         if (!changed) continue;
         const std::array<Box, 3> boxes = gripper_boxes(moved, c);

@@ -66,9 +66,12 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("top_down_desired_grasp_depth", c.top_down_desired_grasp_depth);
   v("max_centre_offset", c.max_centre_offset);
   v("slide_to_weight", c.slide_to_weight);
+  v("relevel_slides", c.relevel_slides);
   v("align_closing", c.align_closing);
   v("move_clearance", c.move_clearance);
   v("min_blob_area", c.min_blob_area);
+  v("max_part_area", c.max_part_area);
+  v("long_item_axis_ratio", c.long_item_axis_ratio);
   v("lone_item_search_angles_deg", c.lone_item_search_angles_deg);
   v("rank_clear_of_unseen", c.rank_clear_of_unseen);
   v("demote_colliding_top_down", c.demote_colliding_top_down);
@@ -228,6 +231,9 @@ void validate(const PlannerConfig& c) {
   require(c.move_clearance >= 0 && c.move_clearance <= 0.3, "move_clearance",
           "must be in [0, 0.3] m");
   require(c.min_blob_area >= 0, "min_blob_area", "must be >= 0 m^2");
+  require(c.max_part_area >= 0, "max_part_area", "must be >= 0 m^2");
+  require(c.long_item_axis_ratio == 0 || c.long_item_axis_ratio >= 1, "long_item_axis_ratio",
+          "must be 0 (off) or >= 1");
   require(c.lone_item_search_angles_deg.size() <= 36, "lone_item_search_angles_deg",
           "must hold at most 36 angles (empty = top_down_search_angles_deg)");
   require(c.collision_min_points >= 1, "collision_min_points", "must be >= 1");

@@ -191,6 +191,11 @@ struct PlannerConfig {
   /// grasp, it cost items and collisions in every session that measured it
   /// (README), hence the clearance.
   bool slide_to_weight = true;
+  /// A slide onto the weight where the item's top lies more than 3 mm higher
+  /// or lower than under the grasp puts the contacts top_down_desired_grasp_depth
+  /// below the top there (slide_to_weight()), the fingertips 3 mm above the
+  /// table at least.
+  bool relevel_slides = true;
   /// Turn each top-down grasp about its approach to the closing direction across
   /// which the item is narrowest (align_closing()), when the hand stays free, on
   /// an item clear of all others (move_clearance), as slide_to_weight.
@@ -204,6 +209,19 @@ struct PlannerConfig {
   /// Blobs of raised pixels smaller than this (m^2 of table) are sensor
   /// specks, not items (item_blobs.h).
   double min_blob_area = 2e-4;
+  /// A blob smaller than this (m^2) within move_clearance of another, with
+  /// only never-measured pixels between them, is a part of that item (a lying
+  /// bottle's neck seen apart from its body across a hole of the view), not a
+  /// neighbour. 0 = never.
+  double max_part_area = 1.5e-3;
+  /// With align_closing, a grasp on a blob this elongated (square root of the
+  /// ratio of its principal second moments, item_blobs.h long_axis()) is turned
+  /// square to the blob's long axis rather than to where the item is narrowest
+  /// across the grasp: seen from above a lying bottle's far flank is in the
+  /// camera's shadow, and the narrowest closing across what is seen stayed
+  /// 7-13 deg off square, closing at 69-70 mm on the 66 mm body (ROTATED).
+  /// 0 = always the narrowest.
+  double long_item_axis_ratio = 1.5;
   /// The top-down view's search angles when it holds one item only (one blob):
   /// with the squaring, 8 angles keep every closing within 11.25 deg of square
   /// and let a lying 80 mm Band-Aid box be closed across its width under s_max

@@ -93,9 +93,13 @@ double width_across(const PlanningImage& image, const RobustGrasp& grasp);
 /// edge, which lets it turn in the hand (robot_sim soda bottle: closed at 69-70 mm
 /// on a 66 mm body and rotated 7-8 deg, centred within 1 mm of its weight). Each
 /// contact keeps its distance beyond the item's edge; the spread follows (at most
-/// max_spread), the score stays. @returns true if the grasp turned.
+/// max_spread), the score stays. With `across` (a horizontal direction in the
+/// image's frame; item_blobs.h long_axis()'s normal), the grasp turns to close
+/// along it instead, if that is within the same 35 deg. @returns true if the
+/// grasp turned.
 /// @pre `grasp` was planned in `image`, a top-down view.
-bool align_closing(const PlanningImage& image, const PlannerConfig& config, RobustGrasp* grasp);
+bool align_closing(const PlanningImage& image, const PlannerConfig& config, RobustGrasp* grasp,
+                   const Eigen::Vector2d* across = nullptr);
 
 /// Slides the grasp along the pads' width axis onto the item's estimated centre
 /// of mass (weight_offset()) if the item is as wide there as under the grasp
@@ -106,6 +110,11 @@ bool align_closing(const PlanningImage& image, const PlannerConfig& config, Robu
 /// @returns true if the grasp moved.
 /// @pre `grasp` was planned in `image`, a top-down view.
 bool slide_to_weight(const PlanningImage& image, const PlannerConfig& config, RobustGrasp* grasp);
+
+/// The least depth (the highest point toward the view) of the image on the
+/// stretch between the grasp's contacts; NaN if none is valid.
+/// @pre `grasp` was planned in `image`.
+double top_between_contacts(const PlanningImage& image, const RobustGrasp& grasp);
 
 }  // namespace checkout::grasp_klingbeil
 

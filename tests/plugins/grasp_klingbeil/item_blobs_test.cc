@@ -1,7 +1,9 @@
 // The items of a top-down view as blobs, and which stand clear of the others.
 #include "item_blobs.h"
 
+#include <cmath>
 #include <limits>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -103,6 +105,64 @@ TEST(GraspKlingbeilItemBlobs, SpecksAndLowBumpsAreNoItems) {
   PlannerConfig small = c;
   small.min_blob_area = 0;
   EXPECT_EQ(find_item_blobs(img, small).count, 2);
+}
+
+TEST(GraspKlingbeilItemBlobs, AnElongatedBlobHasALongAxis) {
+  // A 30 x 8 cm bar turned 20 deg, and a 12 x 12 cm square.
+  PlanningImage img = table_image();
+  const double a = 20.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+  for (int v = 0; v < 60; ++v)
+    for (int u = 0; u < 60; ++u) {
+      const Eigen::Vector2d p((u - 20.0) / 100.0, (v - 15.0) / 100.0);
+      if (std::abs(p.dot(along)) <= 0.15 && std::abs(p.dot(across)) <= 0.04)
+        img.xyz[3 * (static_cast<size_t>(v) * 60 + u) + 2] = 0.95f;
+    }
+  raise(&img, 42, 53, 42, 53, 0.05f);
+  const PlannerConfig c;
+  const ItemBlobs b = find_item_blobs(img, c);
+  ASSERT_EQ(b.count, 2);
+  const int bar = b.label[15 * 60 + 20], square = b.label[47 * 60 + 47];
+  ASSERT_GT(bar, 0);
+  ASSERT_GT(square, 0);
+  const std::optional<Eigen::Vector2d> axis = long_axis(b, bar, c);
+  ASSERT_TRUE(axis.has_value());
+  EXPECT_GT(std::abs(axis->dot(along)), std::cos(3.0 * std::numbers::pi / 180.0))
+      << axis->transpose();
+  EXPECT_FALSE(long_axis(b, square, c).has_value());
+  PlannerConfig off = c;
+  off.long_item_axis_ratio = 0;
+  EXPECT_FALSE(long_axis(b, bar, off).has_value());
+}
+
+// A small blob across a never-measured gap is a part of its item (a bottle's
+// neck seen apart from its body); across seen table it is a neighbour.
+TEST(GraspKlingbeilItemBlobs, APartAcrossAHoleIsNoNeighbour) {
+  const PlannerConfig c;
+  PlanningImage img = table_image();
+  raise(&img, 10, 24, 25, 35, 0.06f);  // the body, 150 cm^2
+  raise(&img, 27, 30, 28, 32, 0.04f);  // 4 x 5 px of ~0.92 cm^2 at 4 cm up: 18 cm^2
+  for (int v = 28; v <= 32; ++v)
+    for (int u = 25; u <= 26; ++u) img.source[static_cast<size_t>(v) * 60 + u] = -1;
+  const ItemBlobs b = find_item_blobs(img, c);
+  // Not smaller than max_part_area (15 cm^2): a neighbour.
+  EXPECT_EQ(b.count, 2);
+  EXPECT_FALSE(on_isolated_item(b, img, grasp_across(9, 25), c));
+  raise(&img, 29, 30, 28, 32, 0.0f);  // the neck 2 x 5 px: 9 cm^2
+  const ItemBlobs parts = find_item_blobs(img, c);
+  EXPECT_EQ(parts.count, 1);
+  EXPECT_TRUE(parts.lone());
+  EXPECT_TRUE(on_isolated_item(parts, img, grasp_across(9, 25), c));
+  EXPECT_EQ(parts.label[30 * 60 + 27], parts.label[30 * 60 + 15]);
+  // The gap seen (table measured between them): a neighbour.
+  for (int v = 28; v <= 32; ++v) img.source[static_cast<size_t>(v) * 60 + 25] = 0;
+  const ItemBlobs seen = find_item_blobs(img, c);
+  EXPECT_EQ(seen.count, 2);
+  EXPECT_FALSE(on_isolated_item(seen, img, grasp_across(9, 25), c));
+  PlannerConfig never = c;
+  never.max_part_area = 0;
+  for (int v = 28; v <= 32; ++v) img.source[static_cast<size_t>(v) * 60 + 25] = -1;
+  EXPECT_EQ(find_item_blobs(img, never).count, 2);
 }
 
 TEST(GraspKlingbeilItemBlobs, WithoutATableNothingIsKnown) {

@@ -291,6 +291,43 @@ TEST(GraspKlingbeilTopDownView, GraspSlidesOntoTheWeightWhereTheItemIsAsWide) {
   EXPECT_NEAR(h.position.x(), (22.0 - 29.5) / 100.0, 1e-12);
 }
 
+// Slid from a lower section of an item onto its higher body (a lying bottle's
+// shoulder onto its body), the contacts go to top_down_desired_grasp_depth
+// below the body's top; the fingertips stay 3 mm above the table.
+TEST(GraspKlingbeilTopDownView, ASlideOntoAHigherBodyLowersTheContactsBelowItsTop) {
+  PlanningImage img = image_with_unseen_columns(0, 0);
+  for (int v = 0; v < 60; ++v)
+    for (int u = 0; u < 60; ++u) {
+      float z = 1.02f;  // the table
+      if (u >= 10 && u <= 24 && std::abs(v - 30) <= 3) z = 0.94f;  // the body
+      if (u >= 25 && u <= 29 && std::abs(v - 30) <= 3) z = 0.95f;  // the shoulder
+      img.xyz[3 * (static_cast<size_t>(v) * 60 + u) + 2] = z;
+    }
+  img.plane_n = {0, 0, -1};
+  img.plane_d = 1.02f;  // height = 1.02 - z
+  const PlannerConfig c;
+  auto on_shoulder = [] {
+    RobustGrasp g = grasp_across_bottle_at(27.0);
+    for (Eigen::Vector3d* p : {&g.contact[0], &g.contact[1], &g.position}) p->z() = 0.982;
+    return g;
+  };
+  RobustGrasp g = on_shoulder();
+  ASSERT_TRUE(slide_to_weight(img, c, &g));
+  EXPECT_LT(g.position.x(), (25 - 29.5) / 100.0) << "onto the body";
+  EXPECT_NEAR(g.position.z(), 0.94 + c.top_down_desired_grasp_depth, 1e-6);
+  EXPECT_NEAR(g.contact[0].z(), g.position.z(), 1e-12);
+  PlannerConfig keep = c;
+  keep.relevel_slides = false;
+  RobustGrasp k = on_shoulder();
+  ASSERT_TRUE(slide_to_weight(img, keep, &k));
+  EXPECT_NEAR(k.position.z(), 0.982, 1e-12);
+  // The table 2 mm higher than the tips would reach: they stop 3 mm above it.
+  img.plane_d = 0.978f;
+  RobustGrasp low = on_shoulder();
+  ASSERT_TRUE(slide_to_weight(img, c, &low));
+  EXPECT_NEAR(low.position.z() + c.tip_overshoot, 0.978 - 0.003, 1e-6);
+}
+
 // A 6 cm wide bar 5 cm above the contacts' level, its long axis 20 deg off the
 // image's rows, under a grasp closing along the columns (the search line's
 // direction): the grasp turns square to the bar.
@@ -334,6 +371,53 @@ TEST(GraspKlingbeilTopDownView, ClosingTurnsSquareToTheItem) {
   // Square already: nothing to turn.
   RobustGrasp square = g;
   EXPECT_FALSE(align_closing(img, c, &square));
+}
+
+// Told the direction to close along (a long item's axis normal), the grasp
+// turns exactly to it if that is within 35 deg, keeping each contact's
+// distance beyond the item's edge; farther off it stays.
+TEST(GraspKlingbeilTopDownView, ClosingTurnsToAGivenDirection) {
+  const int n = 200;
+  PlanningImage img;
+  img.width = img.height = n;
+  img.intrinsics = {500, 500, 99.5, 99.5};
+  img.xyz.assign(3 * n * n, 0.f);
+  img.source.assign(n * n, 0);
+  const double a = 20.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+  for (int v = 0; v < n; ++v)
+    for (int u = 0; u < n; ++u) {
+      const Eigen::Vector2d p((u - 99.5) / 500.0, (v - 99.5) / 500.0);
+      const bool on_bar = std::abs(p.dot(across)) <= 0.03 && std::abs(p.dot(along)) <= 0.15;
+      const float z = on_bar ? 0.95f : 1.02f;
+      float* q = &img.xyz[3 * (static_cast<size_t>(v) * n + u)];
+      q[0] = static_cast<float>(p.x() * z);
+      q[1] = static_cast<float>(p.y() * z);
+      q[2] = z;
+    }
+  RobustGrasp g;
+  g.contact[0] = {0, -0.035, 1.0};
+  g.contact[1] = {0, 0.035, 1.0};
+  g.position = {0, 0, 1.0};
+  g.spread = 0.07;
+  g.rotation.col(0) = Eigen::Vector3d::UnitZ();
+  g.rotation.col(1) = Eigen::Vector3d::UnitY();
+  g.rotation.col(2) = Eigen::Vector3d::UnitZ().cross(Eigen::Vector3d::UnitY());
+  const PlannerConfig c;
+  RobustGrasp turned = g;
+  const Eigen::Vector2d target = -across;  // the line matters, not its sign
+  ASSERT_TRUE(align_closing(img, c, &turned, &target));
+  EXPECT_GT(std::abs(turned.rotation.col(1).head<2>().dot(across)), std::cos(0.01))
+      << turned.rotation.col(1).transpose();
+  EXPECT_NEAR(turned.rotation.col(1).z(), 0.0, 1e-12);
+  // The contacts stay outside the bar (6 cm across), beyond its edges.
+  EXPECT_GT(turned.spread, 0.06);
+  EXPECT_LE(turned.spread, c.max_spread);
+  const Eigen::Vector2d far(std::cos(50.0 * std::numbers::pi / 180.0),
+                            std::sin(50.0 * std::numbers::pi / 180.0));
+  RobustGrasp stays = g;
+  EXPECT_FALSE(align_closing(img, c, &stays, &far));
+  EXPECT_EQ(stays.rotation, g.rotation);
 }
 
 TEST(GraspKlingbeilConfig, ApproachViewIsAConfigKey) {
