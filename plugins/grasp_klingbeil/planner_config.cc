@@ -66,7 +66,6 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("top_down_desired_grasp_depth", c.top_down_desired_grasp_depth);
   v("max_centre_offset", c.max_centre_offset);
   v("slide_to_weight", c.slide_to_weight);
-  v("relevel_slides", c.relevel_slides);
   v("align_closing", c.align_closing);
   v("move_clearance", c.move_clearance);
   v("min_blob_area", c.min_blob_area);

@@ -157,10 +157,9 @@ struct PlannerConfig {
   /// cylinder a closing 22.5 deg off square (4 angles) closes at 71 mm on the
   /// 66 mm soda bottle, which the pads then turn square, twisting the bottle out
   /// of their grip (ROTATED); 8 angles (0, 22.5, ..., 157.5) keep every closing
-  /// within 11.25 deg. Empty by default: without align_closing the J_G order
-  /// with the centred rule then prefers a centred oblique closing on a box to
-  /// an off-centre square one (planner_test BoxFromObliqueCamera...), and the
-  /// work clutter scenes did not show 8 angles free of cost (README).
+  /// within 11.25 deg. Empty by default: the work clutter scenes did not show 8
+  /// angles free of cost (README), and they cost ~4-10 ms of CPU per plan; a
+  /// view holding one item gets lone_item_search_angles_deg instead.
   std::vector<double> top_down_search_angles_deg;
   /// max_hole_px for the top-down view: its holes are mostly the real camera's
   /// shadow behind items, about as long as the item is tall.
@@ -191,11 +190,6 @@ struct PlannerConfig {
   /// grasp, it cost items and collisions in every session that measured it
   /// (README), hence the clearance.
   bool slide_to_weight = true;
-  /// A slide onto the weight where the item's top lies more than 3 mm higher
-  /// or lower than under the grasp puts the contacts top_down_desired_grasp_depth
-  /// below the top there (slide_to_weight()), the fingertips 3 mm above the
-  /// table at least.
-  bool relevel_slides = true;
   /// Turn each top-down grasp about its approach to the closing direction across
   /// which the item is narrowest (align_closing()), when the hand stays free, on
   /// an item clear of all others (move_clearance), as slide_to_weight.

@@ -336,31 +336,6 @@ bool align_closing(const PlanningImage& img, const PlannerConfig& c, RobustGrasp
   return true;
 }
 
-double top_between_contacts(const PlanningImage& img, const RobustGrasp& g) {
-  const Intrinsics& k = img.intrinsics;
-  auto pixel_of = [&](const Eigen::Vector3d& q) {
-    return Eigen::Vector2i(static_cast<int>(std::lround(k.fx * q.x() / q.z() + k.cx)),
-                           static_cast<int>(std::lround(k.fy * q.y() / q.z() + k.cy)));
-  };
-  const Eigen::Vector2i a = pixel_of(g.contact[0]), b = pixel_of(g.contact[1]);
-  const int n = std::max({1, std::abs(b.x() - a.x()), std::abs(b.y() - a.y())});
-  double top = std::numeric_limits<double>::quiet_NaN();
-  for (int s = 0; s <= n; ++s) {
-    const int u = a.x() + (b.x() - a.x()) * s / n, v = a.y() + (b.y() - a.y()) * s / n;
-    if (u < 0 || v < 0 || u >= img.width || v >= img.height) continue;
-    const float z = img.z(v * img.width + u);
-    if (!std::isnan(z) && !(z >= top)) top = z;
-  }
-  return top;
-}
-
-namespace {
-// A slide whose item top differs more than this re-levels its contacts.
-constexpr double kRelevelStep = 0.003;
-// The simulator keeps fingertips this far above the table (robot_sim).
-constexpr double kTipAboveTable = 0.003;
-}  // namespace
-
 bool slide_to_weight(const PlanningImage& img, const PlannerConfig& c, RobustGrasp* g) {
   const double d = weight_offset(img, *g);
   if (std::abs(d) < 1e-3) return false;  // within a millimetre already
@@ -368,30 +343,6 @@ bool slide_to_weight(const PlanningImage& img, const PlannerConfig& c, RobustGra
   const Eigen::Vector3d shift = d * g->rotation.col(2);
   t.position += shift;
   for (Eigen::Vector3d& p : t.contact) p += shift;
-  // Where the item's top lies higher or lower than under the grasp (slid from
-  // a lying bottle's shoulder onto its body), the contacts go to
-  // top_down_desired_grasp_depth below the top there, as the planar search
-  // puts them: at the shoulder's level the pads closed 17 mm above the body's
-  // axis and squeezed it out of the hand (robot_sim soda bottle: SLIPPED,
-  // closed at 61 mm on the 66 mm body). The fingertips stay 3 mm above the
-  // table.
-  if (c.relevel_slides && img.has_plane()) {
-    const double top0 = top_between_contacts(img, *g), top1 = top_between_contacts(img, t);
-    if (std::isfinite(top0) && std::isfinite(top1) && std::abs(top1 - top0) > kRelevelStep) {
-      const Eigen::Vector3d down = t.rotation.col(0);  // the approach, the view's +z
-      auto height = [&](const Eigen::Vector3d& p) {
-        return img.plane_n[0] * p.x() + img.plane_n[1] * p.y() + img.plane_n[2] * p.z() +
-               img.plane_d;
-      };
-      // Height falls by about one unit per unit of depth (a view looking down).
-      const double target = top1 + c.top_down_desired_grasp_depth;
-      double dz = target - t.position.z();
-      const double tip_height = height(t.position + (dz + c.tip_overshoot) * down);
-      if (tip_height < kTipAboveTable) dz -= kTipAboveTable - tip_height;
-      t.position += dz * down;
-      for (Eigen::Vector3d& p : t.contact) p += dz * down;
-    }
-  }
   if (std::abs(width_across(img, t) - width_across(img, *g)) > c.similar_spread_tolerance)
     return false;
   *g = t;

@@ -111,11 +111,6 @@ bool align_closing(const PlanningImage& image, const PlannerConfig& config, Robu
 /// @pre `grasp` was planned in `image`, a top-down view.
 bool slide_to_weight(const PlanningImage& image, const PlannerConfig& config, RobustGrasp* grasp);
 
-/// The least depth (the highest point toward the view) of the image on the
-/// stretch between the grasp's contacts; NaN if none is valid.
-/// @pre `grasp` was planned in `image`.
-double top_between_contacts(const PlanningImage& image, const RobustGrasp& grasp);
-
 }  // namespace checkout::grasp_klingbeil
 
 #endif  // CHECKOUT_PLUGINS_GRASP_KLINGBEIL_TOP_DOWN_VIEW_H_

@@ -291,43 +291,6 @@ TEST(GraspKlingbeilTopDownView, GraspSlidesOntoTheWeightWhereTheItemIsAsWide) {
   EXPECT_NEAR(h.position.x(), (22.0 - 29.5) / 100.0, 1e-12);
 }
 
-// Slid from a lower section of an item onto its higher body (a lying bottle's
-// shoulder onto its body), the contacts go to top_down_desired_grasp_depth
-// below the body's top; the fingertips stay 3 mm above the table.
-TEST(GraspKlingbeilTopDownView, ASlideOntoAHigherBodyLowersTheContactsBelowItsTop) {
-  PlanningImage img = image_with_unseen_columns(0, 0);
-  for (int v = 0; v < 60; ++v)
-    for (int u = 0; u < 60; ++u) {
-      float z = 1.02f;  // the table
-      if (u >= 10 && u <= 24 && std::abs(v - 30) <= 3) z = 0.94f;  // the body
-      if (u >= 25 && u <= 29 && std::abs(v - 30) <= 3) z = 0.95f;  // the shoulder
-      img.xyz[3 * (static_cast<size_t>(v) * 60 + u) + 2] = z;
-    }
-  img.plane_n = {0, 0, -1};
-  img.plane_d = 1.02f;  // height = 1.02 - z
-  const PlannerConfig c;
-  auto on_shoulder = [] {
-    RobustGrasp g = grasp_across_bottle_at(27.0);
-    for (Eigen::Vector3d* p : {&g.contact[0], &g.contact[1], &g.position}) p->z() = 0.982;
-    return g;
-  };
-  RobustGrasp g = on_shoulder();
-  ASSERT_TRUE(slide_to_weight(img, c, &g));
-  EXPECT_LT(g.position.x(), (25 - 29.5) / 100.0) << "onto the body";
-  EXPECT_NEAR(g.position.z(), 0.94 + c.top_down_desired_grasp_depth, 1e-6);
-  EXPECT_NEAR(g.contact[0].z(), g.position.z(), 1e-12);
-  PlannerConfig keep = c;
-  keep.relevel_slides = false;
-  RobustGrasp k = on_shoulder();
-  ASSERT_TRUE(slide_to_weight(img, keep, &k));
-  EXPECT_NEAR(k.position.z(), 0.982, 1e-12);
-  // The table 2 mm higher than the tips would reach: they stop 3 mm above it.
-  img.plane_d = 0.978f;
-  RobustGrasp low = on_shoulder();
-  ASSERT_TRUE(slide_to_weight(img, c, &low));
-  EXPECT_NEAR(low.position.z() + c.tip_overshoot, 0.978 - 0.003, 1e-6);
-}
-
 // A 6 cm wide bar 5 cm above the contacts' level, its long axis 20 deg off the
 // image's rows, under a grasp closing along the columns (the search line's
 // direction): the grasp turns square to the bar.
