@@ -187,7 +187,8 @@ std::optional<Eigen::Vector2d> long_axis(const ItemBlobs& b, int l, const Planne
   const double mx = m[1] / m[0], my = m[2] / m[0];
   const double cxx = m[3] / m[0] - mx * mx, cyy = m[4] / m[0] - my * my,
                cxy = m[5] / m[0] - mx * my;
-  const double mean = 0.5 * (cxx + cyy), d = std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy);
+  const double mean = 0.5 * (cxx + cyy),
+               d = std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy);
   const double major = mean + d, minor = mean - d;
   if (!(minor > 0) || major < c.long_item_axis_ratio * c.long_item_axis_ratio * minor)
     return std::nullopt;

@@ -60,8 +60,8 @@ std::optional<Eigen::Vector2d> long_axis(const ItemBlobs& blobs, int label,
 
 /// Whether the grasp closes on a blob clear of all others (ItemBlobs::isolated);
 /// with config.move_clearance 0 every grasp does (no condition).
-bool on_isolated_item(const ItemBlobs& blobs, const PlanningImage& image,
-                      const RobustGrasp& grasp, const PlannerConfig& config);
+bool on_isolated_item(const ItemBlobs& blobs, const PlanningImage& image, const RobustGrasp& grasp,
+                      const PlannerConfig& config);
 
 }  // namespace checkout::grasp_klingbeil
 

@@ -265,7 +265,8 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
       std::optional<Eigen::Vector2d> across;
       if (may_move && blobs.known)
         if (const int l = blob_under(blobs, img, robust[r]))
-          if (const auto axis = long_axis(blobs, l, c)) across = Eigen::Vector2d(-axis->y(), axis->x());
+          if (const auto axis = long_axis(blobs, l, c))
+            across = Eigen::Vector2d(-axis->y(), axis->x());
       rep.moves_near_others += moves && !may_move;
       for (const auto& [align, slide] : {std::pair{true, true}, {true, false}, {false, true}}) {
         if (!may_move) break;

@@ -95,7 +95,7 @@ TEST(GraspKlingbeilItemBlobs, ANeighbourWithinTheClearanceIsNear) {
 TEST(GraspKlingbeilItemBlobs, SpecksAndLowBumpsAreNoItems) {
   PlanningImage img = table_image();
   raise(&img, 10, 19, 25, 35, 0.05f);
-  raise(&img, 21, 21, 30, 30, 0.05f);  // one pixel = 1 cm^2 < min_blob_area
+  raise(&img, 21, 21, 30, 30, 0.05f);   // one pixel = 1 cm^2 < min_blob_area
   raise(&img, 40, 50, 10, 20, 0.005f);  // 5 mm high: under min_item_height
   const PlannerConfig c;
   const ItemBlobs b = find_item_blobs(img, c);

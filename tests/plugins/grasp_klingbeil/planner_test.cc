@@ -372,10 +372,9 @@ TEST(GraspKlingbeilPlanner, ReportHasEveryStage) {
   Planner planner(PlannerConfig{});
   planner.plan(f.view());
   const std::string json = planner.last_report_json();
-  for (const char* stage :
-       {"plane", "render_top_down", "prepare", "densify", "normals", "planar", "robust",
-        "collision", "camera_view", "top_down_view", "total", "support_plane", "all_colliding",
-        "lone_item", "moves_near_others"})
+  for (const char* stage : {"plane", "render_top_down", "prepare", "densify", "normals", "planar",
+                            "robust", "collision", "camera_view", "top_down_view", "total",
+                            "support_plane", "all_colliding", "lone_item", "moves_near_others"})
     EXPECT_NE(json.find(std::string("\"") + stage + "\""), std::string::npos) << stage;
   EXPECT_GT(planner.last_report().times.total_ms, 0.0);
   // The camera view's 4 angles, summed by index with the top-down view's 8 (a
