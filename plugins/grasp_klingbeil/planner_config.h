@@ -157,10 +157,9 @@ struct PlannerConfig {
   /// cylinder a closing 22.5 deg off square (4 angles) closes at 71 mm on the
   /// 66 mm soda bottle, which the pads then turn square, twisting the bottle out
   /// of their grip (ROTATED); 8 angles (0, 22.5, ..., 157.5) keep every closing
-  /// within 11.25 deg. Empty by default: without align_closing the J_G order
-  /// with the centred rule then prefers a centred oblique closing on a box to
-  /// an off-centre square one (planner_test BoxFromObliqueCamera...), and the
-  /// work clutter scenes did not show 8 angles free of cost (README).
+  /// within 11.25 deg. Empty by default: the work clutter scenes did not show 8
+  /// angles free of cost (README), and they cost ~4-10 ms of CPU per plan; a
+  /// view holding one item gets lone_item_search_angles_deg instead.
   std::vector<double> top_down_search_angles_deg;
   /// max_hole_px for the top-down view: its holes are mostly the real camera's
   /// shadow behind items, about as long as the item is tall.
@@ -184,17 +183,47 @@ struct PlannerConfig {
   double max_centre_offset = 0.015;
   /// Slide each top-down grasp along the pads onto the item's estimated centre of
   /// mass when the item is as wide there and the hand stays free
-  /// (slide_to_weight()). In clutter a moved finger can land where the camera
-  /// never measured (a neighbour's shadow): a move may not reach further into
-  /// the unseen space (unseen_move_tolerance). Off by default: on single items
-  /// it pays (session 9, work seeds 1-3 with align_closing: the soda bottle
-  /// ROTATED far less), but on the work clutter scenes it cost items and
-  /// collisions in every session that measured it (README).
-  bool slide_to_weight = false;
+  /// (slide_to_weight()), on an item clear of all others (move_clearance). A
+  /// move may not reach further into the unseen space (unseen_move_tolerance).
+  /// On single items it pays (session 9, work seeds 1-3 with align_closing: the
+  /// soda bottle ROTATED far less); on the work clutter scenes, applied to every
+  /// grasp, it cost items and collisions in every session that measured it
+  /// (README), hence the clearance.
+  bool slide_to_weight = true;
   /// Turn each top-down grasp about its approach to the closing direction across
-  /// which the item is narrowest (align_closing()), when the hand stays free.
-  /// Off by default, as slide_to_weight.
-  bool align_closing = false;
+  /// which the item is narrowest (align_closing()), when the hand stays free, on
+  /// an item clear of all others (move_clearance), as slide_to_weight.
+  bool align_closing = true;
+  /// align_closing and slide_to_weight move a grasp only if its item (the blob
+  /// of raised pixels it closes on, item_blobs.h) has no other blob within this
+  /// distance, metres: a neighbour the top-down view sees near the item may be
+  /// where a moved finger goes down, and what stands in the item's shadow is
+  /// nearer still. 0 = every grasp may be moved (session 9's "on").
+  double move_clearance = 0.03;
+  /// Blobs of raised pixels smaller than this (m^2 of table) are sensor
+  /// specks, not items (item_blobs.h).
+  double min_blob_area = 2e-4;
+  /// A blob smaller than this (m^2) within move_clearance of another, with
+  /// only never-measured pixels between them, is a part of that item (a lying
+  /// bottle's neck seen apart from its body across a hole of the view), not a
+  /// neighbour. 0 = never.
+  double max_part_area = 1.5e-3;
+  /// With align_closing, a grasp on a blob this elongated (square root of the
+  /// ratio of its principal second moments, item_blobs.h long_axis()) is turned
+  /// square to the blob's long axis rather than to where the item is narrowest
+  /// across the grasp: seen from above a lying bottle's far flank is in the
+  /// camera's shadow, and the narrowest closing across what is seen stayed
+  /// 7-13 deg off square, closing at 69-70 mm on the 66 mm body (ROTATED).
+  /// 0 = always the narrowest.
+  double long_item_axis_ratio = 1.5;
+  /// The top-down view's search angles when it holds one item only (one blob):
+  /// with the squaring, 8 angles keep every closing within 11.25 deg of square
+  /// and let a lying 80 mm Band-Aid box be closed across its width under s_max
+  /// (session 9: whole catalogue 734 -> 773/840 with 8 angles and the moves).
+  /// Not used for more items: the work clutter scenes did not show 8 angles
+  /// free of cost, and they cost ~4-10 ms of CPU per plan. Empty = the usual
+  /// angles (top_down_search_angles_deg).
+  std::vector<double> lone_item_search_angles_deg{0, 22.5, 45, 67.5, 90, 112.5, 135, 157.5};
   /// In the top-down view the gripper boxes are also counted against the space the
   /// real camera could not see (unseen_space(): a neighbour may stand in an item's
   /// shadow, which the hole filling made table). A squared or slid grasp is kept

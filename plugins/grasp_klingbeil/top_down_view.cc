@@ -290,11 +290,22 @@ double width_across(const PlanningImage& img, const RobustGrasp& g) {
   return r[0] + r[1];
 }
 
-bool align_closing(const PlanningImage& img, const PlannerConfig& c, RobustGrasp* g) {
+bool align_closing(const PlanningImage& img, const PlannerConfig& c, RobustGrasp* g,
+                   const Eigen::Vector2d* across) {
   const Eigen::Vector3d x = g->rotation.col(0), y = g->rotation.col(1);
   constexpr double kStepDeg = 1.5, kMaxDeg = 35.0;
   double best_width = width_across(img, *g), best_deg = 0;
-  for (double deg = -kMaxDeg; deg <= kMaxDeg + 1e-9; deg += kStepDeg) {
+  if (across) {
+    // The signed turn about the approach (x, the view's optical axis) that
+    // brings y onto the line of `across`.
+    const Eigen::Vector3d t = Eigen::Vector3d(across->x(), across->y(), 0).normalized();
+    double deg = std::atan2(y.cross(t).dot(x), y.dot(t)) * 180.0 / std::numbers::pi;
+    if (deg > 90) deg -= 180;
+    if (deg < -90) deg += 180;
+    if (std::abs(deg) > kMaxDeg || std::abs(deg) < 0.5 * kStepDeg) return false;
+    best_deg = deg;
+  }
+  for (double deg = -kMaxDeg; !across && deg <= kMaxDeg + 1e-9; deg += kStepDeg) {
     const Eigen::Vector3d yy = Eigen::AngleAxisd(deg * std::numbers::pi / 180.0, x) * y;
     const std::array<double, 2> r = reach_across(img, *g, yy);
     if (r[0] > 0 && r[1] > 0 && r[0] + r[1] < best_width - 1e-9) {

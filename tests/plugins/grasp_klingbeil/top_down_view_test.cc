@@ -137,9 +137,12 @@ TEST(GraspKlingbeilPlanner, ABarTurnedBetweenTheSearchAnglesIsClosedNearlySquare
             std::cos(12.0 * std::numbers::pi / 180.0))
       << "closing " << g.closing.transpose() << " search angle " << g.search_angle_deg;
   EXPECT_LT(g.spread, 0.066 / std::cos(12.0 * std::numbers::pi / 180.0) + 0.012);
-  // With the camera view's 4 angles (the default) the closing is 20 deg or more off.
+  // With the camera view's 4 angles (the default for more than one item) and
+  // no squaring, the closing is 20 deg or more off.
   PlannerConfig four = c;
   four.top_down_search_angles_deg.clear();
+  four.lone_item_search_angles_deg.clear();
+  four.align_closing = four.slide_to_weight = false;
   Planner before(four);
   const std::vector<Grasp> old = before.plan(view);
   ASSERT_FALSE(old.empty());
@@ -331,6 +334,53 @@ TEST(GraspKlingbeilTopDownView, ClosingTurnsSquareToTheItem) {
   // Square already: nothing to turn.
   RobustGrasp square = g;
   EXPECT_FALSE(align_closing(img, c, &square));
+}
+
+// Told the direction to close along (a long item's axis normal), the grasp
+// turns exactly to it if that is within 35 deg, keeping each contact's
+// distance beyond the item's edge; farther off it stays.
+TEST(GraspKlingbeilTopDownView, ClosingTurnsToAGivenDirection) {
+  const int n = 200;
+  PlanningImage img;
+  img.width = img.height = n;
+  img.intrinsics = {500, 500, 99.5, 99.5};
+  img.xyz.assign(3 * n * n, 0.f);
+  img.source.assign(n * n, 0);
+  const double a = 20.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+  for (int v = 0; v < n; ++v)
+    for (int u = 0; u < n; ++u) {
+      const Eigen::Vector2d p((u - 99.5) / 500.0, (v - 99.5) / 500.0);
+      const bool on_bar = std::abs(p.dot(across)) <= 0.03 && std::abs(p.dot(along)) <= 0.15;
+      const float z = on_bar ? 0.95f : 1.02f;
+      float* q = &img.xyz[3 * (static_cast<size_t>(v) * n + u)];
+      q[0] = static_cast<float>(p.x() * z);
+      q[1] = static_cast<float>(p.y() * z);
+      q[2] = z;
+    }
+  RobustGrasp g;
+  g.contact[0] = {0, -0.035, 1.0};
+  g.contact[1] = {0, 0.035, 1.0};
+  g.position = {0, 0, 1.0};
+  g.spread = 0.07;
+  g.rotation.col(0) = Eigen::Vector3d::UnitZ();
+  g.rotation.col(1) = Eigen::Vector3d::UnitY();
+  g.rotation.col(2) = Eigen::Vector3d::UnitZ().cross(Eigen::Vector3d::UnitY());
+  const PlannerConfig c;
+  RobustGrasp turned = g;
+  const Eigen::Vector2d target = -across;  // the line matters, not its sign
+  ASSERT_TRUE(align_closing(img, c, &turned, &target));
+  EXPECT_GT(std::abs(turned.rotation.col(1).head<2>().dot(across)), std::cos(0.01))
+      << turned.rotation.col(1).transpose();
+  EXPECT_NEAR(turned.rotation.col(1).z(), 0.0, 1e-12);
+  // The contacts stay outside the bar (6 cm across), beyond its edges.
+  EXPECT_GT(turned.spread, 0.06);
+  EXPECT_LE(turned.spread, c.max_spread);
+  const Eigen::Vector2d far(std::cos(50.0 * std::numbers::pi / 180.0),
+                            std::sin(50.0 * std::numbers::pi / 180.0));
+  RobustGrasp stays = g;
+  EXPECT_FALSE(align_closing(img, c, &stays, &far));
+  EXPECT_EQ(stays.rotation, g.rotation);
 }
 
 TEST(GraspKlingbeilConfig, ApproachViewIsAConfigKey) {
