@@ -94,9 +94,16 @@ DecodeOutcome WorkerProcess::decode(Decoder decoder, bool aligned, int zbar_dens
                                  : "exit " + std::to_string(WEXITSTATUS(status));
     return DecodeOutcome::kCrashed;
   }
-  // Alive but the socket failed or timed out; give a dying worker a moment.
-  ::usleep(20000);
-  if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+  // Alive but the socket failed or timed out; give a dying worker a moment. Its
+  // socket closes before it can be reaped, and a crash's exit (a core dump) can
+  // take longer than 20 ms on a loaded machine: 20 ms once made a SIGFPE a
+  // timeout under ctest -j2 at load 8-10 (BarcodeRetailWorkerCrash). Up to 0.5 s.
+  bool reaped = false;
+  for (int i = 0; i < 50 && !reaped; ++i) {
+    ::usleep(10000);
+    reaped = ::waitpid(pid_, &status, WNOHANG) == pid_;
+  }
+  if (reaped) {
     ::close(fd_), fd_ = -1;
     pid_ = -1;
     detail = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + " (" +
