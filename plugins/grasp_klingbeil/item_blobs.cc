@@ -23,6 +23,21 @@ bool bridged_by_unseen(const PlanningImage& img, const std::vector<int32_t>& lab
   return true;
 }
 
+// Calls f(j) for each pixel j within `clearance` (m, in pixels at pixel i's
+// depth) of pixel i, inside the image.
+template <class F>
+void for_each_within(const PlanningImage& img, int i, double clearance, F&& f) {
+  const int w = img.width, h = img.height, u = i % w, v = i / w;
+  const double r = clearance * img.intrinsics.fx / img.z(i);
+  const int ri = static_cast<int>(std::ceil(r));
+  for (int dv = -ri; dv <= ri; ++dv)
+    for (int du = -ri; du <= ri; ++du) {
+      const int uu = u + du, vv = v + dv;
+      if (uu < 0 || vv < 0 || uu >= w || vv >= h || du * du + dv * dv > r * r) continue;
+      f(vv * w + uu);
+    }
+}
+
 // A small blob within move_clearance of another, with only never-measured
 // pixels between them, is a part of it: a lying bottle's neck seen apart from
 // its body across a hole of the view (robot_sim: 4-14 cm^2, 5-17 mm away, in
@@ -37,21 +52,14 @@ void merge_parts(const PlanningImage& img, const PlannerConfig& c, ItemBlobs* b,
     while (root[l] != l) l = root[l] = root[root[l]];
     return l;
   };
-  const double fx = img.intrinsics.fx;
   for (int i = 0; i < w * h; ++i) {
     const int l = b->label[i];
     if (!l || areas[l] >= c.max_part_area) continue;
-    const int u = i % w, v = i / w;
-    const double r = c.move_clearance * fx / img.z(i);
-    const int ri = static_cast<int>(std::ceil(r));
-    for (int dv = -ri; dv <= ri; ++dv)
-      for (int du = -ri; du <= ri; ++du) {
-        const int uu = u + du, vv = v + dv;
-        if (uu < 0 || vv < 0 || uu >= w || vv >= h || du * du + dv * dv > r * r) continue;
-        const int j = vv * w + uu, o = b->label[j];
-        if (!o || o == l || find(o) == find(l)) continue;
-        if (bridged_by_unseen(img, b->label, i, j, l, o)) root[find(l)] = find(o);
-      }
+    for_each_within(img, i, c.move_clearance, [&](int j) {
+      const int o = b->label[j];
+      if (!o || o == l || find(o) == find(l)) return;
+      if (bridged_by_unseen(img, b->label, i, j, l, o)) root[find(l)] = find(o);
+    });
   }
   std::vector<int> renumber(static_cast<size_t>(n) + 1, 0);
   int count = 0;
@@ -141,15 +149,10 @@ ItemBlobs find_item_blobs(const PlanningImage& img, const PlannerConfig& c) {
         outline = uu < 0 || vv < 0 || uu >= w || vv >= h || b.label[vv * w + uu] != l;
       }
       if (!outline) continue;
-      const double r = c.move_clearance * fx / img.z(i);
-      const int ri = static_cast<int>(std::ceil(r));
-      for (int dv = -ri; dv <= ri; ++dv)
-        for (int du = -ri; du <= ri; ++du) {
-          const int uu = u + du, vv = v + dv;
-          if (uu < 0 || vv < 0 || uu >= w || vv >= h || du * du + dv * dv > r * r) continue;
-          const int o = b.label[vv * w + uu];
-          if (o && o != l) b.isolated[l] = b.isolated[o] = 0;
-        }
+      for_each_within(img, i, c.move_clearance, [&](int j) {
+        const int o = b.label[j];
+        if (o && o != l) b.isolated[l] = b.isolated[o] = 0;
+      });
     }
   return b;
 }
