@@ -37,7 +37,7 @@
 //    "camera_pose": "known",    // "unknown": identity pose, the table plane cannot be placed
 //    "show_all_items": false,   // the frame shows every item's patch, not only the next one's
 //    "grasp_picks_nearest": false}  // with show_all_items: a grasp takes the item whose patch
-//                               //   centre is nearest its x (none within 4.5 cm: missed),
+//                               //   centre is nearest its frame x (none within 4.5 cm: missed),
 //                               //   not always the next one
 // Misbehaviour (create config only, so that a restarted worker misbehaves again),
 // for the isolation tests; in process it would take the test down with it:
@@ -51,7 +51,9 @@
 // to handle next is a 3x8 px patch 5 cm above the table (z = 0), the rest has no
 // depth. fake_planner plans five grasps at the first row of a patch at most 5 px
 // wide (none on a wider one: two items touching); the second is across the patch
-// (closing y, spread 4 cm), the others along it (closing x, spread 5 cm). The
+// (closing y, spread 4 cm), the others along it (closing x, spread 5 cm), 5 cm
+// apart along the frame's x; their positions are in the base frame (the frame's
+// camera pose applied), the closing axes in the frame's. The
 // colour image is 64x8 grey; a readable view carries "GTIN:<14 digits>" in row 0,
 // which fake_reader decodes; a view in "view_reads" carries "READS:<json>" in the
 // whole buffer instead.
@@ -382,7 +384,10 @@ checkout_status execute_grasp(void* self, const checkout_grasp* g, checkout_gras
       fill_outcome(out, r.verdict(CHECKOUT_GRASP_MISSED), "nothing on the table");
       return CHECKOUT_OK;
     }
-    if (r.picks_nearest && !r.pick_nearest(g->pose.position[0])) {
+    // Back from the base frame to the frame's x (x_frame = -y_base when the pose
+    // is known: capture_scene's camera looks down, its x along -y).
+    if (r.picks_nearest &&
+        !r.pick_nearest(r.pose_known ? -g->pose.position[1] : g->pose.position[0])) {
       r.last_signals = signals_for(CHECKOUT_GRASP_MISSED);
       fill_outcome(out, r.verdict(CHECKOUT_GRASP_MISSED), "no item under the grasp");
       return CHECKOUT_OK;
@@ -573,6 +578,17 @@ struct Planner : checkout::sdk::Instance {
   Misbehave bad;
 };
 
+// `p` (camera frame) in the base frame of `pose` (quaternion w, x, y, z).
+void to_base(const checkout_pose& pose, const double p[3], double out[3]) {
+  const double w = pose.orientation[0], x = pose.orientation[1], y = pose.orientation[2],
+               z = pose.orientation[3];
+  const double r[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                          {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                          {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+  for (int a = 0; a < 3; ++a)
+    out[a] = pose.position[a] + r[a][0] * p[0] + r[a][1] * p[1] + r[a][2] * p[2];
+}
+
 // Five grasps 5 cm apart at the first valid patch: distinct enough for the
 // runner's "skip grasps that already failed" rule to move on.
 checkout_status plan(void* self, const checkout_depth_frame* f, checkout_grasp* out, uint32_t cap, uint32_t* count) {
@@ -590,9 +606,10 @@ checkout_status plan(void* self, const checkout_depth_frame* f, checkout_grasp* 
       if (run > 5) break;  // wider than the hand opens: items touching
       for (uint32_t k = 0; k < 5 && k < cap; ++k) {
         checkout_grasp g{};
-        g.pose.position[0] = f->xyz[i * 3] + 0.05 * k;
-        g.pose.position[1] = f->xyz[i * 3 + 1];
-        g.pose.position[2] = f->xyz[i * 3 + 2];
+        // In the robot's base frame, as a planner answers: the frame's point
+        // turned by its camera pose (the identity when the pose is unknown).
+        const double p[3] = {f->xyz[i * 3] + 0.05 * k, f->xyz[i * 3 + 1], f->xyz[i * 3 + 2]};
+        to_base(f->camera_pose, p, g.pose.position);
         g.pose.orientation[0] = 1;
         g.approach[2] = 1;
         g.closing[k == 1 ? 1 : 0] = 1;
