@@ -97,15 +97,20 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
   const auto collect = [&] {
     if (ahead.pending()) j().event(id_, "scan.view", scan.add(ahead.wait()));
   };
+  // Upright, then flipped, then tilted (ABI 1.3 drivers), each sweep at its step.
+  struct Sweep {
+    int32_t presentation;
+    int step_deg;
+    bool on;
+  };
+  const Sweep sweeps[] = {{CHECKOUT_PRESENT_UPRIGHT, cfg().wrist_step_deg, true},
+                          {CHECKOUT_PRESENT_FLIPPED, cfg().flip_step_deg, cfg().flip},
+                          {CHECKOUT_PRESENT_TILTED, cfg().tilt_step_deg,
+                           cfg().tilt && driver().has_tilted_present()}};
   std::vector<ViewPlace> places;
-  for (int flipped = 0; flipped <= (cfg().flip ? 1 : 0); ++flipped) {
-    const int step = std::clamp(flipped ? cfg().flip_step_deg : cfg().wrist_step_deg, 1, 360);
-    for (int deg = 0; deg < 360; deg += step)
-      places.push_back({static_cast<int>(places.size()), deg, flipped != 0});
-  }
-  if (cfg().tilt && driver().has_tilted_present())
-    for (int deg = 0; deg < 360; deg += std::clamp(cfg().tilt_step_deg, 1, 360))
-      places.push_back({static_cast<int>(places.size()), deg, false, true});
+  for (const Sweep& s : sweeps)
+    for (int deg = 0; s.on && deg < 360; deg += std::clamp(s.step_deg, 1, 360))
+      places.push_back({static_cast<int>(places.size()), deg, s.presentation});
   for (const ViewPlace& p : places) {
     if (scan.decided()) break;
     if (control_.cancel_requested() || control_.shutdown_requested()) {
@@ -121,11 +126,7 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
     checkout_grasp_outcome held{};
     checkout_color_image img{};
     try {
-      img = driver().present(p.wrist_deg * M_PI / 180.0,
-                             p.tilted    ? CHECKOUT_PRESENT_TILTED
-                             : p.flipped ? CHECKOUT_PRESENT_FLIPPED
-                                         : CHECKOUT_PRESENT_UPRIGHT,
-                             &held);
+      img = driver().present(p.wrist_deg * M_PI / 180.0, p.presentation, &held);
     } catch (...) {
       // The view before still goes on record, as it did before this present;
       // the driver's error is the one that counts, not the reader's.

@@ -14,8 +14,9 @@ namespace {
 // Where a view was taken, as events and charged lines record it: "tilted" only
 // for a tilted view, so that upright and flipped ones read as before ABI 1.3.
 nlohmann::json view_pose(const ViewPlace& p) {
-  nlohmann::json j{{"wrist_deg", p.wrist_deg}, {"flipped", p.flipped}};
-  if (p.tilted) j["tilted"] = true;
+  nlohmann::json j{{"wrist_deg", p.wrist_deg},
+                   {"flipped", p.presentation == CHECKOUT_PRESENT_FLIPPED}};
+  if (p.presentation == CHECKOUT_PRESENT_TILTED) j["tilted"] = true;
   return j;
 }
 

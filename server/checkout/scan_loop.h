@@ -47,8 +47,7 @@ class OwnedImage {
 struct ViewPlace {
   int view = 0;
   int wrist_deg = 0;
-  bool flipped = false;
-  bool tilted = false;  ///< CHECKOUT_PRESENT_TILTED (ABI 1.3); flipped is then false
+  int32_t presentation = CHECKOUT_PRESENT_UPRIGHT;  ///< a checkout_presentation
 };
 
 /// One read at a time on a thread of its own, so that the caller's thread can move

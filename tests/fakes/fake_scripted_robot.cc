@@ -440,7 +440,7 @@ checkout_status lift(void* self, checkout_grasp_outcome* out) {
   });
 }
 
-checkout_status present(void* self, double wrist, int32_t flipped, checkout_color_image* img,
+checkout_status present(void* self, double wrist, int32_t presentation, checkout_color_image* img,
                         checkout_grasp_outcome* held) {
   return guard(self, [&] {
     auto& r = self_as<Robot>(self);
@@ -454,9 +454,9 @@ checkout_status present(void* self, double wrist, int32_t flipped, checkout_colo
     if (!r.held) throw checkout::sdk::InvalidInput("fake_robot: present with nothing in the hand");
     r.neighbour_falls("present");
     const Item& it = r.items.front();
-    if (flipped < CHECKOUT_PRESENT_UPRIGHT || flipped > CHECKOUT_PRESENT_TILTED)
+    if (presentation < CHECKOUT_PRESENT_UPRIGHT || presentation > CHECKOUT_PRESENT_TILTED)
       throw checkout::sdk::InvalidInput("fake_robot: unknown presentation");
-    const int view = flipped * 12 + static_cast<int>(std::lround(wrist * 180.0 / M_PI / 30.0)) % 12;
+    const int view = presentation * 12 + static_cast<int>(std::lround(wrist * 180.0 / M_PI / 30.0)) % 12;
     r.image.assign(64 * 8, 0);
     const std::string key = std::to_string(view);
     const bool hidden = std::any_of(it.hidden_by_spread.begin(), it.hidden_by_spread.end(),

@@ -61,20 +61,20 @@ TEST(ReadAhead, ReadsItsCopyWhileTheCallerGoesOn) {
   ReadAhead ahead(reader);
   EXPECT_FALSE(ahead.pending());
   std::vector<uint8_t> buf = label("05012345678900");
-  ahead.start(grey(buf, 64, 8, 64), {3, 90, true});
+  ahead.start(grey(buf, 64, 8, 64), {3, 90, CHECKOUT_PRESENT_FLIPPED});
   EXPECT_TRUE(ahead.pending());
   buf = label("04006381333931");  // the next present overwrites the driver's buffer
   const ReadAhead::Done done = ahead.wait();
   EXPECT_FALSE(ahead.pending());
   EXPECT_EQ(done.place.view, 3);
   EXPECT_EQ(done.place.wrist_deg, 90);
-  EXPECT_TRUE(done.place.flipped);
+  EXPECT_EQ(done.place.presentation, CHECKOUT_PRESENT_FLIPPED);
   ASSERT_EQ(done.reads.size(), 1u);
   EXPECT_STREQ(done.reads[0].gtin14, "05012345678900");
   // The next read, then one left in flight for the destructor to wait for.
-  ahead.start(grey(buf, 64, 8, 64), {4, 120, true});
+  ahead.start(grey(buf, 64, 8, 64), {4, 120, CHECKOUT_PRESENT_FLIPPED});
   EXPECT_STREQ(ahead.wait().reads.at(0).gtin14, "04006381333931");
-  ahead.start(grey(buf, 64, 8, 64), {5, 150, true});
+  ahead.start(grey(buf, 64, 8, 64), {5, 150, CHECKOUT_PRESENT_FLIPPED});
 }
 
 // A reader whose plugin fails on every read (in a test only; the plugin host's
