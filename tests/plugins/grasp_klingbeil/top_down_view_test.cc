@@ -291,19 +291,15 @@ TEST(GraspKlingbeilTopDownView, GraspSlidesOntoTheWeightWhereTheItemIsAsWide) {
   EXPECT_NEAR(h.position.x(), (22.0 - 29.5) / 100.0, 1e-12);
 }
 
-// A 6 cm wide bar 5 cm above the contacts' level, its long axis 20 deg off the
-// image's rows, under a grasp closing along the columns (the search line's
-// direction): the grasp turns square to the bar.
-TEST(GraspKlingbeilTopDownView, ClosingTurnsSquareToTheItem) {
-  // 200 x 200 px, 2 mm per pixel at 1 m.
-  PlanningImage img;
+// 200 x 200 px, 2 mm per pixel at 1 m: a bar 6 x 30 cm, 7 cm above the background,
+// lying along `along`.
+PlanningImage bar_image(const Eigen::Vector2d& along, const Eigen::Vector2d& across) {
   const int n = 200;
+  PlanningImage img;
   img.width = img.height = n;
   img.intrinsics = {500, 500, 99.5, 99.5};
   img.xyz.assign(3 * n * n, 0.f);
   img.source.assign(n * n, 0);
-  const double a = 20.0 * std::numbers::pi / 180.0;
-  const Eigen::Vector2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
   for (int v = 0; v < n; ++v)
     for (int u = 0; u < n; ++u) {
       const Eigen::Vector2d p((u - 99.5) / 500.0, (v - 99.5) / 500.0);
@@ -314,6 +310,16 @@ TEST(GraspKlingbeilTopDownView, ClosingTurnsSquareToTheItem) {
       q[1] = static_cast<float>(p.y() * z);
       q[2] = z;
     }
+  return img;
+}
+
+// A 6 cm wide bar 5 cm above the contacts' level, its long axis 20 deg off the
+// image's rows, under a grasp closing along the columns (the search line's
+// direction): the grasp turns square to the bar.
+TEST(GraspKlingbeilTopDownView, ClosingTurnsSquareToTheItem) {
+  const double a = 20.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+  const PlanningImage img = bar_image(along, across);
   RobustGrasp g;
   g.contact[0] = {0, -0.032, 1.0};
   g.contact[1] = {0, 0.032, 1.0};
@@ -340,24 +346,9 @@ TEST(GraspKlingbeilTopDownView, ClosingTurnsSquareToTheItem) {
 // turns exactly to it if that is within 35 deg, keeping each contact's
 // distance beyond the item's edge; farther off it stays.
 TEST(GraspKlingbeilTopDownView, ClosingTurnsToAGivenDirection) {
-  const int n = 200;
-  PlanningImage img;
-  img.width = img.height = n;
-  img.intrinsics = {500, 500, 99.5, 99.5};
-  img.xyz.assign(3 * n * n, 0.f);
-  img.source.assign(n * n, 0);
   const double a = 20.0 * std::numbers::pi / 180.0;
   const Eigen::Vector2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
-  for (int v = 0; v < n; ++v)
-    for (int u = 0; u < n; ++u) {
-      const Eigen::Vector2d p((u - 99.5) / 500.0, (v - 99.5) / 500.0);
-      const bool on_bar = std::abs(p.dot(across)) <= 0.03 && std::abs(p.dot(along)) <= 0.15;
-      const float z = on_bar ? 0.95f : 1.02f;
-      float* q = &img.xyz[3 * (static_cast<size_t>(v) * n + u)];
-      q[0] = static_cast<float>(p.x() * z);
-      q[1] = static_cast<float>(p.y() * z);
-      q[2] = z;
-    }
+  const PlanningImage img = bar_image(along, across);
   RobustGrasp g;
   g.contact[0] = {0, -0.035, 1.0};
   g.contact[1] = {0, 0.035, 1.0};
