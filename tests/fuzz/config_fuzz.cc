@@ -7,15 +7,25 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "app/config.h"
 
+namespace {
+// One scratch file per fuzzing process, removed when it exits (left behind, one
+// per ctest run piled up in /tmp).
+struct ScratchFile {
+  std::string path = "/tmp/checkout-config-fuzz-" + std::to_string(::getpid()) + ".json";
+  ~ScratchFile() { std::remove(path.c_str()); }
+};
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string path =
-      "/tmp/checkout-config-fuzz-" + std::to_string(::getpid()) + ".json";
+  static const ScratchFile scratch;
+  const std::string& path = scratch.path;
   const std::string in(reinterpret_cast<const char*>(data), size);
   const std::size_t nul = in.find('\0');
   std::ofstream(path, std::ios::binary | std::ios::trunc) << in.substr(0, nul);
