@@ -155,6 +155,7 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   c.max_hole_px = in.max_hole_px;
   c.desired_grasp_depth = in.desired_grasp_depth;
   c.threads = in.threads;
+  if (in.view == GraspView::kTopDown) c.narrow_pair_spacing = c.top_down_narrow_pair_spacing;
   if (in.view == GraspView::kTopDown && !c.top_down_search_angles_deg.empty())
     c.search_angles_deg = c.top_down_search_angles_deg;
 
@@ -173,6 +174,7 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
   rep.times.prepare_ms += ms_since(t);
 
   t = Clock::now();
+  if (in.view == GraspView::kTopDown) rep.see_through_pixels += drop_see_through(img, c);
   rep.filled_pixels += densify(img, c);
   if (region.active()) rep.item_pixels += mark_items(img, in.pose, region, c);
   rep.times.densify_ms += ms_since(t);
@@ -334,6 +336,7 @@ void merge(const PlanReport& v, PlanReport* out) {
   s.robust_ms += v.times.robust_ms;
   s.collision_ms += v.times.collision_ms;
   out->filled_pixels += v.filled_pixels;
+  out->see_through_pixels += v.see_through_pixels;
   out->valid_pixels += v.valid_pixels;
   out->item_pixels += v.item_pixels;
   for (size_t a = 0; a < v.planar_per_angle.size(); ++a) {

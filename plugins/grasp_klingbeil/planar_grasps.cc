@@ -172,10 +172,15 @@ AnglePlanarGrasps find_planar_grasps(const PlanningImage& img, const std::vector
         if (rx * rx + ry * ry > scan_reach2) break;
         if (!b.right[k]) continue;
         ++out.pairs_evaluated;
-        const float zci =
-            b.occl_left[i] ? std::max(zi, std::min(top + ddes, b.free_before[i] - tip_room)) : zi;
-        const float zcj =
-            b.occl_right[k] ? std::max(zk, std::min(top + ddes, b.free_after[k] - tip_room)) : zk;
+        // The fingertips reach one level: a finger sliding down a hidden side
+        // stops short of what stands beside either contact (a standing
+        // bottle's shoulder beside its neck is seen on one side only, the far
+        // one lies in the neck's shadow).
+        float level = top + ddes;
+        if (b.occl_left[i]) level = std::min(level, b.free_before[i] - tip_room);
+        if (b.occl_right[k]) level = std::min(level, b.free_after[k] - tip_room);
+        const float zci = b.occl_left[i] ? std::max(zi, level) : zi;
+        const float zcj = b.occl_right[k] ? std::max(zk, level) : zk;
         const float si = zci / zi, sj = zcj / zk;
         const float dx = b.x[k] * sj - b.x[i] * si, dy = b.y[k] * sj - b.y[i] * si;
         const float s = std::sqrt(dx * dx + dy * dy);

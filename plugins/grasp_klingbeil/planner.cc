@@ -279,6 +279,7 @@ std::string Planner::last_report_json() const {
                  {"top_down_size", {report_.top_down_width, report_.top_down_height}},
                  {"lent_jobs", report_.lent_jobs},
                  {"filled_pixels", report_.filled_pixels},
+                 {"see_through_pixels", report_.see_through_pixels},
                  {"item_pixels", report_.item_pixels},
                  {"planar_per_angle", report_.planar_per_angle},
                  {"pairs_evaluated", report_.pairs_evaluated},

@@ -88,6 +88,9 @@ struct StageTimes {
 struct PlanReport {
   StageTimes times;
   int filled_pixels = 0;  ///< summed over the views planned in
+  /// Top-down pixels that showed what lies under a nearer surface through a
+  /// gap in it (drop_see_through()), removed before the hole filling.
+  int see_through_pixels = 0;
   int valid_pixels = 0;
   int top_down_pixels = 0;  ///< pixels of the top-down view that a real point reached
   int top_down_width = 0, top_down_height = 0;  ///< the top-down view's size (0 = none)

@@ -27,6 +27,14 @@ struct PlannerConfig {
   /// Extra spacing beyond pad_width between the two planar grasps of a robust
   /// grasp: the paper's margin for control and perception error.
   double pair_margin = 0.010;
+  /// A planar grasp with no similar one pad_width + pair_margin over on either
+  /// side lies on a part narrower than a pad (a standing bottle's 28 mm neck
+  /// seen from above; two chords 33 mm apart do not both cross it): it is
+  /// paired with one this far over instead, for the pads to straddle the part.
+  /// Used in the top-down view only (top_down_narrow_pair_spacing); 0 = never.
+  double narrow_pair_spacing = 0;
+  /// narrow_pair_spacing of the top-down view.
+  double top_down_narrow_pair_spacing = 0.010;
   /// How far S_ext reaches past each side of the grasp region.
   double ext_length = 0.020;
 

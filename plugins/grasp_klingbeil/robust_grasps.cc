@@ -134,6 +134,27 @@ class Sampler {
       if (l2 < 0 || l2 >= lines.count()) continue;
       eta = partner(ag, mu, mci, mcj, l2, side * gap * lines.spacing(), radius);
     }
+    // A part narrower than a pad along the pads (a standing bottle's neck) has
+    // no similar planar grasp a pad width over, nor half of it, on either side:
+    // the pads cover it whole, and a partner nearer on it stands for the pad's
+    // other edge. (Mid-way across a wider item, a grasp half a gap over pairs
+    // with others: that item has the paper's pairs.)
+    const int narrow =
+        std::max(1, static_cast<int>(std::lround(c_.narrow_pair_spacing * lines_per_m)));
+    if (!eta && c_.narrow_pair_spacing > 0 && narrow < gap) {
+      const int half = std::max(narrow + 1, (gap + 1) / 2);
+      bool wider = false;
+      for (int s = -1; s <= 1 && !wider; s += 2) {
+        const int lh = mu.line + s * half;
+        wider = lh >= 0 && lh < lines.count() &&
+                partner(ag, mu, mci, mcj, lh, s * half * lines.spacing(), radius) != nullptr;
+      }
+      for (int attempt = 0; !wider && attempt < 2 && !eta; ++attempt, side = -side) {
+        l2 = mu.line + side * narrow;
+        if (l2 < 0 || l2 >= lines.count()) continue;
+        eta = partner(ag, mu, mci, mcj, l2, side * narrow * lines.spacing(), radius);
+      }
+    }
     if (!eta) {
       ++st->no_partner;
       return;

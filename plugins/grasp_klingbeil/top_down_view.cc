@@ -156,6 +156,33 @@ Eigen::Vector3f TopDownView::point(int u, int row) const {
           static_cast<float>((row - intrinsics.cy) / intrinsics.fy) * z, z};
 }
 
+int drop_see_through(PlanningImage& img, const PlannerConfig& c) {
+  const int w = img.width, h = img.height;
+  std::vector<int> drop;
+  for (int v = 1; v + 1 < h; ++v)
+    for (int u = 1; u + 1 < w; ++u) {
+      const int i = v * w + u;
+      if (!img.valid(i)) continue;
+      const float z = img.z(i);
+      int nearer = 0;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          const int j = i + dv * w + du;
+          if (j == i || !img.valid(j)) continue;
+          const float zj = img.z(j);
+          nearer += z - zj > PlanningImage::edge_jump(c, zj);
+        }
+      if (nearer >= 6) drop.push_back(i);
+    }
+  // Decided on the image as it was, then applied: a hole three pixels across
+  // keeps its floor (no pixel of it has 6 nearer neighbours).
+  for (int i : drop) {
+    for (int a = 0; a < 3; ++a) img.xyz[3 * i + a] = std::numeric_limits<float>::quiet_NaN();
+    img.source[i] = -1;
+  }
+  return static_cast<int>(drop.size());
+}
+
 void widen_toward_unseen(const PlanningImage& img, const PlannerConfig& c, RobustGrasp* g) {
   const Intrinsics& k = img.intrinsics;
   const Eigen::Vector3d closing = g->rotation.col(1);

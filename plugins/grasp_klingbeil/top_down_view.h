@@ -54,6 +54,19 @@ TopDownView render_top_down(const float* xyz, int width, int height,
                             const PlannerConfig& config, const Eigen::AlignedBox3d* keep = nullptr,
                             double max_view_angle_deg = 90);
 
+/// Removes what the top-down view shows through gaps in a nearer surface: the
+/// view is rendered from an oblique camera's points, which sample a raised
+/// surface (a standing bottle's cap and shoulder) more sparsely than the view's
+/// pixels in places, and being a perspective view it sees past a tall item's
+/// top onto table the real camera saw beyond it, so a pixel in such a gap holds
+/// the table 20 cm down (robot_sim standing soda bottle: table-high pixels
+/// inside its 28 mm cap, whose false edges left no grasp from above). A pixel
+/// with at least 6 of its 8 neighbours measured nearer by more than the edge
+/// jump (PlanningImage::edge_jump) becomes unmeasured (NaN, source -1), for
+/// densify to fill from the surface around it. @returns the pixels removed.
+/// @pre image.source has one entry per pixel.
+int drop_see_through(PlanningImage& image, const PlannerConfig& config);
+
 /// Gives a contact whose outside the real camera never saw more room: the hidden
 /// part of a convex item (a lying cylinder's far flank) bulges past the last seen
 /// point, which the hole filling made a vertical wall. If, outward of a contact

@@ -1,6 +1,7 @@
 // The virtual top-down view, and planning in it, on analytic frames.
 #include "top_down_view.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -378,6 +379,79 @@ TEST(GraspKlingbeilConfig, ApproachViewIsAConfigKey) {
   EXPECT_EQ(config_from_json(R"({"approach_view": "camera"})").approach_view, "camera");
   EXPECT_THROW(config_from_json(R"({"approach_view": "sideways"})"), std::invalid_argument);
   EXPECT_THROW(config_from_json(R"({"approach_view": 1})"), std::invalid_argument);
+}
+
+// A top-down image, 9 x 9, of a surface at depth 0.70 m with the pixels of
+// `deep` at 0.90 m (20 cm further: the table under a cap).
+PlanningImage flat_image_with(const std::vector<std::pair<int, int>>& deep) {
+  PlanningImage img;
+  img.width = img.height = 9;
+  img.intrinsics = {262.5, 262.5, 4, 4};
+  img.xyz.assign(3 * 81, 0.f);
+  img.source.assign(81, 0);
+  for (int i = 0; i < 81; ++i) {
+    img.xyz[3 * i + 2] = 0.70f;
+    img.source[i] = i;
+  }
+  for (const auto& [u, v] : deep) img.xyz[3 * (v * 9 + u) + 2] = 0.90f;
+  return img;
+}
+
+// A pixel showing the table through a gap in a cap's top is made unmeasured
+// (for the hole filling to close), also in a gap two pixels wide; the table
+// beside an edge, and a hole three pixels across, stay.
+TEST(GraspKlingbeilTopDownView, WhatShowsThroughAGapInASurfaceIsDropped) {
+  const PlannerConfig c;
+  PlanningImage gap = flat_image_with({{4, 4}});
+  EXPECT_EQ(drop_see_through(gap, c), 1);
+  EXPECT_FALSE(gap.valid(4 * 9 + 4));
+  EXPECT_EQ(gap.source[4 * 9 + 4], -1);
+  std::vector<std::pair<int, int>> half;
+  for (int v = 0; v < 9; ++v)
+    for (int u = 5; u < 9; ++u) half.push_back({u, v});
+  PlanningImage edge = flat_image_with(half);
+  EXPECT_EQ(drop_see_through(edge, c), 0);
+  PlanningImage two = flat_image_with({{4, 4}, {5, 4}});
+  EXPECT_EQ(drop_see_through(two, c), 2);
+  std::vector<std::pair<int, int>> hole;
+  for (int v = 3; v < 6; ++v)
+    for (int u = 3; u < 6; ++u) hole.push_back({u, v});
+  PlanningImage wide = flat_image_with(hole);
+  EXPECT_EQ(drop_see_through(wide, c), 0);
+}
+
+// The cap of a standing bottle, 28 mm across, is narrower than two planar
+// grasps a pad apart (33 mm): the paper's pairs find no grasp on it from
+// above, pairs top_down_narrow_pair_spacing apart close across it, their
+// fingertips above the 50 mm shoulder it stands on (45 mm below its top: the
+// palm would meet the cap in a grasp on the shoulder's rim).
+TEST(GraspKlingbeilPlanner, ACapNarrowerThanThePadsIsGraspedFromAbove) {
+  const testing::SceneCylinder cap{{0.0, 0.0}, 0.014, 0.11};
+  const SceneBox shoulder{{0, 0, 0.065}, {0.05, 0.05}};
+  const SyntheticFrame f = render(0.9, kTilt, shoulder, cap);
+  PlannerConfig c;
+  c.approach_view = "top_down";
+  auto on_cap = [&](const Grasp& g) {
+    return g.collision_free && std::hypot(g.position.x(), g.position.y()) < 0.006 &&
+           g.spread < 0.04 && g.position.z() > 0.065;
+  };
+  auto plan = [&](const PlannerConfig& cc) {
+    Planner planner(cc);
+    DepthFrameView view = f.view();
+    view.camera_pose = f.world_from_camera;
+    return planner.plan(view);
+  };
+  const std::vector<Grasp> grasps = plan(c);
+  ASSERT_TRUE(std::any_of(grasps.begin(), grasps.end(), on_cap));
+  for (const Grasp& g : grasps) {
+    if (!on_cap(g)) continue;
+    // The fingertips above the shoulder's top.
+    EXPECT_GT(g.position.z() - c.tip_overshoot, 0.065 + 0.001)
+        << "at " << g.position.transpose() << " contacts " << g.contact[0].transpose() << " | "
+        << g.contact[1].transpose();
+  }
+  c.top_down_narrow_pair_spacing = 0;
+  for (const Grasp& g : plan(c)) EXPECT_FALSE(on_cap(g)) << "at " << g.position.transpose();
 }
 
 }  // namespace
