@@ -33,6 +33,17 @@ std::array<Box, 3> gripper_boxes(const RobustGrasp& g, const PlannerConfig& c) {
                     0.5 * c.palm_width, -0.5 * c.palm_height, 0.5 * c.palm_height)};
 }
 
+std::array<Box, 3> unseen_boxes(const RobustGrasp& g, const PlannerConfig& c) {
+  std::array<Box, 3> boxes = gripper_boxes(g, c);
+  const double cut = std::min(c.unseen_tip_allowance, 2 * boxes[0].half_extent.x());
+  for (int f = 0; f < 2; ++f) {
+    // The tip end lies along +approach (the boxes' x).
+    boxes[f].half_extent.x() -= 0.5 * cut;
+    boxes[f].centre -= 0.5 * cut * boxes[f].rotation.col(0);
+  }
+  return boxes;
+}
+
 std::array<int, 3> count_points_in_boxes(const std::array<Box, 3>& boxes, const SceneCloud& s) {
   std::array<int, 3> counts{0, 0, 0};
   for (size_t b = 0; b < boxes.size(); ++b) {

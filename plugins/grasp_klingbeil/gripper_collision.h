@@ -27,6 +27,10 @@ struct Box {
 /// the pre-grasp.
 std::array<Box, 3> gripper_boxes(const RobustGrasp& grasp, const PlannerConfig& config);
 
+/// The boxes the unseen space is counted against: gripper_boxes() with each
+/// finger shortened by unseen_tip_allowance at its tip (the palm as it is).
+std::array<Box, 3> unseen_boxes(const RobustGrasp& grasp, const PlannerConfig& config);
+
 /// The full-resolution measured cloud the boxes are checked against.
 struct SceneCloud {
   const float* xyz = nullptr;

@@ -281,10 +281,10 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
         const std::array<int, 3> p = count_points_in_boxes(boxes, scene);
         if (std::max({p[0], p[1], p[2]}) >= c.collision_min_points) continue;
         if (!counted) {
-          unseen_before = count_points_in_boxes(gripper_boxes(robust[r], c), unseen_scene);
+          unseen_before = count_points_in_boxes(unseen_boxes(robust[r], c), unseen_scene);
           counted = true;
         }
-        const std::array<int, 3> q = count_points_in_boxes(boxes, unseen_scene);
+        const std::array<int, 3> q = count_points_in_boxes(unseen_boxes(moved, c), unseen_scene);
         if (reaches_further_into_unseen(unseen_before, q, c)) {
           ++rep.moves_into_unseen;
           continue;
@@ -307,7 +307,7 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
     for (int n : g.points_in_boxes)
       g.collision_free = g.collision_free && n < c.collision_min_points;
     if (top && g.collision_free) {  // a colliding grasp's class does not depend on it
-      g.points_in_unseen = count_points_in_boxes(gripper_boxes(robust[r], c), unseen_scene);
+      g.points_in_unseen = count_points_in_boxes(unseen_boxes(robust[r], c), unseen_scene);
       g.clear_of_unseen = g.collision_free;
       for (int n : g.points_in_unseen)
         g.clear_of_unseen = g.clear_of_unseen && n < c.collision_min_points;

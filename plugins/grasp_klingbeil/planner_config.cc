@@ -73,6 +73,7 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("long_item_axis_ratio", c.long_item_axis_ratio);
   v("lone_item_search_angles_deg", c.lone_item_search_angles_deg);
   v("rank_clear_of_unseen", c.rank_clear_of_unseen);
+  v("unseen_tip_allowance", c.unseen_tip_allowance);
   v("narrow_pair_spacing", c.narrow_pair_spacing);
   v("top_down_narrow_pair_spacing", c.top_down_narrow_pair_spacing);
   v("demote_colliding_top_down", c.demote_colliding_top_down);
@@ -231,6 +232,8 @@ void validate(const PlannerConfig& c) {
   require(c.top_down_narrow_pair_spacing >= 0 &&
               c.top_down_narrow_pair_spacing <= c.pad_width + c.pair_margin,
           "top_down_narrow_pair_spacing", "must be in [0, pad_width + pair_margin]");
+  require(c.unseen_tip_allowance >= 0 && c.unseen_tip_allowance <= c.max_grasp_depth,
+          "unseen_tip_allowance", "must be in [0, max_grasp_depth]");
   require(c.unseen_height_margin >= 0 && c.unseen_height_margin <= 0.05, "unseen_height_margin",
           "must be in [0, 0.05] m");
   require(c.unseen_move_tolerance >= 0, "unseen_move_tolerance", "must be >= 0");

@@ -239,6 +239,16 @@ struct PlannerConfig {
   /// move; and with this key, top-down grasps whose boxes are clear of it rank
   /// before those that are not (after collision-free, J_G order inside each).
   bool rank_clear_of_unseen = true;
+  /// The unseen space is counted against finger boxes shortened by this much at
+  /// their tips (rank_clear_of_unseen, unseen_move_tolerance): below a convex
+  /// item's widest level its hidden far flank curves away from the finger, so
+  /// the space a fingertip meets beside it is the item's own shadow. From a
+  /// 47 deg camera the far fingertip of a grasp at a lying cylinder's widest
+  /// level stands 0-5 mm in it (robot_sim soda bottle: such grasps ranked
+  /// after shallow ones closing 17 mm above its axis at 60-61 mm, which
+  /// SLIPPED). A hidden neighbour as tall as the fingers reach still meets the
+  /// rest of the finger. 0 = the whole finger.
+  double unseen_tip_allowance = 0.020;
   /// Without rank_collision_free_first: a camera-view grasp the boxes find free
   /// ranks before a top-down one they find colliding (ranking.h). Before, every
   /// top-down grasp ranked first, and in clutter the hand went down onto a

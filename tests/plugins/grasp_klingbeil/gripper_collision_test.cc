@@ -81,5 +81,37 @@ TEST(GraspKlingbeilGripperCollision, AMoveMayNotReachFurtherIntoTheUnseenSpace) 
   EXPECT_THROW(config_from_json(R"({"unseen_move_tolerance": -0.1})"), std::invalid_argument);
 }
 
+// The unseen space is counted against fingers shortened at their tips: a
+// point unseen_tip_allowance or less above a fingertip, beside the contact, is
+// the item's own shadow; one higher up the finger still counts, and the palm
+// is unchanged.
+TEST(GraspKlingbeilGripperCollision, UnseenBoxesLeaveTheFingertipsOut) {
+  PlannerConfig c;
+  c.collision_min_points = 1;
+  const RobustGrasp g = grasp_of_spread(0.050);
+  const int w = 200, h = 200;
+  const Intrinsics k{500, 500, 99.5, 99.5};
+  // Beside contact[0], inside its finger box: `above` over the fingertip (the
+  // approach is +z, so up the finger is toward the camera).
+  auto counts = [&](double above, bool unseen) {
+    std::vector<float> xyz(3 * w * h, std::numeric_limits<float>::quiet_NaN());
+    const Eigen::Vector3d p(-0.025 - c.finger_clearance - 0.5 * c.finger_thickness, 0,
+                            1.0 + c.tip_overshoot - above);
+    const int u = static_cast<int>(std::lround(k.fx * p.x() / p.z() + k.cx));
+    const int v = static_cast<int>(std::lround(k.fy * p.y() / p.z() + k.cy));
+    for (int a = 0; a < 3; ++a) xyz[3 * (v * w + u) + a] = static_cast<float>(p[a]);
+    const SceneCloud scene{xyz.data(), w, h, k};
+    return count_points_in_boxes(unseen ? unseen_boxes(g, c) : gripper_boxes(g, c), scene);
+  };
+  const double allow = c.unseen_tip_allowance;
+  EXPECT_EQ(counts(0.5 * allow, false)[0], 1);
+  EXPECT_EQ(counts(0.5 * allow, true)[0], 0);
+  EXPECT_EQ(counts(allow + 0.004, true)[0], 1);
+  c.unseen_tip_allowance = 0;
+  EXPECT_EQ(counts(0.002, true)[0], 1);
+  const std::array<Box, 3> a = gripper_boxes(g, c), b = unseen_boxes(g, c);
+  EXPECT_TRUE(a[2].centre.isApprox(b[2].centre) && a[2].half_extent.isApprox(b[2].half_extent));
+}
+
 }  // namespace
 }  // namespace checkout::grasp_klingbeil
