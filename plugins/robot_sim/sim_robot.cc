@@ -213,14 +213,17 @@ void SimRobot::run(int n) {
 void SimRobot::begin_signals(bool hold) {
   track_hold_ = false;
   track_wrist_ = false;
-  wrist_samples_ = 0;
+  wrist_window_.clear();
   signals_.motion_fault = false;
   signals_.motion_fault_message.clear();
   signals_.wrist_max = 0;
   sample_signals();
   signals_.opening_min = signals_.opening;
   signals_.effort_min = signals_.effort;
-  for (int s = 0; s < 2; ++s) signals_.pad_min[s] = signals_.pad[s];
+  for (int s = 0; s < 2; ++s) {
+    signals_.pad_min[s] = signals_.pad[s];
+    pad_window_[s].clear();
+  }
   low_pad_run_ = low_pad_longest_ = 0;
   track_hold_ = hold;
 }
@@ -234,15 +237,17 @@ void SimRobot::sample_signals() {
   if (track_hold_) {
     g.opening_min = std::min(g.opening_min, g.opening);
     g.effort_min = std::min(g.effort_min, g.effort);
-    for (int s = 0; s < 2; ++s) g.pad_min[s] = std::min(g.pad_min[s], g.pad[s]);
+    for (int s = 0; s < 2; ++s) {
+      pad_window_[s].add(g.pad[s]);
+      if (pad_window_[s].full()) g.pad_min[s] = std::min(g.pad_min[s], pad_window_[s].low());
+    }
     low_pad_run_ = std::min(g.pad[0], g.pad[1]) < kPadHoldN ? low_pad_run_ + 1 : 0;
     low_pad_longest_ = std::max(low_pad_longest_, low_pad_run_);
   }
   if (track_wrist_) {
-    // Sustained over 5 steps (10 ms): a single-step impulse is not a collision.
-    wrist_window_[wrist_samples_++ % 5] = g.wrist.norm();
-    if (wrist_samples_ >= 5)
-      g.wrist_max = std::max(g.wrist_max, *std::min_element(wrist_window_, wrist_window_ + 5));
+    // A single-step impulse is not a collision (sustained.h).
+    wrist_window_.add(g.wrist.norm());
+    if (wrist_window_.full()) g.wrist_max = std::max(g.wrist_max, wrist_window_.high());
   }
 }
 
@@ -443,7 +448,10 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
   sample_signals();
   signals_.opening_min = signals_.opening;
   signals_.effort_min = signals_.effort;
-  for (int k = 0; k < 2; ++k) signals_.pad_min[k] = signals_.pad[k];
+  for (int k = 0; k < 2; ++k) {
+    signals_.pad_min[k] = signals_.pad[k];
+    pad_window_[k].clear();
+  }
   unsigned left = 0, right = 0;
   world_->pad_contacts(0.3, &left, &right);
   const double gap = world_->gap();

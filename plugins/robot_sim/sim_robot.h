@@ -12,6 +12,7 @@
 #include "depth_camera.h"
 #include "judge.h"
 #include "scene.h"
+#include "sustained.h"
 #include "world.h"
 
 namespace checkout::robot_sim {
@@ -48,7 +49,10 @@ struct PushCommand {
 struct GripperSignals {
   double opening = 0, opening_min = 0;              ///< pad gap, m
   double effort = 0, effort_min = 0;                ///< finger actuator force, N per finger
-  double pad[2]{}, pad_min[2]{};                    ///< normal force on each pad's inner face, N
+  double pad[2]{};                                  ///< normal force on each pad's inner face, N
+  /// The lowest each pad's force stayed for 10 ms (Sustained) since the operation
+  /// began holding, N.
+  double pad_min[2]{};
   Eigen::Vector3d wrist = Eigen::Vector3d::Zero();  ///< contact force on the hand, base frame, N
   double wrist_max = 0;       ///< largest sustained |wrist| during the tracked motion, N
   bool motion_fault = false;  ///< the driver stopped the motion itself
@@ -195,12 +199,11 @@ class SimRobot {
   bool rolled_last_ = false;  ///< the last place-back rolled (since a scene or a bag)
   GripperSignals signals_;
   bool track_hold_ = false, track_wrist_ = false;
-  double wrist_window_[5]{};
+  Sustained wrist_window_, pad_window_[2];
   /// While holding: consecutive steps with a pad under kPadHoldN, and the longest
   /// such run since begin_signals (a grip lost for good shows as a long run; one
   /// step of contact dropout in MuJoCo's solver is not a lost grip).
   int low_pad_run_ = 0, low_pad_longest_ = 0;
-  int wrist_samples_ = 0;
   Outcome last_truth_;
   Eigen::Vector3d grasp_approach_ = -Eigen::Vector3d::UnitZ();
   Eigen::Vector3d grasp_closing_ = Eigen::Vector3d::UnitY();  ///< the executed grasp's closing axis
