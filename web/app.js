@@ -232,9 +232,10 @@ function describe(e) {
     case "checkout.state": return "state " + p.state + (p.reason ? " (" + p.reason + ")" : "");
     case "grasp.planned": return "grasp planned, attempt " + p.attempt + ", " + p.count + " candidates";
     case "grasp.executed": case "item.lifted": return e.type + ": " + p.result;
-    case "scan.view": return "view " + p.view + " at " + p.wrist_deg + "°" + (p.flipped ? " flipped" : "") +
-      (p.tilted ? " tilted" : "") +
-      ((p.reads || []).length ? ": " + p.reads.map((r) => r.text).join(", ") : "");
+    case "scan.view":
+      return 'view ' + p.view + ' at ' + p.wrist_deg + '°' + (p.flipped ? ' flipped' : '') +
+          (p.tilted ? ' tilted' : '') + (p.confirming ? ' (beside a lone reading)' : '') +
+          ((p.reads || []).length ? ': ' + p.reads.map((r) => r.text).join(', ') : '');
     case "item.added": return "item " + p.line_no + ": " + (p.name || p.gtin14) + " " + money(p.price_cents);
     case "failure.recorded": return "failure " + p.kind + ": " + p.message;
     case "item.set_aside": return "item set aside for a person to scan: " + p.why;

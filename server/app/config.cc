@@ -268,12 +268,30 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
   }
   if (j.contains("runner")) {
     const json& x = j["runner"];
-    r.only_keys(x, "runner", {"max_grasp_failures", "max_regrasps", "max_empty_plans", "max_driver_faults",
-                              "max_items", "wrist_step_deg", "flip", "flip_step_deg", "tilt", "tilt_step_deg",
-                              "plan_top_n", "tabu_radius_m",
-                              "same_item_radius_m", "max_attempts_without_progress", "max_set_aside", "face_pair_tolerance_m",
-                              "unread_view_scale", "read_while_moving", "signals", "table_check", "push",
-                              "fell"});
+    r.only_keys(x, "runner",
+                {"max_grasp_failures",
+                 "max_regrasps",
+                 "max_empty_plans",
+                 "max_driver_faults",
+                 "max_items",
+                 "wrist_step_deg",
+                 "flip",
+                 "flip_step_deg",
+                 "tilt",
+                 "tilt_step_deg",
+                 "confirm_views",
+                 "plan_top_n",
+                 "tabu_radius_m",
+                 "same_item_radius_m",
+                 "max_attempts_without_progress",
+                 "max_set_aside",
+                 "face_pair_tolerance_m",
+                 "unread_view_scale",
+                 "read_while_moving",
+                 "signals",
+                 "table_check",
+                 "push",
+                 "fell"});
     auto& R = c.runner;
     if (x.contains("max_grasp_failures")) R.max_grasp_failures = r.integer(x["max_grasp_failures"], "runner.max_grasp_failures", 1, 100);
     if (x.contains("max_regrasps")) R.max_regrasps = r.integer(x["max_regrasps"], "runner.max_regrasps", 0, 100);
@@ -285,6 +303,8 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
     if (x.contains("flip_step_deg")) R.flip_step_deg = r.integer(x["flip_step_deg"], "runner.flip_step_deg", 1, 360);
     if (x.contains("tilt")) R.tilt = r.boolean(x["tilt"], "runner.tilt");
     if (x.contains("tilt_step_deg")) R.tilt_step_deg = r.integer(x["tilt_step_deg"], "runner.tilt_step_deg", 1, 360);
+    if (x.contains("confirm_views"))
+      R.confirm_views = r.integer(x["confirm_views"], "runner.confirm_views", 0, 8);
     if (x.contains("plan_top_n")) R.plan_top_n = r.integer(x["plan_top_n"], "runner.plan_top_n", 1, 256);
     if (x.contains("tabu_radius_m")) R.tabu_radius_m = r.number(x["tabu_radius_m"], "runner.tabu_radius_m", 0, 1);
     if (x.contains("same_item_radius_m"))
@@ -385,7 +405,10 @@ Config file fields (all optional):
   runner: {max_grasp_failures, max_regrasps, max_empty_plans, max_driver_faults,
            max_items, wrist_step_deg, flip, flip_step_deg,
            tilt [true], tilt_step_deg [45]: a sweep tilted halfway between upright and
-           flipped (drivers of ABI 1.3), plan_top_n, tabu_radius_m,
+           flipped (drivers of ABI 1.3),
+           confirm_views [2]: views beside the one view that read a label no other
+           view confirmed, before the item is placed back unread,
+           plan_top_n, tabu_radius_m,
            same_item_radius_m, max_attempts_without_progress,
            max_set_aside [3]: items given up on (no barcode read after max_regrasps,
            max_grasp_failures) left on the table while the checkout goes on,
@@ -546,6 +569,7 @@ json describe(const Config& c) {
             {"flip_step_deg", c.runner.flip_step_deg},
             {"tilt", c.runner.tilt},
             {"tilt_step_deg", c.runner.tilt_step_deg},
+            {"confirm_views", c.runner.confirm_views},
             {"plan_top_n", c.runner.plan_top_n},
             {"tabu_radius_m", c.runner.tabu_radius_m},
             {"same_item_radius_m", c.runner.same_item_radius_m},

@@ -111,7 +111,19 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
   for (const Sweep& s : sweeps)
     for (int deg = 0; s.on && deg < 360; deg += std::clamp(s.step_deg, 1, 360))
       places.push_back({static_cast<int>(places.size()), deg, s.presentation});
-  for (const ViewPlace& p : places) {
+  const auto confirm_beside = [&](const ViewPlace& lone) {
+    int step = 360;
+    for (const Sweep& s : sweeps)
+      if (s.presentation == lone.presentation) step = std::clamp(s.step_deg, 1, 360);
+    for (int k = 0; k < cfg().confirm_views; ++k) {
+      const int turn = (k % 2 == 0 ? 1 : -1) * std::max(1, step / 2) * (k / 2 + 1);
+      places.push_back({static_cast<int>(places.size()),
+                        ((lone.wrist_deg + turn) % 360 + 360) % 360, lone.presentation});
+    }
+  };
+  bool confirming = false;
+  for (size_t i = 0; i < places.size(); ++i) {
+    const ViewPlace p = places[i];  // a copy: confirm_beside() grows places
     if (scan.decided()) break;
     if (control_.cancel_requested() || control_.shutdown_requested()) {
       // The view in flight may still decide the item, as it would have before
@@ -158,6 +170,17 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
     if (scan.decided()) break;
     ahead.start(img, p);
     if (!cfg().read_while_moving) collect();
+    // The planned views are done and one of them read a label that none other
+    // confirmed: views beside it before the item goes back unread.
+    if (i + 1 == places.size() && !confirming && cfg().confirm_views > 0) {
+      collect();
+      if (scan.decided()) break;
+      if (const auto lone = scan.lone_sighting()) {
+        confirming = true;
+        scan.begin_confirming();
+        confirm_beside(*lone);
+      }
+    }
   }
   collect();
   const ScanDecision decided = scan.finish();

@@ -44,6 +44,12 @@ struct RunnerConfig {
   /// label the flip faces (README).
   bool tilt = true;
   int tilt_step_deg = 45;
+  /// Views taken beside the one view that read a label no other view confirmed,
+  /// at half a sweep step to either side, before the item is placed back unread:
+  /// one reading is not charged (scan_evidence.h), and the views beside it see the
+  /// same face a little turned (robot_sim work seeds 1-2, single x 50: 7 of 53
+  /// unread scans had read once). 0: place back as before.
+  int confirm_views = 2;
   uint32_t plan_top_n = 8;     ///< grasps asked of the planner per frame
   double tabu_radius_m = 0.02; ///< skip grasps this close to one that already failed on this item
   /// The runner cannot tell items apart, only where it grasps: a grasp farther

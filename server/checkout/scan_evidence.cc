@@ -76,6 +76,21 @@ ScanDecision ScanEvidence::add_view(const std::vector<ViewRead>& reads) {
   return {ScanAction::kLookAgain, "", "", frame};
 }
 
+int ScanEvidence::lone_sighting() const {
+  int frame = -1;
+  for (const auto& [gtin, s] : seen_) {
+    if (stands(s)) return -1;
+    // An unknown GTIN accepted once needs a person anyway; one only unconfirmed
+    // is nothing (finish()).
+    if (!in_catalogue(gtin)) {
+      if (!s.accepted_frames.empty()) return -1;
+      continue;
+    }
+    if (frame < 0) frame = s.best_frame;
+  }
+  return frame;
+}
+
 ScanDecision ScanEvidence::finish() const {
   for (const auto& [gtin, s] : seen_)
     if (!in_catalogue(gtin) && !s.accepted_frames.empty())

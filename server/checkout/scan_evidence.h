@@ -78,6 +78,11 @@ class ScanEvidence {
   /// Frames added so far.
   int views() const { return views_; }
 
+  /// The frame of the one sighting of a catalogue GTIN that no other frame has
+  /// seen, when no other reading stands (finish() would say "read in one view
+  /// only"): where a confirming view is worth taking. -1 otherwise.
+  int lone_sighting() const;
+
  private:
   struct Seen {
     std::string symbology;

@@ -105,6 +105,12 @@ void ReadAhead::loop() {
   }
 }
 
+std::optional<ViewPlace> ScanRecord::lone_sighting() const {
+  const int f = evidence_.lone_sighting();
+  if (f < 0 || f >= static_cast<int>(places_.size())) return std::nullopt;
+  return places_[static_cast<size_t>(f)];
+}
+
 nlohmann::json ScanRecord::add(const ReadAhead::Done& d) {
   using nlohmann::json;
   const checkout_color_image& img = d.image.image();
@@ -119,7 +125,8 @@ nlohmann::json ScanRecord::add(const ReadAhead::Done& d) {
                     {"gtin14", b.gtin14},
                     {"verdict", b.verdict},
                     {"confirmations", b.confirmations}});
-    frame.push_back({b.gtin14, b.symbology, b.verdict, b.confirmations});
+    if (!confirming_ || (b.verdict == CHECKOUT_READ_ACCEPTED && b.confirmations >= 2))
+      frame.push_back({b.gtin14, b.symbology, b.verdict, b.confirmations});
     const auto key = std::make_pair(d.place.view, std::string(b.gtin14));
     if (!key.second.empty() &&
         (b.verdict == CHECKOUT_READ_ACCEPTED || b.verdict == CHECKOUT_READ_UNCONFIRMED) &&
@@ -129,12 +136,14 @@ nlohmann::json ScanRecord::add(const ReadAhead::Done& d) {
                                 render_barcode_crop(img, b),
                                 view_pose(d.place)});
   }
+  places_.push_back(d.place);
   const ScanDecision dec = evidence_.add_view(frame);
   if (dec.action == ScanAction::kCharge || dec.action == ScanAction::kNeedsAttention)
     decided_ = dec;
   ++read_;
   json e = view_pose(d.place);
   e["view"] = d.place.view;
+  if (confirming_) e["confirming"] = true;
   e["reads"] = seen;
   e["report"] = json::parse(d.report, nullptr, false);
   return e;

@@ -116,6 +116,14 @@ class ScanRecord {
   /// The candidate of the decision. @pre decided() charges.
   const Found& charged() const;
   const std::vector<std::pair<int, std::string>>& view_pngs() const { return views_; }
+  /// Where the one sighting of a GTIN no other view confirmed was taken
+  /// (ScanEvidence::lone_sighting), if that is what the views have seen.
+  std::optional<ViewPlace> lone_sighting() const;
+  /// From now on the views are beside an earlier one (confirming it): a read
+  /// counts only when both decoders accepted it (confirmations >= 2). A look a
+  /// few degrees from a misread may misread the same way; two decoders agreeing
+  /// do not share one decoder's mistake.
+  void begin_confirming() { confirming_ = true; }
 
  private:
   ScanEvidence evidence_;
@@ -123,6 +131,8 @@ class ScanRecord {
   std::map<std::pair<int, std::string>, Found> candidates_;  // (view, gtin14) -> what to record
   std::vector<std::pair<int, std::string>> views_;           // (view, PNG)
   std::optional<ScanDecision> decided_;
+  std::vector<ViewPlace> places_;  // by frame, in the order added
+  bool confirming_ = false;
   int read_ = 0;
 };
 

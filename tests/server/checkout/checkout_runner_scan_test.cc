@@ -34,7 +34,8 @@ struct Rig : testing::RunnerRig {
   explicit Rig(const json& items, bool read_while_moving = true)
       : Rig(json{{"items", items}}, read_while_moving, 0) {}
   Rig(const json& scene, bool read_while_moving, int)
-      : RunnerRig(scene, scan_config(read_while_moving)) {
+      : Rig(scene, scan_config(read_while_moving)) {}
+  Rig(const json& scene, const RunnerConfig& cfg) : RunnerRig(scene, cfg) {
     std::ofstream(dir / "cat.json") << R"([{"gtin":"5012345678900","name":"Soap","price_cents":199},
                                            {"gtin":"4006381333931","name":"Pills","price_cents":450},
                                            {"gtin":"0012345000065","name":"Plasters","price_cents":99}])";
@@ -69,6 +70,56 @@ TEST(CheckoutRunnerScan, AMisreadOnlyOneFrameSawIsNeverChargedEvenAlone) {
   EXPECT_EQ(r.state, "needs_attention");
   EXPECT_THAT(r.reason, HasSubstr("one view only"));
   EXPECT_TRUE(rig.charged().empty());
+}
+
+// Tilted views 25 and 26 are wrist 0-30 deg and 30-60 deg (the fake rounds to 30
+// deg); the tilted sweep's 45 deg steps visit 26 (45 deg) but never 25.
+json read_once_then_beside(const std::string& gtin, int beside_confirmations) {
+  return json::array({{{"gtin", kSoap},
+                       {"read_views", json::array()},
+                       {"view_reads",
+                        {{"26", json::array({read(gtin, "accepted", 1)})},
+                         {"25", json::array({read(gtin, "accepted", beside_confirmations)})}}}}});
+}
+
+int confirming_views(testing::RunnerRig& rig) {
+  const auto events = rig.ledger.events(rig.id, 0);
+  return static_cast<int>(std::count_if(events.begin(), events.end(), [](const auto& e) {
+    return e.type == "scan.view" && e.payload.value("confirming", false);
+  }));
+}
+
+TEST(CheckoutRunnerScan, AReadingNoOtherViewConfirmedGetsViewsBesideIt) {
+  // The tilted view at 45 deg reads the soap with one decoder only, and no other
+  // planned view reads it: the views at 45 +- 22 deg come before a place-back, and
+  // the one at 23 deg reads it with both decoders.
+  Rig rig(json{{"items", read_once_then_beside(kSoap, 2)}}, scan_config());
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(rig.charged(), std::vector<std::string>{kSoap});
+  EXPECT_EQ(r.regrasps, 0);
+  EXPECT_EQ(confirming_views(rig), 2);
+}
+
+TEST(CheckoutRunnerScan, WithoutViewsBesideALoneReadingTheItemIsPlacedBack) {
+  RunnerConfig cfg = scan_config();
+  cfg.confirm_views = 0;
+  Rig rig(json{{"items", read_once_then_beside(kSoap, 2)}}, cfg);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_THAT(r.reason, HasSubstr("one view only"));
+  EXPECT_TRUE(rig.charged().empty());
+  EXPECT_EQ(confirming_views(rig), 0);
+}
+
+TEST(CheckoutRunnerScan, OneDecoderBesideALoneReadingConfirmsNothing) {
+  // A misread seen at 45 deg and again one decoder's at 23 deg: a look a few
+  // degrees away may repeat a misread; only both decoders count there.
+  Rig rig(json{{"items", read_once_then_beside(kPills, 1)}}, scan_config());
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_TRUE(rig.charged().empty());
+  EXPECT_GT(confirming_views(rig), 0);
 }
 
 TEST(CheckoutRunnerScan, ConflictingViewsGoToNeedsAttention) {

@@ -129,6 +129,24 @@ TEST(ScanEvidence, AKnownGtinSeenOnceIsNotFoundWhenTheViewsRunOut) {
   EXPECT_THAT(d.reason, HasSubstr("one view only"));
 }
 
+TEST(ScanEvidence, ALoneSightingIsTheFrameOfAKnownReadingNoOtherFrameSaw) {
+  ScanEvidence e = make();
+  EXPECT_EQ(e.lone_sighting(), -1);
+  e.add_view({});
+  e.add_view({accepted(kSoap, 1)});
+  e.add_view({unconfirmed(kUnknown)});  // a stray unconfirmed read is nothing
+  EXPECT_EQ(e.lone_sighting(), 1);
+  e.add_view({accepted(kSoap, 1)});  // confirmed: charged, nothing lone
+  EXPECT_EQ(e.lone_sighting(), -1);
+}
+
+TEST(ScanEvidence, NoLoneSightingWhenAnUnknownGtinWasAccepted) {
+  ScanEvidence e = make();
+  e.add_view({accepted(kSoap, 1)});
+  e.add_view({accepted(kUnknown, 1)});  // needs a person whatever comes next
+  EXPECT_EQ(e.lone_sighting(), -1);
+}
+
 TEST(ScanEvidence, RefusesAMissingCatalogue) {
   EXPECT_THROW(ScanEvidence(nullptr), std::invalid_argument);
   EXPECT_THROW(ScanEvidence([](const std::string&) { return true; }, ScanRules{0}),
