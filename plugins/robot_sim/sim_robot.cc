@@ -719,15 +719,11 @@ void SimRobot::drop_in_bag() {
   t.linear() = rot;
   t.translation() = layout::kBagCentre + Eigen::Vector3d(0, 0, 0.40) - rot * grip_in_hand_;
   move_hand(t, 0.3, 0, &blocked);
-  Eigen::Isometry3d inside = t;
-  inside.translation().z() -= 0.40;
-  keep_above_table(&inside, world_->gap(), layout::kBagCentre.z() + 0.03);
-  descend_until_contact(inside, 0.2, 2.0);
-  // The pads tell whether anything is still in the hand before it opens: a pad
-  // without force for 10 ms (5 steps, as the wrist's collision test) on the way.
-  // A single step is MuJoCo dropping a contact: a duct tape roll held by its flat
-  // faces read 0 N on both pads for one step of 2780 at the bag floor and was
-  // still pinched (work seed 2, single #6), yet was reported lost and carried home.
+  // The pads tell whether anything is still in the hand: a pad without force for
+  // 10 ms (5 steps, as the wrist's collision test). A single step is MuJoCo
+  // dropping a contact: a duct tape roll held by its flat faces read 0 N on both
+  // pads for one step of 2780 at the bag floor and was still pinched (work seed 2,
+  // single #6), yet was reported lost and carried home.
   if (signals_.opening_min <= 0.004 || low_pad_longest_ >= kLostGripSteps) {
     held_ = -1;
     go_home();
@@ -738,6 +734,15 @@ void SimRobot::drop_in_bag() {
     }
     throw sdk::Fault("drop_in_bag: the hand lost its grip on the way to the bag (pads released)");
   }
+  // From here the grasp point is over the bag's opening: an item that slips out on
+  // the way down falls into the bag, as the release would have dropped it. An
+  // antiseptic tube turned toward its fingertips by the scan slid out of them on
+  // the way down and lay in the bag, yet was counted lost (work seed 1, cluttered
+  // #1). Whether it stayed in is judged below, as after any release.
+  Eigen::Isometry3d inside = t;
+  inside.translation().z() -= 0.40;
+  keep_above_table(&inside, world_->gap(), layout::kBagCentre.z() + 0.03);
+  descend_until_contact(inside, 0.2, 2.0);
   track_hold_ = false;
   open_gripper(layout::kMaxOpening);
   world_->step(400);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "checkout/plugin.h"
 #include "label_truth.h"
 #include "scene.h"
 #include "sim_robot.h"
@@ -212,6 +213,31 @@ TEST(PhysicsCatalogueTest, DuctTapeHeldByItsFlatFacesGoesIntoTheBag) {
   ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
   ColorImage img;
   ASSERT_EQ(robot.present(0.0, false, &img).result, GraspResult::kHeld);
+  EXPECT_NO_THROW(robot.drop_in_bag());
+  EXPECT_NE(robot.status_json().find("\"bagged\":1"), std::string::npos) << robot.status_json();
+}
+
+// Issue 11, items that leave: the antiseptic tube held across its middle, 9 mm
+// from the fingertips, creeps toward them as the tilted views turn it, and on the
+// way down into the bag it slid out of them. It lay in the bag, yet drop_in_bag
+// reported a grip lost on the way and the tube was counted lost (work seed 1,
+// cluttered #1; 6 such losses in 398 work-seed checkouts, 5 in the 70 of the
+// evaluation seed). Slipped out above the bag's opening, it is in the bag.
+TEST(PhysicsCatalogueTest, ATubeThatSlipsOutAboveTheBagIsInTheBag) {
+  SimRobot robot(noiseless_main_catalogue());
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  lay_down(robot, "antiseptic_cream_tube", q);
+  const double top = robot.world().item_pose(0).translation().z() + 0.014;
+  Outcome o = robot.execute_grasp(testing::top_down_grasp({0.6, 0.0, top - 0.02}, 0.028, 0.02));
+  ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
+  ASSERT_EQ(robot.lift().result, GraspResult::kHeld);
+  ColorImage img;
+  // Six tilted views: the tube is 48 mm out when the hand is over the bag (the
+  // pads end at 42 mm) and slips out on the way down.
+  for (int k = 0; k < 6; ++k)
+    ASSERT_EQ(robot.present(k * M_PI / 4, CHECKOUT_PRESENT_TILTED, &img).result,
+              GraspResult::kHeld);
   EXPECT_NO_THROW(robot.drop_in_bag());
   EXPECT_NE(robot.status_json().find("\"bagged\":1"), std::string::npos) << robot.status_json();
 }
