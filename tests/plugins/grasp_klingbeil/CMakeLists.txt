@@ -14,7 +14,7 @@ checkout_add_test(grasp_klingbeil_gripper_collision_test
   SOURCES gripper_collision_test.cc
   LIBS grasp_klingbeil_core)
 checkout_add_test(grasp_klingbeil_item_blobs_test
-  SOURCES item_blobs_test.cc
+  SOURCES item_blobs_test.cc synthetic_frames.cc
   LIBS grasp_klingbeil_core)
 checkout_add_test(grasp_klingbeil_planar_grasps_test
   SOURCES planar_grasps_test.cc

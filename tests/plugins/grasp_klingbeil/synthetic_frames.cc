@@ -119,4 +119,20 @@ SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneB
   return f;
 }
 
+PlanningImage flat_planning_image() {
+  PlanningImage img;
+  img.width = img.height = 60;
+  img.intrinsics = {100, 100, 29.5, 29.5};
+  img.xyz.assign(3 * 60 * 60, 0.f);
+  img.source.assign(60 * 60, 0);
+  for (int v = 0; v < 60; ++v)
+    for (int u = 0; u < 60; ++u) {
+      float* p = &img.xyz[3 * (static_cast<size_t>(v) * 60 + u)];
+      p[0] = static_cast<float>((u - 29.5) / 100.0);
+      p[1] = static_cast<float>((v - 29.5) / 100.0);
+      p[2] = 1.f;
+    }
+  return img;
+}
+
 }  // namespace checkout::grasp_klingbeil::testing

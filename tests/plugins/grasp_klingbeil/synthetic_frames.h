@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "planner.h"
+#include "planning_image.h"
 
 namespace checkout::grasp_klingbeil::testing {
 
@@ -46,6 +47,11 @@ struct SyntheticFrame {
 SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneBox>& box,
                       const std::optional<SceneCylinder>& cylinder,
                       const std::optional<double>& wall_y = std::nullopt);
+
+/// A 60 x 60 px planning image of a table 1 m below a downward camera, 1 cm per
+/// pixel (f = 100, centre 29.5): every pixel measured, at z = 1 in the camera
+/// frame; no table plane set.
+PlanningImage flat_planning_image();
 
 }  // namespace checkout::grasp_klingbeil::testing
 

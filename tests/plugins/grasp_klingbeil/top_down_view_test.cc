@@ -154,19 +154,10 @@ TEST(GraspKlingbeilPlanner, ABarTurnedBetweenTheSearchAnglesIsClosedNearlySquare
 // A flat planning image 1 m away, 1 cm per pixel; columns from `unseen_from` on,
 // `unseen_width` wide, were never measured.
 PlanningImage image_with_unseen_columns(int unseen_from, int unseen_width) {
-  PlanningImage img;
-  img.width = img.height = 60;
-  img.intrinsics = {100, 100, 29.5, 29.5};
-  img.xyz.assign(3 * 60 * 60, 0.f);
-  img.source.assign(60 * 60, 0);
+  PlanningImage img = testing::flat_planning_image();
   for (int v = 0; v < 60; ++v)
-    for (int u = 0; u < 60; ++u) {
-      const size_t i = static_cast<size_t>(v) * 60 + u;
-      img.xyz[3 * i] = static_cast<float>((u - 29.5) / 100.0);
-      img.xyz[3 * i + 1] = static_cast<float>((v - 29.5) / 100.0);
-      img.xyz[3 * i + 2] = 1.f;
-      if (u >= unseen_from && u < unseen_from + unseen_width) img.source[i] = -1;
-    }
+    for (int u = unseen_from; u < std::min(60, unseen_from + unseen_width); ++u)
+      img.source[static_cast<size_t>(v) * 60 + u] = -1;
   return img;
 }
 
@@ -314,6 +305,20 @@ PlanningImage bar_image(const Eigen::Vector2d& along, const Eigen::Vector2d& acr
   return img;
 }
 
+// A top-down grasp at the image centre, 1 m away, its contacts `half_spread`
+// to either side along y (the columns), closing along y.
+RobustGrasp grasp_closing_along_y(double half_spread) {
+  RobustGrasp g;
+  g.contact[0] = {0, -half_spread, 1.0};
+  g.contact[1] = {0, half_spread, 1.0};
+  g.position = {0, 0, 1.0};
+  g.spread = 2 * half_spread;
+  g.rotation.col(0) = Eigen::Vector3d::UnitZ();
+  g.rotation.col(1) = Eigen::Vector3d::UnitY();
+  g.rotation.col(2) = Eigen::Vector3d::UnitZ().cross(Eigen::Vector3d::UnitY());
+  return g;
+}
+
 // A 6 cm wide bar 5 cm above the contacts' level, its long axis 20 deg off the
 // image's rows, under a grasp closing along the columns (the search line's
 // direction): the grasp turns square to the bar.
@@ -321,14 +326,7 @@ TEST(GraspKlingbeilTopDownView, ClosingTurnsSquareToTheItem) {
   const double a = 20.0 * std::numbers::pi / 180.0;
   const Eigen::Vector2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
   const PlanningImage img = bar_image(along, across);
-  RobustGrasp g;
-  g.contact[0] = {0, -0.032, 1.0};
-  g.contact[1] = {0, 0.032, 1.0};
-  g.position = {0, 0, 1.0};
-  g.spread = 0.064;
-  g.rotation.col(0) = Eigen::Vector3d::UnitZ();
-  g.rotation.col(1) = Eigen::Vector3d::UnitY();
-  g.rotation.col(2) = Eigen::Vector3d::UnitZ().cross(Eigen::Vector3d::UnitY());
+  RobustGrasp g = grasp_closing_along_y(0.032);
   PlannerConfig c;
   ASSERT_TRUE(align_closing(img, c, &g));
   const Eigen::Vector2d closing = g.rotation.col(1).head<2>();
@@ -350,14 +348,7 @@ TEST(GraspKlingbeilTopDownView, ClosingTurnsToAGivenDirection) {
   const double a = 20.0 * std::numbers::pi / 180.0;
   const Eigen::Vector2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
   const PlanningImage img = bar_image(along, across);
-  RobustGrasp g;
-  g.contact[0] = {0, -0.035, 1.0};
-  g.contact[1] = {0, 0.035, 1.0};
-  g.position = {0, 0, 1.0};
-  g.spread = 0.07;
-  g.rotation.col(0) = Eigen::Vector3d::UnitZ();
-  g.rotation.col(1) = Eigen::Vector3d::UnitY();
-  g.rotation.col(2) = Eigen::Vector3d::UnitZ().cross(Eigen::Vector3d::UnitY());
+  RobustGrasp g = grasp_closing_along_y(0.035);
   const PlannerConfig c;
   RobustGrasp turned = g;
   const Eigen::Vector2d target = -across;  // the line matters, not its sign

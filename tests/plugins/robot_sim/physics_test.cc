@@ -197,6 +197,19 @@ SimConfig noiseless_main_catalogue() {
   return c;
 }
 
+// The antiseptic tube lying with its axis along x and its label (the body's local
+// +x) toward +y, grasped from above across its middle and lifted: what the grasp
+// or, when it held, the lift reported.
+GraspResult lift_tube_held_across(SimRobot& robot) {
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  lay_down(robot, "antiseptic_cream_tube", q);
+  const double top = robot.world().item_pose(0).translation().z() + 0.014;
+  const Outcome o =
+      robot.execute_grasp(testing::top_down_grasp({0.6, 0.0, top - 0.02}, 0.028, 0.02));
+  return o.result == GraspResult::kHeld ? robot.lift().result : o.result;
+}
+
 // Issue 11: the duct tape roll (main catalogue) lying on its side, pinched by
 // its flat faces from above, presented and dropped in the bag. On the way one
 // 2 ms step of MuJoCo's solver has both pad contacts at 0 N while the roll stays
@@ -225,13 +238,7 @@ TEST(PhysicsCatalogueTest, DuctTapeHeldByItsFlatFacesGoesIntoTheBag) {
 // evaluation seed). Slipped out above the bag's opening, it is in the bag.
 TEST(PhysicsCatalogueTest, ATubeThatSlipsOutAboveTheBagIsInTheBag) {
   SimRobot robot(noiseless_main_catalogue());
-  const Eigen::Quaterniond q(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()) *
-                             Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
-  lay_down(robot, "antiseptic_cream_tube", q);
-  const double top = robot.world().item_pose(0).translation().z() + 0.014;
-  Outcome o = robot.execute_grasp(testing::top_down_grasp({0.6, 0.0, top - 0.02}, 0.028, 0.02));
-  ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
-  ASSERT_EQ(robot.lift().result, GraspResult::kHeld);
+  ASSERT_EQ(lift_tube_held_across(robot), GraspResult::kHeld);
   ColorImage img;
   // Six tilted views: the tube is 48 mm out when the hand is over the bag (the
   // pads end at 42 mm) and slips out on the way down.
@@ -314,14 +321,7 @@ TEST(PhysicsCatalogueTest, ANudgedLyingBottleRollsToAStop) {
 // whole.
 TEST(PhysicsCatalogueTest, ATubesLabelBesideAPadIsSeenOnlyTilted) {
   SimRobot robot(noiseless_main_catalogue());
-  // The tube's axis along x, its label (the body's local +x) toward +y.
-  const Eigen::Quaterniond q(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()) *
-                             Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
-  lay_down(robot, "antiseptic_cream_tube", q);
-  const double top = robot.world().item_pose(0).translation().z() + 0.014;
-  Outcome o = robot.execute_grasp(testing::top_down_grasp({0.6, 0.0, top - 0.02}, 0.028, 0.02));
-  ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
-  ASSERT_EQ(robot.lift().result, GraspResult::kHeld);
+  ASSERT_EQ(lift_tube_held_across(robot), GraspResult::kHeld);
   ColorImage img;
   const auto best_row = [&](int presentation, int step_deg) {
     double best = 0;
