@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -14,8 +15,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 // A pad pressing less than this holds nothing (drop_in_bag's grip test).
 constexpr double kPadHoldN = 0.3;
-// Steps (2 ms) of a pad under kPadHoldN that make a lost grip.
-constexpr int kLostGripSteps = 5;
 // The place-back's roll about the pads' width axis (see place_back).
 constexpr double kPlaceBackRollDeg = 45;
 
@@ -224,7 +223,8 @@ void SimRobot::begin_signals(bool hold) {
     signals_.pad_min[s] = signals_.pad[s];
     pad_window_[s].clear();
   }
-  low_pad_run_ = low_pad_longest_ = 0;
+  grip_window_.clear();
+  grip_low_ = std::numeric_limits<double>::infinity();
   track_hold_ = hold;
 }
 
@@ -241,8 +241,8 @@ void SimRobot::sample_signals() {
       pad_window_[s].add(g.pad[s]);
       if (pad_window_[s].full()) g.pad_min[s] = std::min(g.pad_min[s], pad_window_[s].low());
     }
-    low_pad_run_ = std::min(g.pad[0], g.pad[1]) < kPadHoldN ? low_pad_run_ + 1 : 0;
-    low_pad_longest_ = std::max(low_pad_longest_, low_pad_run_);
+    grip_window_.add(std::min(g.pad[0], g.pad[1]));
+    if (grip_window_.full()) grip_low_ = std::min(grip_low_, grip_window_.low());
   }
   if (track_wrist_) {
     // A single-step impulse is not a collision (sustained.h).
@@ -724,7 +724,7 @@ void SimRobot::drop_in_bag() {
   // dropping a contact: a duct tape roll held by its flat faces read 0 N on both
   // pads for one step of 2780 at the bag floor and was still pinched (work seed 2,
   // single #6), yet was reported lost and carried home.
-  if (signals_.opening_min <= 0.004 || low_pad_longest_ >= kLostGripSteps) {
+  if (signals_.opening_min <= 0.004 || grip_low_ < kPadHoldN) {
     held_ = -1;
     go_home();
     settle(*world_, 2.0);

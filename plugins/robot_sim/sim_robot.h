@@ -2,6 +2,7 @@
 #define CHECKOUT_ROBOT_SIM_SIM_ROBOT_H_
 
 #include <bit>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -200,10 +201,11 @@ class SimRobot {
   GripperSignals signals_;
   bool track_hold_ = false, track_wrist_ = false;
   Sustained wrist_window_, pad_window_[2];
-  /// While holding: consecutive steps with a pad under kPadHoldN, and the longest
-  /// such run since begin_signals (a grip lost for good shows as a long run; one
-  /// step of contact dropout in MuJoCo's solver is not a lost grip).
-  int low_pad_run_ = 0, low_pad_longest_ = 0;
+  /// While holding: the lowest the weaker pad's force stayed for 10 ms since
+  /// begin_signals (a grip lost for good stays low; one step of contact dropout
+  /// in MuJoCo's solver is not a lost grip).
+  Sustained grip_window_;
+  double grip_low_ = std::numeric_limits<double>::infinity();
   Outcome last_truth_;
   Eigen::Vector3d grasp_approach_ = -Eigen::Vector3d::UnitZ();
   Eigen::Vector3d grasp_closing_ = Eigen::Vector3d::UnitY();  ///< the executed grasp's closing axis

@@ -121,7 +121,6 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
                         ((lone.wrist_deg + turn) % 360 + 360) % 360, lone.presentation});
     }
   };
-  bool confirming = false;
   for (size_t i = 0; i < places.size(); ++i) {
     const ViewPlace p = places[i];  // a copy: confirm_beside() grows places
     if (scan.decided()) break;
@@ -172,11 +171,10 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
     if (!cfg().read_while_moving) collect();
     // The planned views are done and one of them read a label that none other
     // confirmed: views beside it before the item goes back unread.
-    if (i + 1 == places.size() && !confirming && cfg().confirm_views > 0) {
+    if (i + 1 == places.size() && !scan.confirming() && cfg().confirm_views > 0) {
       collect();
       if (scan.decided()) break;
       if (const auto lone = scan.lone_sighting()) {
-        confirming = true;
         scan.begin_confirming();
         confirm_beside(*lone);
       }

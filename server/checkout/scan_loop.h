@@ -124,6 +124,7 @@ class ScanRecord {
   /// few degrees from a misread may misread the same way; two decoders agreeing
   /// do not share one decoder's mistake.
   void begin_confirming() { confirming_ = true; }
+  bool confirming() const { return confirming_; }
 
  private:
   ScanEvidence evidence_;
