@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -139,6 +140,30 @@ double Item::bounding_radius() const {
   return r;
 }
 
+std::array<double, 3> Item::extent_m() const {
+  std::array<double, 3> lo{}, hi{};
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  for (const ItemPart& p : parts) {
+    // The part's half extents along its own axes: a cylinder or capsule runs along z.
+    const double r = p.half[0];
+    const std::array<double, 3> h = p.shape == Shape::kBox        ? p.half
+                                    : p.shape == Shape::kCylinder ? std::array{r, r, p.half[1]}
+                                                                  : std::array{r, r, p.half[1] + r};
+    const auto [w, x, y, z] = p.quat;
+    const double R[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                            {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                            {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+    for (int i = 0; i < 3; ++i) {
+      const double e =
+          std::abs(R[i][0]) * h[0] + std::abs(R[i][1]) * h[1] + std::abs(R[i][2]) * h[2];
+      lo[i] = std::min(lo[i], p.pos[i] - e);
+      hi[i] = std::max(hi[i], p.pos[i] + e);
+    }
+  }
+  return {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
+}
+
 std::string Catalogue::default_path() {
   if (const char* env = std::getenv("CHECKOUT_SIM_ITEMS")) return env;
   return CHECKOUT_ROBOT_SIM_ITEMS;
@@ -193,6 +218,12 @@ Catalogue Catalogue::load(const std::string& path) {
       it.label = parse_label(j.at("label"), it.parts[it.label_part].shape);
       it.label.modules = encode_modules(it.code, it.symbology);
       it.price_cents = j.at("price_cents").get<long>();
+      if (j.contains("pack_mm")) {
+        const auto pack = j["pack_mm"].get<std::vector<int>>();
+        if (pack.size() != 3 || *std::min_element(pack.begin(), pack.end()) < 1)
+          throw std::runtime_error("pack_mm needs three sides of at least 1 mm");
+        std::copy(pack.begin(), pack.end(), it.pack_mm.begin());
+      }
     } catch (const std::exception& e) {
       throw std::runtime_error("item catalogue " + path + ", item '" + it.name + "': " + e.what());
     }

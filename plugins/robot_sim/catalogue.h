@@ -57,8 +57,13 @@ struct Item {
   std::string code;               ///< digits as printed (13 or 12)
   Label label;
   long price_cents = 0;
+  /// The pack's sides in whole mm as a product master lists them ("pack_mm"; zeros
+  /// when absent): what the checkout's ledger is given, not what the physics uses.
+  std::array<int, 3> pack_mm{};
   /// Radius of the sphere around the item frame's origin that holds the whole item.
   double bounding_radius() const;
+  /// The sides (m) of the smallest box along the item frame's axes that holds it.
+  std::array<double, 3> extent_m() const;
 };
 
 /// True when `digits` (8, 12, 13 or 14 digits) carries a correct GS1 mod-10 check digit.

@@ -143,6 +143,7 @@ class CheckoutRunner::Run {
   // A frame showed something on the table and nothing was bagged since.
   bool unbagged_since_seen_ = false;
   LostItems lost_{cfg().fell};  // items out of the hand other than into the bag
+  std::optional<std::array<double, 3>> charged_pack_m_;  // the last charged item's, per catalogue
   SetAside set_aside_;          // items given up on, left on the table for a person
   std::string last_trouble_ = "none";
   int nothing_planned_ = 0;            // frames in a row with no grasp at all (pose unknown)

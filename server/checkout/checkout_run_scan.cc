@@ -245,6 +245,10 @@ int64_t CheckoutRunner::Run::record_item(const Found& f) {
   const ledger::Event e = j().item(id_, li);
   ++result_.items;
   lost_.charged(li.gtin14);
+  if (const auto p = j().ledger().product(li.gtin14); p && p->pack_mm) {
+    const auto& mm = *p->pack_mm;
+    charged_pack_m_ = std::array<double, 3>{mm[0] / 1e3, mm[1] / 1e3, mm[2] / 1e3};
+  }
   return e.payload.at("line_no").get<int64_t>();
 }
 

@@ -420,10 +420,13 @@ std::optional<Trouble> CheckoutRunner::Run::one_item(bool& table_clear) {
   lost_.before_grasp(blobs, g);
 
   const int items_before = result_.items;
+  charged_pack_m_.reset();
   std::optional<Trouble> t = grasp_lift_scan(g);
   // Whatever left the table in this attempt (the item slipping, a neighbour
   // knocked off), the next frame says.
-  lost_.after_attempt(result_.items > items_before ? "bagged" : t ? t->kind : "");
+  const bool bagged = result_.items > items_before;
+  const std::string how = bagged ? "bagged" : t ? t->kind : "";
+  lost_.after_attempt(how, bagged ? charged_pack_m_ : std::nullopt);
   return t;
 }
 

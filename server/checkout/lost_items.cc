@@ -28,12 +28,16 @@ void LostItems::before_grasp(const std::vector<TableBlob>& blobs, const checkout
                  covered_volume(grasped, config_.cell_m / 2)};
 }
 
-void LostItems::after_attempt(const std::string& how) {
+void LostItems::after_attempt(const std::string& how,
+                              const std::optional<std::array<double, 3>>& bagged_pack_m) {
   pending_.reset();
   if (how != "slipped" && how != "collision" && how != "missed" && how != "bagged" &&
       how != "barcode_not_found")
     return;
-  pending_ = Pending{last_grasp_, last_grasp_.all - (how == "bagged" ? last_grasp_.item : 0), how};
+  const bool bagged = how == "bagged";
+  pending_ =
+      Pending{last_grasp_, last_grasp_.all - (bagged ? last_grasp_.item : 0), how,
+              bagged && bagged_pack_m ? largest_face_cells(*bagged_pack_m, config_.cell_m) : -1};
 }
 
 void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nlohmann::json* event) {
@@ -56,17 +60,26 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
             {"volume_now_cm3", std::round(1e6 * frame_volume_)}};
   const bool placed_back = p->how == "barcode_not_found", bagged = p->how == "bagged";
   const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
+  if (p->bagged_face_cells >= 0)
+    (*event)["bagged_face_cm2"] = std::round(p->bagged_face_cells * cm2);
+  // What the bag uncovered beyond the most the bagged item could cover.
+  const double beyond_bagged =
+      p->bagged_face_cells >= 0 ? (p->before.all - now - p->bagged_face_cells) * cm2 : 0;
   const double less_volume =
       p->before.volume - (bagged ? p->before.item_volume : 0) - frame_volume_;
   // Placed back, its footprint shrinks on purpose (a box stood on its end, a tube
   // on its cap), its volume does not: half the blob's volume must go too (work
   // seed 4, cluttered #4 and very-cluttered #4: 62 and 63 of 67 and 66 cm2 less,
   // 7 and 29 cm3 more, nothing gone).
+  // A slipped item was out of its blob, in the hand: back on the table it covers
+  // about what it did, wherever the blob was, so a pile's size does not raise the bar.
+  const double share = placed_back ? config_.placed_back_gone_share : config_.gone_share;
+  const double bar = p->how == "slipped"
+                         ? std::min(share * p->before.item, 1e4 * config_.slip_gone_m2 / cm2)
+                         : share * p->before.item;
   const bool footprint_gone =
-      missing >=
-          (placed_back ? config_.placed_back_gone_share : config_.gone_share) * p->before.item &&
-      (!placed_back ||
-       less_volume >= std::min(config_.gone_volume_m3, 0.5 * p->before.item_volume));
+      missing >= bar && (!placed_back || less_volume >= std::min(config_.gone_volume_m3,
+                                                                 0.5 * p->before.item_volume));
   char why[300];
   if (footprint_gone) {
     const char* what = p->how == "slipped"  ? "an item slipped from the hand and is not on the table"
@@ -77,6 +90,12 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
                   "%s: the frame shows %.0f cm2 less of it covered than expected after the grasp "
                   "(%s), and the grasped item covered %.0f cm2",
                   what, missing * cm2, p->how.c_str(), p->before.item * cm2);
+  } else if (bagged && beyond_bagged >= 1e4 * config_.bag_excess_m2) {
+    std::snprintf(why, sizeof why,
+                  "an item may have left the table while another was bagged: the frame showed "
+                  "%.0f cm2 less of the table covered than before, and the bagged item's largest "
+                  "face covers at most %.0f cm2",
+                  (p->before.all - now) * cm2, p->bagged_face_cells * cm2);
   } else if (bagged && less_volume >= config_.gone_volume_m3) {
     std::snprintf(why, sizeof why,
                   "an item may have left the table while another was bagged: the frame showed "

@@ -4,6 +4,7 @@
 #ifndef CHECKOUT_SERVER_CHECKOUT_LOST_ITEMS_H_
 #define CHECKOUT_SERVER_CHECKOUT_LOST_ITEMS_H_
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +21,14 @@ struct FellConfig {
   /// An item that slipped from the hand is gone from the table when the next frame
   /// shows at least this share of its footprint (before its grasp) less covered.
   double gone_share = 0.6;
+  /// ... or at least this much (m^2) less covered, however large the grasped blob
+  /// (a pile): the item was out of it, in the hand, and wherever it falls on the
+  /// table it covers about what it did. robot_sim work seeds (single 1-2 x 50,
+  /// clutter 1-4 x 6; sessions 13 and 14 main): slips with the item still in view
+  /// at most 21 cm^2 less; an antiseptic tube that slipped out of a pile's blob
+  /// while presented and left the table, 46 cm^2 of the blob's 111 (the checkout
+  /// had ended "completed"); items that fell out of view, 43-70 cm^2.
+  double slip_gone_m2 = 30e-4;
   /// An item placed back unread is gone from the table when the next frame shows
   /// at least this share of its footprint less covered, and less volume raised by
   /// half its blob's (at most gone_volume_m3). Higher than gone_share: the
@@ -37,6 +46,15 @@ struct FellConfig {
   /// over); where an item went, 178..789 cm^3 less. The smallest catalogue item is
   /// 42 cm^3 (blister plasters).
   double gone_volume_m3 = 100e-6;
+  /// After a bag, an item may have left the table when the table shows at least
+  /// this much (m^2) less covered than before beyond what the bagged item's
+  /// largest face can cover (from its pack size in the catalogue; no rule without
+  /// one). The rules above measure against the grasped blob, which in a pile holds
+  /// the neighbour knocked off with it. robot_sim work seeds 1-2 single x 50 and
+  /// 1-4 clutter x 6 (308 bags, session 13's final build): nothing gone, at most
+  /// 4 cm^2 beyond the face; an item gone meanwhile, 20, 40 and 53 cm^2 (one of
+  /// them ended "completed" before this rule).
+  double bag_excess_m2 = 12e-4;
   /// Footprints are counted in square cells of this side on the table (m).
   double cell_m = 0.01;
 };
@@ -68,7 +86,9 @@ class LostItems {
   /// How the last grasp ended, as a failure kind ("slipped", "collision",
   /// "missed", "barcode_not_found" = placed back unread, ...) or "bagged". Other
   /// items put down on purpose (two items set down) are not recounted.
-  void after_attempt(const std::string& how);
+  /// `bagged_pack_m`: the bagged item's pack sides (m) when the catalogue has them.
+  void after_attempt(const std::string& how,
+                     const std::optional<std::array<double, 3>>& bagged_pack_m = std::nullopt);
 
   /// Call on every frame, before asking unaccounted_when_clear() (pose_known: the
   /// frame's camera pose is known, so its blobs stand on the table). After an
@@ -107,6 +127,7 @@ class LostItems {
     Cover before;
     int expected = 0;  // cells the next frame should cover
     std::string how;
+    double bagged_face_cells = -1;  // the most the bagged item covered; -1: unknown
   };
   int frame_cells_ = -1;  // covered cells of the last frame; -1: pose unknown
   double frame_volume_ = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 
@@ -35,6 +36,16 @@ double covered_volume(std::span<const TableBlob> blobs, double cell_m) {
   for (size_t i = 0; i < cells.size(); ++i)
     if (i + 1 == cells.size() || cells[i + 1].first != cells[i].first) sum += cells[i].second;
   return sum * cell_m * cell_m;
+}
+
+double largest_face_cells(const std::array<double, 3>& sides_m, double cell_m) {
+  if (!(cell_m > 0)) throw std::logic_error("largest_face_cells: cell_m must be > 0");
+  std::array<double, 3> s = sides_m;
+  std::sort(s.begin(), s.end(), std::greater<>());
+  // A cell counts when its square meets the face: the face grown by the square.
+  // Turned by t, that adds c (a + b)(|cos t| + |sin t|) + c^2, most at 45 deg.
+  const double a = s[0], b = s[1], c = cell_m;
+  return (a * b + std::sqrt(2.0) * c * (a + b) + c * c) / (c * c);
 }
 
 int nearest_blob(const std::vector<TableBlob>& blobs, double x, double y) {

@@ -4,6 +4,7 @@
 #ifndef CHECKOUT_SERVER_CHECKOUT_TABLE_FOOTPRINT_H_
 #define CHECKOUT_SERVER_CHECKOUT_TABLE_FOOTPRINT_H_
 
+#include <array>
 #include <span>
 #include <vector>
 
@@ -25,6 +26,12 @@ int covered_cells(std::span<const TableBlob> blobs, double cell_m);
 /// as full.
 /// @pre cell_m > 0.
 double covered_volume(std::span<const TableBlob> blobs, double cell_m);
+
+/// The most cells of `cell_m` (covered_cells' count) that an item of these sides
+/// (m, any order) can cover lying on its largest face at any yaw: the area of that
+/// face grown by one cell, at the worst turn (45 deg), in cells.
+/// @pre cell_m > 0.
+double largest_face_cells(const std::array<double, 3>& sides_m, double cell_m);
 
 /// The blob with a point nearest to (x, y) on the table plane; -1 when there is none.
 int nearest_blob(const std::vector<TableBlob>& blobs, double x, double y);

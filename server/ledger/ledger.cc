@@ -71,9 +71,34 @@ bool is_gtin14_text(const std::string& g) {
 
 // The catalogue is reference data: a known GTIN gets the new name and price.
 constexpr const char* kUpsertProduct =
-    "INSERT INTO products (gtin14, name, price_cents, currency) VALUES (?,?,?,?) "
+    "INSERT INTO products (gtin14, name, price_cents, currency, pack_a_mm, pack_b_mm, pack_c_mm) "
+    "VALUES (?,?,?,?,?,?,?) "
     "ON CONFLICT (gtin14) DO UPDATE SET name = excluded.name, price_cents = excluded.price_cents, "
-    "currency = excluded.currency";
+    "currency = excluded.currency, pack_a_mm = excluded.pack_a_mm, pack_b_mm = excluded.pack_b_mm, "
+    "pack_c_mm = excluded.pack_c_mm";
+
+Statement& bind_product(Statement& s, const Product& p) {
+  s.bind(1, std::string_view(p.gtin14))
+      .bind(2, std::string_view(p.name))
+      .bind(3, p.price_cents)
+      .bind(4, std::string_view(p.currency));
+  for (int i = 0; i < 3; ++i)
+    s.bind(5 + i, p.pack_mm ? std::optional<int64_t>((*p.pack_mm)[i]) : std::nullopt);
+  return s;
+}
+
+// A catalogue entry's "pack_mm": three sides, each a whole number of mm in 1..5000.
+std::array<int64_t, 3> pack_of(const json& j) {
+  if (!j.is_array() || j.size() != 3)
+    throw LedgerError("pack_mm must be an array of three sides in mm, got " + j.dump());
+  std::array<int64_t, 3> mm{};
+  for (int i = 0; i < 3; ++i) {
+    if (!j[i].is_number_integer() || j[i].get<int64_t>() < 1 || j[i].get<int64_t>() > 5000)
+      throw LedgerError("pack_mm sides must be whole mm in 1..5000, got " + j.dump());
+    mm[i] = j[i].get<int64_t>();
+  }
+  return mm;
+}
 
 constexpr const char* kSummarySelect = R"sql(
   SELECT c.id, c.lane, c.created_at, c.currency, c.request_json, s.state, s.state_at, c.started_by,
@@ -455,9 +480,8 @@ Event Ledger::append_failure(const std::string& checkout_id, const std::string& 
 void Ledger::upsert_product(const Product& p) {
   if (!is_gtin14_text(p.gtin14)) throw LedgerError("product: gtin14 must be 14 digits, got '" + p.gtin14 + "'");
   write([&] {
-    writer_->prepare(kUpsertProduct)
-        .bind(1, std::string_view(p.gtin14)).bind(2, std::string_view(p.name)).bind(3, p.price_cents)
-        .bind(4, std::string_view(p.currency)).run();
+    Statement s = writer_->prepare(kUpsertProduct);
+    bind_product(s, p).run();
   });
 }
 
@@ -485,6 +509,7 @@ int Ledger::seed_catalogue(const std::filesystem::path& file, const std::string&
       p.name = e.contains("display_name") ? e.at("display_name").get<std::string>() : e.at("name").get<std::string>();
       p.price_cents = e.at("price_cents").get<int64_t>();
       p.currency = e.value("currency", default_currency);
+      if (e.contains("pack_mm")) p.pack_mm = pack_of(e.at("pack_mm"));
       if (!is_gtin14_text(p.gtin14)) throw LedgerError("gtin '" + g + "' is not 8-14 digits");
       products.push_back(std::move(p));
     } catch (const std::exception& ex) {
@@ -494,9 +519,8 @@ int Ledger::seed_catalogue(const std::filesystem::path& file, const std::string&
   write([&] {
     Transaction tx(*writer_);
     for (const auto& p : products) {
-      writer_->prepare(kUpsertProduct)
-          .bind(1, std::string_view(p.gtin14)).bind(2, std::string_view(p.name)).bind(3, p.price_cents)
-          .bind(4, std::string_view(p.currency)).run();
+      Statement s = writer_->prepare(kUpsertProduct);
+      bind_product(s, p).run();
     }
     tx.commit();
   });
@@ -710,10 +734,15 @@ std::vector<DayTotal> Ledger::totals_by_day(const TimeFilter& f) {
 
 std::optional<Product> Ledger::product(const std::string& gtin14) {
   auto r = read();
-  auto s = r->prepare("SELECT gtin14, name, price_cents, currency FROM products WHERE gtin14 = ?");
+  auto s = r->prepare(
+      "SELECT gtin14, name, price_cents, currency, pack_a_mm, pack_b_mm, pack_c_mm FROM products "
+      "WHERE gtin14 = ?");
   s.bind(1, std::string_view(gtin14));
   if (!s.step()) return std::nullopt;
-  return Product{s.text(0), s.text(1), s.int64(2), s.text(3)};
+  Product p{s.text(0), s.text(1), s.int64(2), s.text(3), std::nullopt};
+  if (!s.is_null(4) && !s.is_null(5) && !s.is_null(6))
+    p.pack_mm = std::array<int64_t, 3>{s.int64(4), s.int64(5), s.int64(6)};
+  return p;
 }
 
 }  // namespace checkout::ledger

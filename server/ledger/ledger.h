@@ -2,6 +2,7 @@
 #ifndef CHECKOUT_SERVER_LEDGER_LEDGER_H_
 #define CHECKOUT_SERVER_LEDGER_LEDGER_H_
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -67,6 +68,8 @@ struct Product {
   std::string name;
   int64_t price_cents = 0;
   std::string currency;
+  /// The outer pack's three sides (mm, any order), when the catalogue gives them.
+  std::optional<std::array<int64_t, 3>> pack_mm;
 };
 
 /// The checkout resource as the ledger knows it; state derives from its events.
@@ -188,7 +191,8 @@ class Ledger {
                        const std::string& message, bool needs_attention,
                        const nlohmann::json& details = nlohmann::json::object());
   /// Inserts or updates catalogue rows; returns how many. Accepts a JSON array, or
-  /// an object with an "items" array, of {gtin|gtin14, name|display_name, price_cents[, currency]}.
+  /// an object with an "items" array, of {gtin|gtin14, name|display_name, price_cents[,
+  /// currency][, pack_mm: three sides in mm]}.
   /// @throws LedgerError naming the file and the entry that is wrong.
   int seed_catalogue(const std::filesystem::path& file, const std::string& default_currency);
   void upsert_product(const Product& p);

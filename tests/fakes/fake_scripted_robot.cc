@@ -16,6 +16,7 @@
 //       "readable_after_regrasps": 0,   // place-backs needed before it can read
 //       "fault_on_grasp": 1,            // that many execute_grasp calls fault first
 //       "spot": 0,                      // where it lies: patch column spot * 8 (8 cm apart)
+//       "column": -1,                   //   ... or this first column (0..31): items touch
 //       "drop_faults": 0,               // drops that fault, the item falling back on the table
 //       "drop_lost": false,             //   ... or falling off it: gone, not bagged
 //       "next_after_place_back": false,  // a place-back sends it behind the others
@@ -212,6 +213,8 @@ struct Item {
   int regrasps = 0;
   int faults = 0;
   int spot = 0;
+  int column = -1;  // the patch's first column; -1: spot * 8
+  int first_column() const { return column >= 0 ? column : spot * 8; }
   int drop_faults = 0;
   bool drop_lost = false;
   bool next_after_place_back = false;
@@ -245,6 +248,9 @@ struct Robot : checkout::sdk::Instance {
       it.readable_after_regrasps = e.value("readable_after_regrasps", 0);
       it.faults = e.value("fault_on_grasp", 0);
       it.spot = e.value("spot", 0);
+      it.column = e.value("column", -1);
+      if (it.column < -1 || it.column > 31)
+        throw checkout::sdk::InvalidInput("fake_robot: column must be 0..31");
       it.drop_faults = e.value("drop_faults", 0);
       it.drop_lost = e.value("drop_lost", false);
       it.next_after_place_back = e.value("next_after_place_back", false);
@@ -277,7 +283,8 @@ struct Robot : checkout::sdk::Instance {
     size_t k = 0;
     double best = 1e9;
     for (size_t i = 0; i < items.size(); ++i) {
-      const double d = std::abs(x - (items[i].spot * 8 + (items[i].patch_w - 1) / 2.0 - 16.0) * 0.01);
+      const double d =
+          std::abs(x - (items[i].first_column() + (items[i].patch_w - 1) / 2.0 - 16.0) * 0.01);
       if (d < best) {
         best = d;
         k = i;
@@ -342,7 +349,7 @@ checkout_status capture_scene(void* self, checkout_depth_frame* out) {
     // fake planner grasps there (with show_all_items, one per item: the next one
     // must then lie left of the others, where the planner looks first).
     for (size_t i = 0; i < r.items.size() && (i == 0 || r.show_all); ++i) {
-      const uint32_t u0 = static_cast<uint32_t>(r.items[i].spot) * 8;
+      const uint32_t u0 = static_cast<uint32_t>(r.items[i].first_column());
       const uint32_t wide = r.items[i].pushes_to_separate > 0 ? 8 : r.items[i].patch_w;
       const uint32_t rows = r.items[i].patch_rows, v0 = 12 - rows / 2;
       for (uint32_t v = v0; v < v0 + rows; ++v)

@@ -213,7 +213,11 @@ int main(int argc, char** argv) {
       if (lanes < 1 || lanes > 16) throw std::invalid_argument("--lanes must be 1..16");
       ledger::Ledger ledger(ce.ledger_path);
       const robot_sim::Catalogue cat = robot_sim::Catalogue::load(driver_json["items"].get<std::string>());
-      for (const auto& it : cat.items()) ledger.upsert_product({it.gtin14, it.display_name, it.price_cents, "USD"});
+      for (const auto& it : cat.items()) {
+        ledger::Product p{it.gtin14, it.display_name, it.price_cents, "USD", std::nullopt};
+        if (it.pack_mm[0] > 0) p.pack_mm = {it.pack_mm[0], it.pack_mm[1], it.pack_mm[2]};
+        ledger.upsert_product(p);
+      }
       runner::Journal journal(ledger, nullptr);
       runner::RunnerConfig rc;
       rc.wait_on_needs_attention = false;

@@ -145,11 +145,32 @@ TEST(CatalogueTest, CompoundPartsPlaceAndTurnAndSizeTheBound) {
   EXPECT_EQ(b.shape, Shape::kCylinder);
   EXPECT_TRUE(b.label.wrapped);
   EXPECT_NEAR(b.bounding_radius(), 0.07 + std::hypot(0.01, 0.02), 1e-9);
+  // x: the capsule's far cap at 0.04 + 0.03 / 2; z: the neck's top at 0.07 + 0.02.
+  const auto e = b.extent_m();
+  EXPECT_NEAR(e[0], 0.03 + 0.055, 1e-9);
+  EXPECT_NEAR(e[1], 0.06, 1e-9);
+  EXPECT_NEAR(e[2], 0.05 + 0.09, 1e-9);
   // axis x: the capsule's own z axis turned onto the item's x axis.
   const auto& q = b.parts[2].quat;
   const Eigen::Vector3d z = Eigen::Quaterniond(q[0], q[1], q[2], q[3]) * Eigen::Vector3d::UnitZ();
   EXPECT_NEAR(z.x(), 1.0, 1e-9);
   EXPECT_GT(b.parts[0].mass_kg, b.parts[1].mass_kg);
+}
+
+// The pack size the ledger is given is the item's bounding box rounded up to
+// whole mm (a product master's outer pack): a catalogue edited on one side only fails.
+TEST(CatalogueTest, EveryShippedItemsPackSizeIsItsBoundingBox) {
+  for (const std::string& path :
+       {Catalogue::default_path(), std::string(CHECKOUT_ROBOT_SIM_NOVEL_ITEMS)}) {
+    const Catalogue cat = Catalogue::load(path);
+    for (const Item& it : cat.items()) {
+      const auto e = it.extent_m();
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_GE(it.pack_mm[i], 1000 * e[i] - 1e-6) << it.name << " side " << i;
+        EXPECT_LT(it.pack_mm[i], 1000 * e[i] + 1) << it.name << " side " << i;
+      }
+    }
+  }
 }
 
 TEST(CatalogueTest, CompoundErrorsNameTheField) {

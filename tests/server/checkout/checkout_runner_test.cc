@@ -396,6 +396,60 @@ TEST(CheckoutRunner, ANeighbourThatLeftWhileAnotherWasPresentedIsNoticed) {
   EXPECT_LT(recount[0]["cells_expected"].get<int>(), 0.6 * recount[0]["item_cells"].get<int>());
 }
 
+// A pile: a neighbour touching the item (one blob) leaves the table during the
+// item's lift, and the item is read and bagged (robot_sim work seed 1,
+// very-cluttered #1: cotton rounds beside the face scrub). Measured against the
+// grasped blob nothing is missing; measured against the bagged item's pack size
+// from the catalogue, an 8 x 14 cm item's worth is. Without a pack size, the run
+// cannot tell and ends "completed".
+TEST(CheckoutRunner, ANeighbourKnockedOffAPileDuringABagIsNoticedByThePackSize) {
+  for (const bool pack_known : {true, false}) {
+    json scene = signals_scene(
+        {item("05012345678900", {{"patch_px", {5, 16}}, {"neighbour_falls_at", "lift"}}),
+         item("00012345678905", {{"column", 5}, {"patch_px", {8, 14}}})});
+    scene["show_all_items"] = true;
+    Rig rig(scene);
+    std::ofstream(rig.dir / "cat.json")
+        << R"([{"gtin":"5012345678900","name":"Scrub","price_cents":529)"
+        << (pack_known ? R"(,"pack_mm":[50,160,30]}])" : "}]");
+    rig.ledger.seed_catalogue(rig.dir / "cat.json", "EUR");
+    const auto r = rig.run();
+    EXPECT_EQ(r.items, 1);
+    const auto recount = rig.events_of("table.recount");
+    ASSERT_EQ(recount.size(), 1u);
+    EXPECT_EQ(recount[0]["after"], "bagged");
+    EXPECT_EQ(recount[0]["cells_before"], recount[0]["item_cells"]) << "one blob";
+    if (!pack_known) {
+      EXPECT_EQ(r.state, "completed") << r.reason;
+      continue;
+    }
+    EXPECT_EQ(r.state, "needs_attention") << recount[0].dump();
+    EXPECT_THAT(r.reason, HasSubstr("may have left the table while another was bagged"));
+    EXPECT_THAT(r.reason, HasSubstr("largest face covers at most 111 cm2"));
+    EXPECT_THAT(rig.failure_kinds(), ElementsAre("item_fell"));
+  }
+}
+
+// The lifted item slips out of a pile's blob and off the table: the blob is twice
+// its footprint, so gone_share of the blob is not missing; the item's own footprint
+// is (robot_sim work seed 3, cluttered #1 ended "completed" so).
+TEST(CheckoutRunner, AnItemThatSlippedOutOfAPileAndOffTheTableIsNoticed) {
+  json scene =
+      signals_scene({item("05012345678900", {{"patch_px", {5, 16}}, {"falls_at_lift", true}}),
+                     item("00012345678905", {{"column", 5}, {"patch_px", {5, 14}}})});
+  scene["show_all_items"] = true;
+  Rig rig(scene);
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_EQ(r.items, 1);
+  EXPECT_THAT(r.reason, HasSubstr("an item slipped from the hand and is not on the table"));
+  const auto recount = rig.events_of("table.recount");
+  ASSERT_GE(recount.size(), 1u);
+  EXPECT_EQ(recount[0]["after"], "slipped");
+  EXPECT_LT(recount[0]["cells_expected"].get<int>() - recount[0]["cells_now"].get<int>(),
+            0.6 * recount[0]["item_cells"].get<int>());
+}
+
 // A neighbour riding on the lifted item falls off the table at the lift; the item
 // is not read and is placed back. The frame after the place-back shows less raised
 // than before the grasp: the run bags the item on the regrasp, then asks a person.

@@ -1,5 +1,6 @@
 #include "checkout/lost_items.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "checkout/table_footprint.h"
@@ -158,6 +159,101 @@ TEST(LostItems, ANeighbourThatLeftWhileAnotherWasBaggedIsMissedByItsVolume) {
   EXPECT_NE(why->find("while another was bagged"), std::string::npos) << *why;
   // 210 cm3 gone, less the 48 cm3 of the small box left of the pile.
   EXPECT_NE(why->find("cm3 less"), std::string::npos) << *why;
+}
+
+// A tube lifted out of a pile slips from the hand. Off the table, the pile's blob
+// (the grasped blob) is three times its footprint, so gone_share of it is not
+// missing; the tube's own footprint is (robot_sim work seed 3, cluttered #1: the
+// checkout ended "completed"). Back on the table beside the pile, nothing is.
+TEST(LostItems, AnItemThatSlippedOutOfAPileAndOffTheTableIsMissed) {
+  const auto big = box(0.58, 0, 0.12, 0.10, 0.05), tube = box(0.58, 0.06, 0.11, 0.03, 0.02);
+  const TableFrame pile([&](double x, double y) { return std::max(big(x, y), tube(x, y)); }, 0.001,
+                        25);
+  const TableFrame gone(big, 0.001, 26);
+  const auto beside = box(0.58, -0.09, 0.11, 0.03, 0.02);
+  const TableFrame back([&](double x, double y) { return std::max(big(x, y), beside(x, y)); },
+                        0.001, 27);
+  ASSERT_EQ(blobs_of(pile).size(), 1u);
+  for (const double slip_gone_m2 : {30e-4, 1.0}) {
+    for (const bool off : {true, false}) {
+      FellConfig cfg;
+      cfg.slip_gone_m2 = slip_gone_m2;
+      LostItems lost(cfg);
+      nlohmann::json ev;
+      lost.recount(true, blobs_of(pile), &ev);
+      lost.before_grasp(blobs_of(pile), grasp_at(0.58, 0.06));
+      lost.after_attempt("slipped");
+      lost.recount(true, blobs_of(off ? gone : back), &ev);
+      EXPECT_LT(ev["cells_expected"].get<int>() - ev["cells_now"].get<int>(),
+                0.6 * ev["item_cells"].get<int>());  // the blob's share would not tell
+      const bool missed = off && slip_gone_m2 < 1;
+      ASSERT_EQ(lost.unaccounted_when_clear().has_value(), missed) << ev.dump();
+      if (missed)
+        EXPECT_THAT(*lost.unaccounted_when_clear(), ::testing::HasSubstr("slipped from the hand"));
+    }
+  }
+}
+
+// The bound on what one bagged item covers holds at its worst turn on the cells.
+TEST(TableFootprint, ALyingItemCoversAtMostItsLargestFaceGrownByACell) {
+  EXPECT_NEAR(largest_face_cells({0.05, 0.05, 0.08}, 0.01), 40 + std::sqrt(2.0) * 13 + 1, 1e-9);
+  const double c45 = std::sqrt(0.5);
+  for (const double turn : {0.0, 0.3, c45}) {
+    const double cs = std::cos(turn), sn = std::sin(turn);
+    const TableFrame fr(
+        [&](double x, double y) {
+          const double u = cs * (x - 0.6) + sn * y, v = -sn * (x - 0.6) + cs * y;
+          return std::abs(u) < 0.04 && std::abs(v) < 0.025 ? 0.05 : 0.0;
+        },
+        0.001, 20);
+    EXPECT_LE(covered_cells(blobs_of(fr), 0.01), largest_face_cells({0.08, 0.05, 0.05}, 0.01))
+        << "turned " << turn;
+  }
+  EXPECT_THROW(largest_face_cells({0.1, 0.1, 0.1}, 0), std::logic_error);
+}
+
+// Two boxes touching are one blob. The bag takes one; the other fell off the table
+// meanwhile (robot_sim: knocked off by the lift). Measured against the blob, the
+// table lost no more than the grasped blob held; measured against the bagged
+// item's pack, it lost a whole item more.
+TEST(LostItems, ANeighbourKnockedOffAPileWhileAnotherWasBaggedIsMissedByThePackSize) {
+  const auto a = box(0.56, -0.02, 0.08, 0.05, 0.05), b = box(0.635, -0.02, 0.07, 0.06, 0.04);
+  const TableFrame pile([&](double x, double y) { return std::max(a(x, y), b(x, y)); }, 0.001, 21);
+  const TableFrame empty([](double, double) { return 0.0; }, 0.001, 22);
+  ASSERT_EQ(blobs_of(pile).size(), 1u);
+  const std::array<double, 3> a_pack{0.08, 0.05, 0.05};
+  for (const bool known : {false, true}) {
+    LostItems lost({});
+    nlohmann::json ev;
+    lost.recount(true, blobs_of(pile), &ev);
+    lost.before_grasp(blobs_of(pile), grasp_at(0.56, -0.02));
+    lost.after_attempt("bagged", known ? std::optional(a_pack) : std::nullopt);
+    lost.recount(true, blobs_of(empty), &ev);
+    if (!known) {
+      EXPECT_FALSE(lost.unaccounted_when_clear()) << ev.dump();  // the blind spot this closes
+      continue;
+    }
+    EXPECT_NEAR(ev["bagged_face_cm2"].get<double>(), 59, 1);
+    const auto why = lost.unaccounted_when_clear();
+    ASSERT_TRUE(why.has_value()) << ev.dump();
+    EXPECT_NE(why->find("while another was bagged"), std::string::npos) << *why;
+    EXPECT_NE(why->find("largest face covers at most 59 cm2"), std::string::npos) << *why;
+  }
+}
+
+// The same pile, and only the bagged item left: nothing is suspected.
+TEST(LostItems, ABagFromAPileTakesAwayNoMoreThanTheBaggedPack) {
+  const auto a = box(0.56, -0.02, 0.08, 0.05, 0.05), b = box(0.635, -0.02, 0.07, 0.06, 0.04);
+  const TableFrame pile([&](double x, double y) { return std::max(a(x, y), b(x, y)); }, 0.001, 23);
+  const TableFrame rest(b, 0.001, 24);
+  LostItems lost({});
+  nlohmann::json ev;
+  lost.recount(true, blobs_of(pile), &ev);
+  lost.before_grasp(blobs_of(pile), grasp_at(0.56, -0.02));
+  lost.after_attempt("bagged", std::array<double, 3>{0.05, 0.08, 0.05});
+  lost.recount(true, blobs_of(rest), &ev);
+  EXPECT_FALSE(ev.contains("suspect")) << ev.dump();
+  EXPECT_FALSE(lost.unaccounted_when_clear());
 }
 
 }  // namespace

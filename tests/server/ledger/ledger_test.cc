@@ -236,5 +236,33 @@ TEST(Ledger, SeedsTheCatalogueAndNamesBadEntries) {
   }
 }
 
+TEST(Ledger, KeepsAPacksSizeWhenTheCatalogueGivesIt) {
+  TempDir dir;
+  Ledger l(dir / "ledger.db");
+  std::ofstream(dir / "cat.json")
+      << R"([{"gtin":"5012345678900","name":"Plasters","price_cents":649,
+      "pack_mm":[85,55,9]},{"gtin":"5012345000213","name":"Soap","price_cents":199}])";
+  EXPECT_EQ(l.seed_catalogue(dir / "cat.json", "EUR"), 2);
+  const auto plasters = l.product("05012345678900");
+  ASSERT_TRUE(plasters && plasters->pack_mm);
+  EXPECT_EQ(*plasters->pack_mm, (std::array<int64_t, 3>{85, 55, 9}));
+  const auto soap = l.product("05012345000213");
+  ASSERT_TRUE(soap);
+  EXPECT_FALSE(soap->pack_mm);
+  // A product updated without a size loses the old one: the catalogue is the truth.
+  l.upsert_product({"05012345678900", "Plasters", 699, "EUR", std::nullopt});
+  EXPECT_FALSE(l.product("05012345678900")->pack_mm);
+  for (const char* bad : {R"([85,55])", R"([85,55,0])", R"([85,"55",9])", R"([85.5,55,9])"}) {
+    std::ofstream(dir / "bad.json")
+        << R"([{"gtin":"5012345678900","name":"P","price_cents":1,"pack_mm":)" << bad << "}]";
+    try {
+      l.seed_catalogue(dir / "bad.json", "EUR");
+      ADD_FAILURE() << bad;
+    } catch (const LedgerError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("entry 0: pack_mm")) << bad;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace checkout::ledger
