@@ -67,16 +67,16 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
       p->bagged_face_cells >= 0 ? (p->before.all - now - p->bagged_face_cells) * cm2 : 0;
   const double less_volume =
       p->before.volume - (bagged ? p->before.item_volume : 0) - frame_volume_;
+  const double share = placed_back ? config_.placed_back_gone_share : config_.gone_share;
+  // A slipped item was out of its blob, in the hand: back on the table it covers
+  // about what it did, wherever the blob was, so a pile's size does not raise the bar.
+  const double bar = p->how == "slipped"
+                         ? std::min(share * p->before.item, 1e4 * config_.slip_gone_m2 / cm2)
+                         : share * p->before.item;
   // Placed back, its footprint shrinks on purpose (a box stood on its end, a tube
   // on its cap), its volume does not: half the blob's volume must go too (work
   // seed 4, cluttered #4 and very-cluttered #4: 62 and 63 of 67 and 66 cm2 less,
   // 7 and 29 cm3 more, nothing gone).
-  // A slipped item was out of its blob, in the hand: back on the table it covers
-  // about what it did, wherever the blob was, so a pile's size does not raise the bar.
-  const double share = placed_back ? config_.placed_back_gone_share : config_.gone_share;
-  const double bar = p->how == "slipped"
-                         ? std::min(share * p->before.item, 1e4 * config_.slip_gone_m2 / cm2)
-                         : share * p->before.item;
   const bool footprint_gone =
       missing >= bar && (!placed_back || less_volume >= std::min(config_.gone_volume_m3,
                                                                  0.5 * p->before.item_volume));
