@@ -627,8 +627,15 @@ std::string SimRobot::status_json() const {
   j["last_outcome"] = {{"result", to_string(last_truth_.result)}, {"message", last_truth_.message}};
   j["held"] = held_ >= 0 ? nlohmann::json::parse(item_json_name(*world_, held_)) : nlohmann::json(nullptr);
   j["on_table"] = nlohmann::json::array();
-  for (int i = 0; i < world_->num_items(); ++i)
-    if (on_table(i)) j["on_table"].push_back(nlohmann::json::parse(item_json_name(*world_, i)));
+  for (int i = 0; i < world_->num_items(); ++i) {
+    if (!on_table(i)) continue;
+    // Where it lies, to the mm: an item out of the head camera's view is on the table too.
+    nlohmann::json it = nlohmann::json::parse(item_json_name(*world_, i));
+    const Eigen::Vector3d at = world_->item_pose(i).translation();
+    it["pos_m"] = {std::round(at.x() * 1e3) / 1e3, std::round(at.y() * 1e3) / 1e3,
+                   std::round(at.z() * 1e3) / 1e3};
+    j["on_table"].push_back(it);
+  }
   j["bagged"] = bagged_;
   j["lost"] = lost_;
   j["bagged_items"] = bagged_names_;

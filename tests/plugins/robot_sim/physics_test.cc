@@ -66,6 +66,19 @@ TEST_F(PhysicsTest, CoulombThresholdWithinTenPercent) {
   EXPECT_EQ(grasp_and_lift(top_down(at, 0.06, 0.03)), GraspResult::kSlipped) << robot_->status_json();
 }
 
+// The truth names where each item on the table lies (an item that rolled out of
+// the head camera's view is still on the table).
+TEST_F(PhysicsTest, TheTruthSaysWhereAnItemOnTheTableLies) {
+  const Eigen::Vector3d at(0.6, -0.05, 0.03);
+  place({"kilo_box"}, {at});
+  const auto on_table = nlohmann::json::parse(robot_->status_json())["on_table"];
+  ASSERT_EQ(on_table.size(), 1u);
+  const auto pos = on_table[0]["pos_m"].get<std::vector<double>>();
+  ASSERT_EQ(pos.size(), 3u);
+  EXPECT_NEAR(pos[0], 0.6, 0.002);
+  EXPECT_NEAR(pos[1], -0.05, 0.002);
+}
+
 TEST_F(PhysicsTest, SpanningTwoTouchingBoxesReportsTwoItems) {
   // small_box turned 90 deg is 30 mm along y: two side by side make a 60 mm block.
   place({"small_box", "small_box"}, {{0.6, -0.0151, 0}, {0.6, 0.0151, 0}}, M_PI / 2);
