@@ -13,6 +13,7 @@ add_library(grasp_klingbeil_core STATIC
   robust_grasps.cc
   paper_orientation.cc
   gripper_collision.cc
+  edge_fit.cc
   item_blobs.cc
   plan_view.cc
   planner.cc

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include "edge_fit.h"
 #include "gripper_collision.h"
 #include "item_blobs.h"
 #include "planar_grasps.h"
@@ -293,6 +294,27 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
         ++rep.squared_or_slid;
         break;
       }
+      // Where the hand opens hardly wider than the item: square and centred
+      // between its measured edges, under the same conditions as the moves.
+      RobustGrasp fitted = robust[r];
+      if (may_move &&
+          fit_between_edges(img, blobs, blob_under(blobs, img, robust[r]), c, &fitted)) {
+        const std::array<int, 3> p = count_points_in_boxes(gripper_boxes(fitted, c), scene);
+        const std::array<int, 3> before =
+            count_points_in_boxes(unseen_boxes(robust[r], c), unseen_scene);
+        const std::array<int, 3> after =
+            count_points_in_boxes(unseen_boxes(fitted, c), unseen_scene);
+        if (std::max({p[0], p[1], p[2]}) >= c.collision_min_points) {
+          ++rep.fits_refused;
+        } else if (c.edge_fit_stays_out_of_unseen &&
+                   reaches_further_into_unseen(before, after, c)) {
+          ++rep.fits_refused;
+          ++rep.moves_into_unseen;
+        } else {
+          robust[r] = fitted;
+          ++rep.fitted_to_edges;
+        }
+      }
     }
     std::array<int, 3> pts = count_points_in_boxes(gripper_boxes(robust[r], c), scene);
     ++rep.collision_checks;
@@ -355,6 +377,8 @@ void merge(const PlanReport& v, PlanReport* out) {
   out->squared_or_slid += v.squared_or_slid;
   out->moves_into_unseen += v.moves_into_unseen;
   out->moves_near_others += v.moves_near_others;
+  out->fitted_to_edges += v.fitted_to_edges;
+  out->fits_refused += v.fits_refused;
   out->lone_item = out->lone_item || v.lone_item;
   out->clear_of_unseen += v.clear_of_unseen;
 }

@@ -294,6 +294,8 @@ std::string Planner::last_report_json() const {
                  {"squared_or_slid", report_.squared_or_slid},
                  {"moves_into_unseen", report_.moves_into_unseen},
                  {"moves_near_others", report_.moves_near_others},
+                 {"fitted_to_edges", report_.fitted_to_edges},
+                 {"fits_refused", report_.fits_refused},
                  {"lone_item", report_.lone_item},
                  {"clear_of_unseen", report_.clear_of_unseen},
                  {"claim_checked", report_.claim_checked},

@@ -130,6 +130,12 @@ struct PlanReport {
   /// Top-down grasps not squared or slid: their item has a neighbour within
   /// move_clearance (or no table is known to tell).
   int moves_near_others = 0;
+  /// Top-down grasps squared and centred between their item's measured edges
+  /// (fit_between_edges()) ...
+  int fitted_to_edges = 0;
+  /// ... and fits not kept: the fitted hand's boxes held points, or reached
+  /// further into the unseen space (also counted in moves_into_unseen).
+  int fits_refused = 0;
   /// The top-down view held one item only (lone_item_search_angles_deg used).
   bool lone_item = false;
   /// Top-down grasps checked whose boxes are clear of the unseen space.

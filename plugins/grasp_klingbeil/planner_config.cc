@@ -76,6 +76,11 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("unseen_tip_allowance", c.unseen_tip_allowance);
   v("narrow_pair_spacing", c.narrow_pair_spacing);
   v("top_down_narrow_pair_spacing", c.top_down_narrow_pair_spacing);
+  v("edge_fit_clearance", c.edge_fit_clearance);
+  v("edge_fit_max_turn_deg", c.edge_fit_max_turn_deg);
+  v("edge_fit_max_drop", c.edge_fit_max_drop);
+  v("edge_fit_min_room", c.edge_fit_min_room);
+  v("edge_fit_stays_out_of_unseen", c.edge_fit_stays_out_of_unseen);
   v("demote_colliding_top_down", c.demote_colliding_top_down);
   v("unseen_height_margin", c.unseen_height_margin);
   v("unseen_move_tolerance", c.unseen_move_tolerance);
@@ -236,6 +241,14 @@ void validate(const PlannerConfig& c) {
           "unseen_tip_allowance", "must be in [0, max_grasp_depth]");
   require(c.unseen_height_margin >= 0 && c.unseen_height_margin <= 0.05, "unseen_height_margin",
           "must be in [0, 0.05] m");
+  require(c.edge_fit_clearance >= 0 && c.edge_fit_clearance <= 0.05, "edge_fit_clearance",
+          "must be in [0, 0.05] m");
+  require(c.edge_fit_max_turn_deg >= 0 && c.edge_fit_max_turn_deg <= 45, "edge_fit_max_turn_deg",
+          "must be in [0, 45]");
+  require(c.edge_fit_max_drop >= 0 && c.edge_fit_max_drop <= 0.1, "edge_fit_max_drop",
+          "must be in [0, 0.1] m");
+  require(c.edge_fit_min_room >= 0 && c.edge_fit_min_room <= 0.02, "edge_fit_min_room",
+          "must be in [0, 0.02] m");
   require(c.unseen_move_tolerance >= 0, "unseen_move_tolerance", "must be >= 0");
   require(c.move_clearance >= 0 && c.move_clearance <= 0.3, "move_clearance",
           "must be in [0, 0.3] m");

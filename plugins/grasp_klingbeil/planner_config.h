@@ -249,6 +249,31 @@ struct PlannerConfig {
   /// SLIPPED). A hidden neighbour as tall as the fingers reach still meets the
   /// rest of the finger. 0 = the whole finger.
   double unseen_tip_allowance = 0.020;
+  /// A top-down grasp on an item clear of others (move_clearance) whose hand
+  /// cannot open this far past both contacts (spread + 2 edge_fit_clearance >
+  /// max_opening) is squared to the item's sides and centred between its
+  /// measured edges (edge_fit.h fit_between_edges()), where the hand stays
+  /// free and reaches no further into the unseen space. Robot_sim opens its
+  /// pads 10 mm past each contact, at most to 90 mm: on its 80 mm Band-Aid box
+  /// lying flat 5 mm per side remain, and grasps 4-6 mm off the middle or
+  /// 10-16 deg off square were blocked on the way down. 0 = never.
+  double edge_fit_clearance = 0.010;
+  /// Largest turn about the approach fit_between_edges() makes, degrees: the
+  /// lone item's 8 search angles leave a closing within 11.25 deg of square.
+  double edge_fit_max_turn_deg = 15.0;
+  /// fit_between_edges() fits only an item whose top is level out to both
+  /// edges over the pads' strip: near each edge it stands within this of its
+  /// highest point there. From a 47 deg camera a lying cylinder's far edge
+  /// seen from above is its silhouette, 0.32 r below its top and 0.27 r short
+  /// of its flank (robot_sim duct tape roll lying: centred on what was seen,
+  /// the far pad came down on the flank, blocked twice in work seeds 1-3).
+  double edge_fit_max_drop = 0.005;
+  /// fit_between_edges() keeps a fit only if the fully open hand
+  /// (max_opening) stands at least this far outside both fitted contacts.
+  double edge_fit_min_room = 0.002;
+  /// A fit (fit_between_edges()) is kept only if no box reaches further into
+  /// the unseen space than before it (as the moves, unseen_move_tolerance).
+  bool edge_fit_stays_out_of_unseen = false;
   /// Without rank_collision_free_first: a camera-view grasp the boxes find free
   /// ranks before a top-down one they find colliding (ranking.h). Before, every
   /// top-down grasp ranked first, and in clutter the hand went down onto a

@@ -16,6 +16,9 @@ checkout_add_test(grasp_klingbeil_gripper_collision_test
 checkout_add_test(grasp_klingbeil_item_blobs_test
   SOURCES item_blobs_test.cc synthetic_frames.cc
   LIBS grasp_klingbeil_core)
+checkout_add_test(grasp_klingbeil_edge_fit_test
+  SOURCES edge_fit_test.cc synthetic_frames.cc
+  LIBS grasp_klingbeil_core)
 checkout_add_test(grasp_klingbeil_planar_grasps_test
   SOURCES planar_grasps_test.cc
   LIBS grasp_klingbeil_core)
