@@ -43,15 +43,17 @@ std::array<double, 2> extent_across_pads(const PlanningImage& image, const ItemB
 /// extent_across_pads(), the contacts on the measured edges at their own
 /// levels, the spread their distance. Robot_sim's Band-Aid box lying flat is
 /// 80 mm across and the pads open to at most 90 mm: 5 mm per side where the
-/// grasp is centred and square (work seed 1: blocked grasps 3.7-6.0 mm off
-/// the middle or 9.5-16 deg off square). Orientation of the pads' axis,
+/// grasp is centred and square (work seed 1: blocked grasps 3.7-10 mm off
+/// the middle, 1.6-16 deg off square). Orientation of the pads' axis,
 /// grasp depth and score follow or stay.
 /// @returns true if the grasp changed (turned 0.25 deg or more, or its centre
 ///   or spread moved 0.5 mm or more), false and `grasp` unchanged otherwise,
 ///   or if the item is not seen on both sides of the centre over the pads, or
-///   the hand fully open (config.max_opening) would stand less than
-///   config.edge_fit_min_room outside the fitted contacts. Not max_spread:
-///   s_max keeps room to open around an item the planner does not centre,
+///   its top is not level out to both edges (near each, nothing stands within
+///   config.edge_fit_max_drop of the strip's highest point: a lying cylinder
+///   seen from 47 deg, whose far edge is its silhouette), or the hand fully open
+///   (config.max_opening) would stand less than config.edge_fit_min_room outside the fitted
+///   contacts. Not max_spread: s_max keeps room to open around an item the planner does not centre,
 ///   and the measured edges are a depth sensor's outermost points (robot_sim's
 ///   80 mm box measured 82-88 mm across).
 /// @pre as extent_across_pads().

@@ -255,8 +255,8 @@ struct PlannerConfig {
   /// measured edges (edge_fit.h fit_between_edges()), where the hand stays
   /// free and reaches no further into the unseen space. Robot_sim opens its
   /// pads 10 mm past each contact, at most to 90 mm: on its 80 mm Band-Aid box
-  /// lying flat 5 mm per side remain, and grasps 4-6 mm off the middle or
-  /// 10-16 deg off square were blocked on the way down. 0 = never.
+  /// lying flat 5 mm per side remain, and grasps up to 10 mm off the middle
+  /// and 16 deg off square were blocked on the way down. 0 = never.
   double edge_fit_clearance = 0.010;
   /// Largest turn about the approach fit_between_edges() makes, degrees: the
   /// lone item's 8 search angles leave a closing within 11.25 deg of square.
