@@ -26,7 +26,11 @@ inline constexpr double kWorkY[2] = {-0.16, 0.16};
 inline const Eigen::Vector3d kHeadCamera{0.05, 0.0, 0.62};
 inline const Eigen::Vector3d kHeadLookAt{0.62, 0.0, 0.0};
 inline const Eigen::Vector3d kBagCentre{0.40, 0.72, 0.0};  ///< bag floor centre, beside the workspace, out of the head camera's view
-inline const Eigen::Vector3d kPresentPoint{0.40, -0.40, 0.40};
+/// Where the item is held for the colour camera: above the table's side of the
+/// workspace, so that an item slipping from the hand there comes to rest where the
+/// head camera sees it (from (0.40, -0.40, 0.40) items rolled out of its view, to
+/// x 0.21-0.32, y -0.38..-0.47, and the runner had to ask a person).
+inline const Eigen::Vector3d kPresentPoint{0.55, -0.30, 0.40};
 inline constexpr double kPresentDistance = 0.22;  ///< colour camera to item centre
 }  // namespace layout
 

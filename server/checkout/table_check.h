@@ -29,7 +29,7 @@ struct TableCheckConfig {
   /// x 0.10-1.00, y -0.55-0.55, and the planner grasps anywhere on it. The former
   /// y -0.35-0.35 let two work-seed-2 cluttered checkouts end "completed" with an
   /// item left: one placed back at y = 0.40, one that slipped from the hand at the
-  /// presentation point (0.40, -0.40) (issue 11, item 4).
+  /// presentation point, then (0.40, -0.40) (issue 11, item 4).
   std::array<double, 2> workspace_x{0.15, 1.00};
   std::array<double, 2> workspace_y{-0.53, 0.53};
 };

@@ -70,5 +70,48 @@ TEST_F(TableCheckRender, TheEmptyTableWithKinectNoiseIsClear) {
   }
 }
 
+// An item that slips from the hand at the presentation point must come to rest
+// where the head camera sees it, or the runner cannot tell it from an item gone
+// (robot_sim work seeds, session 14: from (0.40, -0.40, 0.40) tubes and bottles
+// rolled to y -0.38..-0.47 and the checkout asked a person). Dropped lying and
+// standing, from the point itself.
+TEST(PresentationPoint, AnItemDroppedThereComesToRestInTheHeadCamerasView) {
+  SimConfig c;
+  c.depth_noise = false;
+  SimRobot robot(c);
+  const Eigen::Quaterniond lying(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  for (const char* name : {"antiseptic_cream_tube", "soda_bottle", "tums", "duct_tape"}) {
+    for (const auto& turn : {Eigen::Quaterniond::Identity(), lying}) {
+      SceneSpec s;
+      s.items = {name};
+      robot.reset_scene(s);
+      World& w = robot.world();
+      w.set_item_pose(0, make_pose(layout::kPresentPoint, turn));
+      settle(w, 3.0);
+      ASSERT_TRUE(robot.truth().on_table.size() == 1u) << name << " left the table";
+      DepthImage img;
+      robot.capture(&img);
+      const runner::TableCheck t = runner::check_table(to_abi(img), {});
+      EXPECT_FALSE(t.clear) << name << " came to rest out of view at "
+                            << w.item_pose(0).translation().transpose();
+    }
+  }
+  // A slip comes with the hand's motion, and the items roll: the head camera sees
+  // the table 12 cm around the point on every side (the old point lay 18 px inside
+  // the image's edge).
+  DepthImage img;
+  robot.capture(&img);
+  for (const auto& d : {Eigen::Vector2d(0.12, 0), Eigen::Vector2d(-0.12, 0),
+                        Eigen::Vector2d(0, 0.12), Eigen::Vector2d(0, -0.12)}) {
+    const Eigen::Vector3d on_table(layout::kPresentPoint.x() + d.x(),
+                                   layout::kPresentPoint.y() + d.y(), 0);
+    const Eigen::Vector3d c = img.camera_pose.inverse() * on_table;
+    ASSERT_GT(c.z(), 0);
+    const double u = img.k.fx * c.x() / c.z() + img.k.cx, v = img.k.fy * c.y() / c.z() + img.k.cy;
+    EXPECT_TRUE(u >= 0 && u < img.k.width && v >= 0 && v < img.k.height)
+        << on_table.transpose() << " is at pixel (" << u << ", " << v << ")";
+  }
+}
+
 }  // namespace
 }  // namespace checkout::robot_sim
