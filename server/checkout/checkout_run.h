@@ -125,7 +125,8 @@ class CheckoutRunner::Run {
 
   void void_item(const Found& f, int64_t line);
 
-  ledger::LineItemInput line_of(const Found& f);
+  /// The ledger line of a reading; `product` is its catalogue entry, if any.
+  ledger::LineItemInput line_of(const Found& f, const std::optional<ledger::Product>& product);
 
  public:
   std::optional<RunResult> stop_;  // set when a scan hit a cancel or shutdown

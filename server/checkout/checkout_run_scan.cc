@@ -235,7 +235,8 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
 }
 
 int64_t CheckoutRunner::Run::record_item(const Found& f) {
-  ledger::LineItemInput li = line_of(f);
+  const std::optional<ledger::Product> product = j().ledger().product(f.read.gtin14);
+  ledger::LineItemInput li = line_of(f, product);
   li.details = {{"view", f.view}, {"confirmations", f.read.confirmations}};
   if (!cfg().artifacts_root.empty()) {
     const std::string name = numbered("barcode", ++barcode_crops_);
@@ -245,15 +246,15 @@ int64_t CheckoutRunner::Run::record_item(const Found& f) {
   const ledger::Event e = j().item(id_, li);
   ++result_.items;
   lost_.charged(li.gtin14);
-  if (const auto p = j().ledger().product(li.gtin14); p && p->pack_mm) {
-    const auto& mm = *p->pack_mm;
+  if (product && product->pack_mm) {
+    const auto& mm = *product->pack_mm;
     charged_pack_m_ = std::array<double, 3>{mm[0] / 1e3, mm[1] / 1e3, mm[2] / 1e3};
   }
   return e.payload.at("line_no").get<int64_t>();
 }
 
 void CheckoutRunner::Run::void_item(const Found& f, int64_t line) {
-  ledger::LineItemInput li = line_of(f);
+  ledger::LineItemInput li = line_of(f, j().ledger().product(f.read.gtin14));
   li.voids_line = line;
   li.details = {{"why", "not in the bag"}};
   j().item(id_, li);
@@ -262,14 +263,15 @@ void CheckoutRunner::Run::void_item(const Found& f, int64_t line) {
                         li.name ? *li.name + " (GTIN " + li.gtin14 + ")" : "GTIN " + li.gtin14);
 }
 
-ledger::LineItemInput CheckoutRunner::Run::line_of(const Found& f) {
+ledger::LineItemInput CheckoutRunner::Run::line_of(const Found& f,
+                                                   const std::optional<ledger::Product>& product) {
   ledger::LineItemInput li;
   li.gtin14 = f.read.gtin14;
   li.symbology = f.read.symbology;
   li.raw_text = f.read.text;
-  if (auto p = j().ledger().product(li.gtin14)) {
-    li.name = p->name;
-    li.price_cents = p->price_cents;
+  if (product) {
+    li.name = product->name;
+    li.price_cents = product->price_cents;
   }
   return li;
 }

@@ -18,26 +18,13 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 // its own x, y) at depth 0.962 (38 mm above the table at 1.0), turned `yaw_deg`,
 // centred `centre_y` from the image centre along its y.
 PlanningImage box_image(const Eigen::Vector2d& size, double yaw_deg, double centre_y = 0) {
-  const int n = 200;
-  PlanningImage img;
-  img.width = img.height = n;
-  img.intrinsics = {500, 500, 99.5, 99.5};
-  img.xyz.assign(3 * n * n, 0.f);
-  img.source.assign(n * n, 0);
   const Eigen::Vector2d ax(std::cos(yaw_deg * kDeg), std::sin(yaw_deg * kDeg)), ay(-ax.y(), ax.x());
-  for (int v = 0; v < n; ++v)
-    for (int u = 0; u < n; ++u) {
-      const Eigen::Vector2d r((u - 99.5) / 500.0, (v - 99.5) / 500.0);
-      // The ray through the pixel meets the box top at z = 0.962.
-      const bool on_box = std::abs(r.dot(ax) * 0.962) <= 0.5 * size.x() &&
-                          std::abs(r.dot(ay) * 0.962 - centre_y) <= 0.5 * size.y();
-      const float z = on_box ? 0.962f : 1.0f;
-      float* q = &img.xyz[3 * (static_cast<size_t>(v) * n + u)];
-      q[0] = static_cast<float>(r.x() * z);
-      q[1] = static_cast<float>(r.y() * z);
-      q[2] = z;
-    }
-  return img;
+  return testing::downward_planning_image(200, 500, [&](const Eigen::Vector2d& r) {
+    // The ray through the pixel meets the box top at z = 0.962.
+    const bool on_box = std::abs(r.dot(ax) * 0.962) <= 0.5 * size.x() &&
+                        std::abs(r.dot(ay) * 0.962 - centre_y) <= 0.5 * size.y();
+    return on_box ? 0.962f : 1.0f;
+  });
 }
 
 // A top-down grasp centred at (x, y), contacts at depth 0.985 (15 mm above the

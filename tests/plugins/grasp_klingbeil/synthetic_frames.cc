@@ -119,20 +119,28 @@ SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneB
   return f;
 }
 
-PlanningImage flat_planning_image() {
+PlanningImage downward_planning_image(int n, double f,
+                                      const std::function<float(const Eigen::Vector2d&)>& depth) {
   PlanningImage img;
-  img.width = img.height = 60;
-  img.intrinsics = {100, 100, 29.5, 29.5};
-  img.xyz.assign(3 * 60 * 60, 0.f);
-  img.source.assign(60 * 60, 0);
-  for (int v = 0; v < 60; ++v)
-    for (int u = 0; u < 60; ++u) {
-      float* p = &img.xyz[3 * (static_cast<size_t>(v) * 60 + u)];
-      p[0] = static_cast<float>((u - 29.5) / 100.0);
-      p[1] = static_cast<float>((v - 29.5) / 100.0);
-      p[2] = 1.f;
+  img.width = img.height = n;
+  const double c = (n - 1) / 2.0;
+  img.intrinsics = {f, f, c, c};
+  img.xyz.assign(3 * static_cast<size_t>(n) * n, 0.f);
+  img.source.assign(static_cast<size_t>(n) * n, 0);
+  for (int v = 0; v < n; ++v)
+    for (int u = 0; u < n; ++u) {
+      const Eigen::Vector2d ray((u - c) / f, (v - c) / f);
+      const float z = depth(ray);
+      float* p = &img.xyz[3 * (static_cast<size_t>(v) * n + u)];
+      p[0] = static_cast<float>(ray.x() * z);
+      p[1] = static_cast<float>(ray.y() * z);
+      p[2] = z;
     }
   return img;
+}
+
+PlanningImage flat_planning_image() {
+  return downward_planning_image(60, 100, [](const Eigen::Vector2d&) { return 1.f; });
 }
 
 }  // namespace checkout::grasp_klingbeil::testing

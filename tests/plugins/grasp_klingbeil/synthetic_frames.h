@@ -3,6 +3,7 @@
 #ifndef CHECKOUT_TESTS_PLUGINS_GRASP_KLINGBEIL_SYNTHETIC_FRAMES_H_
 #define CHECKOUT_TESTS_PLUGINS_GRASP_KLINGBEIL_SYNTHETIC_FRAMES_H_
 
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -47,6 +48,12 @@ struct SyntheticFrame {
 SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneBox>& box,
                       const std::optional<SceneCylinder>& cylinder,
                       const std::optional<double>& wall_y = std::nullopt);
+
+/// An n x n px planning image from a camera looking straight down (focal length
+/// `f` px, centre (n - 1) / 2): each pixel measured at the depth `depth` gives for
+/// its ray (x / z, y / z); no table plane set.
+PlanningImage downward_planning_image(int n, double f,
+                                      const std::function<float(const Eigen::Vector2d&)>& depth);
 
 /// A 60 x 60 px planning image of a table 1 m below a downward camera, 1 cm per
 /// pixel (f = 100, centre 29.5): every pixel measured, at z = 1 in the camera

@@ -286,23 +286,10 @@ TEST(GraspKlingbeilTopDownView, GraspSlidesOntoTheWeightWhereTheItemIsAsWide) {
 // 200 x 200 px, 2 mm per pixel at 1 m: a bar 6 x 30 cm, 7 cm above the background,
 // lying along `along`.
 PlanningImage bar_image(const Eigen::Vector2d& along, const Eigen::Vector2d& across) {
-  const int n = 200;
-  PlanningImage img;
-  img.width = img.height = n;
-  img.intrinsics = {500, 500, 99.5, 99.5};
-  img.xyz.assign(3 * n * n, 0.f);
-  img.source.assign(n * n, 0);
-  for (int v = 0; v < n; ++v)
-    for (int u = 0; u < n; ++u) {
-      const Eigen::Vector2d p((u - 99.5) / 500.0, (v - 99.5) / 500.0);
-      const bool on_bar = std::abs(p.dot(across)) <= 0.03 && std::abs(p.dot(along)) <= 0.15;
-      const float z = on_bar ? 0.95f : 1.02f;
-      float* q = &img.xyz[3 * (static_cast<size_t>(v) * n + u)];
-      q[0] = static_cast<float>(p.x() * z);
-      q[1] = static_cast<float>(p.y() * z);
-      q[2] = z;
-    }
-  return img;
+  return testing::downward_planning_image(200, 500, [&](const Eigen::Vector2d& p) {
+    const bool on_bar = std::abs(p.dot(across)) <= 0.03 && std::abs(p.dot(along)) <= 0.15;
+    return on_bar ? 0.95f : 1.02f;
+  });
 }
 
 // A top-down grasp at the image centre, 1 m away, its contacts `half_spread`

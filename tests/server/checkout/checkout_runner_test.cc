@@ -396,6 +396,16 @@ TEST(CheckoutRunner, ANeighbourThatLeftWhileAnotherWasPresentedIsNoticed) {
   EXPECT_LT(recount[0]["cells_expected"].get<int>(), 0.6 * recount[0]["item_cells"].get<int>());
 }
 
+// A pile, one blob: a 5 x 16 px item (handled first, scripted by `first`) and,
+// touching it from column 5, a neighbour of `second_px` (columns x rows).
+json pile(json first, const std::vector<int>& second_px) {
+  first["patch_px"] = {5, 16};
+  json scene = signals_scene({item("05012345678900", first),
+                              item("00012345678905", {{"column", 5}, {"patch_px", second_px}})});
+  scene["show_all_items"] = true;
+  return scene;
+}
+
 // A pile: a neighbour touching the item (one blob) leaves the table during the
 // item's lift, and the item is read and bagged (robot_sim work seed 1,
 // very-cluttered #1: cotton rounds beside the face scrub). Measured against the
@@ -404,11 +414,7 @@ TEST(CheckoutRunner, ANeighbourThatLeftWhileAnotherWasPresentedIsNoticed) {
 // cannot tell and ends "completed".
 TEST(CheckoutRunner, ANeighbourKnockedOffAPileDuringABagIsNoticedByThePackSize) {
   for (const bool pack_known : {true, false}) {
-    json scene = signals_scene(
-        {item("05012345678900", {{"patch_px", {5, 16}}, {"neighbour_falls_at", "lift"}}),
-         item("00012345678905", {{"column", 5}, {"patch_px", {8, 14}}})});
-    scene["show_all_items"] = true;
-    Rig rig(scene);
+    Rig rig(pile({{"neighbour_falls_at", "lift"}}, {8, 14}));
     std::ofstream(rig.dir / "cat.json")
         << R"([{"gtin":"5012345678900","name":"Scrub","price_cents":529)"
         << (pack_known ? R"(,"pack_mm":[50,160,30]}])" : "}]");
@@ -434,11 +440,7 @@ TEST(CheckoutRunner, ANeighbourKnockedOffAPileDuringABagIsNoticedByThePackSize) 
 // its footprint, so gone_share of the blob is not missing; the item's own footprint
 // is (robot_sim work seed 3, cluttered #1 ended "completed" so).
 TEST(CheckoutRunner, AnItemThatSlippedOutOfAPileAndOffTheTableIsNoticed) {
-  json scene =
-      signals_scene({item("05012345678900", {{"patch_px", {5, 16}}, {"falls_at_lift", true}}),
-                     item("00012345678905", {{"column", 5}, {"patch_px", {5, 14}}})});
-  scene["show_all_items"] = true;
-  Rig rig(scene);
+  Rig rig(pile({{"falls_at_lift", true}}, {5, 14}));
   const auto r = rig.run();
   EXPECT_EQ(r.state, "needs_attention");
   EXPECT_EQ(r.items, 1);
