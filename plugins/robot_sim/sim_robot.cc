@@ -18,6 +18,8 @@ constexpr double kPi = 3.14159265358979323846;
 // Hand looking down (approach -z, closing +y): the home and present orientation.
 const Eigen::Matrix3d kDown = frame(-Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY());
 const Eigen::Vector3d kHome(0.0, -0.45, 0.25);
+// How fast descend_until_contact speeds up, m/s^2.
+constexpr double kDescentAccel = 1.0;
 
 bool is_hand(Part p) { return p == Part::kPalm || p == Part::kPadLeft || p == Part::kPadRight; }
 
@@ -247,14 +249,18 @@ SimTruth SimRobot::truth() const {
 bool SimRobot::descend_until_contact(const Eigen::Isometry3d& target, double speed, double rise_n) {
   const Eigen::Isometry3d start = world_->hand_target();
   const double base_z = hand_force(*world_).z();
-  const double dist = (target.translation() - start.translation()).norm();
+  const Eigen::Vector3d path = target.translation() - start.translation();
+  const double dist = path.norm();
   const double dt = world_->model()->opt.timestep;
-  const int steps = std::max(1, static_cast<int>(std::ceil(dist / speed / dt)));
+  // The hand speeds up at kDescentAccel: a step to `speed` from rest pushes the
+  // held item's inertia up into the wrist (a 620 g bottle: several newtons for
+  // 10 ms), which read as the table and let go of it 25 cm above it.
   int hits = 0;
-  for (int k = 1; k <= steps; ++k) {
-    const double tau = double(k) / steps;
+  for (double s = 0, v = 0; s < dist;) {
+    v = std::min(speed, v + kDescentAccel * dt);
+    s = std::min(dist, s + v * dt);
     Eigen::Isometry3d now = start;
-    now.translation() = start.translation() + tau * (target.translation() - start.translation());
+    if (dist > 0) now.translation() = start.translation() + (s / dist) * path;
     world_->set_hand_target(now);
     world_->step();
     sample_signals();

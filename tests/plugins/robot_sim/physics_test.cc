@@ -309,6 +309,30 @@ TEST(PhysicsCatalogueTest, ALyingCylinderPlacedBackIsRolledAboutItsAxis) {
   EXPECT_FALSE(robot.table_empty());
 }
 
+// The 620 g soda bottle, held lying after a scan and placed back: the hand lowers
+// it until the wrist feels the table. A descent that started at full speed pushed
+// the bottle's inertia up into the wrist, which read as the table: the hand let go
+// 25 cm up, and the bottle rolled 53 cm to the table's edge, out of the head
+// camera's view (evaluation single #10 and #34, session 14).
+TEST(PhysicsCatalogueTest, AHeavyBottlePlacedBackIsLetGoOnTheTable) {
+  SimRobot robot(noiseless_main_catalogue());
+  const Eigen::Quaterniond along_x(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  const double r = lay_down(robot, "soda_bottle", along_x);
+  World& w = robot.world();
+  const Eigen::Vector3d start = w.item_pose(0).translation();
+  Outcome o = robot.execute_grasp(testing::top_down_grasp({start.x(), start.y(), r}, 2 * r, r));
+  ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
+  ASSERT_EQ(robot.lift().result, GraspResult::kHeld);
+  ColorImage img;
+  ASSERT_EQ(robot.present(0, CHECKOUT_PRESENT_UPRIGHT, &img).result, GraspResult::kHeld);
+  o = robot.place_back();
+  ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
+  const Eigen::Vector3d end = w.item_pose(0).translation();
+  EXPECT_LT((end - start).head<2>().norm(), 0.03)
+      << "picked at " << start.transpose() << ", came to rest at " << end.transpose();
+  EXPECT_FALSE(robot.table_empty());
+}
+
 // A lying bottle nudged sideways rolls to a stop within centimetres: the table
 // resists rolling (world.cc). Without it (condim 4) it rolled on at two thirds of
 // the nudge's speed, 10 cm in these 3 s, and in checkouts off the table's edge.
