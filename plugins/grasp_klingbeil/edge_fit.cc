@@ -47,6 +47,43 @@ std::array<double, 2> extent_of(const std::vector<Eigen::Vector3d>& pts,
   return {lo, hi};
 }
 
+// Each side's median over slices `slice` wide along the pads' axis of the
+// slices' extremes along `closing`; extent_of() with fewer than 3 slices.
+std::array<double, 2> edge_lines_of(const std::vector<Eigen::Vector3d>& pts,
+                                    const Eigen::Vector2d& closing, double half_band,
+                                    double slice) {
+  const Eigen::Vector2d pads(-closing.y(), closing.x());
+  const int n = std::max(1, static_cast<int>(std::ceil(2 * half_band / slice)));
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> lo(n, inf), hi(n, -inf);
+  for (const Eigen::Vector3d& d : pts) {
+    const double s = d.head<2>().dot(pads);
+    if (std::abs(s) > half_band) continue;
+    const int k = std::clamp(static_cast<int>((s + half_band) / slice), 0, n - 1);
+    const double t = d.head<2>().dot(closing);
+    lo[k] = std::min(lo[k], t);
+    hi[k] = std::max(hi[k], t);
+  }
+  std::vector<double> los, his;
+  for (int k = 0; k < n; ++k)
+    if (lo[k] <= hi[k]) {
+      los.push_back(lo[k]);
+      his.push_back(hi[k]);
+    }
+  if (los.size() < 3) return extent_of(pts, closing, half_band);
+  auto median = [](std::vector<double>& v) {
+    const size_t m = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
+    return v[m];
+  };
+  return {median(los), median(his)};
+}
+
+// The planning pixel's size at the grasp's depth.
+double pixel_size(const PlanningImage& img, const RobustGrasp& g) {
+  return std::max(1e-4, g.position.z() / img.intrinsics.fx);
+}
+
 // Whether the item's top is level out to both ends of the pads' strip: near
 // each end (within kNear of it) something stands within max_drop of the
 // strip's highest point. Depth grows downward.
@@ -80,8 +117,16 @@ std::array<double, 2> extent_across_pads(const PlanningImage& img, const ItemBlo
   return extent_of(pts, closing.head<2>().normalized(), 0.5 * c.pad_width);
 }
 
+std::array<double, 2> edge_lines_across_pads(const PlanningImage& img, const ItemBlobs& blobs,
+                                             int label, const RobustGrasp& g,
+                                             const Eigen::Vector3d& closing,
+                                             const PlannerConfig& c) {
+  const std::vector<Eigen::Vector3d> pts = pixels_above_tips(img, blobs, label, g, c);
+  return edge_lines_of(pts, closing.head<2>().normalized(), 0.5 * c.pad_width, pixel_size(img, g));
+}
+
 bool fit_between_edges(const PlanningImage& img, const ItemBlobs& blobs, int label,
-                       const PlannerConfig& c, RobustGrasp* g) {
+                       const PlannerConfig& c, RobustGrasp* g, EdgeMeasure measure) {
   if (c.edge_fit_clearance <= 0 || g->spread + 2 * c.edge_fit_clearance <= c.max_opening)
     return false;
   const std::vector<Eigen::Vector3d> pts = pixels_above_tips(img, blobs, label, *g, c);
@@ -102,7 +147,10 @@ bool fit_between_edges(const PlanningImage& img, const ItemBlobs& blobs, int lab
       }
     }
   const Eigen::Vector2d y = turned(y0, best_deg);
-  const std::array<double, 2> band = extent_of(pts, y, 0.5 * c.pad_width);
+  const bool lines = measure == EdgeMeasure::kEdgeLines;
+  const std::array<double, 2> band =
+      lines ? edge_lines_of(pts, y, 0.5 * c.pad_width, pixel_size(img, *g))
+            : extent_of(pts, y, 0.5 * c.pad_width);
   if (!(band[0] < 0 && band[1] > 0)) return false;
   // A top falling away toward an edge (a lying cylinder) may bulge on out of
   // the camera's sight past where that edge was seen.

@@ -32,6 +32,28 @@ std::array<double, 2> extent_across_pads(const PlanningImage& image, const ItemB
                                          const Eigen::Vector3d& closing,
                                          const PlannerConfig& config);
 
+/// The item's edge lines across the pads: the strip of extent_across_pads()
+/// cut into slices one planning pixel wide (the pixel's size at the grasp's
+/// depth) along the pads' axis, each slice's nearest and farthest signed
+/// distance along `closing`, and of each side the median over the slices.
+/// A straight side lies on its line; the few pixels a depth sensor's scatter
+/// puts outside it (robot_sim's Band-Aid box lying with its 80 mm side toward
+/// the camera: its near face's points up to 4 mm out, a pixel of hole filling
+/// on its far edge; 84-88 mm between the outermost pixels) move only the
+/// slices they lie in. Falls back to extent_across_pads() with fewer than 3
+/// slices holding pixels. {0, 0} if no such pixel.
+/// @pre as extent_across_pads().
+std::array<double, 2> edge_lines_across_pads(const PlanningImage& image, const ItemBlobs& blobs,
+                                             int label, const RobustGrasp& grasp,
+                                             const Eigen::Vector3d& closing,
+                                             const PlannerConfig& config);
+
+/// How fit_between_edges() measures the item's edges over the pads' strip.
+enum class EdgeMeasure {
+  kOutermost,  ///< extent_across_pads(): what the open hand must clear
+  kEdgeLines,  ///< edge_lines_across_pads(): where the item's sides are
+};
+
 /// Squares a top-down grasp to its item's sides and centres it between the
 /// item's measured edges, if its hand cannot open config.edge_fit_clearance
 /// past both contacts (spread + 2 edge_fit_clearance > max_opening; 0 = never):
@@ -56,9 +78,15 @@ std::array<double, 2> extent_across_pads(const PlanningImage& image, const ItemB
 ///   contacts. Not max_spread: s_max keeps room to open around an item the planner does not centre,
 ///   and the measured edges are a depth sensor's outermost points (robot_sim's
 ///   80 mm box measured 82-88 mm across).
+/// With `measure` = EdgeMeasure::kEdgeLines the contacts go on the item's edge
+/// lines (edge_lines_across_pads()) instead, and the room is what the open
+/// hand leaves outside them (plan_view's wide search, edge_fit_max_outer_spread:
+/// robot_sim's 80 mm box, 84-88 mm between outermost pixels, 83-84.5 mm
+/// between its edge lines, the sensor's lateral scatter widening both).
 /// @pre as extent_across_pads().
 bool fit_between_edges(const PlanningImage& image, const ItemBlobs& blobs, int label,
-                       const PlannerConfig& config, RobustGrasp* grasp);
+                       const PlannerConfig& config, RobustGrasp* grasp,
+                       EdgeMeasure measure = EdgeMeasure::kOutermost);
 
 }  // namespace checkout::grasp_klingbeil
 

@@ -212,17 +212,6 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
     for (double a : c.search_angles_deg) lines.emplace_back(img.width, img.height, a);
   }
   std::vector<AnglePlanarGrasps> planar(lines.size());
-  sharing.parallel_for(static_cast<int>(lines.size()), c.threads, [&](int a) {
-    planar[a] = find_planar_grasps(img, normals, edge_normals, lines[a], c);
-  });
-  for (size_t a = 0; a < planar.size(); ++a) {
-    rep.planar_per_angle.push_back(static_cast<int64_t>(planar[a].grasps.size()));
-    rep.pairs_evaluated += planar[a].pairs_evaluated;
-  }
-  rep.times.planar_ms += ms_since(t);
-
-  t = Clock::now();
-  SamplingStats st;
   // From above a free grasp near the item's weight ranks first (plan()'s order),
   // and the J_G order's first top_n need not hold one: more candidates are drawn.
   const bool want_centred = in.view == GraspView::kTopDown;
@@ -230,13 +219,41 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
       in.collision_free_first || want_centred ? c.candidate_factor * c.top_n : c.top_n;
   // The base frame's up axis (the table normal) seen from this view.
   const Eigen::Vector3d table_normal = in.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
-  std::vector<RobustGrasp> robust = find_robust_grasps(
-      img, planar, c, max_candidates, &st, in.pose_known ? &table_normal : nullptr, &sharing);
-  rep.samples += st.samples;
-  rep.no_partner += st.no_partner;
-  rep.infeasible += st.infeasible;
-  rep.scored += st.scored;
-  rep.times.robust_ms += ms_since(t);
+  // Planar grasps up to `max_spread`, then the robust ones among them.
+  auto search = [&](double max_spread) {
+    auto t0 = Clock::now();
+    PlannerConfig cp = c;
+    cp.max_spread = max_spread;
+    sharing.parallel_for(static_cast<int>(lines.size()), c.threads, [&](int a) {
+      planar[a] = find_planar_grasps(img, normals, edge_normals, lines[a], cp);
+    });
+    for (size_t a = 0; a < planar.size(); ++a) {
+      if (rep.planar_per_angle.size() <= a) rep.planar_per_angle.push_back(0);
+      rep.planar_per_angle[a] += static_cast<int64_t>(planar[a].grasps.size());
+      rep.pairs_evaluated += planar[a].pairs_evaluated;
+    }
+    rep.times.planar_ms += ms_since(t0);
+    t0 = Clock::now();
+    SamplingStats st;
+    std::vector<RobustGrasp> found = find_robust_grasps(
+        img, planar, c, max_candidates, &st, in.pose_known ? &table_normal : nullptr, &sharing);
+    rep.samples += st.samples;
+    rep.no_partner += st.no_partner;
+    rep.infeasible += st.infeasible;
+    rep.scored += st.scored;
+    rep.times.robust_ms += ms_since(t0);
+    return found;
+  };
+  std::vector<RobustGrasp> robust = search(c.max_spread);
+  // An isolated item wider between its outermost pixels than max_spread on
+  // every line, yet no wider between its sides: searched again wider, each
+  // such grasp then kept only if fitted between the item's edge lines (below).
+  const bool wide = moves && blobs.lone() && robust.empty() && c.edge_fit_clearance > 0 &&
+                    c.edge_fit_max_outer_spread > c.max_spread;
+  if (wide) {
+    ++rep.wide_searches;
+    robust = search(c.edge_fit_max_outer_spread);
+  }
 
   t = Clock::now();
   // Checked against the planning image's points: nearest point per block, so no
@@ -296,9 +313,12 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
       }
       // Where the hand opens hardly wider than the item: square and centred
       // between its measured edges, under the same conditions as the moves.
+      // A grasp of the wide search goes between the item's edge lines, or not at all.
+      const bool over = robust[r].spread > c.max_spread;
       RobustGrasp fitted = robust[r];
-      if (may_move &&
-          fit_between_edges(img, blobs, blob_under(blobs, img, robust[r]), c, &fitted)) {
+      bool kept = !over;
+      if (may_move && fit_between_edges(img, blobs, blob_under(blobs, img, robust[r]), c, &fitted,
+                                        over ? EdgeMeasure::kEdgeLines : EdgeMeasure::kOutermost)) {
         const std::array<int, 3> p = count_points_in_boxes(gripper_boxes(fitted, c), scene);
         const std::array<int, 3> before =
             count_points_in_boxes(unseen_boxes(robust[r], c), unseen_scene);
@@ -313,8 +333,13 @@ ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const Ite
         } else {
           robust[r] = fitted;
           ++rep.fitted_to_edges;
+          rep.wide_fitted += over;
+          kept = true;
         }
+      } else {
+        rep.fits_refused += over;
       }
+      if (!kept) continue;
     }
     std::array<int, 3> pts = count_points_in_boxes(gripper_boxes(robust[r], c), scene);
     ++rep.collision_checks;
@@ -379,6 +404,8 @@ void merge(const PlanReport& v, PlanReport* out) {
   out->moves_near_others += v.moves_near_others;
   out->fitted_to_edges += v.fitted_to_edges;
   out->fits_refused += v.fits_refused;
+  out->wide_searches += v.wide_searches;
+  out->wide_fitted += v.wide_fitted;
   out->lone_item = out->lone_item || v.lone_item;
   out->clear_of_unseen += v.clear_of_unseen;
 }

@@ -66,10 +66,12 @@ struct ViewResult {
 };
 
 /// Plans in one view: densify, item marks, normals, planar grasps per search
-/// angle (as jobs of `sharing`), robust grasps, then the collision boxes of up
-/// to the candidates the ranking needs. `frame` is the input frame (its camera
-/// pose places contacts in its pixels); `lines_cache` keeps search lines per
-/// image size between plans.
+/// angle (as jobs of `sharing`), robust grasps (from above, an isolated item
+/// with none is searched again up to edge_fit_max_outer_spread, each grasp over
+/// max_spread kept only if fitted between the item's edge lines), then the
+/// collision boxes of up to the candidates the ranking needs. `frame` is the
+/// input frame (its camera pose places contacts in its pixels); `lines_cache`
+/// keeps search lines per image size between plans.
 ViewResult plan_view(const ViewInput& in, const DepthFrameView& frame, const ItemRegion& region,
                      const PlannerConfig& config,
                      std::map<std::pair<int, int>, std::vector<SearchLines>>& lines_cache,

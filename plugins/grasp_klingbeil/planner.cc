@@ -296,6 +296,8 @@ std::string Planner::last_report_json() const {
                  {"moves_near_others", report_.moves_near_others},
                  {"fitted_to_edges", report_.fitted_to_edges},
                  {"fits_refused", report_.fits_refused},
+                 {"wide_searches", report_.wide_searches},
+                 {"wide_fitted", report_.wide_fitted},
                  {"lone_item", report_.lone_item},
                  {"clear_of_unseen", report_.clear_of_unseen},
                  {"claim_checked", report_.claim_checked},

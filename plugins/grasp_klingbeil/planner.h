@@ -136,6 +136,13 @@ struct PlanReport {
   /// ... and fits not kept: the fitted hand's boxes held points, or reached
   /// further into the unseen space (also counted in moves_into_unseen).
   int fits_refused = 0;
+  /// Top-down views of an isolated item with no grasp under max_spread whose
+  /// planar search ran again up to edge_fit_max_outer_spread ...
+  int wide_searches = 0;
+  /// ... and the grasps wider than max_spread it gave that were fitted between
+  /// the item's edge lines (also counted in fitted_to_edges); the others were
+  /// dropped (counted in fits_refused).
+  int wide_fitted = 0;
   /// The top-down view held one item only (lone_item_search_angles_deg used).
   bool lone_item = false;
   /// Top-down grasps checked whose boxes are clear of the unseen space.

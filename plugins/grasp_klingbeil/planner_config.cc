@@ -81,6 +81,7 @@ void for_each_field(PlannerConfig& c, Visit&& v) {
   v("edge_fit_max_drop", c.edge_fit_max_drop);
   v("edge_fit_min_room", c.edge_fit_min_room);
   v("edge_fit_stays_out_of_unseen", c.edge_fit_stays_out_of_unseen);
+  v("edge_fit_max_outer_spread", c.edge_fit_max_outer_spread);
   v("demote_colliding_top_down", c.demote_colliding_top_down);
   v("unseen_height_margin", c.unseen_height_margin);
   v("unseen_move_tolerance", c.unseen_move_tolerance);
@@ -249,6 +250,8 @@ void validate(const PlannerConfig& c) {
           "must be in [0, 0.1] m");
   require(c.edge_fit_min_room >= 0 && c.edge_fit_min_room <= 0.02, "edge_fit_min_room",
           "must be in [0, 0.02] m");
+  require(c.edge_fit_max_outer_spread >= 0 && c.edge_fit_max_outer_spread <= c.max_opening,
+          "edge_fit_max_outer_spread", "must be in [0, max_opening]");
   require(c.unseen_move_tolerance >= 0, "unseen_move_tolerance", "must be >= 0");
   require(c.move_clearance >= 0 && c.move_clearance <= 0.3, "move_clearance",
           "must be in [0, 0.3] m");

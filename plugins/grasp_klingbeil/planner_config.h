@@ -271,6 +271,19 @@ struct PlannerConfig {
   /// fit_between_edges() keeps a fit only if the fully open hand
   /// (max_opening) stands at least this far outside both fitted contacts.
   double edge_fit_min_room = 0.002;
+  /// Where the top-down view of an isolated item holds no grasp at all, its
+  /// planar search runs again with spreads up to this (between the outermost
+  /// pixels), and such a grasp wider than max_spread is kept only if
+  /// fit_between_edges() centres it between the item's edge lines
+  /// (edge_lines_across_pads(): per pixel slice the extremes, their median)
+  /// with the open hand edge_fit_min_room outside them and free; others are
+  /// dropped.
+  /// Robot_sim's 80 mm Band-Aid box lying with that side toward the camera
+  /// measured 84-88 mm between outermost pixels on every search line (its near
+  /// face's scatter, a pixel of fill at its far edge), and the camera-view
+  /// fallback closed 6 mm on its top edge and SLIPPED. At most max_opening;
+  /// max_spread or less = never.
+  double edge_fit_max_outer_spread = 0.088;
   /// A fit (fit_between_edges()) is kept only if no box reaches further into
   /// the unseen space than before it (as the moves, unseen_move_tolerance).
   bool edge_fit_stays_out_of_unseen = false;

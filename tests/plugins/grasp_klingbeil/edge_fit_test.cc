@@ -193,17 +193,101 @@ TEST(GraspKlingbeilEdgeFit, ABoxNearlyAsWideAsTheHandIsGraspedBetweenItsEdges) {
   EXPECT_GT(std::abs(k.position.y() - 0.003), 0.003) << "spread " << k.spread;
 }
 
+// A box top 80 mm across whose near side a sensor's scatter frays: in every
+// fourth pixel slice along the pads pixels stand up to 6 mm outside the side.
+// The outermost pixels are 85 mm apart, the edge lines 80 mm; a grasp fitted
+// between the lines is centred on the box, and the room is the lines'.
+TEST(GraspKlingbeilEdgeFit, TheEdgeLinesLeaveOutAFewScatteredPixels) {
+  auto frayed = [](double width) {
+    return testing::downward_planning_image(200, 500, [width](const Eigen::Vector2d& r) {
+      const double x = r.x() * 0.962, y = r.y() * 0.962;
+      const int slice = static_cast<int>(std::floor(x / 0.002));
+      const bool frayed_out = slice % 4 == 0 && y > 0.5 * width && y <= 0.5 * width + 0.006;
+      const bool on_box = std::abs(x) <= 0.0475 && (std::abs(y) <= 0.5 * width || frayed_out);
+      return on_box ? 0.962f : 1.0f;
+    });
+  };
+  const PlanningImage img = frayed(0.080);
+  const PlannerConfig c;
+  const RobustGrasp g = grasp_at(0.0, 0.002, 90.0, 0.086);
+  const std::array<double, 2> outer =
+      extent_across_pads(img, ItemBlobs{}, 0, g, g.rotation.col(1), c);
+  const std::array<double, 2> lines =
+      edge_lines_across_pads(img, ItemBlobs{}, 0, g, g.rotation.col(1), c);
+  EXPECT_NEAR(outer[1] - outer[0], 0.085, 0.002);
+  EXPECT_NEAR(lines[0], -0.042, 0.0015);  // from the grasp's centre, 2 mm off the box's
+  EXPECT_NEAR(lines[1], 0.038, 0.0015);
+  RobustGrasp by_lines = g;
+  ASSERT_TRUE(fit_between_edges(img, ItemBlobs{}, 0, c, &by_lines, EdgeMeasure::kEdgeLines));
+  EXPECT_NEAR(by_lines.position.y(), 0.0, 0.001);
+  EXPECT_NEAR(by_lines.spread, 0.080, 0.0025);
+  RobustGrasp by_outer = g;
+  ASSERT_TRUE(fit_between_edges(img, ItemBlobs{}, 0, c, &by_outer));
+  EXPECT_GT(by_outer.position.y(), 0.0015);
+  EXPECT_GT(by_outer.spread, c.max_spread);
+  // Too little room outside the lines: no fit by them either.
+  RobustGrasp wide = grasp_at(0.0, 0.0, 90.0, 0.088);
+  PlannerConfig tight = c;
+  tight.edge_fit_min_room = 0.006;
+  EXPECT_FALSE(fit_between_edges(img, ItemBlobs{}, 0, tight, &wide, EdgeMeasure::kEdgeLines));
+  tight.edge_fit_min_room = 0.005;
+  EXPECT_TRUE(fit_between_edges(img, ItemBlobs{}, 0, tight, &wide, EdgeMeasure::kEdgeLines));
+}
+
+// The planner on a box lying flat 83 mm across (s_max itself) with that side
+// toward the simulator's head camera (0.62 m up, 43 deg), measured with
+// robot_sim's sensor noise (testing::SensorNoise, seed 2): the near face's
+// scatter and the contacts slid down the sides put its outermost pixels over
+// s_max apart on every search line, so without the wide search there is no
+// top-down grasp at all (robot_sim's 80 mm Band-Aid box measured 84-88 mm;
+// this frame's sensor scatters less). With it the box is grasped across that
+// side, centred between its edge lines.
+TEST(GraspKlingbeilEdgeFit, ABoxWiderThanSmaxByItsOutermostPixelsIsGraspedBetweenItsEdgeLines) {
+  testing::SensorNoise noise;
+  noise.seed = 2;
+  const testing::SyntheticFrame f =
+      testing::render(0.62, 43.0, testing::SceneBox{{0.004, 0.003, 0.038}, {0.095, 0.083}, 2.5},
+                      std::nullopt, std::nullopt, noise);
+  DepthFrameView view = f.view();
+  view.camera_pose = f.world_from_camera;
+  PlannerConfig c;
+  c.approach_view = "top_down";
+  PlannerConfig off = c;
+  off.edge_fit_max_outer_spread = 0;
+  Planner without(off);
+  EXPECT_TRUE(without.plan(view).empty());
+  EXPECT_EQ(without.last_report().wide_searches, 0);
+  Planner planner(c);
+  const std::vector<Grasp> grasps = planner.plan(view);
+  ASSERT_FALSE(grasps.empty());
+  EXPECT_EQ(planner.last_report().wide_searches, 1);
+  EXPECT_GE(planner.last_report().wide_fitted, 1);
+  const Grasp& g = grasps.front();
+  EXPECT_EQ(g.view, GraspView::kTopDown);
+  EXPECT_TRUE(g.collision_free);
+  // Across the 83 mm side (world y, turned 2.5 deg), within 1.5 mm of its middle.
+  const Eigen::Vector2d across(-std::sin(2.5 * kDeg), std::cos(2.5 * kDeg));
+  EXPECT_GT(std::abs(g.closing.head<2>().dot(across)), std::cos(3.0 * kDeg))
+      << g.closing.transpose();
+  EXPECT_NEAR((g.position.head<2>() - Eigen::Vector2d(0.004, 0.003)).dot(across), 0.0, 0.0015)
+      << "spread " << g.spread;
+  EXPECT_LE(g.spread + 2 * c.edge_fit_min_room, c.max_opening);
+}
+
 TEST(GraspKlingbeilEdgeFit, TheKeysAreConfigKeys) {
   const PlannerConfig c =
       config_from_json(R"({"edge_fit_clearance": 0.004, "edge_fit_max_turn_deg": 5,
                            "edge_fit_max_drop": 0.01, "edge_fit_min_room": 0.003,
-                           "edge_fit_stays_out_of_unseen": true})");
+                           "edge_fit_stays_out_of_unseen": true,
+                           "edge_fit_max_outer_spread": 0.085})");
   EXPECT_EQ(c.edge_fit_clearance, 0.004);
   EXPECT_EQ(c.edge_fit_max_turn_deg, 5.0);
   EXPECT_EQ(c.edge_fit_max_drop, 0.01);
   EXPECT_EQ(c.edge_fit_min_room, 0.003);
   EXPECT_TRUE(c.edge_fit_stays_out_of_unseen);
+  EXPECT_EQ(c.edge_fit_max_outer_spread, 0.085);
   EXPECT_THROW(config_from_json(R"({"edge_fit_clearance": -0.01})"), std::invalid_argument);
+  EXPECT_THROW(config_from_json(R"({"edge_fit_max_outer_spread": 0.1})"), std::invalid_argument);
 }
 
 }  // namespace

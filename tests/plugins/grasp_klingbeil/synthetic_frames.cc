@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 
 namespace checkout::grasp_klingbeil::testing {
 namespace {
@@ -62,7 +63,8 @@ int SyntheticFrame::label_at(double u, double v) const {
 
 SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneBox>& box,
                       const std::optional<SceneCylinder>& cylinder,
-                      const std::optional<double>& wall_y) {
+                      const std::optional<double>& wall_y,
+                      const std::optional<SensorNoise>& noise) {
   SyntheticFrame f;
   f.width = 640;
   f.height = 480;
@@ -82,11 +84,19 @@ SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneB
   const size_t n = static_cast<size_t>(f.width) * f.height;
   f.xyz.assign(3 * n, std::numeric_limits<float>::quiet_NaN());
   f.label.assign(n, -1);
+  std::mt19937 rng(noise ? noise->seed : 1);
+  std::normal_distribution<double> gauss(0.0, 1.0);
   for (int v = 0; v < f.height; ++v) {
     for (int u = 0; u < f.width; ++u) {
       const Eigen::Vector3d dc((u - f.intrinsics.cx) / f.intrinsics.fx,
                                (v - f.intrinsics.cy) / f.intrinsics.fy, 1);
-      const Eigen::Vector3d dw = R * dc;
+      Eigen::Vector3d dj = dc;  // the ray cast: jittered with noise
+      if (noise) {
+        const double du = noise->lateral_px * gauss(rng), dv = noise->lateral_px * gauss(rng);
+        dj = Eigen::Vector3d((u + du - f.intrinsics.cx) / f.intrinsics.fx,
+                             (v + dv - f.intrinsics.cy) / f.intrinsics.fy, 1);
+      }
+      const Eigen::Vector3d dw = R * dj;
       double t = dw.z() < -1e-9 ? -C.z() / dw.z() : kInf;
       int label = t < kInf ? 0 : -1;
       if (box) {
@@ -112,9 +122,36 @@ SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneB
       }
       if (!(t < kInf) || t > 4.0) continue;
       const size_t i = static_cast<size_t>(v) * f.width + u;
-      for (int a = 0; a < 3; ++a) f.xyz[3 * i + a] = static_cast<float>(t * dc[a]);
+      double z = t;  // dj.z() = 1: the depth
+      if (noise) {
+        z += (0.0012 + 0.0019 * (z - 0.4) * (z - 0.4)) * gauss(rng);
+        const double fb = f.intrinsics.fx * noise->baseline_m;
+        const double d = std::round(fb / z / noise->disparity_step_px) * noise->disparity_step_px;
+        if (d <= 0) continue;
+        z = fb / d;
+      }
+      for (int a = 0; a < 3; ++a) f.xyz[3 * i + a] = static_cast<float>(z * dc[a]);
       f.label[i] = label;
     }
+  }
+  if (noise && noise->edge_dropout > 0) {
+    // Ragged edges: the correlation window fails beside depth jumps.
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    const std::vector<float> xyz = f.xyz;
+    const int w = f.width;
+    for (int v = 1; v + 1 < f.height; ++v)
+      for (int u = 1; u + 1 < w; ++u) {
+        const size_t i = static_cast<size_t>(v) * w + u;
+        const float z = xyz[3 * i + 2];
+        if (std::isnan(z)) continue;
+        bool edge = false;
+        for (size_t j : {i - 1, i + 1, i - w, i + w}) {
+          const float zj = xyz[3 * j + 2];
+          if (std::isnan(zj) || std::abs(zj - z) > std::max(0.015f, 0.03f * z)) edge = true;
+        }
+        if (edge && uni(rng) < noise->edge_dropout)
+          for (int a = 0; a < 3; ++a) f.xyz[3 * i + a] = std::numeric_limits<float>::quiet_NaN();
+      }
   }
   return f;
 }

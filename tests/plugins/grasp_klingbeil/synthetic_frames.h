@@ -41,13 +41,30 @@ struct SyntheticFrame {
   int label_at(double u, double v) const;
 };
 
+/// Depth noise after robot_sim's Kinect model (plugins/robot_sim/depth_camera.cc,
+/// KinectNoise), reduced to what moves silhouettes: each ray cast through its
+/// pixel jittered by `lateral_px` (Gaussian, both axes) and its point put on
+/// the pixel's own ray at that depth; depth noise 0.0012 + 0.0019 (z - 0.4)^2 m
+/// (1 sigma); disparity rounded to `disparity_step_px` with the given baseline;
+/// a pixel beside a depth jump of more than max(15 mm, 3 % z) dropped with
+/// `edge_dropout`. Same seed, same frame.
+struct SensorNoise {
+  unsigned seed = 1;
+  double lateral_px = 0.8;
+  double disparity_step_px = 1.0 / 8;
+  double baseline_m = 0.075;
+  double edge_dropout = 0.35;
+};
+
 /// A 640x480 Kinect camera (f = 525) at `height` above the world origin, looking
 /// down and tilted by `tilt_deg` about world x (0 = straight down). With
 /// `wall_y`, a vertical wall stands on the table at world y = wall_y (the camera
-/// sits at negative y and looks toward it).
+/// sits at negative y and looks toward it). With `noise`, measured as that
+/// says (else exactly).
 SyntheticFrame render(double height, double tilt_deg, const std::optional<SceneBox>& box,
                       const std::optional<SceneCylinder>& cylinder,
-                      const std::optional<double>& wall_y = std::nullopt);
+                      const std::optional<double>& wall_y = std::nullopt,
+                      const std::optional<SensorNoise>& noise = std::nullopt);
 
 /// An n x n px planning image from a camera looking straight down (focal length
 /// `f` px, centre (n - 1) / 2): each pixel measured at the depth `depth` gives for
