@@ -64,10 +64,14 @@ ScanDecision ScanEvidence::add_view(const std::vector<ViewRead>& reads) {
   }
   for (const auto& [gtin, s] : seen_)
     if (chargeable(gtin, s)) return {ScanAction::kCharge, gtin, "", s.best_frame};
-  // An unknown GTIN gets a bounded number of frames to be confirmed in.
+  // An unknown GTIN that two decoders agreed on gets a bounded number of frames
+  // to be confirmed in. One decoder's read in one frame is not evidence of an
+  // unknown item: far likelier a misread (robot_sim evaluation seed, session 14:
+  // a cough syrup read once as 06134022000435 was set aside after 4 more views
+  // that read nothing). It is treated as a lone sighting: views beside it, then
+  // "read in one view only" and a regrasp.
   for (const auto& [gtin, s] : seen_)
-    if (!in_catalogue(gtin) && !s.accepted_frames.empty() &&
-        frame - s.first_frame >= rules_.confirm_views)
+    if (!in_catalogue(gtin) && s.independent && frame - s.first_frame >= rules_.confirm_views)
       return {ScanAction::kNeedsAttention, gtin,
               "unknown item: " + gtin +
                   " is not in the catalogue and no second view confirmed it in " +
@@ -80,11 +84,11 @@ int ScanEvidence::lone_sighting() const {
   int frame = -1;
   for (const auto& [gtin, s] : seen_) {
     if (stands(s)) return -1;
-    // An unknown GTIN accepted once needs a person anyway; one only unconfirmed
-    // is nothing (finish()).
+    // An unknown GTIN two decoders agreed on needs a person anyway; one only
+    // unconfirmed is nothing (finish()); one decoder's is a lone sighting.
     if (!in_catalogue(gtin)) {
-      if (!s.accepted_frames.empty()) return -1;
-      continue;
+      if (s.independent) return -1;
+      if (s.accepted_frames.empty()) continue;
     }
     if (frame < 0) frame = s.best_frame;
   }
@@ -93,7 +97,7 @@ int ScanEvidence::lone_sighting() const {
 
 ScanDecision ScanEvidence::finish() const {
   for (const auto& [gtin, s] : seen_)
-    if (!in_catalogue(gtin) && !s.accepted_frames.empty())
+    if (!in_catalogue(gtin) && s.independent)
       return {ScanAction::kNeedsAttention, gtin,
               "unknown item: " + gtin + " is not in the catalogue and no second view confirmed it",
               -1};

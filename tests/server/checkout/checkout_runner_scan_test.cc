@@ -164,6 +164,19 @@ TEST(CheckoutRunnerScan, AnUnknownGtinNoSecondViewConfirmsIsAnUnknownItem) {
   EXPECT_EQ(rig.ledger.failures(rig.id).back().kind, "unknown_item");
 }
 
+TEST(CheckoutRunnerScan, OneDecodersUnknownGtinInOneViewIsAMisreadAndTheScanGoesOn) {
+  // View 1 misreads the soap, once, by one decoder, as a code not in the
+  // catalogue; the last upright view (330 deg) reads its own label. Taken as an
+  // unknown item, the scan stopped 4 views after the misread and asked a person.
+  Rig rig(json::array({{{"gtin", kSoap},
+                        {"read_views", {11}},
+                        {"view_reads", {{"1", json::array({read(kUnknown, "accepted", 1)})}}}}}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed") << r.reason;
+  EXPECT_EQ(rig.charged(), std::vector<std::string>{kSoap});
+  EXPECT_TRUE(rig.failure_kinds().empty());
+}
+
 TEST(CheckoutRunnerScan, AKnownProductBothDecodersReadIsChargedOnOneView) {
   Rig rig(json::array({{{"gtin", kPills},
                         {"read_views", json::array()},

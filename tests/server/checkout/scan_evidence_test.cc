@@ -140,11 +140,25 @@ TEST(ScanEvidence, ALoneSightingIsTheFrameOfAKnownReadingNoOtherFrameSaw) {
   EXPECT_EQ(e.lone_sighting(), -1);
 }
 
-TEST(ScanEvidence, NoLoneSightingWhenAnUnknownGtinWasAccepted) {
+TEST(ScanEvidence, NoLoneSightingWhenTwoDecodersReadAnUnknownGtin) {
   ScanEvidence e = make();
   e.add_view({accepted(kSoap, 1)});
-  e.add_view({accepted(kUnknown, 1)});  // needs a person whatever comes next
+  e.add_view({accepted(kUnknown, 2)});  // needs a person whatever comes next
   EXPECT_EQ(e.lone_sighting(), -1);
+}
+
+// One decoder's read of a code not in the catalogue, in one frame, is a misread
+// until another view agrees: the item is scanned on, not set aside for a person.
+TEST(ScanEvidence, OneDecodersUnknownGtinInOneFrameIsALoneSightingNotAnUnknownItem) {
+  ScanEvidence e = make(2);
+  e.add_view({});
+  EXPECT_EQ(e.add_view({accepted(kUnknown, 1)}).action, ScanAction::kLookAgain);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(e.add_view({}).action, ScanAction::kLookAgain);
+  EXPECT_EQ(e.lone_sighting(), 1);
+  const ScanDecision d = e.finish();
+  EXPECT_EQ(d.action, ScanAction::kNotFound);
+  EXPECT_THAT(d.reason, HasSubstr("one view only"));
+  EXPECT_THAT(d.reason, HasSubstr(kUnknown));
 }
 
 TEST(ScanEvidence, RefusesAMissingCatalogue) {
