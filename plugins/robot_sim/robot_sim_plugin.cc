@@ -240,6 +240,16 @@ checkout_status push(void* self, const checkout_push* p) {
   });
 }
 
+checkout_status set_grip_force(void* self, double newtons, double* applied_n) {
+  return guard(self, [&] {
+    if (!applied_n) throw sdk::InvalidInput("set_grip_force: applied_n is NULL");
+    auto& d = self_as<Driver>(self);
+    const AfterMotion after(d.robot, "set_grip_force");
+    *applied_n = d.robot.hold_with(newtons);
+    return CHECKOUT_OK;
+  });
+}
+
 checkout_status drop_in_bag(void* self) {
   return guard(self, [&] {
     auto& d = self_as<Driver>(self);
@@ -322,9 +332,9 @@ void* create(const char* config, char* error, size_t capacity) {
   return sdk::create_guarded<Driver>(config, error, capacity);
 }
 
-const checkout_robot_driver_ops kOps = {capture_scene, execute_grasp,  lift,        present,
-                                        place_back,    drop_in_bag,    table_empty, reset_scene,
-                                        status_json,   gripper_signals, push};
+const checkout_robot_driver_ops kOps = {
+    capture_scene, execute_grasp, lift,        present,         place_back, drop_in_bag,
+    table_empty,   reset_scene,   status_json, gripper_signals, push,       set_grip_force};
 
 const checkout_plugin kPlugin = {CHECKOUT_ABI_MAJOR,
                                  CHECKOUT_ABI_MINOR,

@@ -145,6 +145,15 @@ void SimRobot::set_grip_force(double newtons) {
   config_.grip_force_n = newtons;
 }
 
+double SimRobot::hold_with(double newtons) {
+  if (!(std::isfinite(newtons) && newtons > 0))
+    throw sdk::InvalidInput("set_grip_force: " + std::to_string(newtons) + " N is not a force > 0");
+  const double applied = std::min(newtons, config_.grip_force_n);
+  world_->set_grip(0, applied);
+  run(50);
+  return applied;
+}
+
 void SimRobot::reset_scene(const SceneSpec& spec) {
   std::mt19937_64 rng(spec.seed * 0x9E3779B97F4A7C15ull + 1);
   const std::vector<int> items = choose_items(spec, *catalogue_, rng);

@@ -148,6 +148,11 @@ class SimRobot {
   const ColorCamera& color_camera() const { return color_; }
   /// Grip force for the next grasps (the Coulomb test sweeps it).
   void set_grip_force(double newtons);
+  /// Holds what is in the hand with `newtons` per finger, at most the grasp's
+  /// force, until the fingers next open (ABI 1.4 set_grip_force); the fingers'
+  /// servo settles for 0.1 s. Returns the force it holds with.
+  /// @throws sdk::InvalidInput when newtons is not finite and > 0.
+  double hold_with(double newtons);
   /// Called by the plugin after every motion operation `op`, also one that threw.
   /// The table ends at its edges (its collider is an infinite plane, for MuJoCo
   /// 2.2.2's sake): an item past them, not in the hand, falls to the floor

@@ -419,7 +419,10 @@ Config file fields (all optional):
            max_set_aside [3]: items given up on (no barcode read after max_regrasps,
            max_grasp_failures) left on the table while the checkout goes on,
            signals: {closed_opening_m, min_pad_force_n, two_items_extra_m,
-                     slip_opening_drop_m, slip_effort_fraction, collision_wrist_force_n},
+                     slip_opening_drop_m, slip_effort_fraction, collision_wrist_force_n,
+                     hold_safety [2], hold_friction [0.3], hold_min_n [20]: a lifted item
+                     is held with hold_safety x its weight / (2 hold_friction) per
+                     finger, at least hold_min_n (drivers with set_grip_force)},
            table_check: {min_height_m, max_height_m, min_blob_px,
                          workspace_x: [lo, hi], workspace_y: [lo, hi]},
            face_pair_tolerance_m [0.008], unread_view_scale [0.25],

@@ -107,6 +107,10 @@ class CheckoutRunner::Run {
 
   Judged judge_hold(const checkout_grasp_outcome& o);
 
+  // After a lift that held: hold the item with a force from its weight (drivers
+  // with set_grip_force), which becomes the effort the slip rule expects.
+  void hold_by_weight();
+
   // Something may still be in the hand after a failed hold: set it down where it
   // was picked up rather than carry it along.
   void put_down(const std::string& why);

@@ -34,6 +34,7 @@ std::optional<Trouble> CheckoutRunner::Run::grasp_lift_scan(const checkout_grasp
       put_down("lifted: " + std::string(result_name(lifted.result)));
     return grasp_failed(g, lifted);
   }
+  hold_by_weight();
   return scan_and_bag();
 }
 
@@ -74,6 +75,18 @@ CheckoutRunner::Run::Judged CheckoutRunner::Run::judge_hold(const checkout_grasp
           v.reason,
           {{"result", result_name(v.result)}, {"why", v.reason}, {"signals", signals_json(*s)}},
           v.result != CHECKOUT_GRASP_HELD && something_in_hand(*s, cfg().signals)};
+}
+
+void CheckoutRunner::Run::hold_by_weight() {
+  if (!closed_ || !driver().has_set_grip_force()) return;
+  const auto s = signals();
+  const double want = s ? hold_force_n(*s, cfg().signals) : 0;
+  if (want <= 0) return;
+  const double applied = driver().set_grip_force(want);
+  // The effort the slip rule expects from now on (judge_holding).
+  closed_->effort_n = applied;
+  j().event(id_, "item.grip",
+            {{"weight_n", -s->wrist_force_n[2]}, {"wanted_n", want}, {"force_n", applied}});
 }
 
 void CheckoutRunner::Run::put_down(const std::string& why) {

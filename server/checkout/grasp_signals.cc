@@ -32,11 +32,15 @@ void apply_json(const nlohmann::json& j, GraspSignalConfig& c) {
                 : k == "slip_opening_drop_m"     ? &c.slip_opening_drop_m
                 : k == "slip_effort_fraction"    ? &c.slip_effort_fraction
                 : k == "collision_wrist_force_n" ? &c.collision_wrist_force_n
+                : k == "hold_safety"             ? &c.hold_safety
+                : k == "hold_friction"           ? &c.hold_friction
+                : k == "hold_min_n"              ? &c.hold_min_n
                                                  : nullptr;
     if (!f) throw std::invalid_argument(k + ": unknown field");
     if (!v.is_number()) throw std::invalid_argument(k + ": expected a number");
     const double x = v.get<double>();
-    if (!(x >= 0) || (f == &c.slip_effort_fraction && x > 1))
+    if (!(x >= 0) || (f == &c.slip_effort_fraction && x > 1) ||
+        (f == &c.hold_friction && !(x > 0 && x <= 2)))
       throw std::invalid_argument(k + ": out of range");
     *f = x;
   }
@@ -48,7 +52,16 @@ nlohmann::json to_json(const GraspSignalConfig& c) {
           {"two_items_extra_m", c.two_items_extra_m},
           {"slip_opening_drop_m", c.slip_opening_drop_m},
           {"slip_effort_fraction", c.slip_effort_fraction},
-          {"collision_wrist_force_n", c.collision_wrist_force_n}};
+          {"collision_wrist_force_n", c.collision_wrist_force_n},
+          {"hold_safety", c.hold_safety},
+          {"hold_friction", c.hold_friction},
+          {"hold_min_n", c.hold_min_n}};
+}
+
+double hold_force_n(const checkout_gripper_signals& lifted, const GraspSignalConfig& c) {
+  if (!has(lifted, CHECKOUT_SIGNAL_WRIST) || c.hold_safety <= 0) return 0;
+  const double weight = std::max(0.0, -lifted.wrist_force_n[2]);
+  return std::max(c.hold_min_n, c.hold_safety * weight / (2 * c.hold_friction));
 }
 
 bool can_judge(const checkout_gripper_signals& s) {

@@ -35,13 +35,30 @@ struct GraspSignalConfig {
   double slip_effort_fraction = 0.5;
   /// Collision: the sustained wrist force during the approach exceeded this.
   double collision_wrist_force_n = 40.0;
+  /// Once lifted, an item is held with hold_safety x its weight / (2
+  /// hold_friction) per finger, at least hold_min_n (drivers with set_grip_force,
+  /// ABI 1.4; 0 = hold with the grasp's force). The weight is what the wrist
+  /// feels. 0.3 is below the friction of a rubber pad on card and plastic (the
+  /// catalogue's 0.45-0.65), and the safety covers the wrist's turns and an item
+  /// held off its centre. robot_sim at 40 N (the grasp's force): the antiseptic
+  /// tube crept 12.6 mm out of the pads over 24 views, at 20 N 0.3 mm; the 620 g
+  /// soda bottle held at 20 N and slipped out at 10 N.
+  double hold_safety = 2.0;
+  double hold_friction = 0.3;
+  double hold_min_n = 20.0;
 };
 
 /// Sets the fields named in `j` (keys = the field names above, numbers).
 /// @throws std::invalid_argument naming an unknown key, a non-number or a value
-///   out of range (every threshold must be >= 0, slip_effort_fraction <= 1).
+///   out of range (every threshold must be >= 0, slip_effort_fraction <= 1,
+///   hold_friction in (0, 2]).
 void apply_json(const nlohmann::json& j, GraspSignalConfig& c);
 nlohmann::json to_json(const GraspSignalConfig& c);
+
+/// The force per finger to hold a lifted item with (see hold_safety), from the
+/// weight the wrist feels after the lift (-wrist_force_n z); 0 when the wrist is
+/// not measured or hold_safety is 0.
+double hold_force_n(const checkout_gripper_signals& lifted, const GraspSignalConfig& c);
 
 /// The inferred outcome, with the rule that decided it in words.
 struct GraspVerdict {

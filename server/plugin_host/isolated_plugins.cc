@@ -118,14 +118,15 @@ void IsolatedPlugin::start() {
     throw PluginError("plugin " + library_.string() + " (isolated): " + error);
   }
   std::string name, version;
-  uint32_t minor = 0, signals = 0, push = 0;
+  uint32_t minor = 0, signals = 0, push = 0, grip = 0;
   if (!in.str(name) || !in.str(version) || !in.pod(minor) || !in.pod(signals) || !in.pod(push) ||
-      !wire::valid_utf8(name) || !wire::valid_utf8(version))
+      !in.pod(grip) || !wire::valid_utf8(name) || !wire::valid_utf8(version))
     throw WorkerFailure(raw->discard("sent a malformed reply to create"));
   name_ = name;
   version_ = version;
   has_gripper_signals_ = signals != 0;
   has_push_ = push != 0;
+  has_set_grip_force_ = grip != 0;
   abi_minor_ = minor;
 }
 
@@ -411,6 +412,19 @@ void IsolatedRobotDriver::push(const checkout_push& p) {
   wire::Writer req = request(Op::push);
   req.pod(p);
   call(Op::push, req);
+}
+
+double IsolatedRobotDriver::set_grip_force(double newtons) {
+  if (!has_set_grip_force_)
+    throw PluginError(name() + ".set_grip_force: not provided by this driver");
+  wire::Writer req = request(Op::set_grip_force);
+  req.pod(newtons);
+  Answer a = call(Op::set_grip_force, req);
+  double applied = 0;
+  if (!a.in.pod(applied)) garbage(Op::set_grip_force, "no force");
+  if (!std::isfinite(applied) || applied <= 0)
+    garbage(Op::set_grip_force, "a force that is not finite and > 0");
+  return applied;
 }
 
 void IsolatedRobotDriver::reset_scene(const std::string& scene_json) {

@@ -81,6 +81,7 @@ class IsolatedPlugin {
   std::string last_report_ = "{}";
   bool has_gripper_signals_ = false;
   bool has_push_ = false;  ///< the driver's ABI minor >= 2 and it offers push
+  bool has_set_grip_force_ = false;  ///< ABI minor >= 4 and it offers set_grip_force
   uint32_t abi_minor_ = 0;  ///< the plugin's, as its worker reported it
 
  private:
@@ -145,6 +146,8 @@ class IsolatedRobotDriver : public IsolatedPlugin, public RobotDriverInterface {
   bool has_push() const override { return has_push_; }
   bool has_tilted_present() const override { return abi_minor_ >= 3; }
   void push(const checkout_push& push) override;
+  bool has_set_grip_force() const override { return has_set_grip_force_; }
+  double set_grip_force(double newtons) override;
   bool interrupt(const std::string& why) override { return kill_worker(why); }
 
  private:

@@ -296,6 +296,22 @@ void RobotDriver::push(const checkout_push& p) {
   check_driver(d().robot_driver->push(self(), &p), "push");
 }
 
+bool RobotDriver::has_set_grip_force() const {
+  return d().abi_minor >= 4 && d().robot_driver->set_grip_force != nullptr;
+}
+
+double RobotDriver::set_grip_force(double newtons) {
+  if (!has_set_grip_force())
+    throw PluginError(library().name() + ".set_grip_force: not provided by this driver (ABI " +
+                      std::to_string(d().abi_major) + "." + std::to_string(d().abi_minor) + ")");
+  double applied = 0;
+  check_driver(d().robot_driver->set_grip_force(self(), newtons, &applied), "set_grip_force");
+  if (!std::isfinite(applied) || applied <= 0)
+    throw PluginError(library().name() + ".set_grip_force: the driver says it holds with " +
+                      std::to_string(applied) + " N");
+  return applied;
+}
+
 void RobotDriver::reset_scene(const std::string& scene_json) {
   CHECKOUT_REQUIRE_OP(reset_scene);
   check_driver(d().robot_driver->reset_scene(self(), scene_json.c_str()), "reset_scene");

@@ -149,6 +149,8 @@ class RobotDriver : public PluginInstance, public RobotDriverInterface {
   bool has_push() const override;
   void push(const checkout_push& push) override;
   bool has_tilted_present() const override;
+  bool has_set_grip_force() const override;
+  double set_grip_force(double newtons) override;
 
  private:
   void check_driver(checkout_status status, const char* op) const;

@@ -107,6 +107,16 @@ class RobotDriverInterface : public Interruptible {
     (void)push;
     throw PluginError(plugin_name() + ".push: not provided by this driver");
   }
+  /// True when the plugin (ABI minor >= 4) offers set_grip_force.
+  virtual bool has_set_grip_force() const { return false; }
+  /// Hold the item in the hand with `newtons` per finger until the fingers open.
+  /// @returns the force the driver holds with (it clamps to its fingers' range).
+  /// @throws PluginError when the driver does not offer it or refuses the force;
+  ///   DriverFault on a robot fault.
+  virtual double set_grip_force(double newtons) {
+    (void)newtons;
+    throw PluginError(plugin_name() + ".set_grip_force: not provided by this driver");
+  }
   bool interrupt(const std::string&) override { return false; }
 };
 

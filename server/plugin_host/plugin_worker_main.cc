@@ -71,12 +71,15 @@ class Worker {
                          d_.robot_driver->gripper_signals != nullptr;
     const bool push = d_.kind == CHECKOUT_KIND_ROBOT_DRIVER && d_.abi_minor >= 2 &&
                       d_.robot_driver->push != nullptr;
+    const bool grip = d_.kind == CHECKOUT_KIND_ROBOT_DRIVER && d_.abi_minor >= 4 &&
+                      d_.robot_driver->set_grip_force != nullptr;
     wire::Writer w = reply(Outcome::ok, CHECKOUT_OK);
     w.str(d_.name)
         .str(d_.version)
         .pod(static_cast<uint32_t>(d_.abi_minor))
         .pod(static_cast<uint32_t>(signals))
-        .pod(static_cast<uint32_t>(push));
+        .pod(static_cast<uint32_t>(push))
+        .pod(static_cast<uint32_t>(grip));
     return w.buffer();
   }
 
@@ -287,6 +290,17 @@ class Worker {
         // An older minor's ops end before push: never read the field.
         if (d_.abi_minor < 2 || !ops.push) return missing();
         return status_only(ops.push(self_, &p));
+      }
+      case Op::set_grip_force: {
+        double newtons = 0;
+        if (!in.pod(newtons)) return fail("set_grip_force: bad request");
+        if (d_.abi_minor < 4 || !ops.set_grip_force) return missing();
+        double applied = 0;
+        const checkout_status s = ops.set_grip_force(self_, newtons, &applied);
+        if (s != CHECKOUT_OK) return status_only(s);
+        wire::Writer w = reply(Outcome::ok, s);
+        w.pod(applied);
+        return w.buffer();
       }
       case Op::table_empty: {
         if (!ops.table_empty) return missing();

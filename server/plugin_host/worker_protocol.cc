@@ -38,6 +38,8 @@ const char* op_name(Op op) {
       return "read";
     case Op::push:
       return "push";
+    case Op::set_grip_force:
+      return "set_grip_force";
   }
   return "unknown";
 }

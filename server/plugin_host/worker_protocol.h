@@ -45,7 +45,8 @@ enum class Op : uint32_t {
   status_json,
   plan,
   read,
-  push,  ///< ABI 1.2
+  push,            ///< ABI 1.2
+  set_grip_force,  ///< ABI 1.4
 };
 
 /// The operation's name as in the ABI ("execute_grasp"); "create" for create.

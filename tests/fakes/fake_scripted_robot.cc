@@ -34,6 +34,8 @@
 //       "close_signals": [{...}],        // gripper signals (grasp_signals.h's JSON) reported
 //       "lift_signals": [{...}],         //   after execute_grasp / lift / present, in order;
 //       "present_signals": [{...}]}],    //   then signals that match the scripted outcome
+//                                        //   (held after set_grip_force, ABI 1.4: the
+//                                        //   effort is the force it holds with, at most 40 N)
 //    "signals": false,          // ABI 1.1: report gripper signals and leave outcomes UNJUDGED
 //    "camera_pose": "known",    // "unknown": identity pose, the table plane cannot be placed
 //    "show_all_items": false,   // the frame shows every item's patch, not only the next one's
@@ -315,6 +317,8 @@ struct Robot : checkout::sdk::Instance {
       script.pop_front();
     } else {
       last_signals = signals_for(result);
+      if (hold_n > 0 && result == CHECKOUT_GRASP_HELD)
+        last_signals.effort_n = last_signals.effort_min_n = hold_n;
     }
   }
   // ABI 1.1 drivers that report signals leave the verdict to the host.
@@ -324,6 +328,8 @@ struct Robot : checkout::sdk::Instance {
   bool report_signals = false, pose_known = true, show_all = false, picks_nearest = false;
   double grasp_spread = 0;  // of the last executed grasp
   int pushes = 0;
+  double hold_n = 0;          // set_grip_force's, until the fingers open; 0: the grasp's 40 N
+  std::vector<double> holds;  // every set_grip_force, for status_json
   checkout_gripper_signals last_signals{};
   std::deque<Item> items;
   bool held = false;
@@ -401,6 +407,7 @@ checkout_status execute_grasp(void* self, const checkout_grasp* g, checkout_gras
     }
     Item& it = r.items.front();
     r.grasp_spread = g->spread;
+    r.hold_n = 0;
     if (it.faults > 0) {
       --it.faults;
       throw checkout::sdk::Fault("fake_robot: arm stopped (scripted fault)");
@@ -557,6 +564,26 @@ checkout_status push(void* self, const checkout_push* p) {
   });
 }
 
+checkout_status set_grip_force(void* self, double newtons, double* applied_n) {
+#if FAKE_ABI_MINOR < 4
+  // Not in an older plugin's ops table (see gripper_signals).
+  (void)self;
+  (void)newtons;
+  (void)applied_n;
+  std::abort();
+#endif
+  return guard(self, [&] {
+    auto& r = self_as<Robot>(self);
+    if (!applied_n || !std::isfinite(newtons) || !(newtons > 0))
+      throw checkout::sdk::InvalidInput(
+          "fake_robot: set_grip_force needs a force > 0 and applied_n");
+    r.hold_n = std::min(newtons, 40.0);
+    r.holds.push_back(r.hold_n);
+    *applied_n = r.hold_n;
+    return CHECKOUT_OK;
+  });
+}
+
 checkout_status gripper_signals(void* self, checkout_gripper_signals* out) {
 #if FAKE_ABI_MINOR < 1
   // An ABI 1.0 plugin has no such operation: a host that calls it reads past the
@@ -575,8 +602,13 @@ checkout_status gripper_signals(void* self, checkout_gripper_signals* out) {
 
 const char* status_json(void* self) {
   auto& r = self_as<Robot>(self);
-  r.last_report =
-      json{{"fault", nullptr}, {"items_on_table", r.items.size()}, {"held", r.held}, {"pushes", r.pushes}}.dump();
+  r.last_report = json{
+      {"fault", nullptr},
+      {"items_on_table", r.items.size()},
+      {"held", r.held},
+      {"pushes", r.pushes},
+      {"holds_n",
+       r.holds}}.dump();
   return r.last_report.c_str();
 }
 
@@ -689,8 +721,8 @@ checkout_status read(void* self, const checkout_color_image* img, checkout_barco
 }
 
 const checkout_robot_driver_ops kRobotOps = {
-    capture_scene, execute_grasp, lift,        present,     place_back,
-    drop_in_bag,   table_empty,   reset_scene, status_json, gripper_signals, push};
+    capture_scene, execute_grasp, lift,        present,         place_back, drop_in_bag,
+    table_empty,   reset_scene,   status_json, gripper_signals, push,       set_grip_force};
 const checkout_grasp_planner_ops kPlannerOps = {plan};
 const checkout_barcode_reader_ops kReaderOps = {read};
 

@@ -45,8 +45,10 @@ extern "C" {
  * 1.2: checkout_push and checkout_robot_driver_ops.push (separate touching items
  *      when nothing on the table is graspable).
  * 1.3: present()'s CHECKOUT_PRESENT_TILTED (a third presentation, between the
- *      upright one and the flip). */
-#define CHECKOUT_ABI_MINOR 3u
+ *      upright one and the flip).
+ * 1.4: checkout_robot_driver_ops.set_grip_force (hold a lifted item with a force
+ *      from its weight). */
+#define CHECKOUT_ABI_MINOR 4u
 
 #define CHECKOUT_ENTRY_SYMBOL "checkout_plugin_entry"
 
@@ -291,6 +293,17 @@ typedef struct checkout_robot_driver_ops {
    * gripper_signals (motion_fault), which is not an error; a fault of the robot
    * is CHECKOUT_ERR_FAULT as for every motion. */
   checkout_status (*push)(void* self, const checkout_push* push);
+  /* ABI 1.4 (read only when the plugin's abi_minor >= 4; may be NULL): hold the
+   * item in the hand with `newtons` per finger from now until the fingers next
+   * open (the next grasp closes with the driver's own force again). The runner
+   * sets it after the lift from the weight the wrist felt: an item squeezed with
+   * the whole grasp force is crushed (a blister pack) or squeezed out of soft
+   * pads while the wrist turns it. The driver clamps the force to what its
+   * fingers can do and writes the force it holds with to *applied_n, which
+   * gripper_signals' effort_n then reports. Not a motion: the hand stays where it
+   * is. CHECKOUT_ERR_INVALID_ARGUMENT when newtons is not finite and > 0 or
+   * applied_n is NULL. */
+  checkout_status (*set_grip_force)(void* self, double newtons, double* applied_n);
 } checkout_robot_driver_ops;
 
 /* ---- the descriptor ----------------------------------------------------- */

@@ -138,6 +138,27 @@ TEST_F(SignalsTest, HeldBoxIsJudgedHeldAtCloseAndAfterTheLift) {
   EXPECT_NEAR(robot_->signals().wrist.z(), -0.981, 0.3) << robot_->signals().wrist.transpose();
 }
 
+// ABI 1.4 set_grip_force: held at the force the runner computes from the weight,
+// the fingers' effort in the next present is that force (the slip rule's
+// reference), and the 100 g box stays in the hand; no more than the grasp's 40 N.
+TEST_F(SignalsTest, ALiftedBoxHeldWithTheForceFromItsWeightStaysHeld) {
+  place({"small_box"}, {{0.6, 0.0, 0}});
+  const auto [c, l] = run("hold_small_box", top_down({0.6, 0.0, 0.03}, 0.05));
+  ASSERT_EQ(l, "held");
+  const checkout_gripper_signals lifted = to_abi(robot_->signals());
+  const double want = runner::hold_force_n(lifted, cfg_);
+  EXPECT_GE(want, cfg_.hold_min_n);
+  EXPECT_DOUBLE_EQ(robot_->hold_with(want), want);
+  ColorImage img;
+  EXPECT_EQ(robot_->present(M_PI / 2, CHECKOUT_PRESENT_UPRIGHT, &img).result, GraspResult::kHeld);
+  const checkout_gripper_signals turned = to_abi(robot_->signals());
+  EXPECT_NEAR(turned.effort_n, want, 0.5);
+  EXPECT_NEAR(turned.effort_min_n, want, 0.5);
+  EXPECT_EQ(robot_->held_item(), 0);
+  EXPECT_DOUBLE_EQ(robot_->hold_with(100), 40);
+  EXPECT_THROW(robot_->hold_with(0), std::exception);
+}
+
 TEST_F(SignalsTest, GraspBesideTheBoxIsJudgedMissed) {
   place({"small_box"}, {{0.6, 0.0, 0}});
   const auto [c, l] =

@@ -308,5 +308,73 @@ TEST(CheckoutRunnerScan, AStopWhoseViewInFlightDecidesChargesItFirst) {
   EXPECT_TRUE(rig.events_of("item.placed_back").empty());
 }
 
+// ---- the grip that holds a lifted item (ABI 1.4 set_grip_force) --------------
+
+// Holds at least 8 N (hold_min_n), the rest as configured by default.
+RunnerConfig hold_config() {
+  RunnerConfig cfg = scan_config();
+  cfg.signals.hold_min_n = 8;
+  return cfg;
+}
+
+// The lift's signals: holding 50 mm at the grasp's 40 N, the wrist carrying
+// `weight_n`.
+json lifted_weighing(double weight_n) {
+  return {{"opening_m", 0.05},
+          {"effort_n", 40.0},
+          {"pad_force_n", {40.0, 40.0}},
+          {"wrist_force_n", {0.0, 0.0, -weight_n}}};
+}
+
+TEST(CheckoutRunnerScan, ALiftedItemIsHeldWithAForceFromItsWeight) {
+  // A 620 g bottle (6.1 N): 2 x 6.1 / (2 x 0.3) = 20.3 N per finger; a 37 g tube
+  // (0.36 N) at the least, 8 N.
+  Rig rig(json{{"signals", true},
+               {"items",
+                {{{"gtin", kSoap}, {"lift_signals", {lifted_weighing(6.1)}}},
+                 {{"gtin", kPills}, {"lift_signals", {lifted_weighing(0.36)}}}}}},
+          hold_config());
+  const RunResult r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(r.items, 2);
+  const auto grips = rig.events_of("item.grip");
+  ASSERT_EQ(grips.size(), 2u);
+  EXPECT_NEAR(grips[0]["weight_n"].get<double>(), 6.1, 1e-9);
+  EXPECT_NEAR(grips[0]["force_n"].get<double>(), 20.33, 0.01);
+  EXPECT_NEAR(grips[1]["force_n"].get<double>(), 8.0, 1e-9);
+  const json holds = json::parse(rig.driver.status_json())["holds_n"];
+  ASSERT_EQ(holds.size(), 2u);
+  EXPECT_NEAR(holds[0].get<double>(), 20.33, 0.01);
+}
+
+TEST(CheckoutRunnerScan, TheSlipRuleExpectsTheEffortOfTheHoldNotOfTheGrasp) {
+  // Held at 8 N after closing at 40 N, the fingers' effort is 8 N while
+  // presenting: no slip (against the grasp's 40 N it would be one). An effort
+  // that then falls below half the hold's is one.
+  Rig held(json{{"signals", true}, {"items", {{{"gtin", kSoap}}}}}, hold_config());
+  EXPECT_EQ(held.run().state, "completed");
+  EXPECT_TRUE(held.failure_kinds().empty());
+  ASSERT_EQ(held.events_of("item.grip").size(), 1u);
+
+  const json falling = {{"opening_m", 0.05}, {"effort_n", 3.0}, {"pad_force_n", {3.0, 3.0}}};
+  Rig slipped(
+      json{{"signals", true}, {"items", {{{"gtin", kSoap}, {"present_signals", {falling}}}}}},
+      hold_config());
+  slipped.run();
+  EXPECT_EQ(slipped.failure_kinds(), std::vector<std::string>{"slipped"});
+  const auto events = slipped.events_of("item.slipped");
+  ASSERT_FALSE(events.empty());
+  EXPECT_THAT(events[0].dump(), HasSubstr("effort fell from 8.0 N to 3.0 N"));
+}
+
+TEST(CheckoutRunnerScan, AHoldSafetyOfZeroKeepsTheGraspsForce) {
+  RunnerConfig cfg = scan_config();
+  cfg.signals.hold_safety = 0;
+  Rig rig(json{{"signals", true}, {"items", {{{"gtin", kSoap}}}}}, cfg);
+  EXPECT_EQ(rig.run().state, "completed");
+  EXPECT_TRUE(rig.events_of("item.grip").empty());
+  EXPECT_TRUE(json::parse(rig.driver.status_json())["holds_n"].empty());
+}
+
 }  // namespace
 }  // namespace checkout::runner

@@ -109,6 +109,20 @@ TEST(IsolatedPlugins, AnIsolatedDriverForwardsPushOnlyWhenItsAbiHasIt) {
   EXPECT_EQ(old.starts(), 1);
 }
 
+TEST(IsolatedPlugins, AnIsolatedDriverForwardsSetGripForceOnlyWhenItsAbiHasIt) {
+  IsolatedRobotDriver driver(fake("fake_robot"), "{}", options());
+  ASSERT_TRUE(driver.has_set_grip_force());
+  EXPECT_DOUBLE_EQ(driver.set_grip_force(12.5), 12.5);
+  EXPECT_EQ(json::parse(driver.status_json())["holds_n"], json::array({12.5}));
+  // A refused force is the plugin's error, not a broken worker.
+  EXPECT_THROW(driver.set_grip_force(0), PluginError);
+  EXPECT_EQ(driver.starts(), 1);
+  IsolatedRobotDriver old(fake("fake_robot_abi11"), "{}", options());
+  EXPECT_FALSE(old.has_set_grip_force());
+  EXPECT_THROW(old.set_grip_force(10), PluginError);
+  EXPECT_EQ(old.starts(), 1);
+}
+
 TEST(IsolatedPlugins, APluginErrorLeavesTheWorkerRunning) {
   IsolatedRobotDriver driver(fake("fake_robot"), "{}", options());
   driver.reset_scene(R"({"items": [{"gtin": "05012345678900", "fault_on_grasp": 1}]})");

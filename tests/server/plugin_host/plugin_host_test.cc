@@ -202,6 +202,23 @@ TEST(PluginHost, AnAbi12DriverPushesAndOlderOnesAreNeverAsked) {
   }
 }
 
+TEST(PluginHost, AnAbi14DriverSetsItsGripForceAndOlderOnesAreNeverAsked) {
+  PluginHost host({kFakes});
+  RobotDriver now(host.load("fake_robot", CHECKOUT_KIND_ROBOT_DRIVER),
+                  R"({"items": [{"gtin": "05012345678900"}]})");
+  ASSERT_TRUE(now.has_set_grip_force());
+  EXPECT_DOUBLE_EQ(now.set_grip_force(12.5), 12.5);
+  EXPECT_DOUBLE_EQ(now.set_grip_force(90), 40);  // the fake's fingers stop at 40 N
+  EXPECT_THROW(now.set_grip_force(-1), PluginError);
+  EXPECT_THROW(now.set_grip_force(std::nan("")), PluginError);
+  // Older plugins' ops end before set_grip_force: the fakes abort if it is called.
+  for (const char* old : {"fake_robot_abi10", "fake_robot_abi11"}) {
+    RobotDriver driver(host.load(old, CHECKOUT_KIND_ROBOT_DRIVER), "{}");
+    EXPECT_FALSE(driver.has_set_grip_force()) << old;
+    EXPECT_THROW(driver.set_grip_force(10), PluginError) << old;
+  }
+}
+
 TEST(PluginHost, OnlyAnAbi13DriverIsAskedForATiltedPresent) {
   PluginHost host({kFakes});
   const char* scene = R"({"items": [{"gtin": "05012345678900", "read_views": [27]}]})";
