@@ -322,9 +322,10 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
       R.read_while_moving = r.boolean(x["read_while_moving"], "runner.read_while_moving");
     if (x.contains("fell")) {
       const json& f = x["fell"];
-      r.only_keys(f, "runner.fell",
-                  {"gone_share", "slip_gone_m2", "placed_back_gone_share", "gone_volume_m3",
-                   "bag_excess_m2", "cell_m"});
+      r.only_keys(
+          f, "runner.fell",
+          {"gone_share", "slip_gone_m2", "placed_back_gone_share", "gone_volume_m3",
+           "bag_excess_m2", "bag_far_gone_m2", "bag_far_lost_m3", "bag_reach_margin_m", "cell_m"});
       if (f.contains("gone_share")) R.fell.gone_share = r.number(f["gone_share"], "runner.fell.gone_share", 0.05, 2);
       if (f.contains("placed_back_gone_share"))
         R.fell.placed_back_gone_share =
@@ -335,6 +336,15 @@ void apply_config_json(Config& c, const json& j, const std::string& source) {
         R.fell.slip_gone_m2 = r.number(f["slip_gone_m2"], "runner.fell.slip_gone_m2", 1e-5, 0.1);
       if (f.contains("bag_excess_m2"))
         R.fell.bag_excess_m2 = r.number(f["bag_excess_m2"], "runner.fell.bag_excess_m2", 1e-5, 0.1);
+      if (f.contains("bag_far_gone_m2"))
+        R.fell.bag_far_gone_m2 =
+            r.number(f["bag_far_gone_m2"], "runner.fell.bag_far_gone_m2", 1e-5, 0.1);
+      if (f.contains("bag_far_lost_m3"))
+        R.fell.bag_far_lost_m3 =
+            r.number(f["bag_far_lost_m3"], "runner.fell.bag_far_lost_m3", 1e-6, 0.1);
+      if (f.contains("bag_reach_margin_m"))
+        R.fell.bag_reach_margin_m =
+            r.number(f["bag_reach_margin_m"], "runner.fell.bag_reach_margin_m", 0, 0.2);
       if (f.contains("cell_m")) R.fell.cell_m = r.number(f["cell_m"], "runner.fell.cell_m", 0.002, 0.1);
     }
     // Issue 10: thresholds of the grasp-signal inference and the table check;
@@ -426,13 +436,16 @@ Config file fields (all optional):
            read_while_moving [true]: read a view while the wrist turns to the next,
            push: {max_pushes [2], clearance_m [0.03], overtravel_m [0.03]},
            fell: {gone_share [0.6], slip_gone_m2 [0.003], placed_back_gone_share [0.9],
-                 gone_volume_m3 [1e-4], bag_excess_m2 [0.0012], cell_m [0.01]}: an item
+                 gone_volume_m3 [1e-4], bag_excess_m2 [0.0012], bag_far_gone_m2 [0.0012],
+                 bag_far_lost_m3 [1e-4], bag_reach_margin_m [0.02], cell_m [0.01]}: an item
                  that slipped from the hand (placed back unread) left the table when the
                  next frame shows gone_share (placed_back_gone_share) of its footprint,
                  or for a slip slip_gone_m2, less of the table covered, or, when nothing
                  was bagged, gone_volume_m3 less raised above it; after a bag,
                  bag_excess_m2 less covered than the bagged item's largest face
-                 (catalogue pack_mm) could cover}
+                 (catalogue pack_mm) could cover, or bag_far_gone_m2 less covered
+                 (bag_far_lost_m3 less raised) farther from the grasp than the bagged
+                 pack reaches (+ bag_reach_margin_m) than newly covered (raised)}
   replication: {store_id, connection_file | connection_env [CHECKOUT_CENTRAL_DB],
                 batch_size [500], poll_ms [200], retry_min_ms [500], retry_max_ms [30000],
                 lag_alert_events [10000], lag_alert_seconds [300]}

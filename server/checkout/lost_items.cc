@@ -20,6 +20,8 @@ void LostItems::charged(const std::string& gtin14) {
 
 void LostItems::before_grasp(const std::vector<TableBlob>& blobs, const checkout_grasp& g) {
   last_grasp_ = {};
+  grasp_tops_ = frame_tops_;
+  grasp_ = g;
   if (frame_cells_ < 0) return;
   const int k = nearest_blob(blobs, g.pose.position[0], g.pose.position[1]);
   if (k < 0) return;
@@ -35,9 +37,17 @@ void LostItems::after_attempt(const std::string& how,
       how != "barcode_not_found")
     return;
   const bool bagged = how == "bagged";
-  pending_ =
-      Pending{last_grasp_, last_grasp_.all - (bagged ? last_grasp_.item : 0), how,
-              bagged && bagged_pack_m ? largest_face_cells(*bagged_pack_m, config_.cell_m) : -1};
+  Pending next;
+  next.before = last_grasp_;
+  next.expected = last_grasp_.all - (bagged ? last_grasp_.item : 0);
+  next.how = how;
+  if (bagged && bagged_pack_m) {
+    next.bagged_face_cells = largest_face_cells(*bagged_pack_m, config_.cell_m);
+    next.reach = pack_reach(grasp_, *bagged_pack_m, config_.bag_reach_margin_m);
+    next.cells = std::move(grasp_tops_);
+  }
+  pending_ = std::move(next);
+  grasp_tops_.clear();
 }
 
 void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nlohmann::json* event) {
@@ -45,6 +55,7 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
   // Cells half as wide: a cell an edge cuts counts whole, and a volume's error
   // grows with the edges' height, a footprint's does not.
   frame_volume_ = pose_known ? covered_volume(blobs, config_.cell_m / 2) : 0;
+  frame_tops_ = pose_known ? cell_tops(blobs, config_.cell_m) : std::vector<CellTop>{};
   const std::optional<Pending> p = pending_;
   pending_.reset();
   if (!p || p->before.item <= 0 || frame_cells_ < 0) return;
@@ -62,6 +73,15 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
   const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
   if (p->bagged_face_cells >= 0)
     (*event)["bagged_face_cm2"] = std::round(p->bagged_face_cells * cm2);
+  FarChange far;  // what changed beyond the bagged item's reach
+  if (p->reach) {
+    far = far_change(p->cells, frame_tops_, *p->reach, config_.cell_m);
+    (*event)["reach_cm"] = std::round(100 * p->reach->radius_m);
+    (*event)["far_gone_cm2"] = std::round(1e4 * far.gone_m2);
+    (*event)["new_cm2"] = std::round(1e4 * far.new_m2);
+    (*event)["far_lost_cm3"] = std::round(1e6 * far.lost_m3);
+    (*event)["gained_cm3"] = std::round(1e6 * far.gained_m3);
+  }
   // What the bag uncovered beyond the most the bagged item could cover.
   const double beyond_bagged =
       p->bagged_face_cells >= 0 ? (p->before.all - now - p->bagged_face_cells) * cm2 : 0;
@@ -96,6 +116,18 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
                   "%.0f cm2 less of the table covered than before, and the bagged item's largest "
                   "face covers at most %.0f cm2",
                   (p->before.all - now) * cm2, p->bagged_face_cells * cm2);
+  } else if (p->reach && far.gone_m2 - far.new_m2 >= config_.bag_far_gone_m2) {
+    std::snprintf(why, sizeof why,
+                  "an item may have left the table while another was bagged: the frame showed "
+                  "%.0f cm2 of the table uncovered where the bagged item cannot have lain "
+                  "(over %.0f cm from the grasp), and %.0f cm2 newly covered",
+                  1e4 * far.gone_m2, 100 * p->reach->radius_m, 1e4 * far.new_m2);
+  } else if (p->reach && far.lost_m3 - far.gained_m3 >= config_.bag_far_lost_m3) {
+    std::snprintf(why, sizeof why,
+                  "an item may have left the table while another was bagged: the frame showed "
+                  "%.0f cm3 less raised where the bagged item cannot have lain (over %.0f cm from "
+                  "the grasp), and %.0f cm3 more raised",
+                  1e6 * far.lost_m3, 100 * p->reach->radius_m, 1e6 * far.gained_m3);
   } else if (bagged && less_volume >= config_.gone_volume_m3) {
     std::snprintf(why, sizeof why,
                   "an item may have left the table while another was bagged: the frame showed "

@@ -13,6 +13,7 @@
 
 #include "checkout/plugin.h"
 #include "checkout/table_check.h"
+#include "checkout/table_footprint.h"
 
 namespace checkout::runner {
 
@@ -55,6 +56,29 @@ struct FellConfig {
   /// 4 cm^2 beyond the face; an item gone meanwhile, 20, 40 and 53 cm^2 (one of
   /// them ended "completed" before this rule).
   double bag_excess_m2 = 12e-4;
+  /// After a bag, an item may have left the table when the frame shows at least
+  /// this much (m^2) of it uncovered farther from the grasp than the bagged item
+  /// reaches (pack_reach: its farthest corner from a grasp between its pads, from
+  /// the catalogue's pack size, plus bag_reach_margin_m), beyond what it shows
+  /// newly covered anywhere: a neighbour that shifted covers about what it
+  /// uncovered, one that left does not. The face rule above counts what the whole
+  /// table lost, and a large bagged item's face hides a small neighbour's
+  /// footprint. robot_sim work seeds 1-2 single x 50 and 1-4 clutter x 6 (223 bags,
+  /// main 9577175): nothing gone, at most 5 cm^2 (single: 0); no item gone was
+  /// caught by it alone.
+  double bag_far_gone_m2 = 12e-4;
+  /// ... or at least this much volume (m^3) lost over cells beyond the reach, less
+  /// the volume gained anywhere: an item that left the top of a pile leaves the
+  /// cells under it covered, and a pile's blob holds it, so neither the face nor
+  /// the blob's volume tells. The same 223 bags: nothing gone, at most 45 cm^3
+  /// (single: 0); very-cluttered seed 4 #5, a tums bottle lying on a tube 20 cm
+  /// from the band-aid box bagged, knocked off while the box was presented: 266
+  /// cm^3 (the checkout had ended "completed").
+  double bag_far_lost_m3 = 100e-6;
+  /// Added to the bagged item's reach (m): an item's edge pixels scatter a cell or
+  /// two beyond it. The same bags, nothing gone, at most beyond the reach with a
+  /// margin of 0 / 1 / 2 cm: 98 / 86 / 45 cm^3.
+  double bag_reach_margin_m = 0.02;
   /// Footprints are counted in square cells of this side on the table (m).
   double cell_m = 0.01;
 };
@@ -128,10 +152,14 @@ class LostItems {
     int expected = 0;  // cells the next frame should cover
     std::string how;
     double bagged_face_cells = -1;  // the most the bagged item covered; -1: unknown
+    std::optional<GraspReach> reach;  // where the bagged item lay, when its pack is known
+    std::vector<CellTop> cells;       // the frame before the grasp
   };
   int frame_cells_ = -1;  // covered cells of the last frame; -1: pose unknown
   double frame_volume_ = 0;
   Cover last_grasp_;
+  std::vector<CellTop> frame_tops_, grasp_tops_;  // the last frame's, the last grasp's frame's
+  checkout_grasp grasp_{};
   std::optional<Pending> pending_;
   std::optional<std::string> suspicion_;
 };

@@ -17,10 +17,12 @@ std::vector<TableBlob> blobs_of(const TableFrame& fr) {
   return blobs;
 }
 
-checkout_grasp grasp_at(double x, double y) {
+checkout_grasp grasp_at(double x, double y, double closing_x = 1, double closing_y = 0) {
   checkout_grasp g{};
   g.pose.position[0] = x;
   g.pose.position[1] = y;
+  g.closing[0] = closing_x;
+  g.closing[1] = closing_y;
   return g;
 }
 
@@ -254,6 +256,129 @@ TEST(LostItems, ABagFromAPileTakesAwayNoMoreThanTheBaggedPack) {
   lost.recount(true, blobs_of(rest), &ev);
   EXPECT_FALSE(ev.contains("suspect")) << ev.dump();
   EXPECT_FALSE(lost.unaccounted_when_clear());
+}
+
+// A held item lay within its farthest corner of the grasp: half its second side
+// across the pads, its whole longest side along them.
+TEST(TableFootprint, AHeldItemLayWithinItsReachOfTheGrasp) {
+  const GraspReach r = pack_reach(grasp_at(0.6, 0), {0.05, 0.095, 0.08}, 0.02);
+  EXPECT_NEAR(r.radius_m, std::hypot(0.095, 0.04) + 0.02, 1e-9);
+  EXPECT_FALSE(r.beyond(0.6, 0.12));
+  EXPECT_TRUE(r.beyond(0.6, 0.13));
+  EXPECT_TRUE(r.beyond(0.7, -0.08));
+}
+
+// What left beyond the reach, and what came anywhere: a box taken from the grasp
+// counts nothing; one far from it counts its footprint and volume; a box that
+// only moved counts about as much new as gone.
+TEST(TableFootprint, FarChangeCountsWhatLeftBeyondTheReachAndWhatCameAnywhere) {
+  const auto near = box(0.6, -0.06, 0.06, 0.05, 0.05), far = box(0.6, 0.08, 0.05, 0.05, 0.04);
+  const auto moved = box(0.54, 0.10, 0.05, 0.05, 0.04);
+  const TableFrame both([&](double x, double y) { return std::max(near(x, y), far(x, y)); }, 0.001,
+                        30);
+  const TableFrame empty([](double, double) { return 0.0; }, 0.001, 31);
+  const TableFrame only_far(far, 0.001, 32), only_moved(moved, 0.001, 33);
+  const std::vector<CellTop> before = cell_tops(blobs_of(both), 0.01);
+  const GraspReach reach = pack_reach(grasp_at(0.6, -0.06), {0.06, 0.05, 0.05}, 0.02);
+  const FarChange taken = far_change(before, cell_tops(blobs_of(only_far), 0.01), reach, 0.01);
+  EXPECT_LE(taken.gone_m2, 2e-4);  // a cell or two at the far box's noisy edge
+  EXPECT_LE(taken.lost_m3, 10e-6);
+  const FarChange left = far_change(before, cell_tops(blobs_of(empty), 0.01), reach, 0.01);
+  EXPECT_NEAR(left.gone_m2 * 1e4, 25, 12);
+  EXPECT_NEAR(left.lost_m3 * 1e6, 100, 40);
+  EXPECT_EQ(left.new_m2, 0);
+  const FarChange shifted = far_change(before, cell_tops(blobs_of(only_moved), 0.01), reach, 0.01);
+  EXPECT_GT(shifted.gone_m2, 0);
+  EXPECT_NEAR(shifted.gone_m2 - shifted.new_m2, 0, 4e-4) << "as much came as went";
+  EXPECT_NEAR(shifted.lost_m3 - shifted.gained_m3, 0, 10e-6);
+  EXPECT_THROW(far_change(before, before, reach, 0), std::logic_error);
+}
+
+// One pile across the table: a band-aid box standing at one end (bagged), a
+// lying tube, a standing bottle at the far end. The bottle leaves the table while
+// the box is presented (robot_sim work seed 4, very-cluttered #5, the arm's
+// sweep). The table lost less than the box's face could cover, and the pile's
+// blob held it all; but it lost it 20 cm from the grasp, where the box never lay.
+// The bottle pushed along the table instead, and no suspicion.
+TEST(LostItems, ANeighbourThatLeftAPileFarFromTheBaggedItemIsMissedWhereTheTableChanged) {
+  const auto band_aid = box(0.6, -0.12, 0.038, 0.08, 0.095),
+             tube = box(0.6, -0.015, 0.05, 0.165, 0.05);
+  const auto bottle = box(0.6, 0.09, 0.056, 0.056, 0.10),
+             pushed = box(0.68, 0.09, 0.056, 0.056, 0.10);
+  const TableFrame pile(
+      [&](double x, double y) {
+        return std::max({band_aid(x, y), tube(x, y), bottle(x, y)});
+      },
+      0.001, 34);
+  const TableFrame gone(tube, 0.001, 35);
+  const TableFrame moved([&](double x, double y) { return std::max(tube(x, y), pushed(x, y)); },
+                         0.001, 36);
+  ASSERT_EQ(blobs_of(pile).size(), 1u);
+  const std::array<double, 3> band_aid_pack{0.095, 0.08, 0.038};
+  for (const TableFrame* after : {&gone, &moved}) {
+    for (const bool known : {true, false}) {
+      LostItems lost({});
+      nlohmann::json ev;
+      lost.recount(true, blobs_of(pile), &ev);
+      lost.before_grasp(blobs_of(pile), grasp_at(0.6, -0.12));
+      lost.after_attempt("bagged", known ? std::optional(band_aid_pack) : std::nullopt);
+      lost.recount(true, blobs_of(*after), &ev);
+      if (!known) {
+        EXPECT_FALSE(lost.unaccounted_when_clear()) << ev.dump();  // no pack: no reach
+        continue;
+      }
+      // The face bound and the blob's volume alone would not tell.
+      EXPECT_LT((ev["cells_before"].get<double>() - ev["cells_now"].get<double>()) -
+                    ev["bagged_face_cm2"].get<double>(),
+                1e4 * FellConfig{}.bag_excess_m2)
+          << ev.dump();
+      EXPECT_EQ(ev["item_cells"], ev["cells_before"]) << "one blob";
+      if (after == &moved) {
+        EXPECT_FALSE(ev.contains("suspect")) << ev.dump();
+        continue;
+      }
+      const auto why = lost.unaccounted_when_clear();
+      ASSERT_TRUE(why.has_value()) << ev.dump();
+      EXPECT_THAT(*why, ::testing::HasSubstr("cm2 of the table uncovered where the bagged item "
+                                             "cannot have lain (over 12 cm from the grasp)"));
+    }
+  }
+}
+
+// A pile's top item far from the bagged one leaves the table: the cells under it
+// stay covered by the item it lay on, so no footprint tells; the height lost
+// there, where the bagged item never lay, does (robot_sim work seed 4,
+// very-cluttered #5: a tums bottle lying on a tube, 270 cm3). Slid off onto the
+// table beside the pile instead, it raises about what it lost: no suspicion.
+TEST(LostItems, AnItemThatLeftTheTopOfAPileFarFromTheBaggedItemIsMissedByTheHeightLostThere) {
+  const auto taken = box(0.6, -0.09, 0.05, 0.05, 0.04), base = box(0.6, 0.01, 0.12, 0.16, 0.03);
+  const auto top = box(0.6, 0.05, 0.10, 0.056, 0.086), beside = box(0.69, 0.05, 0.05, 0.10, 0.056);
+  const TableFrame before(
+      [&](double x, double y) {
+        return std::max({taken(x, y), base(x, y), top(x, y)});
+      },
+      0.001, 37);
+  const TableFrame gone(base, 0.001, 38);
+  const TableFrame slid([&](double x, double y) { return std::max(base(x, y), beside(x, y)); },
+                        0.001, 39);
+  ASSERT_EQ(blobs_of(before).size(), 1u);
+  for (const TableFrame* after : {&gone, &slid}) {
+    LostItems lost({});
+    nlohmann::json ev;
+    lost.recount(true, blobs_of(before), &ev);
+    lost.before_grasp(blobs_of(before), grasp_at(0.6, -0.09));
+    lost.after_attempt("bagged", std::array<double, 3>{0.05, 0.05, 0.04});
+    lost.recount(true, blobs_of(*after), &ev);
+    if (after == &slid) {
+      EXPECT_FALSE(ev.contains("suspect")) << ev.dump();
+      continue;
+    }
+    EXPECT_LE(ev["far_gone_cm2"].get<double>(), 2) << ev.dump();
+    const auto why = lost.unaccounted_when_clear();
+    ASSERT_TRUE(why.has_value()) << ev.dump();
+    EXPECT_THAT(*why,
+                ::testing::HasSubstr("cm3 less raised where the bagged item cannot have lain"));
+  }
 }
 
 }  // namespace
