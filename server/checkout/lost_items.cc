@@ -33,8 +33,10 @@ void LostItems::before_grasp(const std::vector<TableBlob>& blobs, const checkout
 void LostItems::after_attempt(const std::string& how,
                               const std::optional<std::array<double, 3>>& bagged_pack_m) {
   pending_.reset();
+  // two_items: the fingers closed on two items and let go; a neighbour the
+  // closing pushed off the table is as gone as one a missed grasp knocked off.
   if (how != "slipped" && how != "collision" && how != "missed" && how != "bagged" &&
-      how != "barcode_not_found")
+      how != "barcode_not_found" && how != "two_items")
     return;
   const bool bagged = how == "bagged";
   Pending next;

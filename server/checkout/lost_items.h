@@ -108,8 +108,9 @@ class LostItems {
   /// recount(), whose table check gave `blobs`.
   void before_grasp(const std::vector<TableBlob>& blobs, const checkout_grasp& g);
   /// How the last grasp ended, as a failure kind ("slipped", "collision",
-  /// "missed", "barcode_not_found" = placed back unread, ...) or "bagged". Other
-  /// items put down on purpose (two items set down) are not recounted.
+  /// "missed", "barcode_not_found" = placed back unread, "two_items" = the
+  /// fingers closed on two and let go, ...) or "bagged". Other kinds are not
+  /// recounted.
   /// `bagged_pack_m`: the bagged item's pack sides (m) when the catalogue has them.
   void after_attempt(const std::string& how,
                      const std::optional<std::array<double, 3>>& bagged_pack_m = std::nullopt);

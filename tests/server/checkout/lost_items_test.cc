@@ -381,5 +381,31 @@ TEST(LostItems, AnItemThatLeftTheTopOfAPileFarFromTheBaggedItemIsMissedByTheHeig
   }
 }
 
+// The fingers closed on two items and let go: nothing left the hand, so the next
+// frame shows what the last did, unless the closing pushed a neighbour off the
+// table (recounted since session 15; before, two_items was not recounted).
+TEST(LostItems, ANeighbourPushedOffWhenTheFingersClosedOnTwoItemsIsMissed) {
+  const auto a = box(0.56, -0.05, 0.06, 0.05, 0.05), b = box(0.64, 0.08, 0.05, 0.05, 0.08);
+  const TableFrame both([&](double x, double y) { return std::max(a(x, y), b(x, y)); }, 0.001, 40);
+  const TableFrame again([&](double x, double y) { return std::max(a(x, y), b(x, y)); }, 0.001, 41);
+  const TableFrame one(a, 0.001, 42);
+  for (const TableFrame* after : {&again, &one}) {
+    LostItems lost({});
+    nlohmann::json ev;
+    lost.recount(true, blobs_of(both), &ev);
+    lost.before_grasp(blobs_of(both), grasp_at(0.56, -0.05));
+    lost.after_attempt("two_items");
+    lost.recount(true, blobs_of(*after), &ev);
+    ASSERT_EQ(ev["after"], "two_items") << ev.dump();
+    if (after == &again) {
+      EXPECT_FALSE(lost.unaccounted_when_clear()) << ev.dump();
+      continue;
+    }
+    ASSERT_TRUE(lost.unaccounted_when_clear()) << ev.dump();
+    EXPECT_THAT(*lost.unaccounted_when_clear(),
+                ::testing::HasSubstr("after an attempt that bagged nothing (two_items)"));
+  }
+}
+
 }  // namespace
 }  // namespace checkout::runner
