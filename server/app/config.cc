@@ -430,7 +430,7 @@ Config file fields (all optional):
            max_grasp_failures) left on the table while the checkout goes on,
            signals: {closed_opening_m, min_pad_force_n, two_items_extra_m,
                      slip_opening_drop_m, slip_effort_fraction, collision_wrist_force_n,
-                     hold_safety [2], hold_friction [0.3], hold_min_n [20]: a lifted item
+                     hold_safety [0], hold_friction [0.3], hold_min_n [20]: a lifted item
                      is held with hold_safety x its weight / (2 hold_friction) per
                      finger, at least hold_min_n (drivers with set_grip_force)},
            table_check: {min_height_m, max_height_m, min_blob_px,

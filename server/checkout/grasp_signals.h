@@ -37,13 +37,18 @@ struct GraspSignalConfig {
   double collision_wrist_force_n = 40.0;
   /// Once lifted, an item is held with hold_safety x its weight / (2
   /// hold_friction) per finger, at least hold_min_n (drivers with set_grip_force,
-  /// ABI 1.4; 0 = hold with the grasp's force). The weight is what the wrist
-  /// feels. 0.3 is below the friction of a rubber pad on card and plastic (the
-  /// catalogue's 0.45-0.65), and the safety covers the wrist's turns and an item
-  /// held off its centre. robot_sim at 40 N (the grasp's force): the antiseptic
-  /// tube crept 12.6 mm out of the pads over 24 views, at 20 N 0.3 mm; the 620 g
-  /// soda bottle held at 20 N and slipped out at 10 N.
-  double hold_safety = 2.0;
+  /// ABI 1.4; 0 = hold with the grasp's force, the default). The weight is what
+  /// the wrist feels. 0.3 is below the friction of a rubber pad on card and
+  /// plastic (the catalogue's 0.45-0.65); the safety covers the wrist's turns and
+  /// an item held off its centre. For a real gripper, whose full force crushes a
+  /// blister pack: hold_safety 2. Off by default because on robot_sim it costs
+  /// reads: at 40 N the antiseptic tube creeps 12.6 mm out of the pads over 24
+  /// views (at 20 N 0.3 mm; the 620 g soda bottle holds at 20 N, slips out at
+  /// 10 N), and the creep shows labels the pads covered. Work seeds (single 1-2 x
+  /// 50, cluttered 1-4 x 6 and very-cluttered 1-3 x 6), hold off -> hold_safety 2,
+  /// hold_min_n 20: single checkouts right 95 -> 94/100, slips 17 -> 13; clutter
+  /// items bagged and read 190 -> 178/202, barcode_not_found 111 -> 134.
+  double hold_safety = 0.0;
   double hold_friction = 0.3;
   double hold_min_n = 20.0;
 };

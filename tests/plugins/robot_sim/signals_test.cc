@@ -146,8 +146,10 @@ TEST_F(SignalsTest, ALiftedBoxHeldWithTheForceFromItsWeightStaysHeld) {
   const auto [c, l] = run("hold_small_box", top_down({0.6, 0.0, 0.03}, 0.05));
   ASSERT_EQ(l, "held");
   const checkout_gripper_signals lifted = to_abi(robot_->signals());
-  const double want = runner::hold_force_n(lifted, cfg_);
-  EXPECT_GE(want, cfg_.hold_min_n);
+  GraspSignalConfig hold = cfg_;
+  hold.hold_safety = 2;
+  const double want = runner::hold_force_n(lifted, hold);
+  EXPECT_GE(want, hold.hold_min_n);
   EXPECT_DOUBLE_EQ(robot_->hold_with(want), want);
   ColorImage img;
   EXPECT_EQ(robot_->present(M_PI / 2, CHECKOUT_PRESENT_UPRIGHT, &img).result, GraspResult::kHeld);

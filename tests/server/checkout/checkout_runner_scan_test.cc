@@ -310,9 +310,10 @@ TEST(CheckoutRunnerScan, AStopWhoseViewInFlightDecidesChargesItFirst) {
 
 // ---- the grip that holds a lifted item (ABI 1.4 set_grip_force) --------------
 
-// Holds at least 8 N (hold_min_n), the rest as configured by default.
+// Holds with twice the weight's need (hold_safety 2, at mu 0.3), at least 8 N.
 RunnerConfig hold_config() {
   RunnerConfig cfg = scan_config();
+  cfg.signals.hold_safety = 2;
   cfg.signals.hold_min_n = 8;
   return cfg;
 }
@@ -367,10 +368,8 @@ TEST(CheckoutRunnerScan, TheSlipRuleExpectsTheEffortOfTheHoldNotOfTheGrasp) {
   EXPECT_THAT(events[0].dump(), HasSubstr("effort fell from 8.0 N to 3.0 N"));
 }
 
-TEST(CheckoutRunnerScan, AHoldSafetyOfZeroKeepsTheGraspsForce) {
-  RunnerConfig cfg = scan_config();
-  cfg.signals.hold_safety = 0;
-  Rig rig(json{{"signals", true}, {"items", {{{"gtin", kSoap}}}}}, cfg);
+TEST(CheckoutRunnerScan, ByDefaultTheItemIsHeldWithTheGraspsForce) {
+  Rig rig(json{{"signals", true}, {"items", {{{"gtin", kSoap}}}}}, scan_config());
   EXPECT_EQ(rig.run().state, "completed");
   EXPECT_TRUE(rig.events_of("item.grip").empty());
   EXPECT_TRUE(json::parse(rig.driver.status_json())["holds_n"].empty());

@@ -184,5 +184,22 @@ TEST(GraspSignals, MalformedSignalsAndConfigAreNamed) {
   EXPECT_THROW(apply_json({{"two_item_extra_m", 0.01}}, c), std::invalid_argument);
 }
 
+TEST(GraspSignals, TheHoldForceComesFromTheWeightTheWristFelt) {
+  GraspSignalConfig c;
+  checkout_gripper_signals lifted{};
+  lifted.measured = CHECKOUT_SIGNAL_OPENING | CHECKOUT_SIGNAL_WRIST;
+  lifted.wrist_force_n[2] = -6.0;
+  EXPECT_EQ(hold_force_n(lifted, c), 0) << "off by default";
+  apply_json({{"hold_safety", 2.0}, {"hold_min_n", 8.0}}, c);
+  EXPECT_DOUBLE_EQ(to_json(c)["hold_safety"].get<double>(), 2.0);
+  EXPECT_NEAR(hold_force_n(lifted, c), 2 * 6.0 / (2 * 0.3), 1e-9);
+  lifted.wrist_force_n[2] = -0.3;  // a light tube: the least
+  EXPECT_DOUBLE_EQ(hold_force_n(lifted, c), 8.0);
+  lifted.measured = CHECKOUT_SIGNAL_OPENING;  // no wrist sensor: nothing to go by
+  EXPECT_EQ(hold_force_n(lifted, c), 0);
+  EXPECT_THROW(apply_json({{"hold_friction", 0.0}}, c), std::invalid_argument);
+  EXPECT_THROW(apply_json({{"hold_friction", 3.0}}, c), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace checkout::runner
