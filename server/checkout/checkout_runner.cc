@@ -421,7 +421,17 @@ std::optional<Trouble> CheckoutRunner::Run::one_item(bool& table_clear) {
 
   const int items_before = result_.items;
   charged_pack_m_.reset();
-  std::optional<Trouble> t = grasp_lift_scan(g);
+  std::optional<Trouble> t;
+  try {
+    t = grasp_lift_scan(g);
+  } catch (const host::RobotDriverInterface::DriverFault&) {
+    // A robot fault mid-attempt, as the grip lost on the way to the bag: what
+    // fell where, the next frame says, as after a slip (robot_sim evaluation seed,
+    // session 15, very-cluttered #1: a soda bottle that fell from the hand knocked
+    // a duct tape roll off the table, and the checkout ended "completed").
+    lost_.after_attempt("slipped");
+    throw;
+  }
   // Whatever left the table in this attempt (the item slipping, a neighbour
   // knocked off), the next frame says.
   const bool bagged = result_.items > items_before;

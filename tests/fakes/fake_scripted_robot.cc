@@ -22,8 +22,9 @@
 //       "next_after_place_back": false,  // a place-back sends it behind the others
 //       "falls_at_lift": false,          // the lift knocks it off the table: gone, not bagged
 //       "knocked_off": false,            // a failed grasp of it knocks it off the table: gone
-//       "neighbour_falls_at": "",        // "lift" | "present": while it is lifted (the first
-//                                        //   present), the next item leaves the table: gone
+//       "neighbour_falls_at": "",        // "lift" | "present" | "drop_in_bag": while it is
+//                                        //   lifted (the first present, its drop), the next
+//                                        //   item leaves the table: gone
 //       "patch_px": [3, 8],              // its patch, columns x rows (at most 5 wide to grasp)
 //       "rolls_off_when_placed_back": false,  // placed back unread, it rolls off the table: gone
 //       "hidden_by_spread": [0.05],      // a grasp of that spread (+-3 mm) covers the label:
@@ -518,6 +519,7 @@ checkout_status drop_in_bag(void* self) {
     r.pause();
     if (!r.held || r.items.empty()) throw checkout::sdk::InvalidInput("fake_robot: drop with nothing in the hand");
     r.held = false;
+    r.neighbour_falls("drop_in_bag");
     if (r.items.front().drop_faults > 0) {
       --r.items.front().drop_faults;
       if (r.items.front().drop_lost) r.items.pop_front();

@@ -396,6 +396,22 @@ TEST(CheckoutRunner, ANeighbourThatLeftWhileAnotherWasPresentedIsNoticed) {
   EXPECT_LT(recount[0]["cells_expected"].get<int>(), 0.6 * recount[0]["item_cells"].get<int>());
 }
 
+// The grip is lost on the way to the bag: the item falls back on the table and
+// knocks its neighbour off (robot_sim evaluation seed, session 15,
+// very-cluttered #1: a soda bottle and a duct tape roll). The item is read and
+// bagged on the next grasp; only a recount after the fault sees the neighbour go.
+TEST(CheckoutRunner, ANeighbourKnockedOffByAnItemLostOnTheWayToTheBagIsNoticed) {
+  Rig rig(large_item_and_neighbour({{"drop_faults", 1}, {"neighbour_falls_at", "drop_in_bag"}}),
+          sparse_frame_volume_rule());
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "needs_attention");
+  EXPECT_EQ(r.items, 1);
+  const auto recount = rig.events_of("table.recount");
+  ASSERT_FALSE(recount.empty());
+  EXPECT_EQ(recount[0]["after"], "slipped");
+  EXPECT_THAT(r.reason, HasSubstr("may have left the table"));
+}
+
 // A pile, one blob: a 5 x 16 px item (handled first, scripted by `first`) and,
 // touching it from column 5, a neighbour of `second_px` (columns x rows).
 json pile(json first, const std::vector<int>& second_px) {
