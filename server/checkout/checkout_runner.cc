@@ -426,10 +426,10 @@ std::optional<Trouble> CheckoutRunner::Run::one_item(bool& table_clear) {
     t = grasp_lift_scan(g);
   } catch (const host::RobotDriverInterface::DriverFault&) {
     // A robot fault mid-attempt, as the grip lost on the way to the bag: what
-    // fell where, the next frame says, as after a slip (robot_sim evaluation seed,
-    // session 15, very-cluttered #1: a soda bottle that fell from the hand knocked
-    // a duct tape roll off the table, and the checkout ended "completed").
-    lost_.after_attempt("slipped");
+    // fell where, the next frame says (robot_sim evaluation seed, session 15,
+    // very-cluttered #1: a soda bottle that fell from the hand knocked a duct tape
+    // roll off the table, and the checkout ended "completed").
+    lost_.after_attempt("dropped");
     throw;
   }
   // Whatever left the table in this attempt (the item slipping, a neighbour

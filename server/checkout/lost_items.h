@@ -107,7 +107,8 @@ class LostItems {
   /// Call before executing grasp `g` planned on the frame last given to
   /// recount(), whose table check gave `blobs`.
   void before_grasp(const std::vector<TableBlob>& blobs, const checkout_grasp& g);
-  /// How the last grasp ended, as a failure kind ("slipped", "collision",
+  /// How the last grasp ended, as a failure kind ("slipped", "dropped" = let go
+  /// on the way to the bag, a robot fault; "collision",
   /// "missed", "barcode_not_found" = placed back unread, "two_items" = the
   /// fingers closed on two and let go, ...) or "bagged". Other kinds are not
   /// recounted.

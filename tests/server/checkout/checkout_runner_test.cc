@@ -408,7 +408,7 @@ TEST(CheckoutRunner, ANeighbourKnockedOffByAnItemLostOnTheWayToTheBagIsNoticed) 
   EXPECT_EQ(r.items, 1);
   const auto recount = rig.events_of("table.recount");
   ASSERT_FALSE(recount.empty());
-  EXPECT_EQ(recount[0]["after"], "slipped");
+  EXPECT_EQ(recount[0]["after"], "dropped");
   EXPECT_THAT(r.reason, HasSubstr("may have left the table"));
 }
 

@@ -407,5 +407,35 @@ TEST(LostItems, ANeighbourPushedOffWhenTheFingersClosedOnTwoItemsIsMissed) {
   }
 }
 
+// Let go on the way to the bag (a robot fault), an item lands where it falls:
+// one that stood and now lies covers more and looks lower, and is not gone
+// (robot_sim evaluation seed, session 15, single #34); a neighbour it knocked off
+// takes away footprint as well as volume (very-cluttered #1). As a slip, the
+// fallen-over item's lost volume would have raised a suspicion.
+TEST(LostItems, AnItemDroppedOnTheWayToTheBagThatFellOverIsNotGoneButANeighbourItKnockedOffIs) {
+  const auto standing = box(0.56, -0.05, 0.06, 0.06, 0.15),
+             lying = box(0.56, -0.05, 0.14, 0.05, 0.035);
+  const auto neighbour = box(0.68, 0.10, 0.05, 0.05, 0.08);
+  const auto with = [&](auto item) {
+    return [=](double x, double y) { return std::max(item(x, y), neighbour(x, y)); };
+  };
+  const TableFrame before(with(standing), 0.001, 50);
+  const TableFrame fell_over(with(lying), 0.001, 51);
+  const TableFrame knocked_off(lying, 0.001, 52);
+  for (const char* how : {"dropped", "slipped"}) {
+    for (const TableFrame* after : {&fell_over, &knocked_off}) {
+      LostItems lost({});
+      nlohmann::json ev;
+      lost.recount(true, blobs_of(before), &ev);
+      lost.before_grasp(blobs_of(before), grasp_at(0.56, -0.05));
+      lost.after_attempt(how);
+      lost.recount(true, blobs_of(*after), &ev);
+      ASSERT_EQ(ev["after"], how) << ev.dump();
+      const bool gone = after == &knocked_off || std::string(how) == "slipped";
+      EXPECT_EQ(lost.unaccounted_when_clear().has_value(), gone) << how << ": " << ev.dump();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace checkout::runner
