@@ -78,7 +78,8 @@ CheckoutRunner::Run::Judged CheckoutRunner::Run::judge_hold(const checkout_grasp
 }
 
 void CheckoutRunner::Run::hold_by_weight() {
-  if (!closed_ || !driver().has_set_grip_force()) return;
+  // Off (the default): not even the signals are asked for.
+  if (cfg().signals.hold_safety <= 0 || !closed_ || !driver().has_set_grip_force()) return;
   const auto s = signals();
   const double want = s ? hold_force_n(*s, cfg().signals) : 0;
   if (want <= 0) return;
