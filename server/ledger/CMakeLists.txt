@@ -8,6 +8,6 @@ add_custom_command(OUTPUT ${embedded}
   DEPENDS ${schema_files} ${CMAKE_SOURCE_DIR}/cmake/embed_sql.cmake
   COMMENT "Embedding ledger schema migrations")
 
-add_library(checkout_ledger STATIC sqlite.cc migrations.cc ledger.cc ${embedded})
+add_library(checkout_ledger STATIC sqlite.cc migrations.cc ledger.cc ledger_queries.cc ${embedded})
 target_include_directories(checkout_ledger PUBLIC ${CMAKE_SOURCE_DIR}/server)
 target_link_libraries(checkout_ledger PUBLIC SQLite::SQLite3 nlohmann_json::nlohmann_json)
