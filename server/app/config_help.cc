@@ -77,7 +77,8 @@ Config file fields (all optional):
                          workspace_x: [lo, hi], workspace_y: [lo, hi]},
            face_pair_tolerance_m [0.008], unread_view_scale [0.25],
            read_while_moving [true]: read a view while the wrist turns to the next,
-           push: {max_pushes [2], clearance_m [0.03], overtravel_m [0.03]},
+           push: {max_pushes [2], clearance_m [0.03], overtravel_m [0.03],
+                 into_view_reach_m [0.25]},
            fell: {gone_share [0.6], slip_gone_m2 [0.003], placed_back_gone_share [0.9],
                  gone_volume_m3 [1e-4], bag_excess_m2 [0.0012], bag_far_gone_m2 [0.0012],
                  bag_far_lost_m3 [1e-4], bag_reach_margin_m [0.02], cell_m [0.01]}: an item

@@ -17,6 +17,10 @@ void apply_json(const nlohmann::json& j, PushConfig& c) {
       if (!v.is_number() || !(v.get<double>() >= 0 && v.get<double>() <= 0.2))
         throw std::invalid_argument(k + ": expected metres between 0 and 0.2");
       (k == "clearance_m" ? c.clearance_m : c.overtravel_m) = v.get<double>();
+    } else if (k == "into_view_reach_m") {
+      if (!v.is_number() || !(v.get<double>() >= 0 && v.get<double>() <= 0.3))
+        throw std::invalid_argument(k + ": expected metres between 0 and 0.3");
+      c.into_view_reach_m = v.get<double>();
     } else {
       throw std::invalid_argument(k + ": unknown field");
     }
@@ -26,12 +30,87 @@ void apply_json(const nlohmann::json& j, PushConfig& c) {
 nlohmann::json to_json(const PushConfig& c) {
   return {{"max_pushes", c.max_pushes},
           {"clearance_m", c.clearance_m},
-          {"overtravel_m", c.overtravel_m}};
+          {"overtravel_m", c.overtravel_m},
+          {"into_view_reach_m", c.into_view_reach_m}};
 }
+
+namespace {
+
+// How far from (x, y) along -(dx, dy) the workspace goes on, for a point inside it.
+double to_workspace_edge(const TableCheckConfig& t, double x, double y, double dx, double dy) {
+  double s = 1e9;
+  if (dx > 1e-9) s = std::min(s, (x - t.workspace_x[0]) / dx);
+  if (dx < -1e-9) s = std::min(s, (x - t.workspace_x[1]) / dx);
+  if (dy > 1e-9) s = std::min(s, (y - t.workspace_y[0]) / dy);
+  if (dy < -1e-9) s = std::min(s, (y - t.workspace_y[1]) / dy);
+  return std::max(0.0, s);
+}
+
+// The push into view of `blob`, cut by the frame's border; nullopt when the
+// workspace leaves no room beyond the border for the fingertips.
+std::optional<PushPlan> push_into_view(const TableBlob& blob, const TableCheckConfig& table,
+                                       const PushConfig& config) {
+  double cx = 0, cy = 0, bx = 0, by = 0;
+  for (const auto& p : blob.points) {
+    cx += p[0];
+    cy += p[1];
+  }
+  cx /= static_cast<double>(blob.points.size());
+  cy /= static_cast<double>(blob.points.size());
+  for (const auto& p : blob.cut_points) {
+    bx += p[0];
+    by += p[1];
+  }
+  bx /= static_cast<double>(blob.cut_points.size());
+  by /= static_cast<double>(blob.cut_points.size());
+  // Away from the border: from the cut toward what is in view of the item; for
+  // an outline centred on its cut, toward the middle of the workspace.
+  double dx = cx - bx, dy = cy - by;
+  if (std::hypot(dx, dy) < 0.005) {
+    dx = (table.workspace_x[0] + table.workspace_x[1]) / 2 - bx;
+    dy = (table.workspace_y[0] + table.workspace_y[1]) / 2 - by;
+  }
+  const double norm = std::hypot(dx, dy);
+  if (norm < 1e-9) return std::nullopt;
+  dx /= norm;
+  dy /= norm;
+  const double back = std::min(config.into_view_reach_m, to_workspace_edge(table, bx, by, dx, dy));
+  if (back < config.clearance_m) return std::nullopt;
+  double ahead = 0;
+  for (const auto& p : blob.points) ahead = std::max(ahead, (p[0] - bx) * dx + (p[1] - by) * dy);
+  PushPlan plan;
+  checkout_push& p = plan.push;
+  p.start[0] = bx - back * dx;
+  p.start[1] = by - back * dy;
+  p.start[2] = std::clamp(0.5 * blob.top_m, 0.006, 0.03);
+  p.direction[0] = dx;
+  p.direction[1] = dy;
+  p.direction[2] = 0;
+  p.distance = std::min(0.40, back + ahead + config.overtravel_m);
+  plan.why = {{"outline",
+               {{"centre", {cx, cy}},
+                {"cut_centre", {bx, by}},
+                {"cut_px", blob.cut_points.size()},
+                {"top_m", blob.top_m},
+                {"px", blob.points.size()}}},
+              {"end", "into_view"},
+              {"start", {p.start[0], p.start[1], p.start[2]}},
+              {"direction", {dx, dy}},
+              {"distance_m", p.distance}};
+  return plan;
+}
+
+}  // namespace
 
 std::optional<PushPlan> plan_push(const std::vector<TableBlob>& blobs,
                                   const TableCheckConfig& table, const PushConfig& config,
                                   int attempt) {
+  const TableBlob* cut = nullptr;
+  for (const TableBlob& b : blobs)
+    if (b.cut_points.size() >= 3 && (!cut || b.cut_points.size() > cut->cut_points.size()))
+      cut = &b;
+  if (cut)
+    if (auto plan = push_into_view(*cut, table, config)) return plan;
   const TableBlob* blob = nullptr;
   for (const TableBlob& b : blobs)
     if (!b.points.empty() && (!blob || b.points.size() > blob->points.size())) blob = &b;

@@ -1,7 +1,10 @@
 // Where to push when the planner finds no grasp on a table that is not empty
 // (issue 11, item 3): items pushed together make one raised outline too wide for
 // the hand. The push sweeps the outline's end sideways, away from the rest,
-// toward the middle of the workspace. From the depth frame alone.
+// toward the middle of the workspace. An outline the frame's border cuts is an
+// item lying partly out of view, where nothing of it can be grasped: the push
+// then comes from beyond the border and brings it into view. From the depth
+// frame alone.
 #ifndef CHECKOUT_SERVER_CHECKOUT_PUSH_PLAN_H_
 #define CHECKOUT_SERVER_CHECKOUT_PUSH_PLAN_H_
 
@@ -22,6 +25,10 @@ struct PushConfig {
   double clearance_m = 0.03;
   /// How far past the outline's far side the fingertips travel (m).
   double overtravel_m = 0.03;
+  /// An item cut by the frame's border: how far beyond the border, at most, the
+  /// fingertips start (they stay inside the workspace), and so how much of the
+  /// item out of view the push can bring into it (m).
+  double into_view_reach_m = 0.25;
 };
 
 /// @throws std::invalid_argument naming an unknown key or a value out of range.
@@ -34,8 +41,13 @@ struct PushPlan {
   nlohmann::json why;
 };
 
-/// The push for the `attempt`-th try (0, 1, ...: alternating between the two ends
-/// of the largest outline), or nullopt when there is no outline.
+/// The push for the `attempt`-th try, or nullopt when there is no outline. With
+/// an outline the frame's border cuts (at least 3 of its points on the border;
+/// the one with most), the push into view: from the cut points' middle straight
+/// back, away from the rest of the outline, to the workspace's edge (at most
+/// `into_view_reach_m`), then forward past the outline's far side. Else, and when
+/// the workspace ends within `clearance_m` of the border: the sideways sweep of an
+/// end of the largest outline, alternating between its two ends.
 /// @pre `blobs` come from check_table with `table`.
 std::optional<PushPlan> plan_push(const std::vector<TableBlob>& blobs,
                                   const TableCheckConfig& table, const PushConfig& config,

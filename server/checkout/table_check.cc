@@ -99,11 +99,13 @@ TableCheck check_table(const checkout_depth_frame& frame, const TableCheckConfig
       stack.pop_back();
       ++size;
       top = std::max(top, static_cast<double>(height[i]));
+      const long u = static_cast<long>(i % W), v = static_cast<long>(i / W);
       if (blobs) {
         blob.pixels.push_back(static_cast<uint32_t>(i));
         blob.points.push_back(base[i]);
+        if (u == 0 || v == 0 || u + 1 == static_cast<long>(W) || v + 1 == static_cast<long>(H))
+          blob.cut_points.push_back(base[i]);
       }
-      const long u = static_cast<long>(i % W), v = static_cast<long>(i / W);
       for (long dv = -1; dv <= 1; ++dv)
         for (long du = -1; du <= 1; ++du) {
           const long uu = u + du, vv = v + dv;

@@ -56,6 +56,9 @@ struct TableBlob {
   std::vector<uint32_t> pixels;              ///< frame pixel indices (v * width + u)
   std::vector<std::array<float, 3>> points;  ///< the same pixels' points, base frame, m
   double top_m = 0;                          ///< highest point above the table
+  /// Its points on the frame's outermost rows and columns: past them the item
+  /// may go on out of view.
+  std::vector<std::array<float, 3>> cut_points;
 };
 
 /// True when the pose is the identity (the SDK's "unknown").

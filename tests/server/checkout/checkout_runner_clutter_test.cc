@@ -71,8 +71,8 @@ TEST(CheckoutRunnerClutter, WhenEveryPairWasTriedTheBestGraspIsTakenAgainWithinT
 
 TEST(CheckoutRunnerClutter, PushWhenNothingIsGraspable) {
   // Two items touching: one outline too wide for the hand, no grasp found. One
-  // push separates them.
-  Rig rig(scene({{"pushes_to_separate", 1}}));
+  // push separates them. At spot 1, clear of the frame's border.
+  Rig rig(scene({{"pushes_to_separate", 1}, {"spot", 1}}));
   const auto r = rig.run();
   EXPECT_EQ(r.state, "completed") << r.reason;
   EXPECT_EQ(r.items, 1);
@@ -88,8 +88,25 @@ TEST(CheckoutRunnerClutter, PushWhenNothingIsGraspable) {
   EXPECT_EQ(json::parse(rig.driver.status_json())["pushes"], 1);
 }
 
+TEST(CheckoutRunnerClutter, AnItemTheFrameCutsIsPushedIntoView) {
+  // At spot 0 the outline starts at the frame's first column: the item may go on
+  // out of view, so the push comes from beyond that border, along the frame's rows.
+  Rig rig(scene({{"pushes_to_separate", 1}}));
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed") << r.reason;
+  const auto pushed = rig.events_of("scene.pushed");
+  ASSERT_EQ(pushed.size(), 1u);
+  const json& plan = pushed[0]["plan"];
+  EXPECT_EQ(plan["end"], "into_view");
+  EXPECT_GT(plan["outline"]["cut_px"].get<int>(), 3);
+  // The fake's column u lies at base y = (16 - u) cm: the first column is the +y
+  // border, so the push goes toward -y, from beyond it.
+  EXPECT_NEAR(plan["direction"][1].get<double>(), -1, 0.05);
+  EXPECT_GT(plan["start"][1].get<double>(), plan["outline"]["cut_centre"][1].get<double>());
+}
+
 TEST(CheckoutRunnerClutter, PushesAreBoundedAndThenAPersonIsAsked) {
-  Rig rig(scene({{"pushes_to_separate", 10}}));
+  Rig rig(scene({{"pushes_to_separate", 10}, {"spot", 1}}));
   const auto r = rig.run();
   EXPECT_EQ(r.state, "needs_attention");
   EXPECT_THAT(r.reason, HasSubstr("no grasp found on a table that is not empty (after 2 pushes"));

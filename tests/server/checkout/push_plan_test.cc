@@ -47,6 +47,52 @@ TEST(PushPlan, SweepsAnEndOfTheOutlineSidewaysTowardTheMiddle) {
   EXPECT_EQ(next->why["end"], "near");
 }
 
+// A 8 x 4 cm box, 4 cm high, at x 0.44-0.52: the frame (x 0.48-0.72) sees its far
+// half, cut by the frame's bottom rows (work seed 2, cluttered #4: a soda bottle
+// rolled to the table's near strip, 3 x 2 cm of it in view, no grasp on it).
+double box_cut_by_the_border(double x, double y) {
+  return std::abs(x - 0.48) < 0.04 && std::abs(y - 0.05) < 0.02 ? 0.04 : 0.0;
+}
+
+TEST(PushPlan, AnOutlineTheFrameCutsIsPushedIntoViewFromBeyondTheBorder) {
+  const TableFrame fr(box_cut_by_the_border, 0.001, 3);
+  TableCheckConfig table;
+  table.workspace_x = {0.40, 1.00};
+  const auto blobs = blobs_of(fr);
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_GE(blobs[0].cut_points.size(), 3u);
+  for (int attempt : {0, 1}) {
+    const auto plan = plan_push(blobs, table, {}, attempt);
+    ASSERT_TRUE(plan);
+    const checkout_push& p = plan->push;
+    // Straight away from the cut (+x), from the workspace's edge behind it.
+    EXPECT_NEAR(p.direction[0], 1, 0.01);
+    EXPECT_NEAR(p.direction[1], 0, 0.1);
+    EXPECT_NEAR(p.start[0], 0.40, 0.004);
+    EXPECT_NEAR(p.start[1], 0.05, 0.004);
+    EXPECT_NEAR(p.start[2], 0.02, 0.002);
+    // Past the seen part's far side (x 0.52) by the overtravel.
+    EXPECT_NEAR(p.start[0] + p.distance * p.direction[0], 0.52 + 0.03, 0.006);
+    EXPECT_EQ(plan->why["end"], "into_view");
+  }
+  // At most into_view_reach_m beyond the border.
+  PushConfig shorter;
+  shorter.into_view_reach_m = 0.05;
+  const auto near = plan_push(blobs, table, shorter, 0);
+  ASSERT_TRUE(near);
+  // The cut points are on the box's top, 4 cm nearer the camera: x 0.487.
+  EXPECT_NEAR(near->push.start[0], 0.487 - 0.05, 0.004);
+}
+
+TEST(PushPlan, NoRoomBeyondTheBorderFallsBackToTheSidewaysSweep) {
+  const TableFrame fr(box_cut_by_the_border, 0.001, 4);
+  TableCheckConfig table;
+  table.workspace_x = {0.47, 1.00};  // 1 cm beyond the border: no room for the fingertips
+  const auto plan = plan_push(blobs_of(fr), table, {}, 0);
+  ASSERT_TRUE(plan);
+  EXPECT_EQ(plan->why["end"], "far");
+}
+
 TEST(PushPlan, NothingToPushOnAClearTable) {
   const TableFrame fr([](double, double) { return 0.0; }, 0.001, 2);
   EXPECT_FALSE(plan_push(blobs_of(fr), {}, {}, 0));
@@ -58,6 +104,7 @@ TEST(PushPlan, ConfigRefusesWhatItDoesNotKnow) {
   EXPECT_EQ(c.max_pushes, 3);
   EXPECT_EQ(to_json(c)["clearance_m"], 0.02);
   EXPECT_THROW(apply_json({{"max_push", 3}}, c), std::invalid_argument);
+  EXPECT_THROW(apply_json({{"into_view_reach_m", 0.5}}, c), std::invalid_argument);
   EXPECT_THROW(apply_json({{"max_pushes", -1}}, c), std::invalid_argument);
   EXPECT_THROW(apply_json({{"overtravel_m", "far"}}, c), std::invalid_argument);
 }
