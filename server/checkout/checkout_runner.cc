@@ -91,6 +91,21 @@ json grasp_json(const checkout_grasp& g) {
            {{g.contact_px[0][0], g.contact_px[0][1]}, {g.contact_px[1][0], g.contact_px[1][1]}}}};
 }
 
+// The outline with a point nearest the grasp's centre, within 3 cm; null if none.
+const TableBlob* blob_under(const std::vector<TableBlob>& blobs, const checkout_grasp& g) {
+  const TableBlob* out = nullptr;
+  double best = 0.03 * 0.03;
+  for (const TableBlob& b : blobs)
+    for (const auto& p : b.points) {
+      const double dx = p[0] - g.pose.position[0], dy = p[1] - g.pose.position[1];
+      if (dx * dx + dy * dy < best) {
+        best = dx * dx + dy * dy;
+        out = &b;
+      }
+    }
+  return out;
+}
+
 }  // namespace
 
 RunResult CheckoutRunner::Run::go() {
@@ -412,6 +427,20 @@ std::optional<Trouble> CheckoutRunner::Run::one_item(bool& table_clear) {
       tabu_.clear();
     }
     return Trouble{"no_grasp", why};
+  }
+  // A grasp the planner itself saw colliding, the best there is: on the work seeds
+  // (session 15's final build, single 1-2 x 50, clutter 1-4 x 6) 3 of 19 such
+  // attempts held, against 530 of 545 collision-free ones; a collision can knock a
+  // neighbour off the table. The items under it are pushed apart first, within the
+  // pushes' bound; after that the grasp is still tried.
+  if (grasps[chosen].collision_free == 0 && tc.pose_known && !tc.clear) {
+    if (const TableBlob* under = blob_under(blobs, grasps[chosen]); under && push_apart({*under})) {
+      tabu_.clear();
+      return Trouble{"no_grasp",
+                     "every grasp found collides with a neighbour; pushed the items "
+                     "apart (push " +
+                         std::to_string(pushes_) + ")"};
+    }
   }
   empty_plans_ = 0;
   const checkout_grasp& g = grasps[chosen];

@@ -54,7 +54,8 @@
 // The depth frame looks down from 1 m above (0.6, 0, 0) of the base frame; the item
 // to handle next is a 3x8 px patch 5 cm above the table (z = 0), the rest has no
 // depth. fake_planner plans five grasps at the first row of a patch at most 5 px
-// wide (none on a wider one: two items touching); the second is across the patch
+// wide (none on a wider one: two items touching; none collision-free when another
+// patch starts 1-2 px past its end, in its first row); the second is across the patch
 // (closing y, spread 4 cm), the others along it (closing x, spread 5 cm), 5 cm
 // apart along the frame's x; their positions are in the base frame (the frame's
 // camera pose applied), the closing axes in the frame's. The
@@ -645,6 +646,13 @@ checkout_status plan(void* self, const checkout_depth_frame* f, checkout_grasp* 
       uint32_t run = 0;
       while (i % f->width + run < f->width && std::isfinite(f->xyz[(i + run) * 3 + 2])) ++run;
       if (run > 5) break;  // wider than the hand opens: items touching
+      // A neighbour's patch 1-2 px past this one's end, in its row: a finger
+      // would land on it.
+      bool crowded = false;
+      for (uint32_t gap = 1; gap <= 2; ++gap) {
+        const uint32_t u = i % f->width + run + gap;
+        if (u < f->width && std::isfinite(f->xyz[(i + run + gap) * 3 + 2])) crowded = true;
+      }
       for (uint32_t k = 0; k < 5 && k < cap; ++k) {
         checkout_grasp g{};
         // In the robot's base frame, as a planner answers: the frame's point
@@ -656,7 +664,7 @@ checkout_status plan(void* self, const checkout_depth_frame* f, checkout_grasp* 
         g.closing[k == 1 ? 1 : 0] = 1;
         g.spread = k == 1 ? 0.04 : 0.05;
         g.score = 1.0 - 0.1 * k;
-        g.collision_free = 1;
+        g.collision_free = crowded ? 0 : 1;
         g.contact_px[0][0] = i % f->width;
         g.contact_px[0][1] = i / f->width;
         g.contact_px[1][0] = i % f->width + 2;

@@ -105,6 +105,23 @@ TEST(CheckoutRunnerClutter, AnItemTheFrameCutsIsPushedIntoView) {
   EXPECT_GT(plan["start"][1].get<double>(), plan["outline"]["cut_centre"][1].get<double>());
 }
 
+TEST(CheckoutRunnerClutter, OnlyCollidingGraspsPushTheItemsApartFirstThenTheGraspIsTried) {
+  // Two items 2 px (2 cm) apart: fake_planner's grasps on the first are not
+  // collision-free. The runner pushes (twice: the fake's push leaves them where
+  // they are), then tries the colliding grasp, which holds here.
+  json a{{"gtin", kSoap}, {"column", 4}, {"patch_px", {3, 8}}};
+  json b{{"gtin", kSoap}, {"column", 9}, {"patch_px", {3, 8}}};
+  Rig rig({{"signals", true}, {"show_all_items", true}, {"items", {a, b}}});
+  const auto r = rig.run();
+  EXPECT_EQ(r.state, "completed") << r.reason;
+  EXPECT_EQ(r.items, 2);
+  EXPECT_THAT(rig.failure_kinds(), ElementsAre("no_grasp", "no_grasp"));
+  EXPECT_THAT(rig.ledger.failures(rig.id)[0].message,
+              HasSubstr("every grasp found collides with a neighbour"));
+  EXPECT_EQ(rig.events_of("scene.pushed").size(), 2u);
+  EXPECT_EQ(json::parse(rig.driver.status_json())["pushes"], 2);
+}
+
 TEST(CheckoutRunnerClutter, PushesAreBoundedAndThenAPersonIsAsked) {
   Rig rig(scene({{"pushes_to_separate", 10}, {"spot", 1}}));
   const auto r = rig.run();
