@@ -46,6 +46,24 @@ double to_workspace_edge(const TableCheckConfig& t, double x, double y, double d
   return std::max(0.0, s);
 }
 
+// Whether the closed hand, fingertips down at (x, y, z) and the palm across the
+// push (dx, dy), comes down clear of every outline: no raised point within 2 cm of
+// the fingertips, none taller than the palm's underside (the fingers are 42 mm
+// long) under the palm (124 mm along the push, 30 mm across it). On the work seeds
+// a third of the pushes stopped on the way down at the 15 N contact limit.
+bool hand_comes_down_clear(const std::vector<TableBlob>& blobs, double x, double y, double z,
+                           double dx, double dy) {
+  const double palm_z = z + 0.042 - 0.005;
+  for (const TableBlob& b : blobs)
+    for (const auto& p : b.points) {
+      const double ex = p[0] - x, ey = p[1] - y;
+      if (ex * ex + ey * ey < 0.02 * 0.02) return false;
+      const double along = ex * dx + ey * dy, across = -ex * dy + ey * dx;
+      if (p[2] > palm_z && std::abs(along) < 0.062 && std::abs(across) < 0.015) return false;
+    }
+  return true;
+}
+
 // The push into view of `blob`, cut by the frame's border; nullopt when the
 // workspace leaves no room beyond the border for the fingertips.
 std::optional<PushPlan> push_into_view(const TableBlob& blob, const TableCheckConfig& table,
@@ -151,24 +169,43 @@ std::optional<PushPlan> plan_push(const std::vector<TableBlob>& blobs,
   const double length = amax - amin;
   // The end item: a quarter of the outline in from one end, at most 4 cm.
   const double in = std::min(0.04, length / 4);
-  const double s = attempt % 2 == 0 ? amax - in : amin + in;
+  // Low on the items' flanks, clear of the table.
+  const double z = std::clamp(0.5 * blob->top_m, 0.006, 0.03);
+  // The attempt's end first, then farther out, then the other end: the first
+  // start where the hand comes down clear of what the frame shows (else the
+  // attempt's end, as it is).
+  int end = attempt % 2;
+  double clearance = config.clearance_m;
+  bool clear = false;
+  for (int k = 0; k < 6 && !clear; ++k) {
+    const int e = (attempt + k / 3) % 2;
+    const double c = config.clearance_m + 0.02 * (k % 3);
+    const double s = e == 0 ? amax - in : amin + in;
+    if (hand_comes_down_clear(blobs, cx + s * ax + (bmin - c) * nx, cy + s * ay + (bmin - c) * ny,
+                              z, nx, ny)) {
+      end = e;
+      clearance = c;
+      clear = true;
+    }
+  }
+  const double s = end == 0 ? amax - in : amin + in;
   PushPlan plan;
   checkout_push& p = plan.push;
-  p.start[0] = cx + s * ax + (bmin - config.clearance_m) * nx;
-  p.start[1] = cy + s * ay + (bmin - config.clearance_m) * ny;
-  // Low on the items' flanks, clear of the table.
-  p.start[2] = std::clamp(0.5 * blob->top_m, 0.006, 0.03);
+  p.start[0] = cx + s * ax + (bmin - clearance) * nx;
+  p.start[1] = cy + s * ay + (bmin - clearance) * ny;
+  p.start[2] = z;
   p.direction[0] = nx;
   p.direction[1] = ny;
   p.direction[2] = 0;
-  p.distance = config.clearance_m + (bmax - bmin) + config.overtravel_m;
+  p.distance = clearance + (bmax - bmin) + config.overtravel_m;
   plan.why = {{"outline",
                {{"centre", {cx, cy}},
                 {"length_m", length},
                 {"width_m", bmax - bmin},
                 {"top_m", blob->top_m},
                 {"px", blob->points.size()}}},
-              {"end", attempt % 2 == 0 ? "far" : "near"},
+              {"end", end == 0 ? "far" : "near"},
+              {"clear_way_down", clear},
               {"start", {p.start[0], p.start[1], p.start[2]}},
               {"direction", {nx, ny}},
               {"distance_m", p.distance}};

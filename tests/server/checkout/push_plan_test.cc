@@ -93,6 +93,32 @@ TEST(PushPlan, NoRoomBeyondTheBorderFallsBackToTheSidewaysSweep) {
   EXPECT_EQ(plan->why["end"], "far");
 }
 
+TEST(PushPlan, TheHandComesDownWhereTheFrameShowsNothingUnderIt) {
+  // The two boxes at y = 0.05, and a 10 cm tall one beside their far end, where
+  // the push would start: the palm (124 mm along the push) would come down on it
+  // at 3, 5 and 7 cm out. The push takes the near end.
+  const TableFrame fr(
+      [](double x, double y) {
+        if (std::abs(x - 0.63) < 0.02 && y > 0.09 && y < 0.12) return 0.10;
+        return two_boxes(x, y + 0.05);
+      },
+      0.001, 5);
+  const auto blobs = blobs_of(fr);
+  ASSERT_EQ(blobs.size(), 2u);
+  const auto plan = plan_push(blobs, {}, {}, 0);
+  ASSERT_TRUE(plan);
+  EXPECT_EQ(plan->why["end"], "near") << plan->why.dump();
+  EXPECT_EQ(plan->why["clear_way_down"], true);
+  EXPECT_NEAR(plan->push.start[0], 0.57, 0.006);
+  EXPECT_NEAR(plan->push.start[1], 0.10, 0.006);
+  // Without the tall box, the far end, as the attempt asks.
+  const TableFrame open([](double x, double y) { return two_boxes(x, y + 0.05); }, 0.001, 5);
+  const auto free = plan_push(blobs_of(open), {}, {}, 0);
+  ASSERT_TRUE(free);
+  EXPECT_EQ(free->why["end"], "far");
+  EXPECT_NEAR(free->push.start[0], 0.63, 0.006);
+}
+
 TEST(PushPlan, NothingToPushOnAClearTable) {
   const TableFrame fr([](double, double) { return 0.0; }, 0.001, 2);
   EXPECT_FALSE(plan_push(blobs_of(fr), {}, {}, 0));
