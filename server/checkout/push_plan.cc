@@ -46,7 +46,7 @@ double to_workspace_edge(const TableCheckConfig& t, double x, double y, double d
   return std::max(0.0, s);
 }
 
-// Whether the closed hand, fingertips down at (x, y, z) and the palm across the
+// Whether the closed hand, fingertips down at (x, y, z) and the palm along the
 // push (dx, dy), comes down clear of every outline: no raised point within 2 cm of
 // the fingertips, none taller than the palm's underside (the fingers are 42 mm
 // long) under the palm (124 mm along the push, 30 mm across it). On the work seeds
