@@ -1,6 +1,6 @@
 checkout_add_test(checkout_runner_test SOURCES checkout_runner_test.cc checkout_runner_scan_test.cc
   checkout_runner_clutter_test.cc checkout_runner_regrasp_test.cc checkout_runner_set_aside_test.cc
-  checkout_runner_pile_test.cc
+  checkout_runner_pile_test.cc checkout_runner_lost_test.cc
   LIBS checkout_runner)
 checkout_add_test(lane_manager_test SOURCES lane_manager_test.cc LIBS checkout_runner)
 add_dependencies(checkout_runner_test fake_plugins)
