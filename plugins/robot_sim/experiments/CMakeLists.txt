@@ -17,6 +17,11 @@ endif()
 
 add_executable(checkout-sim checkout_sim_main.cc)
 target_link_libraries(checkout-sim PRIVATE robot_sim_experiments)
+if(TARGET checkout_runner)
+  # --runner-config: checkoutd's own reader of its config's "runner" section
+  # (server/app is built whenever the runner is).
+  target_link_libraries(checkout-sim PRIVATE checkout_app)
+endif()
 target_compile_definitions(checkout-sim PRIVATE CHECKOUT_PLUGIN_DIR="${CHECKOUT_PLUGIN_DIR}")
 add_dependencies(checkout-sim robot_sim)
 foreach(p grasp_klingbeil barcode_retail)

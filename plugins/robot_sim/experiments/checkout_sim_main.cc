@@ -25,6 +25,7 @@
 #ifdef CHECKOUT_SIM_HAS_RUNNER
 #include <unistd.h>
 
+#include "app/config.h"
 #include "checkout/checkout_runner.h"
 #include "checkout/journal.h"
 #include "checkout_experiment.h"
@@ -45,7 +46,7 @@ void usage() {
                "                          [--json FILE] [--png-dir DIR]\n"
                "       checkout-sim checkout --scenario single|cluttered|very-cluttered [--trials N]\n"
                "                          [--seed S | --eval] [--json FILE] [--png-dir DIR] [--ledger FILE]\n"
-               "                          [--reader NAME] [--reader-config JSON] [--lanes N]\n"
+               "                          [--reader NAME] [--reader-config JSON] [--runner-config JSON] [--lanes N]\n"
                "       checkout-sim snapshot --item NAME [--seed S] --png-dir DIR   (depth + colour views)\n"
                "       common: [--plugins DIR] [--planner NAME] [--planner-config JSON]\n"
                "               [--driver-config JSON] [--catalogue main|novel] [--contact-scale X] [--realtime]\n"
@@ -53,6 +54,8 @@ void usage() {
                "  --catalogue novel: the objects never used while tuning (Table I's novel row)\n"
                "  --contact-scale X: torsional/rolling friction times X (sensitivity: 0.5, 2)\n"
                "  --realtime: pace the simulated robot to the wall clock (demos); results are the same\n"
+               "  --runner-config JSON: over the runner's defaults as checkoutd's config \"runner\" section\n"
+               "             (e.g. '{\"signals\":{\"hold_safety\":2}}'; the same fields and errors)\n"
                "  --lanes N: simulated cells running trials side by side (default: the cores, at most 4);\n"
                "             every trial ends the same on any lane\n",
                static_cast<unsigned long long>(kEvalSeed));
@@ -156,7 +159,8 @@ int main(int argc, char** argv) {
     static const std::vector<std::string> known = {"item", "trials", "seed", "attempts", "json", "png-dir",
                                                    "plugins", "planner", "planner-config", "driver-config",
                                                    "scenario", "ledger", "reader", "reader-config", "eval",
-                                                   "catalogue", "contact-scale", "realtime", "lanes"};
+                                                   "catalogue", "contact-scale", "realtime", "lanes",
+                                                   "runner-config"};
     for (const auto& [k, v] : a.opt)
       if (std::find(known.begin(), known.end(), k) == known.end()) throw std::invalid_argument("unknown option --" + k);
     if (a.command != "grasp" && a.command != "checkout" && a.command != "snapshot")
@@ -223,6 +227,25 @@ int main(int argc, char** argv) {
       rc.wait_on_needs_attention = false;
       rc.currency = "USD";
       rc.artifacts_root = ce.png_dir;
+      if (a.opt.count("runner-config")) {
+        // checkoutd's own reader of its config's "runner" section, so that a setting
+        // tried here is spelled, bounded and refused exactly as in a deployment.
+        nlohmann::json rj;
+        try {
+          rj = nlohmann::json::parse(a.opt.at("runner-config"));
+        } catch (const std::exception& ex) {
+          throw std::invalid_argument(std::string("--runner-config is not JSON: ") + ex.what());
+        }
+        app::Config server;
+        server.runner = rc;
+        try {
+          app::apply_config_json(server, nlohmann::json{{"runner", rj}}, "--runner-config");
+        } catch (const app::ConfigError& ex) {
+          throw std::invalid_argument(ex.what());
+        }
+        rc = server.runner;
+        ce.title += ", runner-config " + rj.dump();
+      }
       // One simulated cell per lane: its own driver, planner, reader and runner.
       std::vector<std::unique_ptr<host::RobotDriver>> drivers;
       std::vector<std::unique_ptr<host::GraspPlanner>> planners;

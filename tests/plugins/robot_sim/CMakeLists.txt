@@ -28,7 +28,7 @@ if(TARGET robot_sim_experiments)
     LIBS robot_sim_experiments)
   if(TARGET checkout_runner AND TARGET grasp_klingbeil AND TARGET barcode_retail)
     checkout_add_test(robot_sim_checkout_experiment_test SOURCES experiments/checkout_experiment_test.cc
-      LIBS nlohmann_json::nlohmann_json)
+      LIBS nlohmann_json::nlohmann_json checkout_ledger)
     add_dependencies(robot_sim_checkout_experiment_test checkout-sim grasp_klingbeil barcode_retail checkout-barcode-worker)
   endif()
 endif()
