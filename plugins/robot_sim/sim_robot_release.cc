@@ -14,6 +14,9 @@ namespace {
 constexpr double kPadHoldN = 0.3;
 // The place-back's roll about the pads' width axis (see place_back).
 constexpr double kPlaceBackRollDeg = 45;
+// At most this between the pads, held higher than 0.6 x that above the table: a
+// flat pack standing on an edge, the pads on its two largest faces (see place_back).
+constexpr double kFlatPackGapM = 0.025;
 
 // Raises the hand until palm and pads are `clearance` above the table.
 void keep_above_table(Eigen::Isometry3d* hand, double gap, double clearance) {
@@ -36,11 +39,20 @@ Outcome SimRobot::place_back() {
   // a turn about the closing axis keeps facing the next top-down grasp's pads.
   // A flat box (contacts lower) would land back flat, a standing bottle (higher)
   // falls over and rolls away (work seed 1, single #6: tums off the table).
-  // Never (b) twice in a row. A full quarter turn about the width axis is out of
-  // reach: the lower finger would be under the item, the 124 mm palm's edge on
-  // the table.
-  const double held_at = grasp_xy_.z() / std::max(world_->gap(), 1e-3);
-  const bool roll = !rolled_last_ && held_at >= 0.3 && held_at <= 0.6;
+  // (b) is also for a flat pack standing on an edge, held across at most
+  // kFlatPackGapM higher than 0.6 x the opening: its largest faces, one of them
+  // often the label's, are at the pads, and a quarter turn about the closing axis
+  // only stands it on another edge with the same faces at the next grasp's pads
+  // (at the honest grip from the weight, 20 N, no creep in the pads shows the
+  // label: work seeds, paracetamol and plasters). Rolled, it tips over onto one of
+  // the faces the pads held (physics_test). Never (b) twice in a row. A full
+  // quarter turn about the width axis is out of reach: the lower finger would be
+  // under the item, the 124 mm palm's edge on the table.
+  const double gap = world_->gap();
+  const double held_at = grasp_xy_.z() / std::max(gap, 1e-3);
+  const bool lying_cylinder = held_at >= 0.3 && held_at <= 0.6;
+  const bool flat_pack_on_edge = gap <= kFlatPackGapM && held_at > 0.6;
+  const bool roll = !rolled_last_ && (lying_cylinder || flat_pack_on_edge);
   rolled_last_ = roll;
   const Eigen::Isometry3d hand_now = world_->hand_pose();
   Eigen::Vector3d y0 = hand_now.linear().col(1);

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <tuple>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "checkout/plugin.h"
@@ -307,6 +310,43 @@ TEST(PhysicsCatalogueTest, ALyingCylinderPlacedBackIsRolledAboutItsAxis) {
   // The label at least 30 deg off the horizontal: no longer under a pad.
   EXPECT_GT(std::abs(after.col(0).z()), 0.5) << "label direction " << after.col(0).transpose();
   EXPECT_FALSE(robot.table_empty());
+}
+
+// A flat carton standing on its long edge, grasped from above across its 14 mm:
+// the pads press on its two largest faces, one of them its label's. Held with the
+// honest grip from its weight (20 N; at 40 N the soft pads let it creep until the
+// label showed), no view reads, and a quarter turn about the closing axis only
+// stands it on its short edge, the same faces at the next grasp's pads (work seeds
+// with the hold: 25 pad-hidden paracetamol scans at 15-35 mm between the pads).
+// Rolled about the pads' width axis, it tips over onto one of the faces they held.
+TEST(PhysicsCatalogueTest, AFlatCartonStandingOnItsEdgeIsLaidFlatWhenPlacedBack) {
+  // name, thickness, height standing on its long edge (label on -z in both).
+  const std::vector<std::tuple<std::string, double, double>> cartons = {
+      {"paracetamol_16", 0.014, 0.050}, {"blister_plasters", 0.009, 0.055}};
+  for (const auto& [name, thick, tall] : cartons) {
+    SCOPED_TRACE(name);
+    SimRobot robot(noiseless_main_catalogue());
+    SceneSpec s;
+    s.items = {name};
+    robot.reset_scene(s);
+    World& w = robot.world();
+    // Long side along x (the pads' width axis of a grasp closing along y), the
+    // label's normal along y (toward a pad).
+    const Eigen::Quaterniond on_edge(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
+    w.set_item_pose(0, make_pose({0.6, 0.0, tall / 2 + 0.0005}, on_edge));
+    settle(w, 2.0);
+    ASSERT_GT(std::abs(w.item_pose(0).linear().col(2).y()), 0.95) << "it did not stay on its edge";
+    Outcome o = robot.execute_grasp(testing::top_down_grasp({0.6, 0.0, tall - 0.015}, thick, 0.015));
+    ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
+    ASSERT_EQ(robot.lift().result, GraspResult::kHeld);
+    robot.hold_with(20);
+    o = robot.place_back();
+    ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
+    const Eigen::Matrix3d after = w.item_pose(0).linear();
+    EXPECT_GT(std::abs(after.col(2).z()), 0.9) << "the carton does not lie flat: its faces' normal "
+                                                << after.col(2).transpose();
+    EXPECT_FALSE(robot.table_empty());
+  }
 }
 
 // The 620 g soda bottle, held lying after a scan and placed back: the hand lowers
