@@ -3,10 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <tuple>
 #include <vector>
-#include <nlohmann/json.hpp>
 
 #include "checkout/plugin.h"
 #include "label_truth.h"
@@ -336,15 +336,16 @@ TEST(PhysicsCatalogueTest, AFlatCartonStandingOnItsEdgeIsLaidFlatWhenPlacedBack)
     w.set_item_pose(0, make_pose({0.6, 0.0, tall / 2 + 0.0005}, on_edge));
     settle(w, 2.0);
     ASSERT_GT(std::abs(w.item_pose(0).linear().col(2).y()), 0.95) << "it did not stay on its edge";
-    Outcome o = robot.execute_grasp(testing::top_down_grasp({0.6, 0.0, tall - 0.015}, thick, 0.015));
+    Outcome o =
+        robot.execute_grasp(testing::top_down_grasp({0.6, 0.0, tall - 0.015}, thick, 0.015));
     ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
     ASSERT_EQ(robot.lift().result, GraspResult::kHeld);
     robot.hold_with(20);
     o = robot.place_back();
     ASSERT_EQ(o.result, GraspResult::kHeld) << o.message;
     const Eigen::Matrix3d after = w.item_pose(0).linear();
-    EXPECT_GT(std::abs(after.col(2).z()), 0.9) << "the carton does not lie flat: its faces' normal "
-                                                << after.col(2).transpose();
+    EXPECT_GT(std::abs(after.col(2).z()), 0.9)
+        << "the carton does not lie flat: its faces' normal " << after.col(2).transpose();
     EXPECT_FALSE(robot.table_empty());
   }
 }
