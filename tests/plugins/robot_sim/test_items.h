@@ -7,6 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include <unistd.h>
+
 #include <Eigen/Geometry>
 
 #include "sim_robot.h"
@@ -24,10 +26,16 @@ inline constexpr const char* kTestBoxes = R"(
      "label": {"face": "+y", "module_mm": 0.33, "bar_height_mm": 20}, "price_cents": 100})";
 
 /// Writes a catalogue of the test boxes plus `extra_items` (more entries, each
-/// starting with a comma) to `file_name` in the temporary folder; returns its path.
+/// starting with a comma) to `file_name`, with this process's id in its name, in
+/// the temporary folder; returns its path. ctest runs each test as a process of its
+/// own, side by side: with one shared name, one test read the file another had
+/// just truncated (an empty catalogue).
 inline std::string write_test_items(const std::string& extra_items = "",
                                     const std::string& file_name = "robot_sim_test_items.json") {
-  const auto path = std::filesystem::temp_directory_path() / file_name;
+  const std::filesystem::path name(file_name);
+  const auto path = std::filesystem::temp_directory_path() /
+                    (name.stem().string() + "_" + std::to_string(::getpid()) +
+                     name.extension().string());
   std::ofstream(path) << R"({"items": [)" << kTestBoxes << extra_items << "]}";
   return path.string();
 }
