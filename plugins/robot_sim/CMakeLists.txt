@@ -5,7 +5,7 @@ find_package(ZXing REQUIRED)
 
 add_library(robot_sim_core STATIC
   catalogue.cc contact_model.cc world.cc scene.cc ray_caster.cc depth_camera.cc color_camera.cc noise_rng.cc
-  keyed_noise.cc judge.cc label_truth.cc sim_robot.cc sim_robot_push.cc sim_robot_release.cc)
+  keyed_noise.cc judge.cc label_truth.cc sim_robot.cc sim_robot_grasp.cc sim_robot_push.cc sim_robot_release.cc)
 target_include_directories(robot_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The colour frame's per-pixel loops (ray directions, the sensor's read-out) vectorise at
 # -O3 once sqrt need not set errno; no contraction into FMA, so every value is the
