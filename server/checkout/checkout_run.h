@@ -70,8 +70,9 @@ class CheckoutRunner::Run {
   bool tried_before(const FacePair& f) const;
 
   // Nothing graspable on a table that is not empty: push the largest outline's end
-  // aside, within the bound, when the driver can. Returns true when it pushed.
-  bool push_apart(const std::vector<TableBlob>& blobs);
+  // aside (or `target`'s, one of `blobs`), within the bound, when the driver can.
+  // Returns true when it pushed.
+  bool push_apart(const std::vector<TableBlob>& blobs, const TableBlob* target = nullptr);
 
   bool is_tabu(const checkout_grasp& g) const;
 

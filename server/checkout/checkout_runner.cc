@@ -270,9 +270,10 @@ bool CheckoutRunner::Run::tried_before(const FacePair& f) const {
   return false;
 }
 
-bool CheckoutRunner::Run::push_apart(const std::vector<TableBlob>& blobs) {
+bool CheckoutRunner::Run::push_apart(const std::vector<TableBlob>& blobs, const TableBlob* target) {
   if (!driver().has_push() || pushes_ >= cfg().push.max_pushes) return false;
-  const std::optional<PushPlan> plan = plan_push(blobs, cfg().table_check, cfg().push, pushes_);
+  const std::optional<PushPlan> plan =
+      plan_push(blobs, cfg().table_check, cfg().push, pushes_, target);
   if (!plan) return false;
   ++pushes_;
   driver().push(plan->push);
@@ -434,7 +435,8 @@ std::optional<Trouble> CheckoutRunner::Run::one_item(bool& table_clear) {
   // neighbour off the table. The items under it are pushed apart first, within the
   // pushes' bound; after that the grasp is still tried.
   if (grasps[chosen].collision_free == 0 && tc.pose_known && !tc.clear) {
-    if (const TableBlob* under = blob_under(blobs, grasps[chosen]); under && push_apart({*under})) {
+    if (const TableBlob* under = blob_under(blobs, grasps[chosen]);
+        under && push_apart(blobs, under)) {
       tabu_.clear();
       return Trouble{"no_grasp",
                      "every grasp found collides with a neighbour; pushed the items "

@@ -122,16 +122,17 @@ std::optional<PushPlan> push_into_view(const TableBlob& blob, const TableCheckCo
 
 std::optional<PushPlan> plan_push(const std::vector<TableBlob>& blobs,
                                   const TableCheckConfig& table, const PushConfig& config,
-                                  int attempt) {
+                                  int attempt, const TableBlob* target) {
   const TableBlob* cut = nullptr;
   for (const TableBlob& b : blobs)
-    if (b.cut_points.size() >= 3 && (!cut || b.cut_points.size() > cut->cut_points.size()))
+    if ((!target || &b == target) && b.cut_points.size() >= 3 &&
+        (!cut || b.cut_points.size() > cut->cut_points.size()))
       cut = &b;
   if (cut)
     if (auto plan = push_into_view(*cut, table, config)) return plan;
-  const TableBlob* blob = nullptr;
+  const TableBlob* blob = target && !target->points.empty() ? target : nullptr;
   for (const TableBlob& b : blobs)
-    if (!b.points.empty() && (!blob || b.points.size() > blob->points.size())) blob = &b;
+    if (!target && !b.points.empty() && (!blob || b.points.size() > blob->points.size())) blob = &b;
   if (!blob) return std::nullopt;
   // Centroid and principal horizontal axis.
   double cx = 0, cy = 0;

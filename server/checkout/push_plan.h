@@ -49,9 +49,11 @@ struct PushPlan {
 /// the workspace ends within `clearance_m` of the border: the sideways sweep of an
 /// end of the largest outline, alternating between its two ends.
 /// @pre `blobs` come from check_table with `table`.
+/// With `target` (one of `blobs`), that outline is pushed instead of the one
+/// chosen above; the hand's way down is still checked against every outline.
 std::optional<PushPlan> plan_push(const std::vector<TableBlob>& blobs,
                                   const TableCheckConfig& table, const PushConfig& config,
-                                  int attempt);
+                                  int attempt, const TableBlob* target = nullptr);
 
 }  // namespace checkout::runner
 

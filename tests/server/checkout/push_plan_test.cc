@@ -119,6 +119,30 @@ TEST(PushPlan, TheHandComesDownWhereTheFrameShowsNothingUnderIt) {
   EXPECT_NEAR(free->push.start[0], 0.63, 0.006);
 }
 
+TEST(PushPlan, ATargetOutlineIsPushedWithTheWayDownCheckedAgainstEveryOutline) {
+  // The scene of the test above; the push aims at the two boxes by name (as for a
+  // grasp the planner saw colliding), and the tall box still keeps the hand off
+  // the far end.
+  const TableFrame fr(
+      [](double x, double y) {
+        if (std::abs(x - 0.63) < 0.02 && y > 0.09 && y < 0.12) return 0.10;
+        return two_boxes(x, y + 0.05);
+      },
+      0.001, 5);
+  const auto blobs = blobs_of(fr);
+  ASSERT_EQ(blobs.size(), 2u);
+  const TableBlob* boxes = blobs[0].points.size() > blobs[1].points.size() ? &blobs[0] : &blobs[1];
+  const auto plan = plan_push(blobs, {}, {}, 0, boxes);
+  ASSERT_TRUE(plan);
+  EXPECT_EQ(plan->why["end"], "near");
+  EXPECT_NEAR(plan->push.start[0], 0.57, 0.006);
+  // Aimed at the tall box instead: its own outline is swept.
+  const TableBlob* tall = boxes == &blobs[0] ? &blobs[1] : &blobs[0];
+  const auto other = plan_push(blobs, {}, {}, 0, tall);
+  ASSERT_TRUE(other);
+  EXPECT_LT(other->why["outline"]["px"].get<size_t>(), boxes->points.size());
+}
+
 TEST(PushPlan, NothingToPushOnAClearTable) {
   const TableFrame fr([](double, double) { return 0.0; }, 0.001, 2);
   EXPECT_FALSE(plan_push(blobs_of(fr), {}, {}, 0));
