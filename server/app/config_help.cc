@@ -72,7 +72,11 @@ Config file fields (all optional):
                      slip_opening_drop_m, slip_effort_fraction, collision_wrist_force_n,
                      hold_safety [0], hold_friction [0.3], hold_min_n [20]: a lifted item
                      is held with hold_safety x its weight / (2 hold_friction) per
-                     finger, at least hold_min_n (drivers with set_grip_force)},
+                     finger, at least hold_min_n (drivers with set_grip_force),
+                     squeeze_pad_fraction [0.95]: pads pressing on average less than
+                     this fraction of the effort after the lift or a view mean the
+                     item is squeezed out of the hand: it is set down and grasped
+                     again; 0 = never},
            table_check: {min_height_m, max_height_m, min_blob_px,
                          workspace_x: [lo, hi], workspace_y: [lo, hi]},
            face_pair_tolerance_m [0.008], unread_view_scale [0.25],

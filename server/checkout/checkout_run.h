@@ -112,6 +112,12 @@ class CheckoutRunner::Run {
   // with set_grip_force), which becomes the effort the slip rule expects.
   void hold_by_weight();
 
+  // After the lift or a view: an item the pads press less than the fingers push
+  // is being squeezed out of the hand (squeezed_out). It is set down where it was
+  // picked up and the grasp `g` becomes tabu; `after` names the step. nullopt
+  // when it is held as it should be.
+  std::optional<Trouble> set_down_if_squeezed(const checkout_grasp& g, const std::string& after);
+
   // Something may still be in the hand after a failed hold: set it down where it
   // was picked up rather than carry it along.
   void put_down(const std::string& why);
@@ -123,7 +129,7 @@ class CheckoutRunner::Run {
   // read_while_moving, view k is read on another thread while the wrist turns to
   // view k + 1; its evidence still comes first, and a slip in that turn means the
   // item is no longer there to charge.
-  std::optional<Trouble> scan_and_bag();
+  std::optional<Trouble> scan_and_bag(const checkout_grasp& g);
 
   // @returns the line number the ledger gave the item.
   int64_t record_item(const Found& f);

@@ -35,7 +35,8 @@ std::optional<Trouble> CheckoutRunner::Run::grasp_lift_scan(const checkout_grasp
     return grasp_failed(g, lifted);
   }
   hold_by_weight();
-  return scan_and_bag();
+  if (auto t = set_down_if_squeezed(g, "lift")) return t;
+  return scan_and_bag(g);
 }
 
 CheckoutRunner::Run::Judged CheckoutRunner::Run::from_driver(const checkout_grasp_outcome& o) {
@@ -90,6 +91,25 @@ void CheckoutRunner::Run::hold_by_weight() {
             {{"weight_n", -s->wrist_force_n[2]}, {"wanted_n", want}, {"force_n", applied}});
 }
 
+std::optional<Trouble> CheckoutRunner::Run::set_down_if_squeezed(const checkout_grasp& g,
+                                                                 const std::string& after) {
+  const auto s = signals();
+  if (!s || !squeezed_out(*s, cfg().signals)) return std::nullopt;
+  char why[160];
+  std::snprintf(why, sizeof why,
+                "squeezed out of the hand after the %s: the pads pressed %.1f N against the "
+                "fingers' %.1f N",
+                after.c_str(), (s->pad_force_n[0] + s->pad_force_n[1]) / 2, s->effort_n);
+  j().event(id_, "item.squeezed", {{"after", after}, {"signals", signals_json(*s)}});
+  // Set down before it slides out, rather than dropped from the camera's height
+  // where it may land off the table; the next grasp is another one.
+  put_down(why);
+  ++grasp_failures_;
+  tabu_.push_back({g.pose.position[0], g.pose.position[1], g.pose.position[2]});
+  last_trouble_ = "squeezed out";
+  return Trouble{"squeezed_out", why};
+}
+
 void CheckoutRunner::Run::put_down(const std::string& why) {
   const checkout_grasp_outcome put = driver().place_back();
   json e{{"why", why}};
@@ -104,9 +124,10 @@ std::optional<Trouble> CheckoutRunner::Run::grasp_failed(const checkout_grasp& g
   return Trouble{result_name(o.result), o.message};
 }
 
-std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
-  ScanRecord scan([this](const std::string& g) { return j().ledger().product(g).has_value(); },
-                  cfg().artifacts_root.empty() ? 0.0 : cfg().unread_view_scale);
+std::optional<Trouble> CheckoutRunner::Run::scan_and_bag(const checkout_grasp& g) {
+  ScanRecord scan(
+      [this](const std::string& gtin) { return j().ledger().product(gtin).has_value(); },
+      cfg().artifacts_root.empty() ? 0.0 : cfg().unread_view_scale);
   ReadAhead ahead(r_.plugins_.reader);
   const auto collect = [&] {
     if (ahead.pending()) j().event(id_, "scan.view", scan.add(ahead.wait()));
@@ -181,6 +202,10 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag() {
     }
     // The view before decided: this one was presented ahead and is not read.
     if (scan.decided()) break;
+    // Squeezed out before the views decided (every view before this one is
+    // read by now): set down now, not after the views left. This view's image
+    // is not read.
+    if (auto t = set_down_if_squeezed(g, "view " + std::to_string(p.view))) return t;
     ahead.start(img, p);
     if (!cfg().read_while_moving) collect();
     // The planned views are done and one of them read a label that none other

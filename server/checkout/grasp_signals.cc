@@ -35,11 +35,12 @@ void apply_json(const nlohmann::json& j, GraspSignalConfig& c) {
                 : k == "hold_safety"             ? &c.hold_safety
                 : k == "hold_friction"           ? &c.hold_friction
                 : k == "hold_min_n"              ? &c.hold_min_n
+                : k == "squeeze_pad_fraction"    ? &c.squeeze_pad_fraction
                                                  : nullptr;
     if (!f) throw std::invalid_argument(k + ": unknown field");
     if (!v.is_number()) throw std::invalid_argument(k + ": expected a number");
     const double x = v.get<double>();
-    if (!(x >= 0) || (f == &c.slip_effort_fraction && x > 1) ||
+    if (!(x >= 0) || ((f == &c.slip_effort_fraction || f == &c.squeeze_pad_fraction) && x > 1) ||
         (f == &c.hold_friction && !(x > 0 && x <= 2)))
       throw std::invalid_argument(k + ": out of range");
     *f = x;
@@ -55,13 +56,20 @@ nlohmann::json to_json(const GraspSignalConfig& c) {
           {"collision_wrist_force_n", c.collision_wrist_force_n},
           {"hold_safety", c.hold_safety},
           {"hold_friction", c.hold_friction},
-          {"hold_min_n", c.hold_min_n}};
+          {"hold_min_n", c.hold_min_n},
+          {"squeeze_pad_fraction", c.squeeze_pad_fraction}};
 }
 
 double hold_force_n(const checkout_gripper_signals& lifted, const GraspSignalConfig& c) {
   if (!has(lifted, CHECKOUT_SIGNAL_WRIST) || c.hold_safety <= 0) return 0;
   const double weight = std::max(0.0, -lifted.wrist_force_n[2]);
   return std::max(c.hold_min_n, c.hold_safety * weight / (2 * c.hold_friction));
+}
+
+bool squeezed_out(const checkout_gripper_signals& s, const GraspSignalConfig& c) {
+  if (!has(s, CHECKOUT_SIGNAL_PADS) || !has(s, CHECKOUT_SIGNAL_EFFORT) || s.effort_n <= 0)
+    return false;
+  return (s.pad_force_n[0] + s.pad_force_n[1]) / 2 < c.squeeze_pad_fraction * s.effort_n;
 }
 
 bool can_judge(const checkout_gripper_signals& s) {

@@ -51,11 +51,23 @@ struct GraspSignalConfig {
   double hold_safety = 0.0;
   double hold_friction = 0.3;
   double hold_min_n = 20.0;
+  /// Squeezed out: after the lift or a view, the two pads press on average less
+  /// than this fraction of the fingers' effort. The rest of the effort is borne
+  /// along the fingers: the item sits on a slope between the pads (a roll held
+  /// off its diameter, a tube on its shoulder), and the squeeze itself pushes it
+  /// toward the fingertips. The runner then sets it down and grasps again.
+  /// 0 = never. robot_sim traces (work seeds 1 and 4, cluttered and
+  /// very-cluttered, 63 scans): 11 went below 0.95 and 8 of those lost the item
+  /// (in a view or on the way to the bag); 3 of the 52 above it did. Easing the
+  /// grip to twice the weight's need instead was tried: 7 of 9 eased items still
+  /// slipped out.
+  double squeeze_pad_fraction = 0.95;
 };
 
 /// Sets the fields named in `j` (keys = the field names above, numbers).
 /// @throws std::invalid_argument naming an unknown key, a non-number or a value
-///   out of range (every threshold must be >= 0, slip_effort_fraction <= 1,
+///   out of range (every threshold must be >= 0, slip_effort_fraction and
+///   squeeze_pad_fraction <= 1,
 ///   hold_friction in (0, 2]).
 void apply_json(const nlohmann::json& j, GraspSignalConfig& c);
 nlohmann::json to_json(const GraspSignalConfig& c);
@@ -64,6 +76,10 @@ nlohmann::json to_json(const GraspSignalConfig& c);
 /// weight the wrist feels after the lift (-wrist_force_n z); 0 when the wrist is
 /// not measured or hold_safety is 0.
 double hold_force_n(const checkout_gripper_signals& lifted, const GraspSignalConfig& c);
+
+/// Whether the pads press less than squeeze_pad_fraction of the effort (see
+/// there); false when the pads or the effort are not measured.
+bool squeezed_out(const checkout_gripper_signals& s, const GraspSignalConfig& c);
 
 /// The inferred outcome, with the rule that decided it in words.
 struct GraspVerdict {

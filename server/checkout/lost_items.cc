@@ -36,7 +36,7 @@ void LostItems::after_attempt(const std::string& how,
   // two_items: the fingers closed on two items and let go; a neighbour the
   // closing pushed off the table is as gone as one a missed grasp knocked off.
   if (how != "slipped" && how != "dropped" && how != "collision" && how != "missed" &&
-      how != "bagged" && how != "barcode_not_found" && how != "two_items")
+      how != "bagged" && how != "barcode_not_found" && how != "two_items" && how != "squeezed_out")
     return;
   const bool bagged = how == "bagged";
   Pending next;
@@ -71,7 +71,9 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
             {"volume_before_cm3", std::round(1e6 * p->before.volume)},
             {"item_volume_cm3", std::round(1e6 * p->before.item_volume)},
             {"volume_now_cm3", std::round(1e6 * frame_volume_)}};
-  const bool placed_back = p->how == "barcode_not_found", bagged = p->how == "bagged";
+  // Set down squeezed out of the hand, it is placed back as an unread one is.
+  const bool placed_back = p->how == "barcode_not_found" || p->how == "squeezed_out",
+             bagged = p->how == "bagged";
   const double cm2 = 1e4 * config_.cell_m * config_.cell_m;
   if (p->bagged_face_cells >= 0)
     (*event)["bagged_face_cm2"] = std::round(p->bagged_face_cells * cm2);

@@ -110,7 +110,8 @@ class LostItems {
   /// How the last grasp ended, as a failure kind ("slipped", "dropped" = let go
   /// on the way to the bag, a robot fault; "collision",
   /// "missed", "barcode_not_found" = placed back unread, "two_items" = the
-  /// fingers closed on two and let go, ...) or "bagged". Other kinds are not
+  /// fingers closed on two and let go, "squeezed_out" = set down as it slid out
+  /// of the hand, ...) or "bagged". Other kinds are not
   /// recounted.
   /// `bagged_pack_m`: the bagged item's pack sides (m) when the catalogue has them.
   void after_attempt(const std::string& how,

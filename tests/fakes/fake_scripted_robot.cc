@@ -109,14 +109,14 @@ int32_t parse_result(const std::string& s) {
 }
 
 // Signals a real gripper would report for a scripted outcome (held: closed on a
-// 5 cm item with 20 N on each pad).
+// 5 cm item, each pad pressing as hard as the fingers push, 40 N).
 checkout_gripper_signals signals_for(int32_t result) {
   checkout_gripper_signals s{};
   s.measured = CHECKOUT_SIGNAL_OPENING | CHECKOUT_SIGNAL_EFFORT | CHECKOUT_SIGNAL_PADS |
                CHECKOUT_SIGNAL_WRIST;
   s.opening_m = s.opening_min_m = 0.05;
   s.effort_n = s.effort_min_n = 40;
-  s.pad_force_n[0] = s.pad_force_n[1] = s.pad_force_min_n[0] = s.pad_force_min_n[1] = 20;
+  s.pad_force_n[0] = s.pad_force_n[1] = s.pad_force_min_n[0] = s.pad_force_min_n[1] = 40;
   s.wrist_force_n[2] = -2;
   s.wrist_force_max_n = 1;
   switch (result) {
@@ -319,8 +319,11 @@ struct Robot : checkout::sdk::Instance {
       script.pop_front();
     } else {
       last_signals = signals_for(result);
-      if (hold_n > 0 && result == CHECKOUT_GRASP_HELD)
+      if (hold_n > 0 && result == CHECKOUT_GRASP_HELD) {
         last_signals.effort_n = last_signals.effort_min_n = hold_n;
+        for (int k = 0; k < 2; ++k)
+          last_signals.pad_force_n[k] = last_signals.pad_force_min_n[k] = hold_n;
+      }
     }
   }
   // ABI 1.1 drivers that report signals leave the verdict to the host.

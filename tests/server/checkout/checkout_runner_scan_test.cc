@@ -368,6 +368,62 @@ TEST(CheckoutRunnerScan, TheSlipRuleExpectsTheEffortOfTheHoldNotOfTheGrasp) {
   EXPECT_THAT(events[0].dump(), HasSubstr("effort fell from 8.0 N to 3.0 N"));
 }
 
+// Pads pressing 37.4 N each while the fingers push 40 N: the item sits on a
+// slope between them.
+json squeezed_signals(double weight_n) {
+  return {{"opening_m", 0.05},
+          {"effort_n", 40.0},
+          {"pad_force_n", {37.4, 37.4}},
+          {"wrist_force_n", {0.0, 0.0, -weight_n}}};
+}
+
+TEST(CheckoutRunnerScan, AnItemSqueezedOutOfTheHandIsSetDownAndGraspedAgain) {
+  // Squeezed after the lift: set down before any view. Squeezed in the second
+  // view (1): set down after it, before the view that would read it (2). Each
+  // time the next grasp holds it firmly and it is read and bagged, once.
+  const json firm = {{"opening_m", 0.05},
+                     {"effort_n", 40.0},
+                     {"pad_force_n", {40.0, 40.0}},
+                     {"wrist_force_n", {0.0, 0.0, -0.36}}};
+  Rig rig(json{{"signals", true},
+               {"items",
+                {{{"gtin", kSoap}, {"lift_signals", {squeezed_signals(6.1)}}},
+                 {{"gtin", kPills},
+                  {"read_views", {2}},
+                  {"lift_signals", {firm}},
+                  {"present_signals", {firm, squeezed_signals(0.36)}}}}}},
+          scan_config());
+  const RunResult r = rig.run();
+  EXPECT_EQ(r.state, "completed");
+  EXPECT_EQ(rig.charged(), (std::vector<std::string>{kSoap, kPills}));
+  EXPECT_EQ(rig.failure_kinds(), (std::vector<std::string>{"squeezed_out", "squeezed_out"}));
+  const auto squeezed = rig.events_of("item.squeezed");
+  ASSERT_EQ(squeezed.size(), 2u);
+  EXPECT_EQ(squeezed[0]["after"], "lift");
+  EXPECT_EQ(squeezed[1]["after"], "view 1");
+  const auto put = rig.events_of("item.placed_back");
+  ASSERT_EQ(put.size(), 2u);
+  EXPECT_THAT(put[0]["why"].get<std::string>(),
+              HasSubstr("squeezed out of the hand after the lift: the pads pressed 37.4 N "
+                        "against the fingers' 40.0 N"));
+  EXPECT_TRUE(rig.events_of("item.grip").empty()) << "the grip is not changed";
+}
+
+TEST(CheckoutRunnerScan, PadsPressingAsTheFingersPushOrTheRuleOffLeaveTheItemInHand) {
+  Rig firm(json{{"signals", true}, {"items", {{{"gtin", kSoap}}}}}, scan_config());
+  EXPECT_EQ(firm.run().state, "completed");
+  EXPECT_TRUE(firm.events_of("item.squeezed").empty());
+
+  RunnerConfig off = scan_config();
+  off.signals.squeeze_pad_fraction = 0;
+  Rig rig(json{{"signals", true},
+               {"items", {{{"gtin", kSoap}, {"lift_signals", {squeezed_signals(6.1)}}}}}},
+          off);
+  EXPECT_EQ(rig.run().state, "completed");
+  EXPECT_TRUE(rig.events_of("item.squeezed").empty());
+  EXPECT_TRUE(rig.failure_kinds().empty());
+}
+
 TEST(CheckoutRunnerScan, ByDefaultTheItemIsHeldWithTheGraspsForce) {
   Rig rig(json{{"signals", true}, {"items", {{{"gtin", kSoap}}}}}, scan_config());
   EXPECT_EQ(rig.run().state, "completed");

@@ -201,5 +201,23 @@ TEST(GraspSignals, TheHoldForceComesFromTheWeightTheWristFelt) {
   EXPECT_THROW(apply_json({{"hold_friction", 3.0}}, c), std::invalid_argument);
 }
 
+TEST(GraspSignals, PadsPressingLessThanTheFingersPushMeanTheItemIsSqueezedOut) {
+  GraspSignalConfig c;
+  checkout_gripper_signals s{};
+  s.measured = CHECKOUT_SIGNAL_EFFORT | CHECKOUT_SIGNAL_PADS;
+  s.effort_n = 40;
+  s.pad_force_n[0] = 40.7;  // a carton turning between the pads: one more, one less
+  s.pad_force_n[1] = 39.3;
+  EXPECT_FALSE(squeezed_out(s, c));
+  s.pad_force_n[0] = s.pad_force_n[1] = 37.4;  // a roll held off its diameter
+  EXPECT_TRUE(squeezed_out(s, c));
+  apply_json({{"squeeze_pad_fraction", 0.0}}, c);
+  EXPECT_FALSE(squeezed_out(s, c)) << "0 = never";
+  EXPECT_THROW(apply_json({{"squeeze_pad_fraction", 1.5}}, c), std::invalid_argument);
+  c = GraspSignalConfig{};
+  s.measured = CHECKOUT_SIGNAL_PADS;  // no effort to compare with
+  EXPECT_FALSE(squeezed_out(s, c));
+}
+
 }  // namespace
 }  // namespace checkout::runner
