@@ -11,7 +11,7 @@ target_include_directories(barcode_retail_decoders PUBLIC ${CMAKE_CURRENT_SOURCE
 
 # Everything else: GTIN rules, normalisation, localisation, acceptance, workers.
 add_library(barcode_retail_core STATIC
-  gtin.cc normalise.cc acceptance.cc partial.cc databar_limited.cc localise.cc enhance.cc worker_protocol.cc worker_pool.cc reader.cc reader_config.cc scoring.cc)
+  gtin.cc normalise.cc acceptance.cc partial.cc databar_limited.cc localise.cc enhance.cc worker_protocol.cc worker_pool.cc reader.cc reader_views.cc reader_decode.cc reader_config.cc scoring.cc)
 target_include_directories(barcode_retail_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(barcode_retail_core PUBLIC checkout_sdk opencv_core opencv_imgproc
   nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
