@@ -109,7 +109,8 @@ class CheckoutRunner::Run {
   Judged judge_hold(const checkout_grasp_outcome& o);
 
   // After a lift that held: hold the item with a force from its weight (drivers
-  // with set_grip_force), which becomes the effort the slip rule expects.
+  // with set_grip_force; hold_safety on, or this item was squeezed out of a
+  // grasp before), which becomes the effort the slip rule expects.
   void hold_by_weight();
 
   // After the lift or a view: an item the pads press less than the fingers push
@@ -163,6 +164,7 @@ class CheckoutRunner::Run {
   double unread_weight_n_ = 0;         // the wrist force holding it at its last unread scan
   FacePair current_face_;              // of the grasp in hand
   int pushes_ = 0;                     // pushes since the last bagged item
+  bool squeezed_before_ = false;       // this item slid out of a grasp: held gently since
   std::optional<checkout_gripper_signals> closed_;  // signals when the grasp closed
 };
 

@@ -79,16 +79,21 @@ CheckoutRunner::Run::Judged CheckoutRunner::Run::judge_hold(const checkout_grasp
 }
 
 void CheckoutRunner::Run::hold_by_weight() {
-  // Off (the default): not even the signals are asked for.
-  if (cfg().signals.hold_safety <= 0 || !closed_ || !driver().has_set_grip_force()) return;
+  // Off (the default) and never squeezed: not even the signals are asked for.
+  const bool gentle = squeezed_before_ && cfg().signals.squeeze_pad_fraction > 0;
+  if ((cfg().signals.hold_safety <= 0 && !gentle) || !closed_ || !driver().has_set_grip_force())
+    return;
   const auto s = signals();
-  const double want = s ? hold_force_n(*s, cfg().signals) : 0;
-  if (want <= 0) return;
+  const double want = !s       ? 0
+                      : gentle ? squeezed_hold_force_n(*s, cfg().signals)
+                               : hold_force_n(*s, cfg().signals);
+  if (want <= 0 || (gentle && want >= closed_->effort_n)) return;
   const double applied = driver().set_grip_force(want);
   // The effort the slip rule expects from now on (judge_holding).
   closed_->effort_n = applied;
-  j().event(id_, "item.grip",
-            {{"weight_n", -s->wrist_force_n[2]}, {"wanted_n", want}, {"force_n", applied}});
+  json e{{"weight_n", -s->wrist_force_n[2]}, {"wanted_n", want}, {"force_n", applied}};
+  if (gentle) e["why"] = "squeezed out of a grasp before";
+  j().event(id_, "item.grip", e);
 }
 
 std::optional<Trouble> CheckoutRunner::Run::set_down_if_squeezed(const checkout_grasp& g,
@@ -104,6 +109,7 @@ std::optional<Trouble> CheckoutRunner::Run::set_down_if_squeezed(const checkout_
   // Set down before it slides out, rather than dropped from the camera's height
   // where it may land off the table; the next grasp is another one.
   put_down(why);
+  squeezed_before_ = true;
   ++grasp_failures_;
   tabu_.push_back({g.pose.position[0], g.pose.position[1], g.pose.position[2]});
   last_trouble_ = "squeezed out";

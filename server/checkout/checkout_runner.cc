@@ -243,6 +243,7 @@ void CheckoutRunner::Run::reset_item_counters() {
   tried_faces_.clear();
   unread_weight_n_ = 0;
   pushes_ = 0;
+  squeezed_before_ = false;
 }
 
 void CheckoutRunner::Run::note_spot(const checkout_grasp& g) {
@@ -253,6 +254,7 @@ void CheckoutRunner::Run::note_spot(const checkout_grasp& g) {
     regrasps_ = 0;
     tried_faces_.clear();
     unread_weight_n_ = 0;
+    squeezed_before_ = false;
   }
   last_spot_ = spot;
   ++attempts_since_bagged_;

@@ -66,6 +66,12 @@ double hold_force_n(const checkout_gripper_signals& lifted, const GraspSignalCon
   return std::max(c.hold_min_n, c.hold_safety * weight / (2 * c.hold_friction));
 }
 
+double squeezed_hold_force_n(const checkout_gripper_signals& lifted, const GraspSignalConfig& c) {
+  GraspSignalConfig gentle = c;
+  if (gentle.hold_safety <= 0) gentle.hold_safety = 2;
+  return hold_force_n(lifted, gentle);
+}
+
 bool squeezed_out(const checkout_gripper_signals& s, const GraspSignalConfig& c) {
   if (!has(s, CHECKOUT_SIGNAL_PADS) || !has(s, CHECKOUT_SIGNAL_EFFORT) || s.effort_n <= 0)
     return false;

@@ -55,7 +55,10 @@ struct GraspSignalConfig {
   /// than this fraction of the fingers' effort. The rest of the effort is borne
   /// along the fingers: the item sits on a slope between the pads (a roll held
   /// off its diameter, a tube on its shoulder), and the squeeze itself pushes it
-  /// toward the fingertips. The runner then sets it down and grasps again.
+  /// toward the fingertips. The runner then sets it down and grasps again, and
+  /// holds that item from then on with its weight's force (squeezed_hold_force_n):
+  /// in robot_sim the squeeze's creep grows with the force (the antiseptic tube:
+  /// 12.6 mm over a scan at 40 N, 0.3 mm at 20 N).
   /// 0 = never. robot_sim traces (work seeds 1 and 4, cluttered and
   /// very-cluttered, 63 scans): 11 went below 0.95 and 8 of those lost the item
   /// (in a view or on the way to the bag); 3 of the 52 above it did. Easing the
@@ -80,6 +83,11 @@ double hold_force_n(const checkout_gripper_signals& lifted, const GraspSignalCon
 /// Whether the pads press less than squeeze_pad_fraction of the effort (see
 /// there); false when the pads or the effort are not measured.
 bool squeezed_out(const checkout_gripper_signals& s, const GraspSignalConfig& c);
+
+/// The force per finger to hold an item with once it was squeezed out of a
+/// grasp at full force (see squeeze_pad_fraction): as hold_force_n, with
+/// hold_safety 2 when the hold is off; 0 when the wrist is not measured.
+double squeezed_hold_force_n(const checkout_gripper_signals& lifted, const GraspSignalConfig& c);
 
 /// The inferred outcome, with the rule that decided it in words.
 struct GraspVerdict {

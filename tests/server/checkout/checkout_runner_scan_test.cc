@@ -380,7 +380,9 @@ json squeezed_signals(double weight_n) {
 TEST(CheckoutRunnerScan, AnItemSqueezedOutOfTheHandIsSetDownAndGraspedAgain) {
   // Squeezed after the lift: set down before any view. Squeezed in the second
   // view (1): set down after it, before the view that would read it (2). Each
-  // time the next grasp holds it firmly and it is read and bagged, once.
+  // time the next grasp of that item holds it with its weight's force (the
+  // fake's wrist feels 2 N: 2 x 2 / 0.6 = 6.7 N, so the least, 20 N), and it is
+  // read and bagged, once.
   const json firm = {{"opening_m", 0.05},
                      {"effort_n", 40.0},
                      {"pad_force_n", {40.0, 40.0}},
@@ -406,7 +408,13 @@ TEST(CheckoutRunnerScan, AnItemSqueezedOutOfTheHandIsSetDownAndGraspedAgain) {
   EXPECT_THAT(put[0]["why"].get<std::string>(),
               HasSubstr("squeezed out of the hand after the lift: the pads pressed 37.4 N "
                         "against the fingers' 40.0 N"));
-  EXPECT_TRUE(rig.events_of("item.grip").empty()) << "the grip is not changed";
+  const auto grips = rig.events_of("item.grip");
+  ASSERT_EQ(grips.size(), 2u);
+  for (const json& g : grips) {
+    EXPECT_EQ(g["why"], "squeezed out of a grasp before");
+    EXPECT_DOUBLE_EQ(g["force_n"].get<double>(), 20.0);
+  }
+  EXPECT_EQ(json::parse(rig.driver.status_json())["holds_n"].size(), 2u);
 }
 
 TEST(CheckoutRunnerScan, PadsPressingAsTheFingersPushOrTheRuleOffLeaveTheItemInHand) {

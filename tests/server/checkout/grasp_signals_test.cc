@@ -219,5 +219,19 @@ TEST(GraspSignals, PadsPressingLessThanTheFingersPushMeanTheItemIsSqueezedOut) {
   EXPECT_FALSE(squeezed_out(s, c));
 }
 
+TEST(GraspSignals, AnItemSqueezedOutBeforeIsHeldWithTwiceItsWeightsNeedWhenTheHoldIsOff) {
+  GraspSignalConfig c;
+  checkout_gripper_signals lifted{};
+  lifted.measured = CHECKOUT_SIGNAL_WRIST;
+  lifted.wrist_force_n[2] = -6.1;  // a 620 g bottle
+  EXPECT_NEAR(squeezed_hold_force_n(lifted, c), 2 * 6.1 / (2 * 0.3), 1e-9);
+  lifted.wrist_force_n[2] = -0.36;  // a 37 g tube: the least
+  EXPECT_DOUBLE_EQ(squeezed_hold_force_n(lifted, c), 20.0);
+  apply_json({{"hold_safety", 3.0}, {"hold_min_n", 1.0}}, c);  // the hold's own safety
+  EXPECT_NEAR(squeezed_hold_force_n(lifted, c), 3 * 0.36 / (2 * 0.3), 1e-9);
+  lifted.measured = 0;  // no wrist sensor: nothing to go by
+  EXPECT_EQ(squeezed_hold_force_n(lifted, c), 0);
+}
+
 }  // namespace
 }  // namespace checkout::runner
