@@ -33,6 +33,8 @@ void LostItems::before_grasp(const std::vector<TableBlob>& blobs, const checkout
 void LostItems::after_attempt(const std::string& how,
                               const std::optional<std::array<double, 3>>& bagged_pack_m) {
   pending_.reset();
+  // A bag takes an item away: the table before the suspicion is no measure any more.
+  if (how == "bagged") regain_.reset();
   // two_items: the fingers closed on two items and let go; a neighbour the
   // closing pushed off the table is as gone as one a missed grasp knocked off.
   if (how != "slipped" && how != "dropped" && how != "collision" && how != "missed" &&
@@ -58,6 +60,21 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
   // grows with the edges' height, a footprint's does not.
   frame_volume_ = pose_known ? covered_volume(blobs, config_.cell_m / 2) : 0;
   frame_tops_ = pose_known ? cell_tops(blobs, config_.cell_m) : std::vector<CellTop>{};
+  nlohmann::json withdrawn;
+  if (regain_ && frame_cells_ >= regain_->all && frame_volume_ >= regain_->volume) {
+    withdrawn = {{"suspicion", *suspicion_},
+                 {"cells_now", frame_cells_},
+                 {"cells_before", regain_->all},
+                 {"volume_now_cm3", std::round(1e6 * frame_volume_)},
+                 {"volume_before_cm3", std::round(1e6 * regain_->volume)}};
+    suspicion_.reset();
+    regain_.reset();
+  }
+  judge_pending(event);
+  if (!withdrawn.is_null()) (*event)["withdrawn"] = withdrawn;
+}
+
+void LostItems::judge_pending(nlohmann::json* event) {
   const std::optional<Pending> p = pending_;
   pending_.reset();
   if (!p || p->before.item <= 0 || frame_cells_ < 0) return;
@@ -156,7 +173,12 @@ void LostItems::recount(bool pose_known, const std::vector<TableBlob>& blobs, nl
     return;
   }
   (*event)["suspect"] = why;
-  if (!suspicion_) suspicion_ = why;
+  if (suspicion_) return;
+  suspicion_ = why;
+  // Nothing was bagged: everything the table held before the attempt is still
+  // to be seen on it, and a frame that shows as much again (the item pushed back
+  // into view, stood up again) withdraws the suspicion.
+  if (!bagged) regain_ = p->before;
 }
 
 std::optional<std::string> LostItems::unaccounted_when_clear() const {
@@ -170,6 +192,7 @@ std::optional<std::string> LostItems::unaccounted_when_clear() const {
 void LostItems::clear() {
   on_the_way_.clear();
   suspicion_.reset();
+  regain_.reset();
   pending_.reset();
 }
 

@@ -196,6 +196,50 @@ TEST(LostItems, AnItemThatSlippedOutOfAPileAndOffTheTableIsMissed) {
   }
 }
 
+TEST(LostItems, ASlipSuspicionIsWithdrawnWhenAFrameBeforeTheNextBagShowsTheTableAsBefore) {
+  const auto big = box(0.58, 0, 0.12, 0.10, 0.05), tube = box(0.58, 0.06, 0.11, 0.03, 0.02);
+  const TableFrame pile([&](double x, double y) { return std::max(big(x, y), tube(x, y)); }, 0.001,
+                        25);
+  const TableFrame gone(big, 0.001, 26);
+  // The tube out of view, then pushed back beside the box (a new frame each time).
+  const auto beside = box(0.58, -0.09, 0.11, 0.03, 0.02);
+  const TableFrame back([&](double x, double y) { return std::max(big(x, y), beside(x, y)); },
+                        0.001, 27);
+  const auto slipped_out = [&](LostItems& lost) {
+    nlohmann::json ev;
+    lost.recount(true, blobs_of(pile), &ev);
+    lost.before_grasp(blobs_of(pile), grasp_at(0.58, 0.06));
+    lost.after_attempt("slipped");
+    lost.recount(true, blobs_of(gone), &ev);
+    ASSERT_TRUE(lost.suspicion().has_value()) << ev.dump();
+  };
+  {
+    LostItems lost{FellConfig{}};
+    slipped_out(lost);
+    nlohmann::json ev;
+    lost.recount(true, blobs_of(gone), &ev);  // still out of view: kept
+    EXPECT_TRUE(lost.suspicion().has_value());
+    lost.recount(true, blobs_of(back), &ev);
+    EXPECT_FALSE(lost.suspicion().has_value()) << ev.dump();
+    ASSERT_TRUE(ev.contains("withdrawn")) << ev.dump();
+    EXPECT_THAT(ev["withdrawn"]["suspicion"].get<std::string>(),
+                ::testing::HasSubstr("slipped from the hand"));
+    EXPECT_FALSE(lost.unaccounted_when_clear().has_value());
+  }
+  {
+    // The box is bagged before the tube shows again: the table before the slip
+    // is no measure any more, and the suspicion stays.
+    LostItems lost{FellConfig{}};
+    slipped_out(lost);
+    nlohmann::json ev;
+    lost.before_grasp(blobs_of(gone), grasp_at(0.58, 0));
+    lost.after_attempt("bagged");
+    lost.recount(true, blobs_of(back), &ev);
+    EXPECT_TRUE(lost.suspicion().has_value()) << ev.dump();
+    EXPECT_FALSE(ev.contains("withdrawn"));
+  }
+}
+
 // The bound on what one bagged item covers holds at its worst turn on the cells.
 TEST(TableFootprint, ALyingItemCoversAtMostItsLargestFaceGrownByACell) {
   EXPECT_NEAR(largest_face_cells({0.05, 0.05, 0.08}, 0.01), 40 + std::sqrt(2.0) * 13 + 1, 1e-9);
