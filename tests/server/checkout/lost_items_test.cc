@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "checkout/table_footprint.h"
 #include "server/checkout/table_frames.h"
 
@@ -163,18 +165,26 @@ TEST(LostItems, ANeighbourThatLeftWhileAnotherWasBaggedIsMissedByItsVolume) {
   EXPECT_NE(why->find("cm3 less"), std::string::npos) << *why;
 }
 
+// A tube lying on a box (pile), the box alone (gone: the tube off the table or
+// out of view), and the tube beside the box (back).
+struct TubeOnABox {
+  std::function<double(double, double)> big = box(0.58, 0, 0.12, 0.10, 0.05),
+                                        tube = box(0.58, 0.06, 0.11, 0.03, 0.02),
+                                        beside = box(0.58, -0.09, 0.11, 0.03, 0.02);
+  TableFrame pile{[this](double x, double y) { return std::max(big(x, y), tube(x, y)); }, 0.001,
+                  25};
+  TableFrame gone{big, 0.001, 26};
+  TableFrame back{[this](double x, double y) { return std::max(big(x, y), beside(x, y)); }, 0.001,
+                  27};
+};
+
 // A tube lifted out of a pile slips from the hand. Off the table, the pile's blob
 // (the grasped blob) is three times its footprint, so gone_share of it is not
 // missing; the tube's own footprint is (robot_sim work seed 3, cluttered #1: the
 // checkout ended "completed"). Back on the table beside the pile, nothing is.
 TEST(LostItems, AnItemThatSlippedOutOfAPileAndOffTheTableIsMissed) {
-  const auto big = box(0.58, 0, 0.12, 0.10, 0.05), tube = box(0.58, 0.06, 0.11, 0.03, 0.02);
-  const TableFrame pile([&](double x, double y) { return std::max(big(x, y), tube(x, y)); }, 0.001,
-                        25);
-  const TableFrame gone(big, 0.001, 26);
-  const auto beside = box(0.58, -0.09, 0.11, 0.03, 0.02);
-  const TableFrame back([&](double x, double y) { return std::max(big(x, y), beside(x, y)); },
-                        0.001, 27);
+  const TubeOnABox scene;
+  const TableFrame &pile = scene.pile, &gone = scene.gone, &back = scene.back;
   ASSERT_EQ(blobs_of(pile).size(), 1u);
   for (const double slip_gone_m2 : {30e-4, 1.0}) {
     for (const bool off : {true, false}) {
@@ -197,14 +207,9 @@ TEST(LostItems, AnItemThatSlippedOutOfAPileAndOffTheTableIsMissed) {
 }
 
 TEST(LostItems, ASlipSuspicionIsWithdrawnWhenAFrameBeforeTheNextBagShowsTheTableAsBefore) {
-  const auto big = box(0.58, 0, 0.12, 0.10, 0.05), tube = box(0.58, 0.06, 0.11, 0.03, 0.02);
-  const TableFrame pile([&](double x, double y) { return std::max(big(x, y), tube(x, y)); }, 0.001,
-                        25);
-  const TableFrame gone(big, 0.001, 26);
-  // The tube out of view, then pushed back beside the box (a new frame each time).
-  const auto beside = box(0.58, -0.09, 0.11, 0.03, 0.02);
-  const TableFrame back([&](double x, double y) { return std::max(big(x, y), beside(x, y)); },
-                        0.001, 27);
+  // The tube out of view, then pushed back beside the box.
+  const TubeOnABox scene;
+  const TableFrame &pile = scene.pile, &gone = scene.gone, &back = scene.back;
   const auto slipped_out = [&](LostItems& lost) {
     nlohmann::json ev;
     lost.recount(true, blobs_of(pile), &ev);
