@@ -200,8 +200,9 @@ TEST(LostItems, AnItemThatSlippedOutOfAPileAndOffTheTableIsMissed) {
                 0.6 * ev["item_cells"].get<int>());  // the blob's share would not tell
       const bool missed = off && slip_gone_m2 < 1;
       ASSERT_EQ(lost.unaccounted_when_clear().has_value(), missed) << ev.dump();
-      if (missed)
+      if (missed) {
         EXPECT_THAT(*lost.unaccounted_when_clear(), ::testing::HasSubstr("slipped from the hand"));
+      }
     }
   }
 }
