@@ -202,6 +202,13 @@ void SimRobot::begin_signals(bool hold) {
   signals_.motion_fault = false;
   signals_.motion_fault_message.clear();
   signals_.wrist_max = 0;
+  restart_minima();
+  grip_window_.clear();
+  grip_low_ = std::numeric_limits<double>::infinity();
+  track_hold_ = hold;
+}
+
+void SimRobot::restart_minima() {
   sample_signals();
   signals_.opening_min = signals_.opening;
   signals_.effort_min = signals_.effort;
@@ -209,9 +216,6 @@ void SimRobot::begin_signals(bool hold) {
     signals_.pad_min[s] = signals_.pad[s];
     pad_window_[s].clear();
   }
-  grip_window_.clear();
-  grip_low_ = std::numeric_limits<double>::infinity();
-  track_hold_ = hold;
 }
 
 void SimRobot::sample_signals() {

@@ -178,6 +178,8 @@ class SimRobot {
   /// minima (the fingers are closed on something).
   void begin_signals(bool hold);
   void sample_signals();
+  /// Samples the signals and restarts the opening, effort and pad minima from them.
+  void restart_minima();
   /// Records the outcome for truth() and returns it.
   Outcome judged(Outcome o);
   void go_home();

@@ -93,13 +93,7 @@ Outcome SimRobot::execute_grasp(const GraspCommand& g) {
     calm = std::abs(world_->gap() - last) < 2e-6 ? calm + 1 : 0;
     last = world_->gap();
   }
-  sample_signals();
-  signals_.opening_min = signals_.opening;
-  signals_.effort_min = signals_.effort;
-  for (int k = 0; k < 2; ++k) {
-    signals_.pad_min[k] = signals_.pad[k];
-    pad_window_[k].clear();
-  }
+  restart_minima();
   unsigned left = 0, right = 0;
   world_->pad_contacts(0.3, &left, &right);
   const double gap = world_->gap();

@@ -98,6 +98,7 @@ class CheckoutRunner::Run {
     std::string message;
     nlohmann::json event;
     bool in_hand = false;  // a pad is still pressed after a failed hold
+    std::optional<checkout_gripper_signals> signals;  // what the verdict was read from
   };
 
   Judged from_driver(const checkout_grasp_outcome& o);
@@ -114,10 +115,11 @@ class CheckoutRunner::Run {
   void hold_by_weight();
 
   // After the lift or a view: an item the pads press less than the fingers push
-  // is being squeezed out of the hand (squeezed_out). It is set down where it was
-  // picked up and the grasp `g` becomes tabu; `after` names the step. nullopt
-  // when it is held as it should be.
-  std::optional<Trouble> set_down_if_squeezed(const checkout_grasp& g, const std::string& after);
+  // (signals `s`) is being squeezed out of the hand (squeezed_out). It is set down
+  // where it was picked up and the grasp `g` becomes tabu; `after` names the step.
+  // nullopt when it is held as it should be.
+  std::optional<Trouble> set_down_if_squeezed(const checkout_grasp& g, const std::string& after,
+                                              const std::optional<checkout_gripper_signals>& s);
 
   // Something may still be in the hand after a failed hold: set it down where it
   // was picked up rather than carry it along.

@@ -35,7 +35,8 @@ std::optional<Trouble> CheckoutRunner::Run::grasp_lift_scan(const checkout_grasp
     return grasp_failed(g, lifted);
   }
   hold_by_weight();
-  if (auto t = set_down_if_squeezed(g, "lift")) return t;
+  // Asked again: a hold by weight has just changed what the fingers push.
+  if (auto t = set_down_if_squeezed(g, "lift", signals())) return t;
   return scan_and_bag(g);
 }
 
@@ -46,7 +47,8 @@ CheckoutRunner::Run::Judged CheckoutRunner::Run::from_driver(const checkout_gras
   return {o.result,
           o.message[0] ? o.message : result_name(o.result),
           {{"result", result_name(o.result)}, {"message", o.message}, {"by", "driver"}},
-          false};
+          false,
+          std::nullopt};
 }
 
 std::optional<checkout_gripper_signals> CheckoutRunner::Run::signals() {
@@ -65,7 +67,8 @@ CheckoutRunner::Run::Judged CheckoutRunner::Run::judge_close(const checkout_gras
   return {v.result,
           v.reason,
           {{"result", result_name(v.result)}, {"why", v.reason}, {"signals", signals_json(*s)}},
-          false};
+          false,
+          s};
 }
 
 CheckoutRunner::Run::Judged CheckoutRunner::Run::judge_hold(const checkout_grasp_outcome& o) {
@@ -75,7 +78,8 @@ CheckoutRunner::Run::Judged CheckoutRunner::Run::judge_hold(const checkout_grasp
   return {v.result,
           v.reason,
           {{"result", result_name(v.result)}, {"why", v.reason}, {"signals", signals_json(*s)}},
-          v.result != CHECKOUT_GRASP_HELD && something_in_hand(*s, cfg().signals)};
+          v.result != CHECKOUT_GRASP_HELD && something_in_hand(*s, cfg().signals),
+          s};
 }
 
 void CheckoutRunner::Run::hold_by_weight() {
@@ -96,9 +100,9 @@ void CheckoutRunner::Run::hold_by_weight() {
   j().event(id_, "item.grip", e);
 }
 
-std::optional<Trouble> CheckoutRunner::Run::set_down_if_squeezed(const checkout_grasp& g,
-                                                                 const std::string& after) {
-  const auto s = signals();
+std::optional<Trouble> CheckoutRunner::Run::set_down_if_squeezed(
+    const checkout_grasp& g, const std::string& after,
+    const std::optional<checkout_gripper_signals>& s) {
   if (!s || !squeezed_out(*s, cfg().signals)) return std::nullopt;
   char why[160];
   std::snprintf(why, sizeof why,
@@ -211,7 +215,7 @@ std::optional<Trouble> CheckoutRunner::Run::scan_and_bag(const checkout_grasp& g
     // Squeezed out before the views decided (every view before this one is
     // read by now): set down now, not after the views left. This view's image
     // is not read.
-    if (auto t = set_down_if_squeezed(g, "view " + std::to_string(p.view))) return t;
+    if (auto t = set_down_if_squeezed(g, "view " + std::to_string(p.view), h.signals)) return t;
     ahead.start(img, p);
     if (!cfg().read_while_moving) collect();
     // The planned views are done and one of them read a label that none other

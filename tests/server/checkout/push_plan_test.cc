@@ -93,16 +93,21 @@ TEST(PushPlan, NoRoomBeyondTheBorderFallsBackToTheSidewaysSweep) {
   EXPECT_EQ(plan->why["end"], "far");
 }
 
-TEST(PushPlan, TheHandComesDownWhereTheFrameShowsNothingUnderIt) {
-  // The two boxes at y = 0.05, and a 10 cm tall one beside their far end, where
-  // the push would start: the palm (124 mm along the push) would come down on it
-  // at 3, 5 and 7 cm out. The push takes the near end.
-  const TableFrame fr(
+// The two boxes at y = 0.05, and a 10 cm tall one beside their far end.
+TableFrame two_boxes_and_a_tall_one() {
+  return TableFrame(
       [](double x, double y) {
         if (std::abs(x - 0.63) < 0.02 && y > 0.09 && y < 0.12) return 0.10;
         return two_boxes(x, y + 0.05);
       },
       0.001, 5);
+}
+
+TEST(PushPlan, TheHandComesDownWhereTheFrameShowsNothingUnderIt) {
+  // The two boxes at y = 0.05, and a 10 cm tall one beside their far end, where
+  // the push would start: the palm (124 mm along the push) would come down on it
+  // at 3, 5 and 7 cm out. The push takes the near end.
+  const TableFrame fr = two_boxes_and_a_tall_one();
   const auto blobs = blobs_of(fr);
   ASSERT_EQ(blobs.size(), 2u);
   const auto plan = plan_push(blobs, {}, {}, 0);
@@ -123,12 +128,7 @@ TEST(PushPlan, ATargetOutlineIsPushedWithTheWayDownCheckedAgainstEveryOutline) {
   // The scene of the test above; the push aims at the two boxes by name (as for a
   // grasp the planner saw colliding), and the tall box still keeps the hand off
   // the far end.
-  const TableFrame fr(
-      [](double x, double y) {
-        if (std::abs(x - 0.63) < 0.02 && y > 0.09 && y < 0.12) return 0.10;
-        return two_boxes(x, y + 0.05);
-      },
-      0.001, 5);
+  const TableFrame fr = two_boxes_and_a_tall_one();
   const auto blobs = blobs_of(fr);
   ASSERT_EQ(blobs.size(), 2u);
   const TableBlob* boxes = blobs[0].points.size() > blobs[1].points.size() ? &blobs[0] : &blobs[1];
